@@ -1,0 +1,13 @@
+# SPDX-License-Identifier: BSD-3-Clause
+find_package(CLI11 REQUIRED)
+file(GLOB ROOMSCAN_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+set(ROOMSCAN_APP_LIBS roomscan::core)
+foreach(module filters segmentation io render)
+  if(TARGET roomscan_${module})
+    list(APPEND ROOMSCAN_APP_LIBS roomscan::${module})
+  endif()
+endforeach()
+add_executable(roomscan ${ROOMSCAN_APP_SOURCES})
+target_link_libraries(roomscan PRIVATE ${ROOMSCAN_APP_LIBS} CLI11::CLI11)
+roomscan_set_warnings(roomscan)
+install(TARGETS roomscan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// roomscan: the command-line tool. Exit codes: 0 ok, 1 data or file error, 2 usage error.
+#include "command.h"
+
+#include <roomscan/exceptions.h>
+#include <roomscan/version.h>
+
+#include <pcl/console/print.h>
+
+#include <iostream>
+#include <map>
+#include <stdexcept>
+
+namespace roomscan::apps {
+
+const Command kCommands[] = {
+  {"info", "Print point count, fields, bounds, organization and NaN count of PCD files", addInfo},
+};
+const std::size_t kNumCommands = std::size(kCommands);
+
+} // namespace roomscan::apps
+
+int
+main(int argc, char** argv)
+{
+  using namespace roomscan::apps;
+  pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
+  CLI::App app{"roomscan: room primitives (floor, ceiling, walls, doors, desks, cupboards) from tilting-laser scans"};
+  app.name("roomscan");
+  app.set_version_flag("--version", std::string("roomscan ") + ROOMSCAN_VERSION_STRING);
+  app.require_subcommand(1);
+  std::map<CLI::App*, Runner> runners;
+  for (std::size_t i = 0; i < kNumCommands; ++i) {
+    CLI::App* sub = app.add_subcommand(kCommands[i].name, kCommands[i].description);
+    runners[sub] = kCommands[i].add(*sub);
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "roomscan: error: " << e.what() << " (see roomscan --help)\n";
+    return 2;
+  }
+  try {
+    for (CLI::App* sub : app.get_subcommands())
+      return runners.at(sub)();
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "roomscan: error: " << roomscan::describe(e) << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "roomscan: error: " << roomscan::describe(e) << "\n";
+    return 1;
+  }
+  return 2;
+}

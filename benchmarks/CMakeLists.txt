@@ -1,0 +1,22 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# Every benchmarks/bench_*.cpp is a Google Benchmark program (build/bin/bench_*); roomscan_bench.cpp,
+# when present, is the peer-comparison tool that prints a table (build/bin/roomscan_bench).
+find_package(benchmark REQUIRED)
+set(ROOMSCAN_BENCH_LIBS roomscan::core)
+foreach(module filters segmentation io)
+  if(TARGET roomscan_${module})
+    list(APPEND ROOMSCAN_BENCH_LIBS roomscan::${module})
+  endif()
+endforeach()
+file(GLOB ROOMSCAN_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(source ${ROOMSCAN_BENCHES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ROOMSCAN_BENCH_LIBS} benchmark::benchmark benchmark::benchmark_main)
+  roomscan_set_warnings(${name})
+endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/roomscan_bench.cpp)
+  add_executable(roomscan_bench roomscan_bench.cpp)
+  target_link_libraries(roomscan_bench PRIVATE ${ROOMSCAN_BENCH_LIBS} ${PCL_SEGMENTATION_LIBRARIES} ${PCL_FEATURES_LIBRARIES})
+  roomscan_set_warnings(roomscan_bench)
+endif()

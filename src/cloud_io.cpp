@@ -1,0 +1,401 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <roomscan/cloud_io.h>
+#include <roomscan/exceptions.h>
+
+#include <nlohmann/json.hpp>
+#include <pcl/console/print.h>
+#include <pcl/conversions.h>
+#include <pcl/io/pcd_io.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <sys/stat.h>
+#include <vector>
+#include <unistd.h>
+
+namespace roomscan {
+
+namespace {
+
+bool
+fileReadable(const std::string& path)
+{
+  struct stat st
+  {};
+  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(path.c_str(), R_OK) == 0;
+}
+
+nlohmann::json
+vec(const Eigen::Vector3f& v)
+{
+  return {v.x(), v.y(), v.z()};
+}
+
+nlohmann::json
+vec(const Eigen::Vector2f& v)
+{
+  return {v.x(), v.y()};
+}
+
+Eigen::Vector3f
+vec3(const nlohmann::json& j, const char* key)
+{
+  const auto& a = j.at(key);
+  if (!a.is_array() || a.size() != 3)
+    throw DataError(std::string("field '") + key + "' is not an array of 3 numbers");
+  return {a[0].get<float>(), a[1].get<float>(), a[2].get<float>()};
+}
+
+Eigen::Vector2f
+vec2(const nlohmann::json& j, const char* key)
+{
+  const auto& a = j.at(key);
+  if (!a.is_array() || a.size() != 2)
+    throw DataError(std::string("field '") + key + "' is not an array of 2 numbers");
+  return {a[0].get<float>(), a[1].get<float>()};
+}
+
+/** Checks a PCD header and the size of its data before PCL parses it: PCL 1.13's reader crashes on
+  * some malformed headers and reads past the end of truncated binary files. Throws DataError. */
+void
+validatePCD(const std::string& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::vector<std::string> fields;
+  std::vector<int> sizes, counts;
+  std::vector<char> types;
+  long long width = -1, height = -1, points = -1;
+  std::string data;
+  auto bad = [&](const std::string& why) { return DataError("'" + path + "' is not a valid PCD file: " + why); };
+  int lines = 0;
+  while (data.empty() && std::getline(in, line)) {
+    if (++lines > 64)
+      throw bad("no DATA line in the header");
+    if (!line.empty() && line.back() == '\r')
+      line.pop_back();
+    if (line.empty() || line[0] == '#')
+      continue;
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    if (key == "FIELDS") {
+      for (std::string f; ls >> f;)
+        fields.push_back(f);
+    } else if (key == "SIZE") {
+      for (int v; ls >> v;)
+        sizes.push_back(v);
+    } else if (key == "TYPE") {
+      for (std::string t; ls >> t;)
+        types.push_back(t.size() == 1 ? t[0] : '?');
+    } else if (key == "COUNT") {
+      for (int v; ls >> v;)
+        counts.push_back(v);
+    } else if (key == "WIDTH") {
+      ls >> width;
+    } else if (key == "HEIGHT") {
+      ls >> height;
+    } else if (key == "POINTS") {
+      ls >> points;
+    } else if (key == "DATA") {
+      ls >> data;
+    } else if (key != "VERSION" && key != "VIEWPOINT") {
+      throw bad("unknown header line '" + line.substr(0, 40) + "'");
+    }
+  }
+  if (data.empty())
+    throw bad("no DATA line in the header");
+  if (fields.empty() || sizes.size() != fields.size() || types.size() != fields.size())
+    throw bad("FIELDS, SIZE and TYPE do not match");
+  if (counts.empty())
+    counts.assign(fields.size(), 1);
+  if (counts.size() != fields.size())
+    throw bad("FIELDS and COUNT do not match");
+  long long step = 0;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if ((sizes[i] != 1 && sizes[i] != 2 && sizes[i] != 4 && sizes[i] != 8) ||
+        (types[i] != 'F' && types[i] != 'I' && types[i] != 'U') || counts[i] < 1)
+      throw bad("bad SIZE/TYPE/COUNT for field '" + fields[i] + "'");
+    step += static_cast<long long>(sizes[i]) * counts[i];
+  }
+  if (width < 0 || height < 0 || (height == 0 && width > 0))
+    throw bad("bad WIDTH/HEIGHT");
+  if (points < 0)
+    points = width * height;
+  if (points != width * height)
+    throw bad("POINTS " + std::to_string(points) + " is not WIDTH x HEIGHT");
+  const std::streamoff offset = in.tellg();
+  in.seekg(0, std::ios::end);
+  const long long available = static_cast<long long>(in.tellg()) - offset;
+  if (data == "binary") {
+    if (available < points * step)
+      throw DataError("'" + path + "' is truncated: " + std::to_string(available) + " of " +
+                      std::to_string(points * step) + " data bytes");
+  } else if (data == "binary_compressed") {
+    std::uint32_t sz[2] = {0, 0};
+    in.seekg(offset);
+    in.read(reinterpret_cast<char*>(sz), sizeof(sz));
+    if (!in || available - 8 < static_cast<long long>(sz[0]))
+      throw DataError("'" + path + "' is truncated (compressed data shorter than its header says)");
+    if (static_cast<long long>(sz[1]) != points * step)
+      throw bad("compressed size does not match the point count");
+  } else if (data != "ascii") {
+    throw bad("unknown DATA encoding '" + data + "'");
+  }
+}
+
+} // namespace
+
+void
+loadPCD(const std::string& path, pcl::PCLPointCloud2& blob, Eigen::Vector4f* origin, Eigen::Quaternionf* orientation)
+{
+  if (!fileReadable(path))
+    throw IOError("cannot read '" + path + "': no such file or not readable");
+  validatePCD(path);
+  pcl::PCDReader reader;
+  Eigen::Vector4f o;
+  Eigen::Quaternionf q;
+  int version = 0;
+  // PCL reports the details itself through PCL_ERROR; silence it, we raise one clear error instead.
+  const auto level = pcl::console::getVerbosityLevel();
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  const int rc = reader.read(path, blob, o, q, version);
+  pcl::console::setVerbosityLevel(level);
+  if (rc < 0)
+    throw DataError("'" + path + "' is not a valid PCD file (bad header or truncated data)");
+  const std::size_t expected = static_cast<std::size_t>(blob.width) * blob.height * blob.point_step;
+  if (blob.data.size() < expected)
+    throw DataError("'" + path + "' is truncated: " + std::to_string(blob.data.size()) + " of " +
+                    std::to_string(expected) + " data bytes");
+  if (origin)
+    *origin = o;
+  if (orientation)
+    *orientation = q;
+}
+
+void
+blobToXYZ(const pcl::PCLPointCloud2& blob, pcl::PointCloud<pcl::PointXYZ>& cloud, bool zero_is_invalid)
+{
+  for (const char* name : {"x", "y", "z"}) {
+    if (pcl::getFieldIndex(blob, name) < 0)
+      throw DataError(std::string("cloud has no '") + name + "' field (fields: " + pcl::getFieldsList(blob) + ")");
+  }
+  const auto level = pcl::console::getVerbosityLevel();
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  pcl::fromPCLPointCloud2(blob, cloud);
+  pcl::console::setVerbosityLevel(level);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  bool dense = true;
+  for (auto& p : cloud.points) {
+    if (zero_is_invalid && p.x == 0.0f && p.y == 0.0f && p.z == 0.0f)
+      p.x = p.y = p.z = nan;
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+      p.x = p.y = p.z = nan; // +-inf counts as no return as well
+      dense = false;
+    }
+  }
+  cloud.is_dense = dense;
+}
+
+void
+loadXYZ(const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, bool zero_is_invalid)
+{
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  loadPCD(path, blob, &origin, &orientation);
+  try {
+    blobToXYZ(blob, cloud, zero_is_invalid);
+  } catch (const DataError& e) {
+    throw DataError("'" + path + "': " + describe(e));
+  }
+  cloud.sensor_origin_ = origin;
+  cloud.sensor_orientation_ = orientation;
+}
+
+void
+writeFileAtomic(const std::string& path, const std::string& contents)
+{
+  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out)
+      throw IOError("cannot write '" + path + "'");
+    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw IOError("cannot write '" + path + "' (disk full?)");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw IOError("cannot write '" + path + "'");
+  }
+}
+
+std::string
+readFile(const std::string& path)
+{
+  if (!fileReadable(path))
+    throw IOError("cannot read '" + path + "': no such file or not readable");
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void
+savePCD(const std::string& path, const pcl::PCLPointCloud2& blob)
+{
+  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  pcl::PCDWriter writer;
+  const auto level = pcl::console::getVerbosityLevel();
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  const int rc = writer.writeBinary(tmp, blob);
+  pcl::console::setVerbosityLevel(level);
+  if (rc != 0 || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw IOError("cannot write '" + path + "'");
+  }
+}
+
+template<typename PointT>
+void
+savePCD(const std::string& path, const pcl::PointCloud<PointT>& cloud)
+{
+  pcl::PCLPointCloud2 blob;
+  pcl::toPCLPointCloud2(cloud, blob);
+  savePCD(path, blob);
+}
+
+template void savePCD<pcl::PointXYZ>(const std::string&, const pcl::PointCloud<pcl::PointXYZ>&);
+template void savePCD<pcl::PointXYZI>(const std::string&, const pcl::PointCloud<pcl::PointXYZI>&);
+template void savePCD<pcl::PointXYZRGB>(const std::string&, const pcl::PointCloud<pcl::PointXYZRGB>&);
+template void savePCD<PointScan>(const std::string&, const pcl::PointCloud<PointScan>&);
+
+nlohmann::json
+toJson(const Plane& p)
+{
+  nlohmann::json j;
+  j["id"] = p.id;
+  j["normal"] = vec(p.normal);
+  j["d"] = p.d;
+  j["centroid"] = vec(p.centroid);
+  j["points"] = p.inliers.size();
+  j["cells"] = p.support_cells.size();
+  j["rms"] = p.rms;
+  j["eigenvalues"] = vec(p.eigenvalues);
+  j["u"] = vec(p.u);
+  j["v"] = vec(p.v);
+  j["rect_min"] = vec(p.rect_min);
+  j["rect_max"] = vec(p.rect_max);
+  nlohmann::json corners = nlohmann::json::array();
+  for (const auto& c : p.rectangleCorners())
+    corners.push_back(vec(c));
+  j["rectangle"] = corners;
+  j["box"] = {{"min", vec(p.box_min)}, {"max", vec(p.box_max)}};
+  nlohmann::json outline = nlohmann::json::array();
+  for (const auto& c : p.outline)
+    outline.push_back(vec(c));
+  j["outline"] = outline;
+  j["area"] = p.area();
+  j["class"] = toString(p.label);
+  j["class_confidence"] = p.label_confidence;
+  return j;
+}
+
+Plane
+planeFromJson(const nlohmann::json& j)
+{
+  try {
+    Plane p;
+    p.id = j.at("id").get<int>();
+    p.normal = vec3(j, "normal");
+    p.d = j.at("d").get<float>();
+    p.centroid = vec3(j, "centroid");
+    p.eigenvalues = vec3(j, "eigenvalues");
+    p.u = vec3(j, "u");
+    p.v = vec3(j, "v");
+    p.rms = j.at("rms").get<float>();
+    p.rect_min = vec2(j, "rect_min");
+    p.rect_max = vec2(j, "rect_max");
+    p.box_min = vec3(j.at("box"), "min");
+    p.box_max = vec3(j.at("box"), "max");
+    for (const auto& c : j.at("outline")) {
+      if (!c.is_array() || c.size() != 3)
+        throw DataError("outline vertex is not an array of 3 numbers");
+      p.outline.emplace_back(c[0].get<float>(), c[1].get<float>(), c[2].get<float>());
+    }
+    p.label = planeClassFromString(j.value("class", std::string()));
+    p.label_confidence = j.value("class_confidence", 0.0f);
+    if (!p.normal.allFinite() || std::abs(p.normal.norm() - 1.0f) > 1e-3f)
+      throw DataError("normal is not a unit vector");
+    return p;
+  } catch (const nlohmann::json::exception& e) {
+    throw DataError(std::string("bad plane entry: ") + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw DataError(std::string("bad plane entry: ") + e.what());
+  }
+}
+
+std::vector<Plane>
+loadPlanesJson(const std::string& path)
+{
+  const std::string text = readFile(path);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw DataError("'" + path + "' is not valid JSON: " + e.what());
+  }
+  const nlohmann::json& list = j.is_object() ? j.value("planes", nlohmann::json::array()) : j;
+  if (!list.is_array())
+    throw DataError("'" + path + "' has no 'planes' array");
+  std::vector<Plane> planes;
+  for (const auto& e : list) {
+    try {
+      planes.push_back(planeFromJson(e));
+    } catch (const DataError& err) {
+      throw DataError("'" + path + "': " + describe(err));
+    }
+  }
+  return planes;
+}
+
+void
+saveLabels(const std::string& path, const std::vector<int>& labels)
+{
+  std::string s;
+  s.reserve(labels.size() * 3);
+  for (int l : labels) {
+    s += std::to_string(l);
+    s += '\n';
+  }
+  writeFileAtomic(path, s);
+}
+
+std::vector<int>
+loadLabels(const std::string& path)
+{
+  std::istringstream in(readFile(path));
+  std::vector<int> labels;
+  std::string line;
+  std::size_t n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty())
+      continue;
+    char* end = nullptr;
+    const long v = std::strtol(line.c_str(), &end, 10);
+    if (end == line.c_str() || (*end != '\0' && *end != '\r' && *end != ' '))
+      throw DataError("'" + path + "' line " + std::to_string(n) + ": not an integer label: '" + line + "'");
+    labels.push_back(static_cast<int>(v));
+  }
+  return labels;
+}
+
+} // namespace roomscan

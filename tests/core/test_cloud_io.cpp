@@ -1,0 +1,132 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <roomscan/cloud_io.h>
+#include <roomscan/exceptions.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <pcl/io/pcd_io.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+namespace {
+
+std::string
+out(const std::string& name)
+{
+  return std::string(ROOMSCAN_TEST_OUTPUT_DIR) + "/" + name;
+}
+
+void
+writeText(const std::string& path, const std::string& text)
+{
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+} // namespace
+
+TEST(CloudIo, MissingFileIsAnIoErrorNamingThePath)
+{
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  try {
+    roomscan::loadXYZ("/nonexistent/x.pcd", cloud);
+    FAIL() << "no exception";
+  } catch (const roomscan::IOError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/x.pcd"), std::string::npos);
+  }
+}
+
+TEST(CloudIo, TruncatedBinaryPcdIsADataError)
+{
+  pcl::PointCloud<pcl::PointXYZ> cloud(100, 1);
+  for (auto& p : cloud)
+    p.getVector3fMap() = Eigen::Vector3f(1, 2, 3);
+  const std::string full = out("full.pcd");
+  ASSERT_EQ(pcl::io::savePCDFileBinary(full, cloud), 0);
+  const std::string text = roomscan::readFile(full);
+  writeText(out("truncated.pcd"), text.substr(0, text.size() - 500));
+  pcl::PointCloud<pcl::PointXYZ> back;
+  EXPECT_THROW(roomscan::loadXYZ(out("truncated.pcd"), back), roomscan::DataError);
+  writeText(out("garbage.pcd"), "this is not a pcd file\n");
+  EXPECT_THROW(roomscan::loadXYZ(out("garbage.pcd"), back), roomscan::DataError);
+}
+
+TEST(CloudIo, TruncatedAsciiPcdIsADataError)
+{
+  writeText(out("short_ascii.pcd"), "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                                    "WIDTH 4\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA ascii\n1 2 3\n4 5 6\n");
+  pcl::PointCloud<pcl::PointXYZ> back;
+  EXPECT_THROW(roomscan::loadXYZ(out("short_ascii.pcd"), back), roomscan::DataError);
+}
+
+TEST(CloudIo, NanAndZeroPointsBecomeInvalidAndTheCloudStaysOrganized)
+{
+  pcl::PointCloud<pcl::PointXYZ> cloud(3, 2);
+  for (auto& p : cloud)
+    p.getVector3fMap() = Eigen::Vector3f(1, 1, 1);
+  cloud.at(0, 0).getVector3fMap() = Eigen::Vector3f::Zero();
+  cloud.at(1, 1).x = std::numeric_limits<float>::quiet_NaN();
+  cloud.at(2, 1).z = std::numeric_limits<float>::infinity();
+  cloud.is_dense = false;
+  ASSERT_EQ(pcl::io::savePCDFileASCII(out("holes.pcd"), cloud), 0);
+  pcl::PointCloud<pcl::PointXYZ> back;
+  roomscan::loadXYZ(out("holes.pcd"), back);
+  ASSERT_EQ(back.width, 3u);
+  ASSERT_EQ(back.height, 2u);
+  EXPECT_FALSE(back.is_dense);
+  EXPECT_TRUE(std::isnan(back.at(0, 0).x));
+  EXPECT_TRUE(std::isnan(back.at(1, 1).y));
+  EXPECT_TRUE(std::isnan(back.at(2, 1).z));
+  EXPECT_FLOAT_EQ(back.at(1, 0).x, 1.0f);
+  roomscan::loadXYZ(out("holes.pcd"), back, /*zero_is_invalid=*/false);
+  EXPECT_FLOAT_EQ(back.at(0, 0).x, 0.0f);
+}
+
+TEST(CloudIo, CloudWithoutXyzIsADataError)
+{
+  writeText(out("noxyz.pcd"), "VERSION .7\nFIELDS a b\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\n"
+                              "WIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2\n");
+  pcl::PointCloud<pcl::PointXYZ> back;
+  try {
+    roomscan::loadXYZ(out("noxyz.pcd"), back);
+    FAIL();
+  } catch (const roomscan::DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("no 'x' field"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CloudIo, PlanesRoundTripThroughJson)
+{
+  roomscan::Plane p;
+  p.id = 3;
+  p.normal = Eigen::Vector3f(0, 0.6f, 0.8f);
+  p.d = 1.5f;
+  p.centroid = {1, 2, 3};
+  p.rect_min = {-1, -2};
+  p.rect_max = {3, 4};
+  p.outline = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}};
+  p.label = roomscan::PlaneClass::wall;
+  nlohmann::json doc;
+  doc["planes"] = {roomscan::toJson(p)};
+  roomscan::writeFileAtomic(out("planes.json"), doc.dump());
+  const auto planes = roomscan::loadPlanesJson(out("planes.json"));
+  ASSERT_EQ(planes.size(), 1u);
+  EXPECT_EQ(planes[0].id, 3);
+  EXPECT_TRUE(planes[0].normal.isApprox(p.normal));
+  EXPECT_FLOAT_EQ(planes[0].d, 1.5f);
+  EXPECT_EQ(planes[0].outline.size(), 3u);
+  EXPECT_EQ(planes[0].label, roomscan::PlaneClass::wall);
+  writeText(out("bad_planes.json"), "{\"planes\": [{\"id\": 1}]}");
+  EXPECT_THROW(roomscan::loadPlanesJson(out("bad_planes.json")), roomscan::DataError);
+  writeText(out("notjson.json"), "{{{");
+  EXPECT_THROW(roomscan::loadPlanesJson(out("notjson.json")), roomscan::DataError);
+}
+
+TEST(CloudIo, LabelsRoundTripAndRejectGarbage)
+{
+  roomscan::saveLabels(out("labels.txt"), {-1, 0, 5, 2});
+  EXPECT_EQ(roomscan::loadLabels(out("labels.txt")), (std::vector<int>{-1, 0, 5, 2}));
+  writeText(out("bad_labels.txt"), "1\nfoo\n");
+  EXPECT_THROW(roomscan::loadLabels(out("bad_labels.txt")), roomscan::DataError);
+}
