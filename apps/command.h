@@ -23,6 +23,11 @@ struct Command
 };
 
 Runner addInfo(CLI::App& sub);
+Runner addExtract(CLI::App& sub);
+Runner addRender(CLI::App& sub);
+Runner addEval(CLI::App& sub);
+Runner addSimulate(CLI::App& sub);
+Runner addSmooth(CLI::App& sub);
 
 /** \brief Every subcommand, in the order --help lists them (defined in roomscan.cpp). */
 extern const Command kCommands[];

@@ -15,6 +15,12 @@ namespace roomscan::apps {
 
 const Command kCommands[] = {
   {"info", "Print point count, fields, bounds, organization and NaN count of PCD files", addInfo},
+  {"render", "Render clouds and their planes to PNG, off screen (needs X: run under xvfb-run -a)", addRender},
+  {"eval", "Score a plane labelling against ground truth (SegComp: correct, over, under, missed, noise, F1)", addEval},
+  {"extract", "Extract planes (floor, ceiling, walls, desks, ...) by grid-based segmentation", addExtract},
+  {"simulate", "Simulate sweeps of the tilting scanner in a 3D scene, with ground truth and device streams",
+   addSimulate},
+  {"smooth", "Smooth the ranges along each scan line of an organized scan (edge-aware window average)", addSmooth},
 };
 const std::size_t kNumCommands = std::size(kCommands);
 
@@ -29,6 +35,12 @@ main(int argc, char** argv)
   app.name("roomscan");
   app.set_version_flag("--version", std::string("roomscan ") + ROOMSCAN_VERSION_STRING);
   app.require_subcommand(1);
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "Print the library's debug messages on stderr");
+  app.parse_complete_callback([&verbose] {
+    if (verbose)
+      pcl::console::setVerbosityLevel(pcl::console::L_DEBUG);
+  });
   std::map<CLI::App*, Runner> runners;
   for (std::size_t i = 0; i < kNumCommands; ++i) {
     CLI::App* sub = app.add_subcommand(kCommands[i].name, kCommands[i].description);

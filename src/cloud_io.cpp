@@ -4,10 +4,12 @@
 
 #include <nlohmann/json.hpp>
 #include <pcl/console/print.h>
+#include <pcl/common/io.h>
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -276,6 +278,69 @@ template void savePCD<pcl::PointXYZ>(const std::string&, const pcl::PointCloud<p
 template void savePCD<pcl::PointXYZI>(const std::string&, const pcl::PointCloud<pcl::PointXYZI>&);
 template void savePCD<pcl::PointXYZRGB>(const std::string&, const pcl::PointCloud<pcl::PointXYZRGB>&);
 template void savePCD<PointScan>(const std::string&, const pcl::PointCloud<PointScan>&);
+
+std::uint32_t
+labelColor(int label)
+{
+  // A fixed, well-separated palette (Kelly's colours of maximum contrast, without black and white).
+  static const std::uint32_t kPalette[] = {0xF3C300, 0x875692, 0xF38400, 0xA1CAF1, 0xBE0032, 0xC2B280,
+                                           0x008856, 0xE68FAC, 0x0067A5, 0xF99379, 0x604E97, 0xF6A600,
+                                           0xB3446C, 0xDCD300, 0x882D17, 0x8DB600, 0x654522, 0xE25822};
+  if (label < 0)
+    return 0x808080;
+  return kPalette[label % static_cast<int>(std::size(kPalette))];
+}
+
+void
+withLabelFields(const pcl::PCLPointCloud2& blob, const std::vector<int>& labels, pcl::PCLPointCloud2& out)
+{
+  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+  if (labels.size() != n)
+    throw std::invalid_argument("roomscan::withLabelFields: " + std::to_string(labels.size()) + " labels for " +
+                                std::to_string(n) + " points");
+  out = pcl::PCLPointCloud2{};
+  out.header = blob.header;
+  out.width = blob.width;
+  out.height = blob.height;
+  out.is_bigendian = blob.is_bigendian;
+  out.is_dense = blob.is_dense;
+  std::vector<const pcl::PCLPointField*> kept;
+  std::uint32_t offset = 0;
+  for (const auto& f : blob.fields) {
+    if (f.name == "label" || f.name == "rgb" || f.name == "rgba")
+      continue;
+    pcl::PCLPointField g = f;
+    g.offset = offset;
+    offset += pcl::getFieldSize(f.datatype) * std::max<std::uint32_t>(1, f.count);
+    out.fields.push_back(g);
+    kept.push_back(&f);
+  }
+  pcl::PCLPointField label;
+  label.name = "label";
+  label.offset = offset;
+  label.datatype = pcl::PCLPointField::INT32;
+  label.count = 1;
+  pcl::PCLPointField rgb = label;
+  rgb.name = "rgb";
+  rgb.offset = offset + 4;
+  rgb.datatype = pcl::PCLPointField::FLOAT32;
+  out.fields.push_back(label);
+  out.fields.push_back(rgb);
+  out.point_step = offset + 8;
+  out.row_step = out.point_step * out.width;
+  out.data.resize(static_cast<std::size_t>(out.point_step) * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* src = blob.data.data() + i * blob.point_step;
+    std::uint8_t* dst = out.data.data() + i * out.point_step;
+    for (std::size_t k = 0; k < kept.size(); ++k)
+      std::memcpy(dst + out.fields[k].offset, src + kept[k]->offset,
+                  pcl::getFieldSize(kept[k]->datatype) * std::max<std::uint32_t>(1, kept[k]->count));
+    const std::int32_t l = labels[i];
+    const std::uint32_t c = labelColor(l);
+    std::memcpy(dst + offset, &l, 4);
+    std::memcpy(dst + offset + 4, &c, 4);
+  }
+}
 
 nlohmann::json
 toJson(const Plane& p)

@@ -4,9 +4,9 @@ include(GoogleTest)
 
 set(ROOMSCAN_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Real scans used by some tests (skipped when absent)")
 
-# roomscan_add_test(<name> <source> [LIBS libs...] [LABELS labels...])
+# roomscan_add_test(<name> <source> [LIBS libs...] [LABELS labels...] [PREFIX test-name-prefix])
 function(roomscan_add_test name source)
-  cmake_parse_arguments(ARG "" "" "LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "PREFIX" "LIBS;LABELS" ${ARGN})
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
@@ -14,8 +14,9 @@ function(roomscan_add_test name source)
     ROOMSCAN_BINARY_DIR="${PROJECT_BINARY_DIR}"
     ROOMSCAN_SHARED_DATA_DIR="${ROOMSCAN_SHARED_DATA_DIR}"
     ROOMSCAN_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/output)
   roomscan_set_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${ARG_PREFIX}" PROPERTIES LABELS "${ARG_LABELS}")
 endfunction()
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/output)
 

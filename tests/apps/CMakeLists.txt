@@ -18,3 +18,80 @@ roomscan_expect_failure(cli_no_subcommand 2 "subcommand")
 roomscan_expect_failure(cli_unknown_option 2 "--bogus" info --bogus ${SAMPLE})
 roomscan_expect_failure(cli_missing_file 1 "no such file" info /nonexistent.pcd)
 roomscan_expect_failure(cli_not_a_pcd 1 "not a valid PCD" info ${PROJECT_SOURCE_DIR}/README.md)
+
+# roomscan eval: label files for the 720-point sample, written at configure time.
+set(EVAL_DIR ${CMAKE_CURRENT_BINARY_DIR}/eval)
+string(REPEAT "0\n" 360 EVAL_HALF0)
+string(REPEAT "1\n" 360 EVAL_HALF1)
+file(WRITE ${EVAL_DIR}/gt_two.txt "${EVAL_HALF0}${EVAL_HALF1}")
+file(WRITE ${EVAL_DIR}/pred_one.txt "${EVAL_HALF0}${EVAL_HALF0}")
+file(WRITE ${EVAL_DIR}/three.txt "0\n0\n1\n")
+file(WRITE ${EVAL_DIR}/not_int.txt "0\nwall\n")
+add_test(NAME cli_eval_perfect COMMAND ${RS} eval ${SAMPLE} --labels ${EVAL_DIR}/gt_two.txt --gt ${EVAL_DIR}/gt_two.txt)
+set_tests_properties(cli_eval_perfect PROPERTIES PASS_REGULAR_EXPRESSION "correct +2.*F1 1.0000")
+add_test(NAME cli_eval_under_json
+  COMMAND ${RS} eval ${SAMPLE} --labels ${EVAL_DIR}/pred_one.txt --gt ${EVAL_DIR}/gt_two.txt --tolerance 0.9 --json)
+set_tests_properties(cli_eval_under_json PROPERTIES PASS_REGULAR_EXPRESSION "\"under_segmented\": 1")
+roomscan_expect_failure(cli_eval_missing_gt 2 "--gt" eval ${SAMPLE} --labels ${EVAL_DIR}/gt_two.txt)
+roomscan_expect_failure(cli_eval_bad_tolerance 2 "roomscan::SegComp::tolerance" eval ${SAMPLE}
+  --labels ${EVAL_DIR}/gt_two.txt --gt ${EVAL_DIR}/gt_two.txt --tolerance 0.5)
+roomscan_expect_failure(cli_eval_label_count 1 "has 3 labels but .* has 720 points" eval ${SAMPLE}
+  --labels ${EVAL_DIR}/three.txt --gt ${EVAL_DIR}/gt_two.txt)
+roomscan_expect_failure(cli_eval_gt_count 1 "three.txt' has 3 labels" eval ${SAMPLE}
+  --labels ${EVAL_DIR}/gt_two.txt --gt ${EVAL_DIR}/three.txt)
+roomscan_expect_failure(cli_eval_not_integer 1 "not an integer label" eval ${SAMPLE}
+  --labels ${EVAL_DIR}/not_int.txt --gt ${EVAL_DIR}/gt_two.txt)
+roomscan_expect_failure(cli_eval_missing_labels 1 "no such file" eval ${SAMPLE}
+  --labels /nonexistent_labels.txt --gt ${EVAL_DIR}/gt_two.txt)
+
+# roomscan smooth: parameters are checked before any file is read (exit 2), data and file errors exit 1.
+set(SMOOTH_OUT ${CMAKE_CURRENT_BINARY_DIR}/smooth_out.pcd)
+roomscan_expect_failure(cli_smooth_missing_file 1 "no such file" smooth /nonexistent.pcd -o ${SMOOTH_OUT})
+roomscan_expect_failure(cli_smooth_even_window 2 "window_size = 4" smooth /nonexistent.pcd -o ${SMOOTH_OUT} --window 4)
+roomscan_expect_failure(cli_smooth_negative_jump 2 "max_range_jump" smooth /nonexistent.pcd -o ${SMOOTH_OUT} --max-jump -0.1)
+roomscan_expect_failure(cli_smooth_needs_output 2 "output" smooth /nonexistent.pcd)
+roomscan_expect_failure(cli_smooth_not_a_pcd 1 "not a valid PCD" smooth ${PROJECT_SOURCE_DIR}/README.md -o ${SMOOTH_OUT})
+if(EXISTS ${ROOMSCAN_SHARED_DATA_DIR}/pcl_rooms/room_scan1.pcd)
+  roomscan_expect_failure(cli_smooth_unorganized 1 "not organized" smooth
+    ${ROOMSCAN_SHARED_DATA_DIR}/pcl_rooms/room_scan1.pcd -o ${SMOOTH_OUT})
+endif()
+if(EXISTS ${ROOMSCAN_SHARED_DATA_DIR}/dlut/A601.pcd)
+  add_test(NAME cli_smooth_dlut COMMAND ${RS} smooth ${ROOMSCAN_SHARED_DATA_DIR}/dlut/A601.pcd
+    -o ${CMAKE_CURRENT_BINARY_DIR}/smooth_A601.pcd --window 7 --max-jump inf)
+  set_tests_properties(cli_smooth_dlut PROPERTIES FIXTURES_SETUP smooth_dlut)
+  add_test(NAME cli_smooth_dlut_info COMMAND ${RS} info ${CMAKE_CURRENT_BINARY_DIR}/smooth_A601.pcd)
+  set_tests_properties(cli_smooth_dlut_info PROPERTIES FIXTURES_REQUIRED smooth_dlut
+    PASS_REGULAR_EXPRESSION "361 x 144, organized.*1805 at \\(0,0,0\\)")
+endif()
+
+# roomscan render (needs X: `make test` runs ctest under xvfb-run). Quiet on success when stderr is piped.
+if(TARGET roomscan_render)
+  set(RENDER_DIR ${CMAKE_CURRENT_BINARY_DIR}/render)
+  configure_file(${SAMPLE} ${RENDER_DIR}/second_room.pcd COPYONLY)
+  file(WRITE ${RENDER_DIR}/floor.json "{\"planes\": [{\"id\": 0, \"normal\": [0, 0, 1], \"d\": -1, \"centroid\": [1.25, 0, -1],
+    \"eigenvalues\": [0, 0.1, 0.2], \"u\": [1, 0, 0], \"v\": [0, 1, 0], \"rms\": 0.01, \"rect_min\": [-1.25, -1.5],
+    \"rect_max\": [1.25, 1.5], \"box\": {\"min\": [0, -1.5, -1.01], \"max\": [2.5, 1.5, -0.99]}, \"outline\": [],
+    \"class\": \"floor\"}]}\n")
+  file(WRITE ${RENDER_DIR}/three_labels.txt "0\n0\n1\n")
+  roomscan_expect_failure(cli_render_sample 0 "^$" render ${SAMPLE} -o ${RENDER_DIR}/sample.png --size 320x240)
+  roomscan_expect_failure(cli_render_planes_top 0 "^$" render ${SAMPLE} --planes ${RENDER_DIR}/floor.json
+    -o ${RENDER_DIR}/sample_planes.png --view top --size 320x240)
+  roomscan_expect_failure(cli_render_two_inputs_quiet 0 "^$" render ${SAMPLE} ${RENDER_DIR}/second_room.pcd
+    --out-dir ${RENDER_DIR}/batch --size 160x120)
+  roomscan_expect_failure(cli_render_same_stem 2 "would both be written" render ${SAMPLE} ${SAMPLE}
+    --out-dir ${RENDER_DIR}/batch)
+  roomscan_expect_failure(cli_render_bad_view 2 "--view" render ${SAMPLE} -o ${RENDER_DIR}/x.png --view diagonal)
+  roomscan_expect_failure(cli_render_bad_size 2 "--size '12'" render ${SAMPLE} -o ${RENDER_DIR}/x.png --size 12)
+  roomscan_expect_failure(cli_render_small_size 2 "roomscan::RenderOptions::width = 8" render ${SAMPLE}
+    -o ${RENDER_DIR}/x.png --size 8x100)
+  roomscan_expect_failure(cli_render_no_output 2 "no output" render ${SAMPLE})
+  roomscan_expect_failure(cli_render_several_with_o 2 "use --out-dir" render ${SAMPLE} ${SAMPLE} -o ${RENDER_DIR}/x.png)
+  roomscan_expect_failure(cli_render_missing_file 1 "no such file" render /nonexistent.pcd -o ${RENDER_DIR}/x.png)
+  roomscan_expect_failure(cli_render_no_intensity 1 "no intensity field" render ${SAMPLE} -o ${RENDER_DIR}/x.png
+    --color intensity)
+  roomscan_expect_failure(cli_render_label_count 1 "has 3 labels but .* has 720 points" render ${SAMPLE}
+    --labels ${RENDER_DIR}/three_labels.txt -o ${RENDER_DIR}/x.png)
+  add_test(NAME cli_render_no_display COMMAND ${CMAKE_COMMAND} -DEXPECT_CODE=1 "-DEXPECT_REGEX=DISPLAY is not set.*xvfb-run -a"
+    "-DCOMMAND=${CMAKE_COMMAND};-E;env;--unset=DISPLAY;${RS};render;${SAMPLE};-o;${RENDER_DIR}/x.png"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake)
+endif()

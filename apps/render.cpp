@@ -1,0 +1,212 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// roomscan render: PNG pictures of clouds and their planes, off screen (needs an X display, e.g. xvfb-run -a).
+#include "command.h"
+#include "progress.h"
+
+#include <roomscan/cloud_io.h>
+#include <roomscan/exceptions.h>
+
+#ifdef ROOMSCAN_HAVE_RENDER
+#include <roomscan/render/offscreen_renderer.h>
+
+#include <pcl/PCLPointField.h>
+#include <pcl/common/io.h>
+#include <pcl/conversions.h>
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <regex>
+#endif
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace roomscan::apps {
+
+#ifdef ROOMSCAN_HAVE_RENDER
+
+namespace {
+
+constexpr float kLabelDistance = 0.05f; // [m] --planes without --labels: nearest plane within this
+constexpr float kLabelMargin = 0.05f;   // [m] ... whose rectangle grown by this contains the point
+
+struct RenderArgs
+{
+  std::vector<std::string> inputs;
+  std::string planes;
+  std::string labels;
+  std::string output;
+  std::string out_dir;
+  std::string view = "iso";
+  std::string size;
+  std::string color; // empty: label when labels are known, else height
+  std::string shape = "rectangle";
+  RenderOptions options;
+};
+
+void
+parseSize(const std::string& text, RenderOptions& options)
+{
+  std::smatch m;
+  static const std::regex kSize("([0-9]{1,5})[xX]([0-9]{1,5})");
+  if (!std::regex_match(text, m, kSize))
+    throw std::invalid_argument("--size '" + text + "': expected WIDTHxHEIGHT in pixels, e.g. 1280x960");
+  options.width = std::stoi(m[1]);
+  options.height = std::stoi(m[2]);
+}
+
+/// The intensity field of a blob, or empty when it has none.
+std::vector<float>
+intensities(const pcl::PCLPointCloud2& blob)
+{
+  if (pcl::getFieldIndex(blob, "intensity") < 0)
+    return {};
+  pcl::PointCloud<pcl::Intensity> values;
+  pcl::fromPCLPointCloud2(blob, values);
+  std::vector<float> out(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i)
+    out[i] = values[i].intensity;
+  return out;
+}
+
+void
+renderOne(const RenderArgs& a, const std::string& input, const std::string& output)
+{
+  pcl::PCLPointCloud2 blob;
+  loadPCD(input, blob);
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  blobToXYZ(blob, *cloud); // (0, 0, 0) returns are invalid, as in the DLUT scans
+  RenderOptions options = a.options;
+  OffscreenRenderer renderer;
+  renderer.setInputCloud(cloud);
+
+  std::vector<int> labels;
+  if (!a.labels.empty()) {
+    labels = loadLabels(a.labels);
+    if (labels.size() != cloud->size())
+      throw DataError("'" + a.labels + "' has " + std::to_string(labels.size()) + " labels but '" + input + "' has " +
+                      std::to_string(cloud->size()) + " points");
+  }
+  if (!a.planes.empty()) {
+    const std::vector<Plane> planes = loadPlanesJson(a.planes);
+    if (labels.empty())
+      labels = labelByNearestPlane(*cloud, planes, kLabelDistance, kLabelMargin);
+    renderer.setPlanes(planes);
+  }
+  renderer.setLabels(labels);
+  if (a.color.empty())
+    options.coloring = labels.empty() ? RenderColoring::height : RenderColoring::label;
+  if (options.coloring == RenderColoring::intensity) {
+    const std::vector<float> values = intensities(blob);
+    if (values.empty())
+      throw DataError("'" + input + "' has no intensity field; use --color height or --color label");
+    renderer.setIntensities(values);
+  }
+  renderer.setOptions(options);
+  renderer.renderToPNG(output);
+}
+
+int
+run(RenderArgs& a)
+{
+  a.options.view = renderViewFromString(a.view);
+  a.options.plane_shape = planeShapeFromString(a.shape);
+  if (!a.color.empty())
+    a.options.coloring = renderColoringFromString(a.color);
+  if (!a.size.empty())
+    parseSize(a.size, a.options);
+  a.options.validate();
+  const bool several = a.inputs.size() > 1;
+  if (!a.output.empty() && !a.out_dir.empty())
+    throw std::invalid_argument("give either -o SHOT.png or --out-dir DIR, not both");
+  if (a.output.empty() && a.out_dir.empty())
+    throw std::invalid_argument("no output: give -o SHOT.png (one input) or --out-dir DIR");
+  if (several && !a.output.empty())
+    throw std::invalid_argument("-o names one picture but " + std::to_string(a.inputs.size()) +
+                                " inputs were given; use --out-dir DIR");
+  if (several && (!a.planes.empty() || !a.labels.empty()))
+    throw std::invalid_argument("--planes and --labels belong to one cloud; give a single input with them");
+
+  std::vector<std::string> outputs;
+  if (!a.output.empty()) {
+    outputs.push_back(a.output);
+  } else {
+    std::map<std::string, std::string> seen;
+    for (const auto& in : a.inputs) {
+      const std::string out = (std::filesystem::path(a.out_dir) / std::filesystem::path(in).stem()).string() + ".png";
+      if (!seen.emplace(out, in).second)
+        throw std::invalid_argument("'" + in + "' and '" + seen[out] + "' would both be written to '" + out + "'");
+      outputs.push_back(out);
+    }
+  }
+  OffscreenRenderer::checkDisplay(); // before loading anything: fail fast without X
+  if (!a.out_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(a.out_dir, ec);
+    if (ec)
+      throw IOError("cannot create output directory '" + a.out_dir + "': " + ec.message());
+  }
+  ProgressBar progress("render", several ? a.inputs.size() : 0);
+  for (std::size_t i = 0; i < a.inputs.size(); ++i) {
+    progress.update(i, a.inputs[i]);
+    renderOne(a, a.inputs[i], outputs[i]);
+  }
+  progress.update(a.inputs.size());
+  progress.finish();
+  return 0;
+}
+
+} // namespace
+
+Runner
+addRender(CLI::App& sub)
+{
+  auto a = std::make_shared<RenderArgs>();
+  const RenderOptions defaults;
+  sub.footer("Points are coloured by label when --labels or --planes is given (with --planes alone each point\n"
+             "takes the nearest plane within 5 cm whose rectangle, grown by 5 cm, contains it), else by height.\n"
+             "Planes are translucent polygons in their label's colour; floor and ceiling planes also get their\n"
+             "bounding box. VTK here renders through X: without a display run `xvfb-run -a roomscan render ...`.");
+  sub.add_option("inputs", a->inputs, "PCD files (several need --out-dir)")->required();
+  sub.add_option("--planes", a->planes, "PLANES.json from `roomscan extract`: draw these planes");
+  sub.add_option("--labels", a->labels, "LABELS.txt, one plane label per point (-1 = none)");
+  sub.add_option("-o,--output", a->output, "PNG to write (one input)");
+  sub.add_option("--out-dir", a->out_dir, "directory for <input stem>.png of every input");
+  sub.add_option("--view", a->view, "camera preset, fitted to the cloud")
+    ->check(CLI::IsMember({"iso", "top", "front", "side"}))
+    ->capture_default_str();
+  sub.add_option("--size", a->size, "picture size WIDTHxHEIGHT [px]")
+    ->default_str(std::to_string(defaults.width) + "x" + std::to_string(defaults.height));
+  sub.add_option("--color", a->color, "point colours: label, height or intensity (needs an intensity field)")
+    ->check(CLI::IsMember({"label", "height", "intensity"}))
+    ->default_str("label with --labels/--planes, else height");
+  sub.add_option("--shape", a->shape, "plane polygon: its bounding rectangle or its outline")
+    ->check(CLI::IsMember({"rectangle", "outline"}))
+    ->capture_default_str();
+  sub.add_option("--point-size", a->options.point_size, "point size [px]")->capture_default_str();
+  sub.add_option("--opacity", a->options.plane_opacity, "plane polygon opacity [0, 1]")->capture_default_str();
+  sub
+    .add_option("--fit-fraction", a->options.fit_fraction,
+                "fraction of points the camera is fitted to (trims stray far returns)")
+    ->capture_default_str();
+  return [a] { return run(*a); };
+}
+
+#else // built without the renderer (ROOMSCAN_BUILD_RENDER=OFF)
+
+Runner
+addRender(CLI::App& sub)
+{
+  auto inputs = std::make_shared<std::vector<std::string>>();
+  sub.allow_extras();
+  sub.add_option("inputs", *inputs, "PCD files");
+  return []() -> int {
+    throw IOError("this roomscan was built without the renderer; configure with -DROOMSCAN_BUILD_RENDER=ON");
+  };
+}
+
+#endif
+
+} // namespace roomscan::apps

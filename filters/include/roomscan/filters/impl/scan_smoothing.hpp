@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Template body of ScanSmoothing: adapts a PCL cloud to the scan-line core smoothScanLine().
+#pragma once
+
+#include <roomscan/filters/scan_smoothing.h>
+#include <roomscan/point_types.h>
+
+#include <pcl/console/print.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <type_traits>
+
+namespace roomscan {
+
+template<typename PointT>
+ScanSmoothing<PointT>::ScanSmoothing(const Params& params)
+{
+  filter_name_ = "ScanSmoothing";
+  setParams(params);
+}
+
+template<typename PointT>
+void
+ScanSmoothing<PointT>::setParams(const Params& params)
+{
+  params.validate();
+  params_ = params;
+}
+
+template<typename PointT>
+void
+ScanSmoothing<PointT>::setWindowSize(int window_size)
+{
+  Params p = params_;
+  p.window_size = window_size;
+  setParams(p);
+}
+
+template<typename PointT>
+void
+ScanSmoothing<PointT>::setMaxRangeJump(float max_range_jump)
+{
+  Params p = params_;
+  p.max_range_jump = max_range_jump;
+  setParams(p);
+}
+
+template<typename PointT>
+void
+ScanSmoothing<PointT>::setRelativeRangeJump(float relative_range_jump)
+{
+  Params p = params_;
+  p.relative_range_jump = relative_range_jump;
+  setParams(p);
+}
+
+template<typename PointT>
+void
+ScanSmoothing<PointT>::setMirrorOffset(float mirror_offset)
+{
+  Params p = params_;
+  p.mirror_offset = mirror_offset;
+  setParams(p);
+}
+
+template<typename PointT>
+bool
+ScanSmoothing<PointT>::hasScanLines() const
+{
+  const PointCloud& in = *input_;
+  if (in.height > 1 || params_.single_row_is_scan_line)
+    return true;
+  if constexpr (std::is_same_v<PointT, PointScan>) {
+    bool one_line = true;
+    for (const auto& p : in.points)
+      one_line = one_line && p.line == in.points.front().line;
+    if (one_line)
+      return true;
+    PCL_ERROR("[roomscan::ScanSmoothing::applyFilter] input is unorganized (%u x 1) and holds several scan lines; "
+              "organize it (width = beams, height = lines) before smoothing\n",
+              in.width);
+  } else {
+    PCL_ERROR("[roomscan::ScanSmoothing::applyFilter] input is unorganized (%u x 1): it has no scan lines to "
+              "smooth along (need width = beams, height = lines; or set single_row_is_scan_line)\n",
+              in.width);
+  }
+  return false;
+}
+
+template<typename PointT>
+void
+ScanSmoothing<PointT>::applyFilter(PointCloud& output)
+{
+  const PointCloud& in = *input_;
+  if (in.empty()) {
+    PCL_WARN("[roomscan::ScanSmoothing::applyFilter] input cloud is empty\n");
+    output.clear();
+    output.is_dense = true;
+    return;
+  }
+  if (!hasScanLines()) {
+    output.clear();
+    output.is_dense = true;
+    return;
+  }
+
+  output = in; // keeps width, height, is_dense and every field; x, y, z (and range) are overwritten below
+  const std::size_t n = in.size();
+  const bool all = this->fake_indices_; // no setIndices(): every point takes part
+  if (!all) {
+    active_.assign(n, 0);
+    for (const auto i : *indices_)
+      if (i >= 0 && static_cast<std::size_t>(i) < n)
+        active_[static_cast<std::size_t>(i)] = 1;
+  }
+
+  const Eigen::Vector3f origin = in.sensor_origin_.template head<3>();
+  const Eigen::Matrix3f rotation = in.sensor_orientation_.toRotationMatrix();
+  const float mirror_offset = params_.mirror_offset;
+  const bool mirror_centre = std::is_same_v<PointT, PointScan> && mirror_offset != 0.0f;
+  // v > 0 and finite; false for NaN.
+  const auto positive = [](float v) { return v > 0.0f && v <= std::numeric_limits<float>::max(); };
+
+  // Line by line in structure-of-arrays buffers: they stay in the L1 cache and the loops vectorize.
+  const std::size_t width = in.height > 1 ? in.width : n;
+  auto& b = line_;
+  b.resize(width);
+  for (std::size_t row = 0; row < n; row += width) {
+    const PointT* p = &in[row];
+    for (std::size_t c = 0; c < width; ++c) {
+      b.ray_x[c] = p[c].x;
+      b.ray_y[c] = p[c].y;
+      b.ray_z[c] = p[c].z;
+    }
+    // Ray start: the mirror centre origin + rotation * R(tilt) * (0, 0, mirror_offset) (TILT_UNIT.md), or the
+    // sensor origin.
+    if constexpr (std::is_same_v<PointT, PointScan>) {
+      for (std::size_t c = 0; c < width; ++c) {
+        b.range[c] = p[c].range;
+        b.tilt[c] = p[c].tilt;
+      }
+      if (mirror_centre) {
+        detail::sinCosTilts(b.tilt.data(), width, b.sin_tilt.data(), b.cos_tilt.data());
+        for (std::size_t c = 0; c < width; ++c) {
+          const float cx = -mirror_offset * b.sin_tilt[c], cz = mirror_offset * b.cos_tilt[c];
+          b.ray_x[c] -= origin.x() + rotation(0, 0) * cx + rotation(0, 2) * cz;
+          b.ray_y[c] -= origin.y() + rotation(1, 0) * cx + rotation(1, 2) * cz;
+          b.ray_z[c] -= origin.z() + rotation(2, 0) * cx + rotation(2, 2) * cz;
+        }
+      }
+    }
+    if (!mirror_centre)
+      for (std::size_t c = 0; c < width; ++c) {
+        b.ray_x[c] -= origin.x();
+        b.ray_y[c] -= origin.y();
+        b.ray_z[c] -= origin.z();
+      }
+    for (std::size_t c = 0; c < width; ++c)
+      b.length[c] = std::sqrt(b.ray_x[c] * b.ray_x[c] + b.ray_y[c] * b.ray_y[c] + b.ray_z[c] * b.ray_z[c]);
+    // A point takes part when its ray has a length (not NaN: no return or no tilt; not 0: no direction) and,
+    // for PointScan, a positive finite stored range.
+    for (std::size_t c = 0; c < width; ++c) {
+      const bool ray_ok = positive(b.length[c]);
+      if constexpr (std::is_same_v<PointT, PointScan>)
+        b.range[c] = ray_ok ? b.range[c] : std::numeric_limits<float>::quiet_NaN();
+      else
+        b.range[c] = ray_ok ? b.length[c] : std::numeric_limits<float>::quiet_NaN();
+    }
+    for (std::size_t c = 0; c < width; ++c)
+      if (!positive(b.range[c]) || (!all && !active_[row + c]))
+        b.range[c] = std::numeric_limits<float>::quiet_NaN();
+
+    smoothScanLine(b.range.data(), width, params_, b.smoothed.data());
+
+    // Move along the ray: p += (p - start) * (new - old) / |p - start|; a zero or NaN factor leaves p alone.
+    for (std::size_t c = 0; c < width; ++c)
+      b.length[c] = (b.smoothed[c] - b.range[c]) / b.length[c];
+    PointT* q = &output[row];
+    for (std::size_t c = 0; c < width; ++c) {
+      const float k = b.length[c];
+      if (!(std::abs(k) > 0.0f))
+        continue;
+      q[c].x += b.ray_x[c] * k;
+      q[c].y += b.ray_y[c] * k;
+      q[c].z += b.ray_z[c] * k;
+      if constexpr (std::is_same_v<PointT, PointScan>)
+        q[c].range = b.smoothed[c];
+    }
+  }
+}
+
+} // namespace roomscan
+
+#define ROOMSCAN_INSTANTIATE_ScanSmoothing(T) template class roomscan::ScanSmoothing<T>;

@@ -1,0 +1,137 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// GridPlaneSegmentation: the seed paper's grid-based plane extraction as a PCL segmentation class.
+#pragma once
+
+#include <roomscan/plane.h>
+#include <roomscan/segmentation/grid_plane_core.h>
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/PointIndices.h>
+#include <pcl/pcl_base.h>
+
+#include <memory>
+#include <vector>
+
+namespace roomscan {
+
+/** \brief Extracts the planes of a point cloud by grid-based segmentation (Wettach & Berns, after
+  * Weingarten et al., ICAR 2003): cubic cells, a RANSAC plane per cell refitted by PCA, region growing across
+  * the 26-neighbourhood, removal of small regions, refinement of the border points, merging of coplanar
+  * regions whose gap the sensor could not see, and planes clipped by their points' bounding rectangle.
+  *
+  * Works on organized or unorganized clouds with NaN points; honours setIndices(). Coordinates are centred
+  * on the cloud's mean before accumulating (moments in double), so clouds far from the origin work.
+  * Normals point towards the cloud's sensor_origin_.
+  *
+  * Threading: segment() and extract() run on the calling thread plus setNumberOfThreads() OpenMP workers;
+  * the result is identical for every thread count. One object must not be used from two threads at once.
+  *
+  * \code
+  * roomscan::GridPlaneSegmentation<pcl::PointXYZ> seg;
+  * seg.setInputCloud(cloud);
+  * std::vector<pcl::ModelCoefficients> coefficients;
+  * std::vector<pcl::PointIndices> inliers;
+  * seg.segment(coefficients, inliers);
+  * \endcode
+  */
+template <typename PointT>
+class GridPlaneSegmentation : public pcl::PCLBase<PointT>
+{
+public:
+  using Ptr = std::shared_ptr<GridPlaneSegmentation<PointT>>;
+  using ConstPtr = std::shared_ptr<const GridPlaneSegmentation<PointT>>;
+  using Params = GridPlaneParams;
+
+  GridPlaneSegmentation() = default;
+
+  /** \brief Sets all parameters. \throws std::invalid_argument (Params::validate) */
+  void
+  setParams(const Params& params)
+  {
+    params.validate();
+    params_ = params;
+  }
+  const Params&
+  getParams() const
+  {
+    return params_;
+  }
+
+  void setCellSize(float v) { set(&Params::cell_size, v); }                 ///< [m]
+  float getCellSize() const { return params_.cell_size; }                   ///< [m]
+  void setMinPointsPerCell(int v) { set(&Params::min_points_per_cell, v); }
+  int getMinPointsPerCell() const { return params_.min_points_per_cell; }
+  void setRansacIterations(int v) { set(&Params::ransac_iterations, v); }
+  int getRansacIterations() const { return params_.ransac_iterations; }
+  void setInlierDistance(float v) { set(&Params::inlier_distance, v); }     ///< [m]
+  float getInlierDistance() const { return params_.inlier_distance; }       ///< [m]
+  void setMergeAngle(float deg) { set(&Params::merge_angle_deg, deg); }     ///< [deg]
+  float getMergeAngle() const { return params_.merge_angle_deg; }           ///< [deg]
+  void setMergeDistance(float v) { set(&Params::merge_distance, v); }       ///< [m]
+  float getMergeDistance() const { return params_.merge_distance; }         ///< [m]
+  void setMinCells(int v) { set(&Params::min_cells, v); }
+  int getMinCells() const { return params_.min_cells; }
+  void setRefine(bool v) { set(&Params::refine, v); }
+  bool getRefine() const { return params_.refine; }
+  void setVisibilityMerge(bool v) { set(&Params::visibility_merge, v); }
+  bool getVisibilityMerge() const { return params_.visibility_merge; }
+  void setOutline(OutlineType v) { set(&Params::outline, v); }
+  OutlineType getOutline() const { return params_.outline; }
+  void setScore(RansacScore v) { set(&Params::score, v); }
+  RansacScore getScore() const { return params_.score; }
+  /** \brief Seed of the per-cell random streams: same seed, same planes. */
+  void setSeed(std::uint64_t v) { set(&Params::seed, v); }
+  std::uint64_t getSeed() const { return params_.seed; }
+  /** \brief Worker threads, 0 = all cores. */
+  void setNumberOfThreads(int v) { set(&Params::threads, v); }
+  int getNumberOfThreads() const { return params_.threads; }
+
+  /** \brief PCL's form: one (a, b, c, d) with a x + b y + c z + d = 0 and one inlier list per plane,
+    * largest plane first. Empty when nothing is found (PCL_WARN says why).
+    */
+  void
+  segment(std::vector<pcl::ModelCoefficients>& coefficients, std::vector<pcl::PointIndices>& inliers);
+
+  /** \brief The rich form: roomscan::Plane with centroid, eigenvalues, support cells, rectangle, outline. */
+  void
+  extract(std::vector<Plane>& planes);
+
+  /** \brief Time per stage of the last run [ms]. */
+  const GridPlaneTiming&
+  getTiming() const
+  {
+    return timing_;
+  }
+  /** \brief Statistics of the last run. */
+  const GridPlaneStats&
+  getStats() const
+  {
+    return stats_;
+  }
+
+protected:
+  using pcl::PCLBase<PointT>::input_;
+  using pcl::PCLBase<PointT>::indices_;
+  using pcl::PCLBase<PointT>::initCompute;
+  using pcl::PCLBase<PointT>::deinitCompute;
+
+private:
+  template <typename T>
+  void
+  set(T Params::*field, T value)
+  {
+    Params p = params_;
+    p.*field = value;
+    setParams(p);
+  }
+
+  Params params_;
+  GridPlaneTiming timing_;
+  GridPlaneStats stats_;
+};
+
+}  // namespace roomscan
+
+#ifdef PCL_NO_PRECOMPILE
+#include <roomscan/segmentation/impl/grid_plane_segmentation.hpp>
+#endif

@@ -1,0 +1,907 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Grid-based plane extraction: grid -> cell RANSAC -> PCA -> region growing -> small-region removal ->
+// refinement -> visibility merge of coplanar regions -> planes with outlines.
+#include <roomscan/segmentation/grid_plane_core.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <pcl/console/print.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace roomscan {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double
+msSince(Clock::time_point t0)
+{
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+[[noreturn]] void
+invalid(const char* field, double value, const char* valid)
+{
+  std::ostringstream s;
+  s << "roomscan::GridPlaneSegmentation::Params::" << field << " = " << value << " is invalid: " << valid;
+  throw std::invalid_argument(s.str());
+}
+
+// --- grid keys ---------------------------------------------------------------------------------------
+constexpr int kKeyBits = 21;
+constexpr std::int64_t kKeyBias = std::int64_t(1) << (kKeyBits - 1);
+
+inline std::uint64_t
+packKey(std::int64_t x, std::int64_t y, std::int64_t z)
+{
+  return (static_cast<std::uint64_t>(x + kKeyBias) << (2 * kKeyBits)) |
+         (static_cast<std::uint64_t>(y + kKeyBias) << kKeyBits) | static_cast<std::uint64_t>(z + kKeyBias);
+}
+
+inline Eigen::Vector3i
+unpackKey(std::uint64_t k)
+{
+  const std::uint64_t m = (std::uint64_t(1) << kKeyBits) - 1;
+  return {static_cast<int>(static_cast<std::int64_t>((k >> (2 * kKeyBits)) & m) - kKeyBias),
+          static_cast<int>(static_cast<std::int64_t>((k >> kKeyBits) & m) - kKeyBias),
+          static_cast<int>(static_cast<std::int64_t>(k & m) - kKeyBias)};
+}
+
+inline std::uint64_t
+mix64(std::uint64_t z)
+{
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+/** Open-addressing hash map from cell key to cell index (linear probing, power-of-two capacity). */
+class CellMap
+{
+public:
+  explicit CellMap(std::size_t expected)
+  {
+    std::size_t cap = 64;
+    while (cap < 2 * expected)
+      cap <<= 1;
+    keys_.assign(cap, kEmpty);
+    vals_.assign(cap, -1);
+    mask_ = cap - 1;
+  }
+  /** Index of key, inserting next_index when absent. */
+  int
+  findOrInsert(std::uint64_t key, int next_index)
+  {
+    if (2 * (size_ + 1) > keys_.size())
+      grow();
+    std::size_t h = mix64(key) & mask_;
+    while (true) {
+      if (keys_[h] == key)
+        return vals_[h];
+      if (keys_[h] == kEmpty) {
+        keys_[h] = key;
+        vals_[h] = next_index;
+        ++size_;
+        return next_index;
+      }
+      h = (h + 1) & mask_;
+    }
+  }
+  int
+  find(std::uint64_t key) const
+  {
+    std::size_t h = mix64(key) & mask_;
+    while (true) {
+      if (keys_[h] == key)
+        return vals_[h];
+      if (keys_[h] == kEmpty)
+        return -1;
+      h = (h + 1) & mask_;
+    }
+  }
+
+private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
+  void
+  grow()
+  {
+    std::vector<std::uint64_t> k = std::move(keys_);
+    std::vector<int> v = std::move(vals_);
+    keys_.assign(k.size() * 2, kEmpty);
+    vals_.assign(k.size() * 2, -1);
+    mask_ = keys_.size() - 1;
+    size_ = 0;
+    for (std::size_t i = 0; i < k.size(); ++i)
+      if (k[i] != kEmpty)
+        findOrInsert(k[i], v[i]);
+  }
+  std::vector<std::uint64_t> keys_;
+  std::vector<int> vals_;
+  std::size_t mask_ = 0, size_ = 0;
+};
+
+// --- moments and PCA ------------------------------------------------------------------------------------
+/** First and second moments of a point set, accumulated in double. */
+struct Moments
+{
+  double n = 0;
+  Eigen::Vector3d s = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d ss = Eigen::Matrix3d::Zero();
+  void
+  add(const Eigen::Vector3f& p)
+  {
+    const Eigen::Vector3d q = p.cast<double>();
+    n += 1;
+    s += q;
+    ss.noalias() += q * q.transpose();
+  }
+  void
+  add(const Moments& o)
+  {
+    n += o.n;
+    s += o.s;
+    ss += o.ss;
+  }
+};
+
+struct PlaneFit
+{
+  bool ok = false;
+  Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();
+  float d = 0;
+  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+  Eigen::Vector3f eigenvalues = Eigen::Vector3f::Zero();  // ascending
+  Eigen::Vector3f major = Eigen::Vector3f::UnitX();
+};
+
+PlaneFit
+fitPca(const Moments& m)
+{
+  PlaneFit f;
+  if (m.n < 3)
+    return f;
+  const Eigen::Vector3d mean = m.s / m.n;
+  const Eigen::Matrix3d cov = m.ss / m.n - mean * mean.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(cov);
+  const Eigen::Vector3d ev = es.eigenvalues().cwiseMax(0.0);
+  // Degenerate (collinear or coincident points): the second eigenvalue vanishes.
+  if (!(ev[1] > 1e-12 * std::max(1.0, ev[2])) || !es.eigenvectors().allFinite())
+    return f;
+  f.ok = true;
+  f.normal = es.eigenvectors().col(0).normalized().cast<float>();
+  f.major = es.eigenvectors().col(2).normalized().cast<float>();
+  f.centroid = mean.cast<float>();
+  f.d = f.normal.dot(f.centroid);
+  f.eigenvalues = ev.cast<float>();
+  return f;
+}
+
+// --- per-cell RANSAC ----------------------------------------------------------------------------------
+struct CellResult
+{
+  PlaneFit fit;
+  int inliers = 0;
+};
+
+CellResult
+fitCell(const Eigen::Vector3f* pts, int n, const GridPlaneParams& p, std::uint64_t stream)
+{
+  CellResult r;
+  std::uint64_t state = stream;
+  auto next = [&state]() {
+    state += 0x9E3779B97F4A7C15ULL;
+    return mix64(state);
+  };
+  const float t = p.inlier_distance, t2 = t * t;
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector3f best_n = Eigen::Vector3f::Zero();
+  float best_d = 0;
+  int iterations = p.ransac_iterations, done = 0, attempts = 0;
+  const int max_attempts = 3 * p.ransac_iterations + 16;
+  const double log_fail = p.ransac_confidence > 0 ? std::log(1.0 - std::min(p.ransac_confidence, 0.999999)) : 0.0;
+  while (done < iterations && attempts < max_attempts) {
+    ++attempts;
+    const int i0 = static_cast<int>(next() % n), i1 = static_cast<int>(next() % n), i2 = static_cast<int>(next() % n);
+    if (i0 == i1 || i1 == i2 || i0 == i2)
+      continue;
+    const Eigen::Vector3f e1 = pts[i1] - pts[i0], e2 = pts[i2] - pts[i0];
+    Eigen::Vector3f nrm = e1.cross(e2);
+    const float len = nrm.norm();
+    // Collinear or duplicate samples: the triangle must have a real area relative to its edges.
+    if (!(len > 1e-3f * std::max(e1.squaredNorm(), e2.squaredNorm())) || !(len > 1e-12f))
+      continue;
+    ++done;
+    nrm /= len;
+    const float dd = nrm.dot(pts[i0]);
+    double score = 0;
+    int inl = 0;
+    if (p.score == RansacScore::msac) {
+      for (int i = 0; i < n; ++i) {
+        const float e = nrm.dot(pts[i]) - dd;
+        const float e2s = e * e;
+        score += e2s < t2 ? e2s : t2;
+        inl += e2s < t2;
+      }
+    } else {
+      for (int i = 0; i < n; ++i) {
+        const float e = std::abs(nrm.dot(pts[i]) - dd);
+        score += e;
+        inl += e < t;
+      }
+    }
+    if (score < best) {
+      best = score;
+      best_n = nrm;
+      best_d = dd;
+      if (p.ransac_confidence > 0) {
+        const double w = static_cast<double>(inl) / n;
+        const double w3 = w * w * w;
+        if (w3 >= 1.0 - 1e-12) {
+          iterations = done;
+        } else if (w3 > 0) {
+          const double need = log_fail / std::log(1.0 - w3);
+          if (need < iterations)
+            iterations = std::max(1, static_cast<int>(std::ceil(need)));
+        }
+      }
+    }
+  }
+  if (done == 0)
+    return r;  // every sample degenerate: collinear or duplicate points
+  Moments m;
+  for (int i = 0; i < n; ++i)
+    if (std::abs(best_n.dot(pts[i]) - best_d) < t)
+      m.add(pts[i]);
+  r.inliers = static_cast<int>(m.n);
+  if (r.inliers < 3)
+    return r;
+  r.fit = fitPca(m);
+  return r;
+}
+
+// --- 2D helpers ------------------------------------------------------------------------------------------
+float
+cross2(const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b)
+{
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+/** q inside the counter-clockwise convex polygon by at least margin (a negative margin grows the polygon). */
+bool
+insideConvex(const std::vector<Eigen::Vector2f>& hull, const Eigen::Vector2f& q, float margin)
+{
+  if (hull.size() < 3)
+    return false;
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2f& a = hull[i];
+    const Eigen::Vector2f& b = hull[(i + 1) % hull.size()];
+    if (cross2(a, b, q) < margin * (b - a).norm())
+      return false;
+  }
+  return true;
+}
+
+/** Boundary of the largest 4-connected set of occupied cells of a 2D grid, as a polygon of cell corners. */
+std::vector<Eigen::Vector2f>
+cellOutline(const std::vector<Eigen::Vector2f>& pts, float res)
+{
+  if (pts.empty())
+    return {};
+  Eigen::Vector2f lo = pts[0], hi = pts[0];
+  for (const auto& q : pts) {
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  const int W = static_cast<int>((hi.x() - lo.x()) / res) + 1, H = static_cast<int>((hi.y() - lo.y()) / res) + 1;
+  if (static_cast<long long>(W) * H > 4000000)
+    return {};
+  std::vector<int> grid(static_cast<std::size_t>(W) * H, 0);
+  for (const auto& q : pts) {
+    const int x = std::min(W - 1, static_cast<int>((q.x() - lo.x()) / res));
+    const int y = std::min(H - 1, static_cast<int>((q.y() - lo.y()) / res));
+    grid[static_cast<std::size_t>(y) * W + x] = 1;
+  }
+  // Largest 4-connected component.
+  std::vector<int> comp(grid.size(), -1);
+  int best = -1;
+  std::size_t best_size = 0;
+  std::vector<int> stack;
+  for (int start = 0, c = 0; start < W * H; ++start) {
+    if (!grid[start] || comp[start] >= 0)
+      continue;
+    std::size_t size = 0;
+    stack.assign(1, start);
+    comp[start] = c;
+    while (!stack.empty()) {
+      const int k = stack.back();
+      stack.pop_back();
+      ++size;
+      const int x = k % W, y = k / W;
+      const int nb[4] = {x > 0 ? k - 1 : -1, x + 1 < W ? k + 1 : -1, y > 0 ? k - W : -1, y + 1 < H ? k + W : -1};
+      for (int j : nb)
+        if (j >= 0 && grid[j] && comp[j] < 0) {
+          comp[j] = c;
+          stack.push_back(j);
+        }
+    }
+    if (size > best_size) {
+      best_size = size;
+      best = c;
+    }
+    ++c;
+  }
+  auto occ = [&](int x, int y) { return x >= 0 && y >= 0 && x < W && y < H && comp[y * W + x] == best; };
+  // Directed boundary edges, counter-clockwise around the component, keyed by their start corner.
+  std::multimap<std::pair<int, int>, std::pair<int, int>> edges;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      if (!occ(x, y))
+        continue;
+      if (!occ(x, y - 1))
+        edges.insert({{x, y}, {x + 1, y}});
+      if (!occ(x + 1, y))
+        edges.insert({{x + 1, y}, {x + 1, y + 1}});
+      if (!occ(x, y + 1))
+        edges.insert({{x + 1, y + 1}, {x, y + 1}});
+      if (!occ(x - 1, y))
+        edges.insert({{x, y + 1}, {x, y}});
+    }
+  // Chain the loop starting at the lowest corner (on the outer boundary).
+  std::vector<std::pair<int, int>> loop;
+  auto it = edges.begin();
+  const std::pair<int, int> first = it->first;
+  std::pair<int, int> cur = first;
+  while (true) {
+    auto e = edges.find(cur);
+    if (e == edges.end())
+      break;
+    loop.push_back(cur);
+    cur = e->second;
+    edges.erase(e);
+    if (cur == first)
+      break;
+  }
+  std::vector<Eigen::Vector2f> poly;
+  const std::size_t n = loop.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& a = loop[(i + n - 1) % n];
+    const auto& b = loop[i];
+    const auto& c = loop[(i + 1) % n];
+    if ((b.first - a.first) * (c.second - b.second) - (b.second - a.second) * (c.first - b.first) != 0)
+      poly.emplace_back(lo.x() + b.first * res, lo.y() + b.second * res);  // keep corners only
+  }
+  return poly;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2f>
+convexHull2D(std::vector<Eigen::Vector2f> pts)
+{
+  std::sort(pts.begin(), pts.end(),
+            [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+  if (pts.size() < 3)
+    return pts;
+  std::vector<Eigen::Vector2f> h(2 * pts.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && cross2(h[k - 2], h[k - 1], pts[i]) <= 0)
+      --k;
+    h[k++] = pts[i];
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross2(h[k - 2], h[k - 1], pts[i - 1]) <= 0)
+      --k;
+    h[k++] = pts[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+void
+GridPlaneParams::validate() const
+{
+  if (!(cell_size > 0) || !std::isfinite(cell_size))
+    invalid("cell_size", cell_size, "must be > 0 m");
+  if (min_points_per_cell < 3)
+    invalid("min_points_per_cell", min_points_per_cell, "must be >= 3");
+  if (ransac_iterations < 1)
+    invalid("ransac_iterations", ransac_iterations, "must be >= 1");
+  if (!(inlier_distance > 0) || !std::isfinite(inlier_distance))
+    invalid("inlier_distance", inlier_distance, "must be > 0 m");
+  if (!(merge_angle_deg > 0 && merge_angle_deg < 90))
+    invalid("merge_angle_deg", merge_angle_deg, "must lie in (0, 90) deg");
+  if (!(merge_distance > 0) || !std::isfinite(merge_distance))
+    invalid("merge_distance", merge_distance, "must be > 0 m");
+  if (min_cells < 1)
+    invalid("min_cells", min_cells, "must be >= 1");
+  if (!(ransac_confidence >= 0 && ransac_confidence < 1))
+    invalid("ransac_confidence", ransac_confidence, "must lie in [0, 1)");
+  if (!(see_through_ratio > 0 && see_through_ratio <= 1))
+    invalid("see_through_ratio", see_through_ratio, "must lie in (0, 1]");
+  if (threads < 0)
+    invalid("threads", threads, "must be >= 0 (0 = all cores)");
+}
+
+std::string
+toString(RansacScore s)
+{
+  return s == RansacScore::msac ? "msac" : "distance_sum";
+}
+
+std::string
+toString(OutlineType o)
+{
+  return o == OutlineType::bbox ? "bbox" : o == OutlineType::cells ? "cells" : "hull";
+}
+
+OutlineType
+outlineTypeFromString(const std::string& s)
+{
+  if (s == "bbox")
+    return OutlineType::bbox;
+  if (s == "cells")
+    return OutlineType::cells;
+  if (s == "hull")
+    return OutlineType::hull;
+  throw std::invalid_argument("outline '" + s + "' is unknown (valid: bbox, cells, hull)");
+}
+
+void
+extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& viewpoint,
+                  const GridPlaneParams& p, std::vector<Plane>& planes, GridPlaneTiming* timing,
+                  GridPlaneStats* stats)
+{
+  const auto t_start = Clock::now();
+  GridPlaneTiming tm;
+  GridPlaneStats st;
+  planes.clear();
+  const int N = static_cast<int>(points.size());
+  st.points = points.size();
+#ifdef _OPENMP
+  const int threads = p.threads > 0 ? p.threads : omp_get_max_threads();
+#endif
+
+  // 1. Grid: cell of every point, points grouped by cell (counting sort).
+  auto t0 = Clock::now();
+  const float inv = 1.0f / p.cell_size;
+  CellMap map(static_cast<std::size_t>(N / 8 + 16));
+  std::vector<int> cell_of(N);
+  std::vector<std::uint64_t> cell_key;
+  for (int i = 0; i < N; ++i) {
+    const Eigen::Vector3f& q = points[i];
+    const std::int64_t x = static_cast<std::int64_t>(std::floor(q.x() * inv));
+    const std::int64_t y = static_cast<std::int64_t>(std::floor(q.y() * inv));
+    const std::int64_t z = static_cast<std::int64_t>(std::floor(q.z() * inv));
+    if (std::abs(x) >= kKeyBias || std::abs(y) >= kKeyBias || std::abs(z) >= kKeyBias) {
+      cell_of[i] = -1;  // farther than 2^20 cells from the reference point: ignored
+      continue;
+    }
+    const std::uint64_t key = packKey(x, y, z);
+    const int c = map.findOrInsert(key, static_cast<int>(cell_key.size()));
+    if (c == static_cast<int>(cell_key.size()))
+      cell_key.push_back(key);
+    cell_of[i] = c;
+  }
+  const int C = static_cast<int>(cell_key.size());
+  st.cells = C;
+  std::vector<int> start(C + 1, 0);
+  for (int i = 0; i < N; ++i)
+    if (cell_of[i] >= 0)
+      ++start[cell_of[i] + 1];
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  std::vector<int> order(start[C]);
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int i = 0; i < N; ++i)
+      if (cell_of[i] >= 0)
+        order[fill[cell_of[i]]++] = i;
+  }
+  std::vector<Eigen::Vector3f> sorted(order.size());  // points in cell order, for locality
+  for (std::size_t k = 0; k < order.size(); ++k)
+    sorted[k] = points[order[k]];
+  tm.grid = msSince(t0);
+
+  // 2. RANSAC + PCA per cell, in parallel; each cell draws from its own stream (seed, key).
+  t0 = Clock::now();
+  std::vector<CellResult> cells(C);
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+  for (int c = 0; c < C; ++c) {
+    const int n = start[c + 1] - start[c];
+    if (n < p.min_points_per_cell)
+      continue;
+    cells[c] = fitCell(sorted.data() + start[c], n, p, mix64(p.seed ^ mix64(cell_key[c] + 0x632BE59BD9B4E019ULL)));
+  }
+  for (const auto& c : cells)
+    st.planar_cells += c.fit.ok ? 1 : 0;
+  tm.ransac = msSince(t0);
+
+  // 3. Region growing over the 26-neighbourhood, seeds in order of planarity.
+  t0 = Clock::now();
+  const float cos_merge = std::cos(p.merge_angle_deg * static_cast<float>(M_PI) / 180.0f);
+  std::vector<int> seeds;
+  for (int c = 0; c < C; ++c)
+    if (cells[c].fit.ok)
+      seeds.push_back(c);
+  auto curvature = [&](int c) {
+    const auto& e = cells[c].fit.eigenvalues;
+    return e[0] / std::max(1e-20f, e.sum());
+  };
+  std::sort(seeds.begin(), seeds.end(), [&](int a, int b) {
+    const float ca = curvature(a), cb = curvature(b);
+    return ca < cb || (ca == cb && cell_key[a] < cell_key[b]);
+  });
+  std::vector<int> region_of(C, -1);
+  std::vector<std::vector<int>> region_cells;
+  std::vector<int> queue;
+  for (int s : seeds) {
+    if (region_of[s] >= 0)
+      continue;
+    const int r = static_cast<int>(region_cells.size());
+    region_cells.emplace_back();
+    PlaneFit plane = cells[s].fit;
+    // The growing region's plane is refitted from its cells' centroids (weighted by inlier count): cheap,
+    // and enough to keep a long region from drifting along a slowly curving surface.
+    Moments m;
+    auto addCell = [&](int c) {
+      region_of[c] = r;
+      region_cells[r].push_back(c);
+      const double w = cells[c].inliers;
+      const Eigen::Vector3d cen = cells[c].fit.centroid.cast<double>();
+      m.n += w;
+      m.s += w * cen;
+      m.ss.noalias() += w * cen * cen.transpose();
+    };
+    addCell(s);
+    queue.assign(1, s);
+    std::size_t refit_at = 4;
+    for (std::size_t qi = 0; qi < queue.size(); ++qi) {
+      const Eigen::Vector3i k = unpackKey(cell_key[queue[qi]]);
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            if (!dx && !dy && !dz)
+              continue;
+            const int nb = map.find(packKey(k.x() + dx, k.y() + dy, k.z() + dz));
+            if (nb < 0 || region_of[nb] >= 0 || !cells[nb].fit.ok)
+              continue;
+            const PlaneFit& f = cells[nb].fit;
+            if (std::abs(f.normal.dot(plane.normal)) < cos_merge ||
+                std::abs(plane.normal.dot(f.centroid) - plane.d) > p.merge_distance)
+              continue;
+            addCell(nb);
+            queue.push_back(nb);
+          }
+      if (region_cells[r].size() >= refit_at) {
+        // Refit the region plane from its cells' centroids once it has grown enough (and is not a line).
+        const PlaneFit g = fitPca(m);
+        if (g.ok && std::abs(g.normal.dot(plane.normal)) > cos_merge)
+          plane = g;
+        refit_at = region_cells[r].size() * 2;
+      }
+    }
+  }
+  st.regions = region_cells.size();
+  tm.grow = msSince(t0);
+
+  // Small regions are removed only after the visibility merge (step 6): a wall seen in pieces around a
+  // cupboard may consist of pieces that are each smaller than min_cells.
+  t0 = Clock::now();
+  const int R = static_cast<int>(region_cells.size());
+  // Region planes from the inliers of their cells (PCA over all their points).
+  std::vector<PlaneFit> rplane(R);
+  for (int i = 0; i < R; ++i) {
+    Moments m;
+    for (int c : region_cells[i]) {
+      const PlaneFit& f = cells[c].fit;
+      for (int k = start[c]; k < start[c + 1]; ++k)
+        if (std::abs(f.normal.dot(sorted[k]) - f.d) < p.inlier_distance)
+          m.add(sorted[k]);
+    }
+    rplane[i] = fitPca(m);
+  }
+
+  // 5. Refinement: each point of a region cell or of a cell bordering a region goes to the nearest plane
+  //    among the regions of its cell and its neighbours, when within inlier_distance. Without refinement a
+  //    point belongs to its cell's region when it is an inlier of the cell's plane.
+  std::vector<int> label(N, -1);
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+  for (int c = 0; c < C; ++c) {
+    int cand[27];
+    int nc = 0;
+    if (p.refine) {
+      const Eigen::Vector3i k = unpackKey(cell_key[c]);
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int nb = (dx || dy || dz) ? map.find(packKey(k.x() + dx, k.y() + dy, k.z() + dz)) : c;
+            if (nb < 0 || region_of[nb] < 0 || !rplane[region_of[nb]].ok)
+              continue;
+            const int r = region_of[nb];
+            if (std::find(cand, cand + nc, r) == cand + nc)
+              cand[nc++] = r;
+          }
+      std::sort(cand, cand + nc);
+      for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
+        float best = p.inlier_distance;
+        int who = -1;
+        for (int j = 0; j < nc; ++j) {
+          const float e = std::abs(rplane[cand[j]].normal.dot(sorted[k2]) - rplane[cand[j]].d);
+          if (e < best) {
+            best = e;
+            who = cand[j];
+          }
+        }
+        label[order[k2]] = who;
+      }
+    } else if (region_of[c] >= 0) {
+      const PlaneFit& f = cells[c].fit;
+      for (int k2 = start[c]; k2 < start[c + 1]; ++k2)
+        if (std::abs(f.normal.dot(sorted[k2]) - f.d) < p.inlier_distance)
+          label[order[k2]] = region_of[c];
+    }
+  }
+  // Per region: moments of its points, and its point samples per cell (centroids) for the visibility test.
+  // A region's support: the cells in which it holds at least half a cell's minimum of points after the
+  // refinement (a spurious plane through a room corner keeps few points once its neighbours claim theirs).
+  std::vector<Moments> rm(R);
+  std::vector<std::vector<Eigen::Vector3f>> rsamples(R);
+  std::vector<std::vector<int>> rsupport(R);
+  const double min_support = std::max(3, p.min_points_per_cell / 2);
+  {
+    std::vector<Moments> local;
+    std::vector<int> touched;
+    local.resize(R);
+    for (int c = 0; c < C; ++c) {
+      touched.clear();
+      for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
+        const int r = label[order[k2]];
+        if (r < 0)
+          continue;
+        if (local[r].n == 0)
+          touched.push_back(r);
+        local[r].add(sorted[k2]);
+      }
+      for (int r : touched) {
+        if (local[r].n >= min_support)
+          rsupport[r].push_back(c);
+        rsamples[r].push_back((local[r].s / local[r].n).cast<float>());
+        rm[r].add(local[r]);
+        local[r] = Moments{};
+      }
+    }
+  }
+  for (int i = 0; i < R; ++i)
+    rplane[i] = fitPca(rm[i]);
+  tm.refine = msSince(t0);
+
+  // 6. Visibility merge of coplanar regions: merge when the gap between them is hidden from the sensor,
+  //    keep apart when the sensor saw through it (rays crossing the gap ended behind the plane).
+  t0 = Clock::now();
+  std::vector<int> parent(R);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](int a) {
+    while (parent[a] != a)
+      a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  if (p.visibility_merge && R > 1) {
+    // Ray samples: the centroid of every occupied cell; every cell is one vote (dense cells near the sensor
+    // must not outvote the rest).
+    std::vector<Eigen::Vector3f> ray_end(C);
+    for (int c = 0; c < C; ++c) {
+      Eigen::Vector3d s = Eigen::Vector3d::Zero();
+      for (int k2 = start[c]; k2 < start[c + 1]; ++k2)
+        s += sorted[k2].cast<double>();
+      ray_end[c] = (s / std::max(1, start[c + 1] - start[c])).cast<float>();
+    }
+    for (int a = 0; a < R; ++a)
+      for (int b = a + 1; b < R; ++b) {
+        if (static_cast<int>(rsupport[a].size() + rsupport[b].size()) < p.min_cells)
+          continue;  // both pieces too small to ever form a plane
+        // Coplanar: the smaller region's centroid lies on the larger one's plane (the small one's own plane is
+        // too uncertain to be extrapolated to the large one's centroid metres away).
+        const bool a_larger = rm[a].n >= rm[b].n;
+        const PlaneFit& A = rplane[a_larger ? a : b];
+        const PlaneFit& B = rplane[a_larger ? b : a];
+        if (!A.ok || !B.ok || std::abs(A.normal.dot(B.normal)) < cos_merge ||
+            std::abs(A.normal.dot(B.centroid) - A.d) > p.merge_distance)
+          continue;
+        Moments both = rm[a];
+        both.add(rm[b]);
+        const PlaneFit P = fitPca(both);
+        if (!P.ok)
+          continue;
+        const Eigen::Vector3f u = P.major, v = P.normal.cross(P.major);
+        auto to2 = [&](const Eigen::Vector3f& x) { return Eigen::Vector2f((x - P.centroid).dot(u), (x - P.centroid).dot(v)); };
+        std::vector<Eigen::Vector2f> sa, sb;
+        for (const auto& x : rsamples[a])
+          sa.push_back(to2(x));
+        for (const auto& x : rsamples[b])
+          sb.push_back(to2(x));
+        std::vector<Eigen::Vector2f> sab = sa;
+        sab.insert(sab.end(), sb.begin(), sb.end());
+        const auto ha = convexHull2D(sa), hb = convexHull2D(sb), hab = convexHull2D(sab);
+        double see = 0, hidden = 0;
+        for (int c = 0; c < C; ++c) {
+          const Eigen::Vector3f dir = ray_end[c] - viewpoint;
+          const float denom = P.normal.dot(dir);
+          if (std::abs(denom) < 1e-6f)
+            continue;
+          const float s = (P.d - P.normal.dot(viewpoint)) / denom;  // the plane is hit at ray_end when s = 1
+          if (s <= 0)
+            continue;
+          const Eigen::Vector2f x = to2(viewpoint + s * dir);
+          // the gap: inside the joint hull but outside both, by half a cell (the hulls are cell-sampled)
+          if (!insideConvex(hab, x, 0.5f * p.cell_size) || insideConvex(ha, x, -0.5f * p.cell_size) ||
+              insideConvex(hb, x, -0.5f * p.cell_size))
+            continue;
+          const float behind = (1.0f - s) * dir.norm();  // > 0: the ray ended behind the plane
+          if (behind > p.inlier_distance)
+            see += 1;
+          else if (behind < -p.inlier_distance)
+            hidden += 1;
+        }
+        const bool apart = see >= 2 && see >= p.see_through_ratio * (see + hidden);
+        PCL_DEBUG("[roomscan::GridPlaneSegmentation] coplanar regions %d (%zu cells) and %d (%zu cells): gap seen "
+                  "through by %.0f cells, hidden by %.0f: %s\n",
+                  a, rsupport[a].size(), b, rsupport[b].size(), see, hidden, apart ? "kept apart" : "merged");
+        if (apart) {
+          ++st.kept_apart;
+          continue;
+        }
+        ++st.visibility_merges;
+        parent[root(b)] = root(a);
+      }
+  }
+  tm.merge = msSince(t0);
+
+  // 7. Planes: merged groups with at least min_cells cells, PCA over their points, oriented to the sensor.
+  std::vector<int> group(R, -1);
+  std::vector<Moments> gm;
+  std::vector<std::vector<int>> gcells;
+  for (int i = 0; i < R; ++i) {
+    const int g0 = root(i);
+    if (group[g0] < 0) {
+      group[g0] = static_cast<int>(gm.size());
+      gm.emplace_back();
+      gcells.emplace_back();
+    }
+    const int g = group[g0];
+    group[i] = g;
+    gm[g].add(rm[i]);
+    gcells[g].insert(gcells[g].end(), rsupport[i].begin(), rsupport[i].end());
+  }
+  const int G = static_cast<int>(gm.size());
+  // Groups with too few cells (step 4 of the paper) get no plane; their points stay unlabelled.
+  std::vector<int> gkeep(G, -1);
+  int kept = 0;
+  for (int g = 0; g < G; ++g)
+    if (static_cast<int>(gcells[g].size()) >= p.min_cells)
+      gkeep[g] = kept++;
+  for (int i = 0; i < R; ++i)
+    group[i] = gkeep[group[i]];
+  for (int g = 0; g < G; ++g)
+    if (gkeep[g] >= 0 && gkeep[g] != g) {
+      gm[gkeep[g]] = gm[g];
+      gcells[gkeep[g]] = std::move(gcells[g]);
+    }
+  gm.resize(kept);
+  gcells.resize(kept);
+  planes.resize(kept);
+  for (int g = 0; g < kept; ++g) {
+    const PlaneFit f = fitPca(gm[g]);
+    Plane& pl = planes[g];
+    pl.normal = f.normal;
+    pl.d = f.d;
+    pl.centroid = f.centroid;
+    pl.eigenvalues = f.eigenvalues;
+    pl.setInPlaneAxes(f.major);
+    for (int c : gcells[g])
+      pl.support_cells.push_back(unpackKey(cell_key[c]));
+  }
+  for (int i = 0; i < N; ++i)
+    if (label[i] >= 0 && group[label[i]] >= 0)
+      planes[group[label[i]]].inliers.push_back(i);
+  // Trimmed refit: drop the points farther than max(3 sigma, inlier_distance / 4) from the plane (sigma from
+  // the median absolute residual) and fit again, so that the rims of thin slabs (the edges of a desk top lie
+  // within inlier_distance of it) and stray border points do not tilt or shift the plane.
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int g = 0; g < kept; ++g) {
+    Plane& pl = planes[g];
+    std::vector<float> r(pl.inliers.size());
+    for (std::size_t k = 0; k < r.size(); ++k)
+      r[k] = pl.distance(points[pl.inliers[k]]);
+    std::vector<float> sorted_r = r;
+    std::nth_element(sorted_r.begin(), sorted_r.begin() + sorted_r.size() / 2, sorted_r.end());
+    const float sigma = 1.4826f * sorted_r[sorted_r.size() / 2];
+    const float thr = std::max(3.0f * sigma, 0.25f * p.inlier_distance);
+    if (thr >= p.inlier_distance)
+      continue;
+    Moments m;
+    std::size_t n_kept = 0;
+    for (std::size_t k = 0; k < r.size(); ++k)
+      if (r[k] <= thr) {
+        m.add(points[pl.inliers[k]]);
+        pl.inliers[n_kept++] = pl.inliers[k];
+      }
+    const PlaneFit f = fitPca(m);
+    if (!f.ok)
+      continue;
+    pl.inliers.resize(n_kept);
+    pl.normal = f.normal;
+    pl.d = f.d;
+    pl.centroid = f.centroid;
+    pl.eigenvalues = f.eigenvalues;
+    pl.setInPlaneAxes(f.major);
+  }
+  for (int g = 0; g < kept; ++g) {
+    Plane& pl = planes[g];
+    double sq = 0;
+    Eigen::Vector2f lo = Eigen::Vector2f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+    pl.box_min = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
+    pl.box_max = -pl.box_min;
+    std::vector<Eigen::Vector2f> uv;
+    uv.reserve(pl.inliers.size());
+    for (int i : pl.inliers) {
+      const Eigen::Vector3f& x = points[i];
+      const float e = pl.signedDistance(x);
+      sq += e * e;
+      const Eigen::Vector2f q = pl.toPlane(x);
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+      pl.box_min = pl.box_min.cwiseMin(x);
+      pl.box_max = pl.box_max.cwiseMax(x);
+      if (p.outline != OutlineType::bbox)
+        uv.push_back(q);
+    }
+    pl.rms = pl.inliers.empty() ? 0.0f : static_cast<float>(std::sqrt(sq / pl.inliers.size()));
+    pl.rect_min = lo;
+    pl.rect_max = hi;
+    const bool flipped = pl.signedDistance(viewpoint) < 0;
+    pl.orientTowards(viewpoint);  // mirrors v (and the rectangle) when it flips the normal
+    if (p.outline == OutlineType::bbox) {
+      const auto c = pl.rectangleCorners();
+      pl.outline.assign(c.begin(), c.end());
+    } else {
+      if (flipped)
+        for (auto& q : uv)
+          q.y() = -q.y();
+      std::vector<Eigen::Vector2f> poly;
+      if (p.outline == OutlineType::hull)
+        poly = convexHull2D(uv);
+      else
+        poly = cellOutline(uv, p.cell_size);
+      for (const auto& q : poly)
+        pl.outline.push_back(pl.fromPlane(q));
+    }
+  }
+  std::stable_sort(planes.begin(), planes.end(),
+                   [](const Plane& a, const Plane& b) { return a.inliers.size() > b.inliers.size(); });
+  planes.erase(std::remove_if(planes.begin(), planes.end(), [](const Plane& pl) { return pl.inliers.size() < 3; }),
+               planes.end());
+  for (int g = 0; g < static_cast<int>(planes.size()); ++g)
+    planes[g].id = g;
+  tm.total = msSince(t_start);
+  if (timing)
+    *timing = tm;
+  if (stats)
+    *stats = st;
+}
+
+}  // namespace roomscan

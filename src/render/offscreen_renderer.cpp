@@ -1,0 +1,767 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// OffscreenRenderer: VTK pipeline (points, plane polygons, boxes), camera fitting, PNG I/O, image comparison.
+#include <roomscan/render/offscreen_renderer.h>
+
+#include <roomscan/cloud_io.h>
+#include <roomscan/exceptions.h>
+
+#include <pcl/console/print.h>
+
+#include <vtkActor.h>
+#include <vtkAutoInit.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkCommand.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPNGReader.h>
+#include <vtkPNGWriter.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+#include <vtkTriangleFilter.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkWindowToImageFilter.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+VTK_MODULE_INIT(vtkRenderingOpenGL2)
+
+namespace roomscan {
+
+namespace {
+
+// X connection helpers, defined at the end of the file (Xlib's macros clash with VTK and Eigen).
+void* openDisplay(); // throws DeviceError
+void closeDisplay(void* display);
+
+/// The X connection VTK renders through. Handing VTK our own connection keeps one client connected from the
+/// check to the end of rendering: Xvfb resets itself whenever its last client leaves, and a connection attempt
+/// during that reset fails (VTK would abort()).
+class DisplayConnection
+{
+public:
+  DisplayConnection() : display_(openDisplay()) {}
+  ~DisplayConnection() { closeDisplay(display_); }
+  DisplayConnection(const DisplayConnection&) = delete;
+  DisplayConnection& operator=(const DisplayConnection&) = delete;
+  void* get() const { return display_; }
+
+private:
+  void* display_;
+};
+
+constexpr double kBackground[3] = {1.0, 1.0, 1.0}; // white, as in print
+constexpr double kViewAngle = 30.0;                // vertical field of view [deg]
+
+// Five stops of a viridis-like map, from low to high.
+constexpr float kHeightMap[5][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+
+std::array<std::uint8_t, 3>
+heightColor(float t)
+{
+  t = std::clamp(t, 0.0f, 1.0f) * 4.0f;
+  const int i = std::min(static_cast<int>(t), 3);
+  const float f = t - static_cast<float>(i);
+  std::array<std::uint8_t, 3> c;
+  for (int k = 0; k < 3; ++k)
+    c[k] = static_cast<std::uint8_t>(std::lround(kHeightMap[i][k] + f * (kHeightMap[i + 1][k] - kHeightMap[i][k])));
+  return c;
+}
+
+std::array<std::uint8_t, 3>
+greyColor(float t)
+{
+  const auto g = static_cast<std::uint8_t>(std::lround(20.0f + 180.0f * std::clamp(t, 0.0f, 1.0f)));
+  return {g, g, g};
+}
+
+/// Range of values after dropping (1 - fraction) / 2 of them at each end; (0, 0) for none.
+std::pair<float, float>
+trimmedRange(std::vector<float> values, float fraction)
+{
+  if (values.empty())
+    return {0.0f, 0.0f};
+  const std::size_t n = values.size();
+  const auto k = static_cast<std::size_t>(std::floor(0.5 * (1.0 - fraction) * static_cast<double>(n)));
+  const std::size_t lo_i = std::min(k, n - 1), hi_i = std::max(n - 1 - std::min(k, n - 1), lo_i);
+  std::nth_element(values.begin(), values.begin() + lo_i, values.end());
+  const float lo = values[lo_i];
+  std::nth_element(values.begin(), values.begin() + hi_i, values.end());
+  return {lo, values[hi_i]};
+}
+
+float
+normalised(float value, const std::pair<float, float>& range)
+{
+  const float span = range.second - range.first;
+  return span > 1e-9f ? (value - range.first) / span : 0.5f;
+}
+
+struct Box
+{
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
+  Eigen::Vector3f hi = Eigen::Vector3f::Constant(std::numeric_limits<float>::lowest());
+  bool valid() const { return (lo.array() <= hi.array()).all(); }
+  void extend(const Eigen::Vector3f& p)
+  {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+};
+
+/// Collects VTK's error and warning events instead of letting VTK print them to stderr.
+class VtkErrorObserver : public vtkCommand
+{
+public:
+  static VtkErrorObserver* New() { return new VtkErrorObserver; }
+  void Execute(vtkObject* caller, unsigned long event, void* data) override
+  {
+    const std::string text = data ? static_cast<const char*>(data) : "(no message)";
+    if (event == vtkCommand::ErrorEvent)
+      errors += (errors.empty() ? "" : "; ") + text;
+    else
+      PCL_WARN("[roomscan::OffscreenRenderer] VTK: %s\n", text.c_str());
+  }
+  void watch(vtkObject* object)
+  {
+    object->AddObserver(vtkCommand::ErrorEvent, this);
+    object->AddObserver(vtkCommand::WarningEvent, this);
+  }
+  std::string errors;
+};
+
+vtkSmartPointer<vtkActor>
+makeActor(vtkPolyData* data, VtkErrorObserver* observer)
+{
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputData(data);
+  observer->watch(mapper);
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->LightingOff(); // flat colours: no dependence on normals or light placement
+  return actor;
+}
+
+void
+setColor(vtkActor* actor, const std::array<std::uint8_t, 3>& c)
+{
+  actor->GetProperty()->SetColor(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0);
+}
+
+/// Closed polyline (loops) or filled polygon over the given vertices.
+vtkSmartPointer<vtkPolyData>
+polygonData(const std::vector<Eigen::Vector3f>& vertices, bool filled)
+{
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  for (const auto& v : vertices)
+    points->InsertNextPoint(v.x(), v.y(), v.z());
+  auto cells = vtkSmartPointer<vtkCellArray>::New();
+  const auto n = static_cast<vtkIdType>(vertices.size());
+  cells->InsertNextCell(filled ? n : n + 1);
+  for (vtkIdType i = 0; i < n; ++i)
+    cells->InsertCellPoint(i);
+  if (!filled)
+    cells->InsertCellPoint(0);
+  auto data = vtkSmartPointer<vtkPolyData>::New();
+  data->SetPoints(points);
+  if (filled)
+    data->SetPolys(cells);
+  else
+    data->SetLines(cells);
+  return data;
+}
+
+/// The 12 edges of an axis-aligned box.
+vtkSmartPointer<vtkPolyData>
+boxData(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi)
+{
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  for (int i = 0; i < 8; ++i)
+    points->InsertNextPoint((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z());
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  for (int i = 0; i < 8; ++i)
+    for (int bit = 1; bit < 8; bit <<= 1)
+      if (!(i & bit)) {
+        const vtkIdType edge[2] = {i, i | bit};
+        lines->InsertNextCell(2, edge);
+      }
+  auto data = vtkSmartPointer<vtkPolyData>::New();
+  data->SetPoints(points);
+  data->SetLines(lines);
+  return data;
+}
+
+/// Points the camera along the preset and backs it off until every corner of the box is in view.
+void
+fitCamera(vtkCamera* camera, const RenderOptions& o, const Box& box)
+{
+  Eigen::Vector3d to_eye, up;
+  switch (o.view) {
+    case RenderView::top:
+      to_eye = Eigen::Vector3d::UnitZ();
+      up = Eigen::Vector3d::UnitY();
+      break;
+    case RenderView::front:
+      to_eye = -Eigen::Vector3d::UnitY();
+      up = Eigen::Vector3d::UnitZ();
+      break;
+    case RenderView::side:
+      to_eye = Eigen::Vector3d::UnitX();
+      up = Eigen::Vector3d::UnitZ();
+      break;
+    case RenderView::iso:
+    default: {
+      const double el = 35.0 * M_PI / 180.0, az = -45.0 * M_PI / 180.0;
+      to_eye = Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      up = Eigen::Vector3d::UnitZ();
+    }
+  }
+  const Eigen::Vector3d right = (-to_eye).cross(up).normalized();
+  const Eigen::Vector3d true_up = right.cross(-to_eye);
+  const Eigen::Vector3d centre = 0.5 * (box.lo + box.hi).cast<double>();
+  const double tan_v = std::tan(0.5 * kViewAngle * M_PI / 180.0);
+  const double tan_h = tan_v * static_cast<double>(o.width) / static_cast<double>(o.height);
+  double distance = 0.0;
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d corner((i & 1) ? box.hi.x() : box.lo.x(), (i & 2) ? box.hi.y() : box.lo.y(),
+                                 (i & 4) ? box.hi.z() : box.lo.z());
+    const Eigen::Vector3d rel = corner - centre;
+    const double need = std::max(std::abs(rel.dot(right)) / tan_h, std::abs(rel.dot(true_up)) / tan_v);
+    distance = std::max(distance, rel.dot(to_eye) + o.margin * need);
+  }
+  const Eigen::Vector3d eye = centre + distance * to_eye;
+  camera->SetViewAngle(kViewAngle);
+  camera->SetFocalPoint(centre.x(), centre.y(), centre.z());
+  camera->SetPosition(eye.x(), eye.y(), eye.z());
+  camera->SetViewUp(true_up.x(), true_up.y(), true_up.z());
+}
+
+bool
+finite(const pcl::PointXYZ& p)
+{
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
+
+bool
+allFinite(const std::vector<Eigen::Vector3f>& vertices)
+{
+  return std::all_of(vertices.begin(), vertices.end(), [](const Eigen::Vector3f& v) { return v.allFinite(); });
+}
+
+std::string
+rangeError(const char* field, double value, const char* range)
+{
+  std::ostringstream s;
+  s << "roomscan::RenderOptions::" << field << " = " << value << " is out of range; valid: " << range;
+  return s.str();
+}
+
+} // namespace
+
+// --- names ---------------------------------------------------------------------------------
+
+std::string
+toString(RenderView view)
+{
+  switch (view) {
+    case RenderView::iso:
+      return "iso";
+    case RenderView::top:
+      return "top";
+    case RenderView::front:
+      return "front";
+    case RenderView::side:
+      return "side";
+  }
+  return "?";
+}
+
+std::string
+toString(RenderColoring coloring)
+{
+  switch (coloring) {
+    case RenderColoring::label:
+      return "label";
+    case RenderColoring::height:
+      return "height";
+    case RenderColoring::intensity:
+      return "intensity";
+  }
+  return "?";
+}
+
+std::string
+toString(PlaneShape shape)
+{
+  return shape == PlaneShape::outline ? "outline" : "rectangle";
+}
+
+RenderView
+renderViewFromString(const std::string& name)
+{
+  for (RenderView v : {RenderView::iso, RenderView::top, RenderView::front, RenderView::side})
+    if (toString(v) == name)
+      return v;
+  throw std::invalid_argument("roomscan::renderViewFromString: unknown view '" + name +
+                              "'; valid: iso, top, front, side");
+}
+
+RenderColoring
+renderColoringFromString(const std::string& name)
+{
+  for (RenderColoring c : {RenderColoring::label, RenderColoring::height, RenderColoring::intensity})
+    if (toString(c) == name)
+      return c;
+  throw std::invalid_argument("roomscan::renderColoringFromString: unknown colouring '" + name +
+                              "'; valid: label, height, intensity");
+}
+
+PlaneShape
+planeShapeFromString(const std::string& name)
+{
+  for (PlaneShape s : {PlaneShape::rectangle, PlaneShape::outline})
+    if (toString(s) == name)
+      return s;
+  throw std::invalid_argument("roomscan::planeShapeFromString: unknown plane shape '" + name +
+                              "'; valid: rectangle, outline");
+}
+
+// --- options -------------------------------------------------------------------------------
+
+void
+RenderOptions::validate() const
+{
+  if (width < 16 || width > 8192)
+    throw std::invalid_argument(rangeError("width", width, "[16, 8192] px"));
+  if (height < 16 || height > 8192)
+    throw std::invalid_argument(rangeError("height", height, "[16, 8192] px"));
+  if (!(point_size >= 1.0f && point_size <= 20.0f))
+    throw std::invalid_argument(rangeError("point_size", point_size, "[1, 20] px"));
+  if (!(line_width >= 1.0f && line_width <= 20.0f))
+    throw std::invalid_argument(rangeError("line_width", line_width, "[1, 20] px"));
+  if (!(plane_opacity >= 0.0f && plane_opacity <= 1.0f))
+    throw std::invalid_argument(rangeError("plane_opacity", plane_opacity, "[0, 1]"));
+  if (!(fit_fraction > 0.0f && fit_fraction <= 1.0f))
+    throw std::invalid_argument(rangeError("fit_fraction", fit_fraction, "(0, 1]"));
+  if (!(margin >= 1.0f && margin <= 10.0f))
+    throw std::invalid_argument(rangeError("margin", margin, "[1, 10]"));
+}
+
+// --- colours and labels --------------------------------------------------------------------
+
+std::array<std::uint8_t, 3>
+labelRgb(int label)
+{
+  const std::uint32_t c = labelColor(label);
+  return {static_cast<std::uint8_t>((c >> 16) & 0xFF), static_cast<std::uint8_t>((c >> 8) & 0xFF),
+          static_cast<std::uint8_t>(c & 0xFF)};
+}
+
+std::vector<int>
+labelByNearestPlane(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<Plane>& planes, float max_distance,
+                    float rect_margin)
+{
+  if (!(max_distance > 0.0f))
+    throw std::invalid_argument("roomscan::labelByNearestPlane: max_distance = " + std::to_string(max_distance) +
+                                " m; valid: > 0");
+  if (!(rect_margin >= 0.0f))
+    throw std::invalid_argument("roomscan::labelByNearestPlane: rect_margin = " + std::to_string(rect_margin) +
+                                " m; valid: >= 0");
+  std::vector<int> labels(cloud.size(), -1);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto& pt = cloud[i];
+    if (!finite(pt))
+      continue;
+    const Eigen::Vector3f p = pt.getVector3fMap();
+    float best = max_distance;
+    for (std::size_t k = 0; k < planes.size(); ++k) {
+      const Plane& plane = planes[k];
+      const float dist = plane.distance(p);
+      if (!(dist <= best))
+        continue;
+      const Eigen::Vector2f ab = plane.toPlane(p);
+      if ((ab.array() < plane.rect_min.array() - rect_margin).any() ||
+          (ab.array() > plane.rect_max.array() + rect_margin).any())
+        continue;
+      best = dist;
+      labels[i] = planeColorLabel(plane, k);
+    }
+  }
+  return labels;
+}
+
+// --- images --------------------------------------------------------------------------------
+
+void
+savePNG(const std::string& path, const RgbImage& image)
+{
+  if (image.width <= 0 || image.height <= 0 ||
+      image.pixels.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 3)
+    throw std::invalid_argument("roomscan::savePNG: image of " + std::to_string(image.width) + " x " +
+                                std::to_string(image.height) + " px has " + std::to_string(image.pixels.size()) +
+                                " bytes; expected width * height * 3 > 0");
+  vtkNew<vtkImageData> data;
+  data->SetDimensions(image.width, image.height, 1);
+  data->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
+  auto* dst = static_cast<std::uint8_t*>(data->GetScalarPointer());
+  const std::size_t row = static_cast<std::size_t>(image.width) * 3;
+  for (int y = 0; y < image.height; ++y) // VTK's rows run bottom to top
+    std::memcpy(dst + static_cast<std::size_t>(image.height - 1 - y) * row, image.pixels.data() + y * row, row);
+  vtkNew<VtkErrorObserver> observer;
+  vtkNew<vtkPNGWriter> writer;
+  observer->watch(writer);
+  writer->SetInputData(data);
+  writer->SetCompressionLevel(6);
+  writer->WriteToMemoryOn();
+  writer->Write();
+  vtkUnsignedCharArray* bytes = writer->GetResult();
+  if (!observer->errors.empty() || !bytes)
+    throw IOError("cannot encode PNG for '" + path + "': " + observer->errors);
+  writeFileAtomic(path, std::string(reinterpret_cast<const char*>(bytes->GetPointer(0)),
+                                    static_cast<std::size_t>(bytes->GetNumberOfValues())));
+}
+
+RgbImage
+loadPNG(const std::string& path)
+{
+  const std::string bytes = readFile(path);
+  static const char kSignature[8] = {'\x89', 'P', 'N', 'G', '\r', '\n', '\x1a', '\n'};
+  if (bytes.size() < 8 || std::memcmp(bytes.data(), kSignature, 8) != 0)
+    throw DataError("'" + path + "' is not a PNG file");
+  vtkNew<VtkErrorObserver> observer;
+  vtkNew<vtkPNGReader> reader;
+  observer->watch(reader);
+  reader->SetMemoryBuffer(bytes.data());
+  reader->SetMemoryBufferLength(static_cast<vtkIdType>(bytes.size()));
+  reader->Update();
+  vtkImageData* data = reader->GetOutput();
+  int dims[3] = {0, 0, 0};
+  if (data)
+    data->GetDimensions(dims);
+  if (!observer->errors.empty() || !data || dims[0] <= 0 || dims[1] <= 0)
+    throw DataError("'" + path + "' is not a readable PNG: " + observer->errors);
+  const int comps = data->GetNumberOfScalarComponents();
+  const bool wide = data->GetScalarType() == VTK_UNSIGNED_SHORT;
+  if (!wide && data->GetScalarType() != VTK_UNSIGNED_CHAR)
+    throw DataError("'" + path + "': unsupported PNG sample type");
+  RgbImage image;
+  image.width = dims[0];
+  image.height = dims[1];
+  image.pixels.resize(static_cast<std::size_t>(dims[0]) * static_cast<std::size_t>(dims[1]) * 3);
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      std::uint8_t* out = &image.pixels[(static_cast<std::size_t>(y) * image.width + x) * 3];
+      const int vy = image.height - 1 - y;
+      for (int k = 0; k < 3; ++k) {
+        const int src = comps >= 3 ? k : 0; // grey (+ alpha) repeats its one channel
+        const double value = data->GetScalarComponentAsDouble(x, vy, 0, src);
+        out[k] = static_cast<std::uint8_t>(wide ? static_cast<int>(value) >> 8 : static_cast<int>(value));
+      }
+    }
+  return image;
+}
+
+ImageDifference
+compareImages(const RgbImage& a, const RgbImage& b, int channel_tolerance)
+{
+  if (channel_tolerance < 0 || channel_tolerance > 255)
+    throw std::invalid_argument("roomscan::compareImages: channel_tolerance = " + std::to_string(channel_tolerance) +
+                                "; valid: [0, 255]");
+  ImageDifference diff;
+  if (a.width != b.width || a.height != b.height || a.pixels.size() != b.pixels.size()) {
+    diff.differing_pixels = std::max(a.pixels.size(), b.pixels.size()) / 3;
+    diff.max_channel_difference = 255;
+    return diff;
+  }
+  diff.image.width = a.width;
+  diff.image.height = a.height;
+  diff.image.pixels.resize(a.pixels.size());
+  for (std::size_t i = 0; i + 2 < a.pixels.size(); i += 3) {
+    int worst = 0;
+    for (int k = 0; k < 3; ++k)
+      worst = std::max(worst, std::abs(static_cast<int>(a.pixels[i + k]) - static_cast<int>(b.pixels[i + k])));
+    diff.max_channel_difference = std::max(diff.max_channel_difference, worst);
+    if (worst > channel_tolerance) {
+      ++diff.differing_pixels;
+      diff.image.pixels[i] = 255;
+      diff.image.pixels[i + 1] = 0;
+      diff.image.pixels[i + 2] = 0;
+    } else {
+      for (int k = 0; k < 3; ++k) // faded copy: the picture stays recognisable under the red marks
+        diff.image.pixels[i + k] = static_cast<std::uint8_t>(191 + a.pixels[i + k] / 4);
+    }
+  }
+  return diff;
+}
+
+// --- renderer ------------------------------------------------------------------------------
+
+void
+OffscreenRenderer::setOptions(const RenderOptions& options)
+{
+  options.validate();
+  options_ = options;
+}
+
+void
+OffscreenRenderer::render(RgbImage& image) const
+{
+  const RenderOptions& o = options_;
+  o.validate();
+  const std::size_t n = cloud_ ? cloud_->size() : 0;
+  if (!labels_.empty() && labels_.size() != n)
+    throw std::invalid_argument("roomscan::OffscreenRenderer::render: " + std::to_string(labels_.size()) +
+                                " labels for a cloud of " + std::to_string(n) + " points; give one per point or none");
+  if (!intensities_.empty() && intensities_.size() != n)
+    throw std::invalid_argument("roomscan::OffscreenRenderer::render: " + std::to_string(intensities_.size()) +
+                                " intensities for a cloud of " + std::to_string(n) +
+                                " points; give one per point or none");
+  if (o.coloring == RenderColoring::intensity && intensities_.empty())
+    throw std::invalid_argument("roomscan::OffscreenRenderer::render: coloring = intensity but no intensities "
+                                "were set; use setIntensities() or another colouring");
+  const DisplayConnection display; // outlives the window below
+
+  // Finite points, their trimmed bounds (camera) and colour ranges.
+  std::vector<std::size_t> valid;
+  valid.reserve(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (finite((*cloud_)[i]))
+      valid.push_back(i);
+  Box fit;
+  std::pair<float, float> z_range{0.0f, 0.0f}, intensity_range{0.0f, 0.0f};
+  if (!valid.empty()) {
+    std::vector<float> values(valid.size());
+    for (int axis = 0; axis < 3; ++axis) {
+      for (std::size_t j = 0; j < valid.size(); ++j)
+        values[j] = (*cloud_)[valid[j]].data[axis];
+      const auto range = trimmedRange(values, o.fit_fraction);
+      fit.lo[axis] = range.first;
+      fit.hi[axis] = range.second;
+      if (axis == 2)
+        z_range = range;
+    }
+    if (o.coloring == RenderColoring::intensity) {
+      std::vector<float> finite_values;
+      for (std::size_t i : valid)
+        if (std::isfinite(intensities_[i]))
+          finite_values.push_back(intensities_[i]);
+      intensity_range = trimmedRange(finite_values, o.fit_fraction);
+    }
+  } else {
+    PCL_WARN("[roomscan::OffscreenRenderer::render] the cloud has no finite point; drawing the planes only\n");
+    for (const Plane& plane : planes_) {
+      for (const auto& c : plane.rectangleCorners())
+        if (c.allFinite())
+          fit.extend(c);
+    }
+  }
+  if (!fit.valid()) {
+    fit.lo = Eigen::Vector3f::Constant(-1.0f);
+    fit.hi = Eigen::Vector3f::Constant(1.0f);
+  }
+  const Eigen::Vector3f pad =
+    ((fit.hi - fit.lo).maxCoeff() < 1e-3f) ? Eigen::Vector3f::Constant(0.5f) : Eigen::Vector3f::Zero();
+  fit.lo -= pad;
+  fit.hi += pad;
+
+  vtkNew<VtkErrorObserver> observer;
+  vtkNew<vtkRenderer> renderer;
+  observer->watch(renderer);
+  renderer->SetBackground(kBackground[0], kBackground[1], kBackground[2]);
+
+  if (o.draw_points && !valid.empty()) {
+    auto points = vtkSmartPointer<vtkPoints>::New();
+    points->SetDataTypeToFloat();
+    points->SetNumberOfPoints(static_cast<vtkIdType>(valid.size()));
+    auto colors = vtkSmartPointer<vtkUnsignedCharArray>::New();
+    colors->SetNumberOfComponents(3);
+    colors->SetNumberOfTuples(static_cast<vtkIdType>(valid.size()));
+    colors->SetName("colors");
+    auto verts = vtkSmartPointer<vtkCellArray>::New();
+    for (std::size_t j = 0; j < valid.size(); ++j) {
+      const std::size_t i = valid[j];
+      const auto& p = (*cloud_)[i];
+      const auto id = static_cast<vtkIdType>(j);
+      points->SetPoint(id, p.x, p.y, p.z);
+      std::array<std::uint8_t, 3> c;
+      switch (o.coloring) {
+        case RenderColoring::label:
+          c = labelRgb(labels_.empty() ? -1 : labels_[i]);
+          break;
+        case RenderColoring::intensity:
+          c = std::isfinite(intensities_[i]) ? greyColor(normalised(intensities_[i], intensity_range)) : labelRgb(-1);
+          break;
+        case RenderColoring::height:
+        default:
+          c = heightColor(normalised(p.z, z_range));
+      }
+      colors->SetTypedTuple(id, c.data());
+      verts->InsertNextCell(1, &id);
+    }
+    auto data = vtkSmartPointer<vtkPolyData>::New();
+    data->SetPoints(points);
+    data->SetVerts(verts);
+    data->GetPointData()->SetScalars(colors);
+    auto actor = makeActor(data, observer);
+    auto* mapper = static_cast<vtkPolyDataMapper*>(actor->GetMapper());
+    mapper->ScalarVisibilityOn();
+    mapper->SetScalarModeToUsePointData();
+    mapper->SetColorModeToDirectScalars();
+    actor->GetProperty()->SetPointSize(o.point_size);
+    renderer->AddActor(actor);
+  }
+
+  std::size_t skipped = 0;
+  for (std::size_t k = 0; k < planes_.size(); ++k) {
+    const Plane& plane = planes_[k];
+    const auto color = labelRgb(planeColorLabel(plane, k));
+    if (o.draw_planes) {
+      std::vector<Eigen::Vector3f> polygon;
+      if (o.plane_shape == PlaneShape::outline && plane.outline.size() >= 3) {
+        polygon = plane.outline;
+      } else {
+        const auto corners = plane.rectangleCorners();
+        polygon.assign(corners.begin(), corners.end());
+      }
+      if (allFinite(polygon) && polygonArea(polygon) > 1e-8f) {
+        vtkNew<vtkTriangleFilter> triangulate; // outlines may be concave
+        triangulate->SetInputData(polygonData(polygon, true));
+        observer->watch(triangulate);
+        triangulate->Update();
+        auto fill = makeActor(triangulate->GetOutput(), observer);
+        setColor(fill, color);
+        fill->GetProperty()->SetOpacity(o.plane_opacity);
+        auto edge = makeActor(polygonData(polygon, false), observer);
+        setColor(edge, color);
+        edge->GetProperty()->SetLineWidth(o.line_width);
+        renderer->AddActor(edge);
+        if (o.plane_opacity > 0.0f)
+          renderer->AddActor(fill);
+      } else {
+        ++skipped;
+      }
+    }
+    const bool boxed = plane.label == PlaneClass::floor || plane.label == PlaneClass::ceiling;
+    if (o.draw_boxes && boxed && plane.box_min.allFinite() && plane.box_max.allFinite() &&
+        (plane.box_min.array() <= plane.box_max.array()).all()) {
+      auto box = makeActor(boxData(plane.box_min, plane.box_max), observer);
+      setColor(box, color);
+      box->GetProperty()->SetLineWidth(o.line_width);
+      renderer->AddActor(box);
+    }
+  }
+  if (skipped > 0)
+    PCL_WARN("[roomscan::OffscreenRenderer::render] %zu plane(s) with a degenerate or non-finite polygon not drawn\n",
+             skipped);
+
+  fitCamera(renderer->GetActiveCamera(), o, fit);
+  renderer->ResetCameraClippingRange();
+
+  vtkNew<vtkRenderWindow> window;
+  observer->watch(window);
+  window->SetDisplayId(display.get());
+  window->SetOffScreenRendering(1);
+  window->SetMultiSamples(0); // no anti-aliasing: pixels depend on the geometry alone
+  window->SetSize(o.width, o.height);
+  window->AddRenderer(renderer);
+  window->Render();
+  vtkNew<vtkWindowToImageFilter> grab;
+  observer->watch(grab);
+  grab->SetInput(window);
+  grab->SetInputBufferTypeToRGB();
+  grab->ReadFrontBufferOff();
+  grab->Update();
+  vtkImageData* data = grab->GetOutput();
+  int dims[3] = {0, 0, 0};
+  if (data)
+    data->GetDimensions(dims);
+  const bool ok = observer->errors.empty() && data && dims[0] == o.width && dims[1] == o.height &&
+                  data->GetNumberOfScalarComponents() == 3 && data->GetScalarType() == VTK_UNSIGNED_CHAR;
+  const std::string errors = observer->errors;
+  window->Finalize();
+  if (!ok)
+    throw DeviceError("roomscan::OffscreenRenderer::render: VTK could not render a " + std::to_string(o.width) + " x " +
+                      std::to_string(o.height) + " picture" + (errors.empty() ? "" : ": " + errors));
+  image.width = o.width;
+  image.height = o.height;
+  image.pixels.resize(static_cast<std::size_t>(o.width) * static_cast<std::size_t>(o.height) * 3);
+  const auto* src = static_cast<const std::uint8_t*>(data->GetScalarPointer());
+  const std::size_t row = static_cast<std::size_t>(o.width) * 3;
+  for (int y = 0; y < o.height; ++y)
+    std::memcpy(image.pixels.data() + y * row, src + static_cast<std::size_t>(o.height - 1 - y) * row, row);
+}
+
+void
+OffscreenRenderer::renderToPNG(const std::string& path) const
+{
+  RgbImage image;
+  render(image);
+  savePNG(path, image);
+}
+
+} // namespace roomscan
+
+// Xlib last: its macros (None, Status, Success, ...) would clash with VTK and Eigen above.
+#include <X11/Xlib.h>
+
+#include <chrono>
+#include <thread>
+
+namespace roomscan {
+
+namespace {
+
+void*
+openDisplay()
+{
+  const char* name = std::getenv("DISPLAY");
+  if (!name || !*name)
+    throw DeviceError("roomscan::OffscreenRenderer: no X display (DISPLAY is not set); this VTK renders through X "
+                      "only, so run under a virtual one: xvfb-run -a <command>");
+  // A server that is resetting (its last client just left) refuses connections for a moment: retry briefly.
+  Display* display = nullptr;
+  for (int attempt = 0; attempt < 20 && !display; ++attempt) {
+    if (attempt > 0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    display = XOpenDisplay(name);
+  }
+  if (!display)
+    throw DeviceError(std::string("roomscan::OffscreenRenderer: cannot open X display '") + name +
+                      "'; start one or run under a virtual one: xvfb-run -a <command>");
+  int opcode = 0, event = 0, error = 0;
+  if (!XQueryExtension(display, "GLX", &opcode, &event, &error)) { // VTK would abort() creating its window
+    XCloseDisplay(display);
+    throw DeviceError(std::string("roomscan::OffscreenRenderer: X display '") + name +
+                      "' has no GLX (OpenGL) extension; run under xvfb-run -a <command>, whose Xvfb provides it");
+  }
+  return display;
+}
+
+void
+closeDisplay(void* display)
+{
+  XCloseDisplay(static_cast<Display*>(display));
+}
+
+} // namespace
+
+void
+OffscreenRenderer::checkDisplay()
+{
+  closeDisplay(openDisplay());
+}
+
+} // namespace roomscan

@@ -1,0 +1,576 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// OffscreenRenderer: screenshot regression against references, the comparison's own sensitivity, robustness.
+#include <roomscan/render/offscreen_renderer.h>
+
+#include <roomscan/cloud_io.h>
+#include <roomscan/exceptions.h>
+
+#include <gtest/gtest.h>
+#include <pcl/common/io.h>
+#include <pcl/conversions.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <string>
+
+namespace {
+
+using roomscan::OffscreenRenderer;
+using roomscan::Plane;
+using roomscan::PlaneClass;
+using roomscan::RenderColoring;
+using roomscan::RenderOptions;
+using roomscan::RenderView;
+using roomscan::RgbImage;
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+constexpr int kChannelTolerance = 24;        // per channel, of 255: absorbs rasteriser rounding
+constexpr double kMaxDifferingShare = 0.002; // of all pixels: a few edge pixels may flip between drivers
+const std::array<std::uint8_t, 3> kWhite = {255, 255, 255};
+
+std::string
+outputPath(const std::string& name)
+{
+  std::filesystem::create_directories(ROOMSCAN_TEST_OUTPUT_DIR);
+  return std::string(ROOMSCAN_TEST_OUTPUT_DIR) + "/" + name;
+}
+
+std::string
+referencePath(const std::string& name)
+{
+  return std::string(ROOMSCAN_SOURCE_DIR) + "/tests/render/references/" + name + ".png";
+}
+
+bool
+updatingReferences()
+{
+  const char* v = std::getenv("ROOMSCAN_UPDATE_REFERENCES");
+  return v && std::string(v) == "1";
+}
+
+/// Sets (or with nullptr unsets) an environment variable for one scope.
+class ScopedEnv
+{
+public:
+  ScopedEnv(const char* name, const char* value) : name_(name)
+  {
+    if (const char* old = std::getenv(name))
+      old_ = std::string(old);
+    if (value)
+      setenv(name, value, 1);
+    else
+      unsetenv(name);
+  }
+  ~ScopedEnv()
+  {
+    if (old_)
+      setenv(name_.c_str(), old_->c_str(), 1);
+    else
+      unsetenv(name_.c_str());
+  }
+
+private:
+  std::string name_;
+  std::optional<std::string> old_;
+};
+
+Plane
+makePlane(int id, const Eigen::Vector3f& normal, const Eigen::Vector3f& centroid, const Eigen::Vector3f& u,
+          const Eigen::Vector2f& half, PlaneClass label)
+{
+  Plane p;
+  p.id = id;
+  p.normal = normal;
+  p.centroid = centroid;
+  p.d = normal.dot(centroid);
+  p.setInPlaneAxes(u);
+  p.rect_min = -half;
+  p.rect_max = half;
+  p.label = label;
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(1e9f), hi = -lo;
+  for (const auto& c : p.rectangleCorners()) {
+    lo = lo.cwiseMin(c);
+    hi = hi.cwiseMax(c);
+  }
+  p.box_min = lo - Eigen::Vector3f::Constant(0.02f); // a scan's floor has some thickness
+  p.box_max = hi + Eigen::Vector3f::Constant(0.02f);
+  return p;
+}
+
+/// A 3 x 2 x 2.4 m corner of a room: floor (label 0), ceiling (1), wall x = 0 (2) on 0.25 m grids, an
+/// unlabelled crate, one NaN point; planes with an L-shaped (concave) wall outline.
+struct Scene
+{
+  Cloud::Ptr cloud = std::make_shared<Cloud>();
+  std::vector<int> labels;
+  std::vector<float> intensities;
+  std::vector<Plane> planes;
+};
+
+Scene
+tinyRoom()
+{
+  Scene s;
+  auto add = [&s](float x, float y, float z, int label) {
+    s.cloud->push_back(pcl::PointXYZ(x, y, z));
+    s.labels.push_back(label);
+    s.intensities.push_back(static_cast<float>((s.labels.size() * 37) % 100));
+  };
+  for (int i = 0; i <= 12; ++i)
+    for (int j = 0; j <= 8; ++j) {
+      add(0.25f * i, 0.25f * j, 0.0f, 0);
+      add(0.25f * i, 0.25f * j, 2.4f, 1);
+    }
+  for (int j = 0; j <= 8; ++j)
+    for (int k = 1; k <= 8; ++k)
+      add(0.0f, 0.25f * j, 0.25f * k, 2);
+  for (int i = 0; i < 4; ++i)
+    for (int k = 0; k < 4; ++k)
+      add(2.0f + 0.1f * i, 0.6f, 0.1f + 0.15f * k, -1);
+  add(std::numeric_limits<float>::quiet_NaN(), 0.0f, 0.0f, -1);
+  s.cloud->is_dense = false;
+
+  s.planes.push_back(makePlane(0, Eigen::Vector3f::UnitZ(), {1.5f, 1.0f, 0.0f}, Eigen::Vector3f::UnitX(), {1.5f, 1.0f},
+                               PlaneClass::floor));
+  s.planes.push_back(makePlane(1, -Eigen::Vector3f::UnitZ(), {1.5f, 1.0f, 2.4f}, Eigen::Vector3f::UnitX(), {1.5f, 1.0f},
+                               PlaneClass::ceiling));
+  Plane wall = makePlane(2, Eigen::Vector3f::UnitX(), {0.0f, 1.0f, 1.2f}, Eigen::Vector3f::UnitY(), {1.0f, 1.2f},
+                         PlaneClass::wall);
+  wall.outline = {{0.0f, 0.0f, 0.0f}, {0.0f, 2.0f, 0.0f}, {0.0f, 2.0f, 1.2f},
+                  {0.0f, 1.0f, 1.2f}, {0.0f, 1.0f, 2.4f}, {0.0f, 0.0f, 2.4f}};
+  s.planes.push_back(wall);
+  return s;
+}
+
+RenderOptions
+smallOptions(RenderView view, RenderColoring coloring)
+{
+  RenderOptions o;
+  o.width = 320;
+  o.height = 240;
+  o.view = view;
+  o.coloring = coloring;
+  o.point_size = 3.0f;
+  o.fit_fraction = 1.0f;
+  return o;
+}
+
+RgbImage
+renderScene(const Scene& s, const RenderOptions& o, bool with_planes = true)
+{
+  OffscreenRenderer r(o);
+  r.setInputCloud(s.cloud);
+  r.setLabels(s.labels);
+  r.setIntensities(s.intensities);
+  if (with_planes)
+    r.setPlanes(s.planes);
+  RgbImage image;
+  r.render(image);
+  return image;
+}
+
+std::size_t
+nonBackground(const RgbImage& image)
+{
+  std::size_t n = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x)
+      n += image.at(x, y) != kWhite;
+  return n;
+}
+
+/// The screenshot oracle: few enough differing pixels. On failure writes <name>_actual.png and <name>_diff.png.
+testing::AssertionResult
+matches(const RgbImage& actual, const RgbImage& expected, const std::string& name)
+{
+  const roomscan::ImageDifference diff = roomscan::compareImages(actual, expected, kChannelTolerance);
+  const auto allowed = static_cast<std::size_t>(kMaxDifferingShare * actual.width * actual.height);
+  if (diff.differing_pixels <= allowed)
+    return testing::AssertionSuccess() << diff.differing_pixels << " differing pixels";
+  roomscan::savePNG(outputPath(name + "_actual.png"), actual);
+  if (!diff.image.pixels.empty())
+    roomscan::savePNG(outputPath(name + "_diff.png"), diff.image);
+  return testing::AssertionFailure() << diff.differing_pixels << " pixels differ by more than " << kChannelTolerance
+                                     << " (allowed " << allowed << ", largest difference "
+                                     << diff.max_channel_difference << "); see " << outputPath(name + "_*.png");
+}
+
+/// Differing pixels as a multiple of what matches() allows: a real change must be far beyond the tolerance.
+double
+changeFactor(const RgbImage& actual, const RgbImage& expected)
+{
+  const double allowed = kMaxDifferingShare * actual.width * actual.height;
+  return roomscan::compareImages(actual, expected, kChannelTolerance).differing_pixels / allowed;
+}
+
+/// Compares with tests/render/references/<name>.png; ROOMSCAN_UPDATE_REFERENCES=1 rewrites the reference.
+void
+expectMatchesReference(const RgbImage& actual, const std::string& name)
+{
+  const std::string ref = referencePath(name);
+  if (updatingReferences()) {
+    roomscan::savePNG(ref, actual);
+    std::printf("updated reference %s\n", ref.c_str());
+  }
+  ASSERT_TRUE(std::filesystem::exists(ref)) << ref << " is missing; create it with ROOMSCAN_UPDATE_REFERENCES=1";
+  EXPECT_TRUE(matches(actual, roomscan::loadPNG(ref), name));
+}
+
+} // namespace
+
+// --- screenshot regression -----------------------------------------------------------------
+
+TEST(OffscreenRendererScreenshot, IsoByLabelWithRectanglesAndFloorCeilingBoxes)
+{
+  expectMatchesReference(renderScene(tinyRoom(), smallOptions(RenderView::iso, RenderColoring::label)), "iso_label");
+}
+
+TEST(OffscreenRendererScreenshot, SideByHeightWithConcaveOutline)
+{
+  RenderOptions o = smallOptions(RenderView::side, RenderColoring::height);
+  o.plane_shape = roomscan::PlaneShape::outline;
+  expectMatchesReference(renderScene(tinyRoom(), o), "side_height_outline");
+}
+
+TEST(OffscreenRendererScreenshot, FrontByIntensityWithoutPlanes)
+{
+  expectMatchesReference(renderScene(tinyRoom(), smallOptions(RenderView::front, RenderColoring::intensity), false),
+                         "front_intensity");
+}
+
+TEST(OffscreenRendererScreenshot, TopByHeight)
+{
+  expectMatchesReference(renderScene(tinyRoom(), smallOptions(RenderView::top, RenderColoring::height)), "top_height");
+}
+
+// --- the comparison itself -----------------------------------------------------------------
+
+TEST(OffscreenRendererScreenshot, SameInputGivesTheSamePixels)
+{
+  const RenderOptions o = smallOptions(RenderView::iso, RenderColoring::label);
+  const RgbImage a = renderScene(tinyRoom(), o), b = renderScene(tinyRoom(), o);
+  const auto diff = roomscan::compareImages(a, b, 0);
+  EXPECT_EQ(diff.differing_pixels, 0u);
+  EXPECT_GT(nonBackground(a), 1000u);
+}
+
+TEST(OffscreenRendererScreenshot, ComparisonFailsWhenAPlaneColourChanges)
+{
+  const RenderOptions o = smallOptions(RenderView::iso, RenderColoring::label);
+  const RgbImage baseline = renderScene(tinyRoom(), o);
+  Scene changed = tinyRoom();
+  changed.planes[0].id = 4; // floor polygon and box change colour; its points keep theirs
+  const std::string name = "changed_colour";
+  std::filesystem::remove(outputPath(name + "_actual.png"));
+  std::filesystem::remove(outputPath(name + "_diff.png"));
+  const RgbImage actual = renderScene(changed, o);
+  EXPECT_FALSE(matches(actual, baseline, name));
+  EXPECT_GT(changeFactor(actual, baseline), 5.0);
+  // The failure leaves the rendered and the difference pictures next to the test output.
+  EXPECT_TRUE(std::filesystem::exists(outputPath(name + "_actual.png")));
+  EXPECT_TRUE(std::filesystem::exists(outputPath(name + "_diff.png")));
+}
+
+TEST(OffscreenRendererScreenshot, ComparisonFailsWhenTheCameraMovesSlightly)
+{
+  RenderOptions o = smallOptions(RenderView::iso, RenderColoring::label);
+  const RgbImage baseline = renderScene(tinyRoom(), o);
+  o.margin = 1.10f; // 5 % further away
+  const RgbImage further = renderScene(tinyRoom(), o);
+  EXPECT_FALSE(matches(further, baseline, "changed_camera"));
+  EXPECT_GT(changeFactor(further, baseline), 5.0);
+  o.margin = 1.05f;
+  o.view = RenderView::front;
+  EXPECT_FALSE(matches(renderScene(tinyRoom(), o), baseline, "changed_view"));
+}
+
+TEST(OffscreenRendererScreenshot, ComparisonFailsWhenPointColoursChange)
+{
+  const RgbImage baseline = renderScene(tinyRoom(), smallOptions(RenderView::iso, RenderColoring::label));
+  Scene changed = tinyRoom();
+  for (int& l : changed.labels)
+    l = l == 2 ? 5 : l; // wall points change colour
+  const RgbImage actual = renderScene(changed, smallOptions(RenderView::iso, RenderColoring::label));
+  EXPECT_FALSE(matches(actual, baseline, "changed_points"));
+  EXPECT_GT(changeFactor(actual, baseline), 2.0); // 72 points of 3 x 3 px, partly behind other geometry
+}
+
+// --- known answers -------------------------------------------------------------------------
+
+TEST(OffscreenRenderer, TopViewFitsASquareToTheImageHeightAndCentresIt)
+{
+  // An opaque 2 x 2 m square seen from above spans height / margin pixels, centred.
+  Scene s;
+  for (float x : {-1.0f, 1.0f})
+    for (float y : {-1.0f, 1.0f})
+      s.cloud->push_back(pcl::PointXYZ(x + 5.0f, y - 3.0f, 0.5f));
+  s.planes.push_back(makePlane(3, Eigen::Vector3f::UnitZ(), {5.0f, -3.0f, 0.5f}, Eigen::Vector3f::UnitX(), {1.0f, 1.0f},
+                               PlaneClass::table));
+  RenderOptions o = smallOptions(RenderView::top, RenderColoring::label);
+  o.draw_points = false;
+  o.plane_opacity = 1.0f;
+  const RgbImage image = renderScene(s, o);
+  const auto red = roomscan::labelRgb(3);
+  int x0 = image.width, x1 = -1, y0 = image.height, y1 = -1;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x)
+      if (image.at(x, y) == red) {
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
+  ASSERT_GE(x1, 0) << "the plane's colour is not in the picture";
+  const double expected = image.height / o.margin;
+  EXPECT_NEAR(y1 - y0 + 1, expected, 3.0);
+  EXPECT_NEAR(x1 - x0 + 1, expected, 3.0); // square stays square
+  EXPECT_NEAR(0.5 * (x0 + x1), 0.5 * (image.width - 1), 1.5);
+  EXPECT_NEAR(0.5 * (y0 + y1), 0.5 * (image.height - 1), 1.5);
+}
+
+TEST(OffscreenRenderer, LabelByNearestPlaneKnownAnswers)
+{
+  const Scene s = tinyRoom();
+  Cloud cloud;
+  cloud.push_back(pcl::PointXYZ(1.0f, 1.0f, 0.03f));  // floor, 3 cm above
+  cloud.push_back(pcl::PointXYZ(1.0f, 1.0f, 0.10f));  // 10 cm above: none
+  cloud.push_back(pcl::PointXYZ(3.04f, 1.0f, 0.0f));  // on the floor plane, inside the 5 cm margin
+  cloud.push_back(pcl::PointXYZ(3.20f, 1.0f, 0.0f));  // on the floor plane, outside its rectangle
+  cloud.push_back(pcl::PointXYZ(0.02f, 1.0f, 0.01f)); // wall at 2 cm beats floor at 1 cm? no: nearest wins
+  cloud.push_back(pcl::PointXYZ(std::numeric_limits<float>::quiet_NaN(), 0.0f, 0.0f));
+  const std::vector<int> labels = roomscan::labelByNearestPlane(cloud, s.planes, 0.05f, 0.05f);
+  EXPECT_EQ(labels, (std::vector<int>{0, -1, 0, -1, 0, -1}));
+  EXPECT_THROW(roomscan::labelByNearestPlane(cloud, s.planes, 0.0f), std::invalid_argument);
+  EXPECT_THROW(roomscan::labelByNearestPlane(cloud, s.planes, 0.05f, -1.0f), std::invalid_argument);
+}
+
+// --- robustness ----------------------------------------------------------------------------
+
+TEST(OffscreenRenderer, WithoutDisplayThrowsDeviceErrorSayingXvfbRun)
+{
+  const Scene s = tinyRoom();
+  OffscreenRenderer r(smallOptions(RenderView::iso, RenderColoring::label));
+  r.setInputCloud(s.cloud);
+  RgbImage image;
+  {
+    ScopedEnv no_display("DISPLAY", nullptr);
+    try {
+      r.render(image);
+      FAIL() << "rendered without a display";
+    } catch (const roomscan::DeviceError& e) {
+      EXPECT_NE(roomscan::describe(e).find("xvfb-run -a"), std::string::npos) << roomscan::describe(e);
+      EXPECT_NE(roomscan::describe(e).find("DISPLAY"), std::string::npos) << roomscan::describe(e);
+    }
+  }
+  {
+    ScopedEnv bad_display("DISPLAY", ":4711");
+    try {
+      r.renderToPNG(outputPath("never.png"));
+      FAIL() << "rendered on a display that does not exist";
+    } catch (const roomscan::DeviceError& e) {
+      EXPECT_NE(roomscan::describe(e).find(":4711"), std::string::npos) << roomscan::describe(e);
+      EXPECT_NE(roomscan::describe(e).find("xvfb-run -a"), std::string::npos) << roomscan::describe(e);
+    }
+  }
+  EXPECT_TRUE(image.pixels.empty());
+}
+
+TEST(OffscreenRenderer, EmptyOrMissingCloudGivesTheBackground)
+{
+  OffscreenRenderer r(smallOptions(RenderView::iso, RenderColoring::height));
+  RgbImage image;
+  r.render(image); // no cloud at all
+  ASSERT_EQ(image.width, 320);
+  ASSERT_EQ(image.height, 240);
+  EXPECT_EQ(nonBackground(image), 0u);
+  r.setInputCloud(std::make_shared<Cloud>());
+  r.render(image);
+  EXPECT_EQ(nonBackground(image), 0u);
+}
+
+TEST(OffscreenRenderer, AllNanCloudStillShowsItsPlanes)
+{
+  Scene s = tinyRoom();
+  for (auto& p : *s.cloud)
+    p.x = std::numeric_limits<float>::quiet_NaN();
+  const RgbImage image = renderScene(s, smallOptions(RenderView::iso, RenderColoring::label));
+  EXPECT_GT(nonBackground(image), 1000u);
+}
+
+TEST(OffscreenRenderer, OrganizedCloudWithHolesRenders)
+{
+  Cloud::Ptr cloud = std::make_shared<Cloud>(40, 30);
+  for (std::uint32_t r = 0; r < cloud->height; ++r)
+    for (std::uint32_t c = 0; c < cloud->width; ++c)
+      cloud->at(c, r) = (r + c) % 3 == 0 ? pcl::PointXYZ(std::numeric_limits<float>::quiet_NaN(), 0, 0)
+                                         : pcl::PointXYZ(0.05f * c, 2.0f, 0.05f * r);
+  cloud->is_dense = false;
+  OffscreenRenderer r(smallOptions(RenderView::front, RenderColoring::height));
+  r.setInputCloud(cloud);
+  RgbImage image;
+  r.render(image);
+  EXPECT_GT(nonBackground(image), 2000u);
+}
+
+TEST(OffscreenRenderer, MismatchedLabelsOrIntensitiesAreRejected)
+{
+  const Scene s = tinyRoom();
+  OffscreenRenderer r(smallOptions(RenderView::iso, RenderColoring::label));
+  r.setInputCloud(s.cloud);
+  r.setLabels({1, 2, 3});
+  RgbImage image;
+  EXPECT_THROW(r.render(image), std::invalid_argument);
+  r.setLabels({});
+  r.setIntensities({1.0f});
+  EXPECT_THROW(r.render(image), std::invalid_argument);
+  r.setIntensities({});
+  RenderOptions o = r.getOptions();
+  o.coloring = RenderColoring::intensity;
+  r.setOptions(o);
+  EXPECT_THROW(r.render(image), std::invalid_argument); // intensity colouring without intensities
+}
+
+TEST(OffscreenRenderer, OptionsValidateNamesTheFieldAndTheRange)
+{
+  auto message = [](const RenderOptions& o) {
+    try {
+      o.validate();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  RenderOptions o;
+  EXPECT_EQ(message(o), "");
+  o.width = 8;
+  EXPECT_NE(message(o).find("roomscan::RenderOptions::width"), std::string::npos);
+  EXPECT_NE(message(o).find("[16, 8192]"), std::string::npos);
+  o = RenderOptions();
+  o.plane_opacity = 1.5f;
+  EXPECT_NE(message(o).find("roomscan::RenderOptions::plane_opacity"), std::string::npos);
+  o = RenderOptions();
+  o.fit_fraction = 0.0f;
+  EXPECT_NE(message(o).find("fit_fraction"), std::string::npos);
+  o = RenderOptions();
+  o.margin = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NE(message(o).find("margin"), std::string::npos);
+  o = RenderOptions();
+  o.point_size = 0.0f;
+  EXPECT_THROW(OffscreenRenderer{o}, std::invalid_argument);
+}
+
+TEST(OffscreenRenderer, NamesRoundTripAndUnknownNamesAreRejected)
+{
+  for (RenderView v : {RenderView::iso, RenderView::top, RenderView::front, RenderView::side})
+    EXPECT_EQ(roomscan::renderViewFromString(roomscan::toString(v)), v);
+  for (RenderColoring c : {RenderColoring::label, RenderColoring::height, RenderColoring::intensity})
+    EXPECT_EQ(roomscan::renderColoringFromString(roomscan::toString(c)), c);
+  EXPECT_EQ(roomscan::planeShapeFromString("outline"), roomscan::PlaneShape::outline);
+  EXPECT_THROW(roomscan::renderViewFromString("diagonal"), std::invalid_argument);
+  EXPECT_THROW(roomscan::renderColoringFromString("rgb"), std::invalid_argument);
+  EXPECT_THROW(roomscan::planeShapeFromString(""), std::invalid_argument);
+}
+
+TEST(OffscreenRenderer, PaletteIsTheCoresAndUnlabelledIsGrey)
+{
+  // The renderer shares the palette of the core (labelled PCD output): same label, same colour.
+  for (int label : {-1, 0, 1, 5, 17, 40}) {
+    const std::uint32_t packed = roomscan::labelColor(label);
+    EXPECT_EQ(roomscan::labelRgb(label),
+              (std::array<std::uint8_t, 3>{static_cast<std::uint8_t>(packed >> 16),
+                                           static_cast<std::uint8_t>(packed >> 8), static_cast<std::uint8_t>(packed)}));
+  }
+  const auto grey = roomscan::labelRgb(-1);
+  EXPECT_TRUE(grey[0] == grey[1] && grey[1] == grey[2]);
+  EXPECT_NE(roomscan::labelRgb(0), roomscan::labelRgb(1));
+  Plane p;
+  EXPECT_EQ(roomscan::planeColorLabel(p, 7), 7); // no id: its index
+  p.id = 3;
+  EXPECT_EQ(roomscan::planeColorLabel(p, 7), 3);
+}
+
+// --- images --------------------------------------------------------------------------------
+
+TEST(RenderImage, CompareCountsPixelsBeyondTheTolerance)
+{
+  RgbImage a;
+  a.width = 4;
+  a.height = 3;
+  a.pixels.assign(4 * 3 * 3, 100);
+  RgbImage b = a;
+  EXPECT_EQ(roomscan::compareImages(a, b).differing_pixels, 0u);
+  b.pixels[0] = 110; // within 16
+  b.pixels[3 * 5 + 2] = 0;
+  const auto diff = roomscan::compareImages(a, b, 16);
+  EXPECT_EQ(diff.differing_pixels, 1u);
+  EXPECT_EQ(diff.max_channel_difference, 100);
+  EXPECT_EQ(diff.image.at(1, 1), (std::array<std::uint8_t, 3>{255, 0, 0}));
+  EXPECT_EQ(roomscan::compareImages(a, b, 5).differing_pixels, 2u);
+  RgbImage c = a;
+  c.width = 3;
+  c.height = 4;
+  EXPECT_EQ(roomscan::compareImages(a, c).differing_pixels, 12u); // different shape: all differ
+  EXPECT_THROW(roomscan::compareImages(a, b, 256), std::invalid_argument);
+}
+
+TEST(RenderImage, PngRoundTripIsExactAndBadFilesAreReported)
+{
+  RgbImage a;
+  a.width = 17;
+  a.height = 5;
+  for (int i = 0; i < a.width * a.height * 3; ++i)
+    a.pixels.push_back(static_cast<std::uint8_t>((i * 53) % 256));
+  roomscan::savePNG(outputPath("roundtrip.png"), a);
+  const RgbImage b = roomscan::loadPNG(outputPath("roundtrip.png"));
+  EXPECT_EQ(b.width, a.width);
+  EXPECT_EQ(b.height, a.height);
+  EXPECT_EQ(b.pixels, a.pixels);
+  EXPECT_EQ(b.at(0, 0), (std::array<std::uint8_t, 3>{0, 53, 106})); // top-left stays top-left
+  std::ofstream(outputPath("not_a.png")) << "hello\n";
+  EXPECT_THROW(roomscan::loadPNG(outputPath("not_a.png")), roomscan::DataError);
+  EXPECT_THROW(roomscan::loadPNG("/nonexistent/x.png"), roomscan::IOError);
+  EXPECT_THROW(roomscan::savePNG("/nonexistent/dir/x.png", a), roomscan::IOError);
+}
+
+// --- real scans ----------------------------------------------------------------------------
+
+TEST(OffscreenRendererRealScans, EveryKindOfScanGivesANonTrivialPicture)
+{
+  const std::string dir = ROOMSCAN_SHARED_DATA_DIR;
+  if (!std::filesystem::exists(dir + "/pcl_rooms/room_scan1.pcd"))
+    GTEST_SKIP() << "real scans not found in " << dir;
+  // unorganized binary_compressed; organized DLUT with (0, 0, 0) holes; organized Kinect with NaN; intensity
+  for (const std::string name : {"pcl_rooms/room_scan1.pcd", "dlut/A601.pcd", "kinect/office1.pcd",
+                                 "lms400/table_scene_lms400_downsampled_voxel_ascii.pcd"}) {
+    SCOPED_TRACE(name);
+    pcl::PCLPointCloud2 blob;
+    roomscan::loadPCD(dir + "/" + name, blob);
+    auto cloud = std::make_shared<Cloud>();
+    roomscan::blobToXYZ(blob, *cloud);
+    RenderOptions o = smallOptions(RenderView::iso, RenderColoring::height);
+    o.point_size = 1.0f;
+    o.fit_fraction = 0.98f;
+    OffscreenRenderer r;
+    if (pcl::getFieldIndex(blob, "intensity") >= 0) {
+      pcl::PointCloud<pcl::PointXYZI> xyzi;
+      pcl::fromPCLPointCloud2(blob, xyzi);
+      std::vector<float> intensities;
+      for (const auto& p : xyzi)
+        intensities.push_back(p.intensity);
+      r.setIntensities(intensities);
+      o.coloring = RenderColoring::intensity;
+    }
+    r.setOptions(o);
+    r.setInputCloud(cloud);
+    RgbImage image;
+    r.render(image);
+    const double share = static_cast<double>(nonBackground(image)) / (image.width * image.height);
+    EXPECT_GT(share, 0.05) << "almost only background";
+    EXPECT_LT(share, 0.95) << "almost no background";
+    roomscan::savePNG(outputPath("real_" + std::filesystem::path(name).stem().string() + ".png"), image);
+  }
+}

@@ -1,0 +1,405 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <roomscan/io/virtual_tilt_scanner.h>
+#include <roomscan/point_types.h>
+#include <roomscan/segmentation/grid_plane_segmentation.h>
+#include <roomscan/segmentation/segcomp.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <pcl/common/io.h>
+#include <pcl/filters/extract_indices.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+
+using roomscan::GridPlaneSegmentation;
+using roomscan::Plane;
+
+namespace {
+
+constexpr float kDeg = static_cast<float>(M_PI / 180.0);
+
+/** A box room 7 x 5 x 2.8 m with two coplanar desks 0.5 m apart, a cupboard in front of a wall, a low table. */
+const char* kRoom = R"({
+  "name": "known",
+  "scanner": {"position": [-1.0, 0.3, 1.4], "yaw_deg": 0},
+  "primitives": [
+    {"type": "room", "id": "room", "center": [0, 0, 1.4], "size": [7, 5, 2.8]},
+    {"type": "box", "id": "desk1", "center": [0.5, -2.0, 0.735], "size": [1.4, 0.8, 0.03], "face_classes": {"+z": "table"}},
+    {"type": "box", "id": "desk2", "center": [2.4, -2.0, 0.735], "size": [1.4, 0.8, 0.03], "face_classes": {"+z": "table"}},
+    {"type": "box", "id": "cupboard", "center": [3.2, 1.2, 1.0], "size": [0.5, 1.2, 2.0], "class": "cupboard"},
+    {"type": "box", "id": "low_table", "center": [1.0, 0.9, 0.45], "size": [1.0, 0.7, 0.04], "face_classes": {"+z": "table"}}
+  ]})";
+
+struct Sweep
+{
+  roomscan::SimulatedSweep sweep;
+  std::vector<int> labels;
+  std::vector<roomscan::GroundTruthPlane> planes;
+};
+
+Sweep
+simulate(const roomscan::Scene& scene, double noise, const Eigen::Isometry3f& T, std::uint64_t seed = 1)
+{
+  roomscan::VirtualTiltScanner::Params p;
+  p.noise_sigma = noise;
+  p.seed = seed;
+  const roomscan::VirtualTiltScanner sim(scene, p);
+  Sweep s;
+  s.sweep = sim.simulate(1)[0];
+  std::vector<roomscan::GroundTruthPlane> unused;
+  roomscan::transformSweep(T, s.sweep, unused);
+  sim.groundTruth(s.sweep, s.labels, s.planes);  // significance counted in the grid the extractor sees
+  return s;
+}
+
+Eigen::Isometry3f
+randomPose(std::mt19937& rng, float offset)
+{
+  std::normal_distribution<float> n(0.0f, 1.0f);
+  std::uniform_real_distribution<float> angle(0.2f, 3.0f);
+  return Eigen::Translation3f(offset * n(rng), offset * n(rng), offset * n(rng)) *
+         Eigen::AngleAxisf(angle(rng), Eigen::Vector3f(n(rng), n(rng), n(rng)).normalized());
+}
+
+std::vector<Plane>
+extract(const pcl::PointCloud<roomscan::PointScan>::ConstPtr& cloud, roomscan::GridPlaneParams params = {})
+{
+  GridPlaneSegmentation<roomscan::PointScan> seg;
+  seg.setParams(params);
+  seg.setInputCloud(cloud);
+  std::vector<Plane> planes;
+  seg.extract(planes);
+  return planes;
+}
+
+/** Every significant ground-truth plane matched by exactly one detected plane within the angle and
+  * distance tolerances, and every detected plane explained by a ground-truth face. */
+void
+expectPlanesMatch(const Sweep& s, const std::vector<Plane>& planes, float max_angle_deg, float max_dist)
+{
+  std::map<int, int> detections_of;  // gt id -> number of detected planes that are mostly on it
+  for (const auto& pl : planes) {
+    std::map<int, int> votes;
+    for (auto i : pl.inliers)
+      ++votes[s.sweep.faces[i]];
+    const auto best = std::max_element(votes.begin(), votes.end(),
+                                       [](const auto& a, const auto& b) { return a.second < b.second; });
+    ASSERT_NE(best, votes.end());
+    const auto gt = std::find_if(s.planes.begin(), s.planes.end(), [&](const auto& g) { return g.id == best->first; });
+    ASSERT_NE(gt, s.planes.end()) << "plane " << pl.id << " lies on no planar face";
+    EXPECT_GE(best->second, 0.8 * pl.inliers.size()) << "plane " << pl.id << " mixes faces: " << gt->name;
+    const float angle = std::acos(std::min(1.0f, std::abs(pl.normal.dot(gt->normal)))) / kDeg;
+    EXPECT_LT(angle, max_angle_deg) << gt->name;
+    EXPECT_GT(pl.normal.dot(gt->normal), 0.0f) << gt->name << ": both normals face the sensor";
+    // the planes are within max_dist of each other where the points are
+    EXPECT_LT(std::abs(gt->normal.dot(pl.centroid) - gt->d), max_dist) << gt->name;
+    EXPECT_LT(std::abs(pl.signedDistance(gt->normal * gt->d + (pl.centroid - gt->normal * gt->normal.dot(pl.centroid)))),
+              max_dist)
+      << gt->name;
+    ++detections_of[gt->id];
+  }
+  for (const auto& g : s.planes) {
+    if (!g.significant)
+      continue;
+    EXPECT_EQ(detections_of[g.id], 1) << g.name << " (" << g.cells << " cells)";
+  }
+}
+
+}  // namespace
+
+TEST(GridPlaneSegmentation, FindsEveryPlaneOfRotatedBoxRoomsWithinHalfADegreeAndOneCentimetre)
+{
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(kRoom), "known");
+  std::mt19937 rng(2024);
+  for (int trial = 0; trial < 4; ++trial) {
+    const Eigen::Isometry3f T = trial == 0 ? Eigen::Isometry3f::Identity() : randomPose(rng, 30.0f);
+    const Sweep s = simulate(scene, 0.0, T);
+    auto cloud = std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud);
+    const auto planes = extract(cloud);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    expectPlanesMatch(s, planes, 0.5f, 0.01f);
+  }
+}
+
+TEST(GridPlaneSegmentation, SplitsCoplanarButSeparateTables)
+{
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(kRoom), "known");
+  const Sweep s = simulate(scene, 0.01, Eigen::Isometry3f::Identity());
+  const auto planes = extract(std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud));
+  std::set<int> desk_planes;
+  std::map<std::string, int> by_name;
+  for (const auto& g : s.planes)
+    by_name[g.name] = g.id;
+  for (const auto& pl : planes) {
+    std::map<int, int> votes;
+    for (auto i : pl.inliers)
+      ++votes[s.sweep.faces[i]];
+    const int d1 = votes[by_name["desk1/+z"]], d2 = votes[by_name["desk2/+z"]];
+    if (d1 + d2 > static_cast<int>(pl.inliers.size()) / 2) {
+      EXPECT_TRUE(d1 == 0 || d2 == 0) << "one plane covers both desks";
+      desk_planes.insert(pl.id);
+    }
+  }
+  EXPECT_EQ(desk_planes.size(), 2u);
+}
+
+TEST(GridPlaneSegmentation, ScoresAboveNinetyFivePercentF1OnNoisySweeps)
+{
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(kRoom), "known");
+  std::mt19937 rng(5);
+  roomscan::SegComp segcomp;
+  for (int trial = 0; trial < 3; ++trial) {
+    const Sweep s = simulate(scene, 0.01, randomPose(rng, 5.0f), 100 + trial);
+    const auto planes = extract(std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud));
+    std::vector<int> labels(s.sweep.cloud.size(), -1);
+    for (const auto& pl : planes)
+      for (auto i : pl.inliers)
+        labels[i] = pl.id;
+    const auto r = segcomp.compare(labels, s.labels);
+    EXPECT_GE(r.f1, 0.95) << "trial " << trial;
+  }
+}
+
+TEST(GridPlaneSegmentation, SameSeedSameOutputAtOneAndTwoThreads)
+{
+  const auto scene = roomscan::Scene::load("office");
+  const Sweep s = simulate(scene, 0.01, Eigen::Isometry3f::Identity());
+  auto cloud = std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud);
+  roomscan::GridPlaneParams p;
+  p.seed = 77;
+  p.threads = 1;
+  const auto a = extract(cloud, p);
+  const auto a2 = extract(cloud, p);
+  p.threads = 2;
+  const auto b = extract(cloud, p);
+  ASSERT_FALSE(a.empty());
+  for (const auto* other : {&a2, &b}) {
+    ASSERT_EQ(a.size(), other->size());
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].inliers, (*other)[k].inliers);
+      EXPECT_EQ(a[k].normal, (*other)[k].normal);
+      EXPECT_EQ(a[k].d, (*other)[k].d);
+    }
+  }
+}
+
+TEST(GridPlaneSegmentation, HonoursIndices)
+{
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(kRoom), "known");
+  const Sweep s = simulate(scene, 0.005, Eigen::Isometry3f::Identity());
+  auto cloud = std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud);
+  // Only the upper half of the scan lines: no floor (the tilt is below the horizon in the lower rows).
+  auto indices = std::make_shared<pcl::Indices>();
+  for (std::size_t i = 0; i < cloud->size(); ++i)
+    if ((*cloud)[i].tilt > 0.1f)
+      indices->push_back(static_cast<pcl::index_t>(i));
+  GridPlaneSegmentation<roomscan::PointScan> seg;
+  seg.setInputCloud(cloud);
+  seg.setIndices(indices);
+  std::vector<Plane> planes;
+  seg.extract(planes);
+  ASSERT_FALSE(planes.empty());
+  const std::set<pcl::index_t> allowed(indices->begin(), indices->end());
+  for (const auto& pl : planes) {
+    for (auto i : pl.inliers)
+      ASSERT_TRUE(allowed.count(i)) << i;
+    EXPECT_LT(pl.normal.dot(Eigen::Vector3f::UnitZ()), 0.9f) << "the floor is not among the indices";
+  }
+}
+
+TEST(GridPlaneSegmentation, SegmentGivesPclCoefficientsAndIndices)
+{
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(kRoom), "known");
+  const Sweep s = simulate(scene, 0.01, Eigen::Isometry3f::Identity());
+  pcl::PointCloud<pcl::PointXYZ>::Ptr xyz(new pcl::PointCloud<pcl::PointXYZ>);
+  pcl::copyPointCloud(s.sweep.cloud, *xyz);
+  GridPlaneSegmentation<pcl::PointXYZ> seg;
+  seg.setInputCloud(xyz);
+  std::vector<pcl::ModelCoefficients> coefficients;
+  std::vector<pcl::PointIndices> inliers;
+  seg.segment(coefficients, inliers);
+  ASSERT_GE(coefficients.size(), 6u);
+  ASSERT_EQ(coefficients.size(), inliers.size());
+  for (std::size_t k = 0; k < coefficients.size(); ++k) {
+    ASSERT_EQ(coefficients[k].values.size(), 4u);
+    const Eigen::Vector4f c(coefficients[k].values[0], coefficients[k].values[1], coefficients[k].values[2],
+                            coefficients[k].values[3]);
+    EXPECT_NEAR(c.head<3>().norm(), 1.0f, 1e-4f);
+    double rms = 0;
+    for (auto i : inliers[k].indices)
+      rms += std::pow(c.head<3>().dot((*xyz)[i].getVector3fMap()) + c[3], 2);
+    EXPECT_LT(std::sqrt(rms / inliers[k].indices.size()), 0.02);
+    if (k > 0) {
+      EXPECT_LE(inliers[k].indices.size(), inliers[k - 1].indices.size());
+    }
+  }
+}
+
+TEST(GridPlaneSegmentation, AgreesWithPclSacSegmentationOnASinglePlane)
+{
+  // Oracle: a noisy tilted plane with 20 % outliers; PCL's RANSAC with optimized coefficients is the reference.
+  std::mt19937 rng(11);
+  std::normal_distribution<float> noise(0.0f, 0.005f);
+  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+  const Eigen::Vector3f n = Eigen::Vector3f(0.2f, -0.3f, 0.93f).normalized();
+  const float d = 1.3f;
+  const Eigen::Vector3f a = n.unitOrthogonal(), b = n.cross(a);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  for (int i = 0; i < 40000; ++i) {
+    pcl::PointXYZ p;
+    if (i % 5 == 0)
+      p.getVector3fMap() = Eigen::Vector3f(u(rng), u(rng), u(rng));
+    else
+      p.getVector3fMap() = d * n + u(rng) * a + u(rng) * b + noise(rng) * n;
+    cloud->push_back(p);
+  }
+  pcl::SACSegmentation<pcl::PointXYZ> sac;
+  sac.setModelType(pcl::SACMODEL_PLANE);
+  sac.setMethodType(pcl::SAC_RANSAC);
+  sac.setDistanceThreshold(0.02);
+  sac.setOptimizeCoefficients(true);
+  sac.setInputCloud(cloud);
+  pcl::PointIndices sac_inliers;
+  pcl::ModelCoefficients sac_coef;
+  sac.segment(sac_inliers, sac_coef);
+  Eigen::Vector3f sn(sac_coef.values[0], sac_coef.values[1], sac_coef.values[2]);
+  GridPlaneSegmentation<pcl::PointXYZ> seg;
+  seg.setInputCloud(cloud);
+  std::vector<Plane> planes;
+  seg.extract(planes);
+  ASSERT_GE(planes.size(), 1u);
+  const Plane& p = planes[0];
+  EXPECT_LT(std::acos(std::min(1.0f, std::abs(p.normal.dot(sn)))) / kDeg, 0.1f);
+  EXPECT_LT(std::acos(std::min(1.0f, std::abs(p.normal.dot(n)))) / kDeg, 0.1f);
+  EXPECT_NEAR(std::abs(p.d), std::abs(sac_coef.values[3]), 0.005f);
+  EXPECT_GT(p.inliers.size(), 0.9 * sac_inliers.indices.size());
+}
+
+TEST(GridPlaneSegmentation, RobustToEmptyNanSinglePointCollinearAndDuplicatePoints)
+{
+  GridPlaneSegmentation<pcl::PointXYZ> seg;
+  std::vector<Plane> planes;
+  seg.extract(planes);  // no input at all
+  EXPECT_TRUE(planes.empty());
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  seg.setInputCloud(cloud);
+  seg.extract(planes);
+  EXPECT_TRUE(planes.empty());
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cloud->assign(5000, pcl::PointXYZ(nan, nan, nan));
+  seg.setInputCloud(cloud);
+  seg.extract(planes);
+  EXPECT_TRUE(planes.empty());
+  cloud->assign(1, pcl::PointXYZ(1, 2, 3));
+  seg.setInputCloud(cloud);
+  seg.extract(planes);
+  EXPECT_TRUE(planes.empty());
+  // Collinear points (a line through many cells) and thousands of copies of one point.
+  cloud->clear();
+  for (int i = 0; i < 20000; ++i)
+    cloud->push_back(pcl::PointXYZ(0.001f * i, 0.0005f * i, 0.0002f * i));
+  for (int i = 0; i < 20000; ++i)
+    cloud->push_back(pcl::PointXYZ(-5.0f, -5.0f, -5.0f));
+  seg.setInputCloud(cloud);
+  seg.extract(planes);
+  EXPECT_TRUE(planes.empty());
+  for (const auto& pl : planes)
+    EXPECT_TRUE(pl.normal.allFinite());
+}
+
+TEST(GridPlaneSegmentation, WorksFarFromTheOrigin)
+{
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(kRoom), "known");
+  for (float offset : {5.0e4f, 1.0e6f}) {
+    const Eigen::Isometry3f T(Eigen::Translation3f(offset, -offset, 0.5f * offset));
+    const Sweep s = simulate(scene, 0.0, T);
+    const auto planes = extract(std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud));
+    SCOPED_TRACE("offset " + std::to_string(offset));
+    // float coordinates at 1e6 m are quantized to 6 cm, which bounds the accuracy of the input itself
+    expectPlanesMatch(s, planes, 1.0f, offset > 1e5f ? 0.15f : 0.02f);
+  }
+}
+
+TEST(GridPlaneSegmentation, InvalidParametersNameTheField)
+{
+  auto expectInvalid = [](auto mutate, const char* field) {
+    roomscan::GridPlaneParams p;
+    mutate(p);
+    try {
+      p.validate();
+      ADD_FAILURE() << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  expectInvalid([](auto& p) { p.cell_size = 0; }, "cell_size");
+  expectInvalid([](auto& p) { p.cell_size = -1; }, "cell_size");
+  expectInvalid([](auto& p) { p.min_points_per_cell = 0; }, "min_points_per_cell");
+  expectInvalid([](auto& p) { p.ransac_iterations = 0; }, "ransac_iterations");
+  expectInvalid([](auto& p) { p.inlier_distance = -0.1f; }, "inlier_distance");
+  expectInvalid([](auto& p) { p.merge_angle_deg = 90; }, "merge_angle_deg");
+  expectInvalid([](auto& p) { p.merge_angle_deg = 0; }, "merge_angle_deg");
+  expectInvalid([](auto& p) { p.merge_distance = 0; }, "merge_distance");
+  expectInvalid([](auto& p) { p.min_cells = 0; }, "min_cells");
+  GridPlaneSegmentation<pcl::PointXYZ> seg;
+  EXPECT_THROW(seg.setCellSize(-0.2f), std::invalid_argument);
+  EXPECT_FLOAT_EQ(seg.getCellSize(), 0.2f);  // unchanged after the refused value
+  EXPECT_THROW(seg.setNumberOfThreads(-1), std::invalid_argument);
+}
+
+TEST(GridPlaneSegmentation, RefinementRecoversTheBorderPoints)
+{
+  const auto scene = roomscan::Scene::load("office");
+  const Sweep s = simulate(scene, 0.01, Eigen::Isometry3f::Identity());
+  auto cloud = std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud);
+  roomscan::GridPlaneParams p;
+  auto labelled = [&](const std::vector<Plane>& planes) {
+    std::size_t n = 0, correct = 0;
+    for (const auto& pl : planes) {
+      std::map<int, int> votes;
+      for (auto i : pl.inliers)
+        ++votes[s.labels[i]];
+      int best = 0;
+      for (const auto& [k, v] : votes)
+        if (k >= 0)
+          best = std::max(best, v);
+      n += pl.inliers.size();
+      correct += best;
+    }
+    return std::make_pair(n, correct);
+  };
+  p.refine = false;
+  const auto plain = labelled(extract(cloud, p));
+  p.refine = true;
+  const auto refined = labelled(extract(cloud, p));
+  EXPECT_GT(refined.second, plain.second * 1.02) << "refinement adds correctly labelled points";
+  EXPECT_GT(static_cast<double>(refined.second) / refined.first, 0.97);
+}
+
+TEST(GridPlaneSegmentation, OutlinesAreOnThePlaneAndBoundTheInliers)
+{
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(kRoom), "known");
+  const Sweep s = simulate(scene, 0.005, Eigen::Isometry3f::Identity());
+  auto cloud = std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud);
+  for (auto type : {roomscan::OutlineType::bbox, roomscan::OutlineType::hull, roomscan::OutlineType::cells}) {
+    roomscan::GridPlaneParams p;
+    p.outline = type;
+    const auto planes = extract(cloud, p);
+    ASSERT_FALSE(planes.empty());
+    for (const auto& pl : planes) {
+      ASSERT_GE(pl.outline.size(), 4u) << roomscan::toString(type);
+      for (const auto& v : pl.outline)
+        EXPECT_LT(pl.distance(v), 1e-3f);
+      const float area = pl.area();
+      EXPECT_GT(area, 0.0f);
+      if (type == roomscan::OutlineType::hull) {
+        EXPECT_LE(area, pl.rectangleArea() * 1.001f);
+      } else if (type == roomscan::OutlineType::bbox) {
+        EXPECT_NEAR(area, pl.rectangleArea(), 1e-3f * pl.rectangleArea());
+      }
+    }
+  }
+}
