@@ -28,6 +28,7 @@ Runner addRender(CLI::App& sub);
 Runner addEval(CLI::App& sub);
 Runner addSimulate(CLI::App& sub);
 Runner addSmooth(CLI::App& sub);
+Runner addReplay(CLI::App& sub);
 
 /** \brief Every subcommand, in the order --help lists them (defined in roomscan.cpp). */
 extern const Command kCommands[];

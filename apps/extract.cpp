@@ -6,10 +6,12 @@
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
+#include <roomscan/segmentation/plane_classifier.h>
 
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <sstream>
 #include <sys/stat.h>
 
 namespace roomscan::apps {
@@ -21,6 +23,8 @@ struct ExtractOptions
   std::vector<std::string> inputs;
   std::string out, planes, labels, out_dir, outline = "bbox", score = "msac";
   bool no_refine = false, no_visibility = false, quiet = false, keep_zero = false;
+  bool classify = false, estimate_up = false;
+  std::string up;
   GridPlaneParams params;
 };
 
@@ -52,6 +56,23 @@ paramsJson(const GridPlaneParams& p)
           {"threads", p.threads}};
 }
 
+Eigen::Vector3f
+parseUp(const std::string& text)
+{
+  if (text.empty())
+    return Eigen::Vector3f::UnitZ();
+  std::stringstream ss(text);
+  float v[3];
+  char comma = ',';
+  for (int k = 0; k < 3; ++k)
+    if (!(ss >> v[k]) || (k < 2 && (!(ss >> comma) || comma != ',')))
+      throw std::invalid_argument("--up must be x,y,z, got '" + text + "'");
+  const Eigen::Vector3f up(v[0], v[1], v[2]);
+  if (!up.allFinite() || up.norm() < 1e-6f)
+    throw std::invalid_argument("--up must be a non-zero vector, got '" + text + "'");
+  return up.normalized();
+}
+
 void
 extractOne(const ExtractOptions& o, const std::string& in, const std::string& out, const std::string& planes_path,
            const std::string& labels_path)
@@ -77,10 +98,20 @@ extractOne(const ExtractOptions& o, const std::string& in, const std::string& ou
   for (const auto& pl : planes)
     for (auto i : pl.inliers)
       labels[i] = pl.id;
+  PlaneClassifier classifier;
+  if (o.classify) {
+    classifier.setUp(parseUp(o.up));
+    classifier.setEstimateUp(o.estimate_up);
+    classifier.setSensorOrigin(cloud->sensor_origin_.head<3>());
+    classifier.classify(planes);
+  }
   // Everything is computed: now write (each file atomically).
   if (!out.empty()) {
     pcl::PCLPointCloud2 labelled;
-    withLabelFields(blob, labels, labelled);
+    std::vector<std::uint32_t> colors;
+    for (const auto& pl : planes)
+      colors.push_back(o.classify ? classColor(pl.label) : labelColor(pl.id));
+    withLabelFields(blob, labels, labelled, &colors);
     savePCD(out, labelled);
   }
   if (!labels_path.empty())
@@ -101,21 +132,29 @@ extractOne(const ExtractOptions& o, const std::string& in, const std::string& ou
     for (const auto& pl : planes)
       list.push_back(toJson(pl));
     doc["planes"] = list;
+    if (o.classify) {
+      const auto& info = classifier.getInfo();
+      doc["up"] = {info.up.x(), info.up.y(), info.up.z()};
+      doc["up_estimated"] = info.up_estimated;
+      doc["landmarks"] = landmarksToJson(planes, info.up);
+    }
     writeFileAtomic(planes_path, doc.dump(1) + "\n");
   }
   if (!o.quiet) {
     std::printf("%s: %zu planes from %zu points in %.1f ms\n", in.c_str(), planes.size(), seg.getStats().points,
                 seg.getTiming().total);
-    std::printf("  %3s  %-26s %8s %8s %8s\n", "id", "normal", "d [m]", "points", "area m2");
+    std::printf("  %3s  %-26s %8s %8s %8s  %s\n", "id", "normal", "d [m]", "points", "area m2",
+                o.classify ? "class" : "");
     for (const auto& pl : planes)
-      std::printf("  %3d  (%7.4f %7.4f %7.4f) %8.3f %8zu %8.2f\n", pl.id, pl.normal.x(), pl.normal.y(), pl.normal.z(),
-                  pl.d, pl.inliers.size(), pl.area());
+      std::printf("  %3d  (%7.4f %7.4f %7.4f) %8.3f %8zu %8.2f  %s\n", pl.id, pl.normal.x(), pl.normal.y(),
+                  pl.normal.z(), pl.d, pl.inliers.size(), pl.area(), toString(pl.label).c_str());
   }
 }
 
 int
 runExtract(ExtractOptions& o)
 {
+  parseUp(o.up);  // refuse a bad --up before any file is read
   o.params.refine = !o.no_refine;
   o.params.visibility_merge = !o.no_visibility;
   o.params.outline = outlineTypeFromString(o.outline);
@@ -172,6 +211,9 @@ addExtract(CLI::App& sub)
   sub.add_option("--seed", p.seed, "Random seed")->capture_default_str();
   sub.add_option("--threads", p.threads, "Worker threads (0 = all cores)")->capture_default_str();
   sub.add_option("--outline", o->outline, "Outline polygon: bbox, cells or hull")->capture_default_str();
+  sub.add_flag("--classify", o->classify, "Label the planes as floor, ceiling, wall, door, table, cupboard, window");
+  sub.add_option("--up", o->up, "Up direction x,y,z of the cloud for --classify (default 0,0,1)");
+  sub.add_flag("--estimate-up", o->estimate_up, "Estimate up from the dominant orthogonal planes (--classify)");
   sub.add_flag("--no-refine", o->no_refine, "Skip the refinement of border points");
   sub.add_flag("--no-visibility-merge", o->no_visibility, "Do not merge coplanar regions across hidden gaps");
   sub.add_flag("--keep-zero", o->keep_zero, "Keep points at exactly (0, 0, 0) (by default they are invalid returns)");

@@ -20,6 +20,7 @@ const Command kCommands[] = {
   {"extract", "Extract planes (floor, ceiling, walls, desks, ...) by grid-based segmentation", addExtract},
   {"simulate", "Simulate sweeps of the tilting scanner in a 3D scene, with ground truth and device streams",
    addSimulate},
+  {"replay", "Assemble sweeps from a recording (LMS serial capture + CAN log) and write them as PCD", addReplay},
   {"smooth", "Smooth the ranges along each scan line of an organized scan (edge-aware window average)", addSmooth},
 };
 const std::size_t kNumCommands = std::size(kCommands);

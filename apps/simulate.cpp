@@ -3,6 +3,7 @@
 #include "command.h"
 
 #include <roomscan/cloud_io.h>
+#include <roomscan/io/device_streams.h>
 #include <roomscan/io/virtual_tilt_scanner.h>
 
 #include <nlohmann/json.hpp>
@@ -78,6 +79,9 @@ runSimulate(SimulateOptions& o)
   if (o.sweeps < 1)
     throw std::invalid_argument("--sweeps must be >= 1, got " + std::to_string(o.sweeps));
   o.params.validate();
+  if (!o.record.empty() && o.scanner != "lms200")
+    throw std::invalid_argument("--record writes LMS200 device streams only; --scanner is '" + o.scanner +
+                                "' (use --scanner lms200)");
   const Scene scene = Scene::load(o.scene);
   const VirtualTiltScanner sim(scene, o.params);
   const auto t0 = std::chrono::steady_clock::now();
@@ -117,6 +121,16 @@ runSimulate(SimulateOptions& o)
                   s.partial ? " (partial)" : "", s.cloud.width, s.cloud.height, valid, significant,
                   o.out.empty() ? "" : " -> ", o.out.empty() ? "" : numbered(o.out, k, n).c_str());
   }
+  if (!o.record.empty()) {
+    DeviceStreamParams dp;
+    dp.sweeps = o.sweeps;
+    const DeviceStreams streams = makeDeviceStreams(sim, dp);
+    writeDeviceRecording(streams, o.record);
+    if (!o.quiet)
+      std::printf("recorded %lld telegrams (%zu bytes) and %zu CAN frames -> %s/serial.bin, %s/can.log\n",
+                  static_cast<long long>(streams.measurements), streams.serial.size(), streams.can.size(),
+                  o.record.c_str(), o.record.c_str());
+  }
   if (!o.quiet)
     std::printf("scene '%s', scanner %s, %d sweep(s) simulated in %.1f ms\n", scene.name().c_str(),
                 o.params.scanner.name.c_str(), o.sweeps, ms);
@@ -148,6 +162,9 @@ addSimulate(CLI::App& sub)
   sub.add_option("--gt-planes", o->gt_planes, "Write the ground-truth planes as JSON");
   sub.add_option("--random-orientation", o->orientation_seed,
                  "Move the output by a random rotation and translation drawn from this seed (for evaluation)");
+  sub.add_option("--record", o->record,
+                 "Write the LMS200 serial stream and the tilt unit's CAN frames of the run to DIR/serial.bin and "
+                 "DIR/can.log (lead-in included)");
   sub.add_flag("--keep-partial", o->keep_partial, "Also output the partial lead-in sweep");
   sub.add_flag("-q,--quiet", o->quiet, "Print nothing");
   return [o] { return runSimulate(*o); };

@@ -84,6 +84,20 @@ BM_ScanSmoothing(benchmark::State& state)
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * kBeams * kLines);
 }
 
+/** The floor: copying the cloud, which any out-of-place filter does. */
+template<typename PointT>
+void
+BM_CopyCloud(benchmark::State& state)
+{
+  pcl::PointCloud<PointT> input, output;
+  pcl::copyPointCloud(roomSweep(), input);
+  for (auto _ : state) {
+    output = input;
+    benchmark::DoNotOptimize(output.points.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * kBeams * kLines);
+}
+
 void
 BM_ScanSmoothingCore(benchmark::State& state)
 {
@@ -117,3 +131,5 @@ BENCHMARK_TEMPLATE(BM_ScanSmoothing, roomscan::PointScan)
   ->Args({11, 1, 1})
   ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ScanSmoothingCore)->Arg(5)->Arg(11)->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_CopyCloud, pcl::PointXYZ)->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_CopyCloud, roomscan::PointScan)->Unit(benchmark::kMicrosecond);

@@ -113,8 +113,9 @@ sinCosTilts(const float* tilt, std::size_t count, float* sin_tilt, float* cos_ti
   constexpr float kReach = 0.1f; // [rad]; the 8th-order term is below 1e-12 there
   for (std::size_t i = 0; i < count; ++i) {
     const float d = tilt[i] - reference, d2 = d * d;
-    const float cos_d = 1.0f - d2 / 2.0f * (1.0f - d2 / 12.0f * (1.0f - d2 / 30.0f));
-    const float sin_d = d * (1.0f - d2 / 6.0f * (1.0f - d2 / 20.0f * (1.0f - d2 / 42.0f)));
+    // Horner form with constant coefficients (multiplications, no divisions).
+    const float cos_d = 1.0f - d2 * (1.0f / 2 - d2 * (1.0f / 24 - d2 * (1.0f / 720)));
+    const float sin_d = d * (1.0f - d2 * (1.0f / 6 - d2 * (1.0f / 120 - d2 * (1.0f / 5040))));
     sin_tilt[i] = s0 * cos_d + c0 * sin_d;
     cos_tilt[i] = c0 * cos_d - s0 * sin_d;
   }

@@ -270,6 +270,11 @@ fitCell(const Eigen::Vector3f* pts, int n, const GridPlaneParams& p, std::uint64
   if (r.inliers < 3)
     return r;
   r.fit = fitPca(m);
+  // A cell whose inliers are (nearly) one scan line has no defined plane: the orientation around the line
+  // would be noise. Require a real spread across the line and a clearly smallest direction.
+  const float min_spread = std::max(0.5f * p.inlier_distance, 0.1f * p.cell_size);
+  if (r.fit.ok && (r.fit.eigenvalues[1] < min_spread * min_spread || r.fit.eigenvalues[0] > 0.25f * r.fit.eigenvalues[1]))
+    r.fit.ok = false;
   return r;
 }
 
@@ -700,6 +705,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
       a = parent[a] = parent[parent[a]];
     return a;
   };
+  std::vector<std::pair<int, int>> merge_pairs, apart_pairs;
   if (p.visibility_merge && R > 1) {
     // Ray samples: the centroid of every occupied cell; every cell is one vote (dense cells near the sensor
     // must not outvote the rest).
@@ -719,9 +725,14 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
         const bool a_larger = rm[a].n >= rm[b].n;
         const PlaneFit& A = rplane[a_larger ? a : b];
         const PlaneFit& B = rplane[a_larger ? b : a];
-        if (!A.ok || !B.ok || std::abs(A.normal.dot(B.normal)) < cos_merge ||
-            std::abs(A.normal.dot(B.centroid) - A.d) > p.merge_distance)
+        if (!A.ok || !B.ok || std::abs(A.normal.dot(B.normal)) < cos_merge)
           continue;
+        if (std::abs(A.normal.dot(B.centroid) - A.d) > p.merge_distance) {
+          if (std::abs(A.normal.dot(B.centroid) - A.d) < 4 * p.merge_distance)
+            PCL_DEBUG("[roomscan::GridPlaneSegmentation] regions %d and %d: parallel, %.3f m apart\n", a, b,
+                      std::abs(A.normal.dot(B.centroid) - A.d));
+          continue;
+        }
         Moments both = rm[a];
         both.add(rm[b]);
         const PlaneFit P = fitPca(both);
@@ -737,7 +748,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
         std::vector<Eigen::Vector2f> sab = sa;
         sab.insert(sab.end(), sb.begin(), sb.end());
         const auto ha = convexHull2D(sa), hb = convexHull2D(sb), hab = convexHull2D(sab);
-        double see = 0, hidden = 0;
+        double see = 0, hidden = 0, on_plane = 0;
         for (int c = 0; c < C; ++c) {
           const Eigen::Vector3f dir = ray_end[c] - viewpoint;
           const float denom = P.normal.dot(dir);
@@ -756,18 +767,34 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
             see += 1;
           else if (behind < -p.inlier_distance)
             hidden += 1;
+          else
+            on_plane += 1;  // the surface itself continues in the gap
         }
-        const bool apart = see >= 2 && see >= p.see_through_ratio * (see + hidden);
+        const bool apart = see >= 2 && see >= p.see_through_ratio * (see + hidden + on_plane);
         PCL_DEBUG("[roomscan::GridPlaneSegmentation] coplanar regions %d (%zu cells) and %d (%zu cells): gap seen "
-                  "through by %.0f cells, hidden by %.0f: %s\n",
-                  a, rsupport[a].size(), b, rsupport[b].size(), see, hidden, apart ? "kept apart" : "merged");
+                  "through by %.0f cells, hidden by %.0f, on the plane %.0f: %s\n",
+                  a, rsupport[a].size(), b, rsupport[b].size(), see, hidden, on_plane, apart ? "kept apart" : "merged");
         if (apart) {
           ++st.kept_apart;
+          apart_pairs.emplace_back(a, b);
           continue;
         }
-        ++st.visibility_merges;
-        parent[root(b)] = root(a);
+        merge_pairs.emplace_back(a, b);
       }
+    // Merge, but never join two groups that contain a pair the sensor saw apart (merging is not transitive).
+    for (const auto& [a, b] : merge_pairs) {
+      const int ra = root(a), rb = root(b);
+      if (ra == rb)
+        continue;
+      const bool conflict = std::any_of(apart_pairs.begin(), apart_pairs.end(), [&](const auto& q) {
+        const int x = root(q.first), y = root(q.second);
+        return (x == ra && y == rb) || (x == rb && y == ra);
+      });
+      if (conflict)
+        continue;
+      ++st.visibility_merges;
+      parent[rb] = ra;
+    }
   }
   tm.merge = msSince(t0);
 

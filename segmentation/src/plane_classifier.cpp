@@ -230,6 +230,11 @@ PlaneClassifier::Params::validate() const
   checkNonNegative("wall_floor_gap", wall_floor_gap);
   checkNonNegative("wall_ceiling_gap", wall_ceiling_gap);
   checkPositive("wall_min_height", wall_min_height);
+  checkPositive("wall_partial_min_height", wall_partial_min_height);
+  checkPositive("wall_large_area", wall_large_area);
+  checkPositive("wall_large_width", wall_large_width);
+  checkPositive("wall_large_min_height", wall_large_min_height);
+  checkPositive("cupboard_free_min_height", cupboard_free_min_height);
   checkNonNegative("wall_coplanar_distance", wall_coplanar_distance);
   checkPositive("wall_piece_min_area", wall_piece_min_area);
   checkNonNegative("wall_line_gap", wall_line_gap);
@@ -408,8 +413,13 @@ PlaneClassifier::classify(std::vector<Plane>& planes)
       continue;
     const bool floor_ok = !floor_h || g.lo - *floor_h <= P.wall_floor_gap;
     const bool ceiling_ok = !ceiling_h || *ceiling_h - g.hi <= P.wall_ceiling_gap;
-    const bool extent_ok = (floor_h && ceiling_h) || g.extent() >= P.wall_min_height;
-    candidate[i] = floor_ok && ceiling_ok && extent_ok;
+    // A wall seen only in part (far away, beyond the range at the floor or ceiling) is still a wall when
+    // it is taller than furniture.
+    const bool tall = g.extent() >= P.wall_min_height;
+    const bool extent_ok = (floor_h && ceiling_h) || tall;
+    const bool large = g.area >= P.wall_large_area && g.width() >= P.wall_large_width &&
+                       g.extent() >= P.wall_large_min_height;  // bigger than furniture
+    candidate[i] = (floor_ok && ceiling_ok && extent_ok) || g.extent() >= P.wall_partial_min_height || large;
   }
   // 4. a candidate standing in front of a larger, taller parallel one is furniture
   std::vector<bool> wall = candidate;
@@ -510,7 +520,7 @@ PlaneClassifier::classify(std::vector<Plane>& planes)
           host);
     }
   }
-  // 7. wall pieces: coplanar with a wall, reaching its bottom or top
+  // 7. wall pieces: coplanar with a wall, reaching its bottom or top, or above furniture height
   for (std::size_t i = 0; i < n; ++i) {
     const Geometry& g = geo[i];
     if (!unlabelled(i) || !g.vertical || g.area < P.wall_piece_min_area)
@@ -518,7 +528,8 @@ PlaneClassifier::classify(std::vector<Plane>& planes)
     const int host = findWall(i, [&](std::size_t j, const Relation& r) {
       const float bottom = floor_h ? *floor_h : geo[j].lo, top = ceiling_h ? *ceiling_h : geo[j].hi;
       return r.angle_deg <= P.parallel_max_angle && std::abs(r.offset) <= P.wall_coplanar_distance &&
-             (g.lo - bottom <= P.wall_floor_gap || top - g.hi <= P.wall_ceiling_gap);
+             (g.lo - bottom <= P.wall_floor_gap || top - g.hi <= P.wall_ceiling_gap ||
+              g.hi - bottom >= P.wall_partial_min_height);
     });
     if (host >= 0) {
       const Relation r = relate(geo[host], g);
@@ -543,6 +554,21 @@ PlaneClassifier::classify(std::vector<Plane>& planes)
                       ramp(top - g.hi, P.cupboard_min_top_gap, 2.0f * P.cupboard_min_top_gap)}),
           host);
     }
+  }
+  // 8b. free-standing furniture faces: on the floor, taller than desks, well below the ceiling, not wider
+  //     than a cupboard (the sides of cupboards, cabinets across a corridor)
+  for (std::size_t i = 0; floor_h && i < n; ++i) {
+    const Geometry& g = geo[i];
+    if (!unlabelled(i) || !g.vertical || g.extent() < P.cupboard_free_min_height ||
+        g.width() > P.cupboard_free_max_width || g.lo - *floor_h > P.cupboard_floor_gap ||
+        (ceiling_h && *ceiling_h - g.hi < P.cupboard_min_top_gap))
+      continue;
+    const int behind = findWall(i, [&](std::size_t, const Relation& r) {
+      return r.angle_deg <= P.parallel_max_angle && r.offset < -P.wall_coplanar_distance;
+    });
+    if (behind >= 0)
+      continue;  // set into or behind a wall (a recess, an opening): not furniture
+    set(i, PlaneClass::cupboard, confidence({tiltMarginV(g), ramp(g.lo - *floor_h, P.cupboard_floor_gap, 0.0f)}, 0.75f));
   }
   // 9. tables
   for (std::size_t i = 0; floor_h && i < n; ++i) {

@@ -82,12 +82,13 @@ struct ScanLineBuffers
   std::vector<float> ray_x, ray_y, ray_z; ///< point minus ray start [m]
   std::vector<float> length;              ///< |ray| [m], then the factor to move the point by
   std::vector<float> range, smoothed;     ///< range before and after smoothing [m], NaN if not smoothed
+  std::vector<float> stored_range;         ///< PointScan: the range field, then the one to write back [m]
   std::vector<float> tilt, sin_tilt, cos_tilt; ///< PointScan: tilt [rad], its sine and cosine
 
   void
   resize(std::size_t width)
   {
-    for (auto* v : {&ray_x, &ray_y, &ray_z, &length, &range, &smoothed, &tilt, &sin_tilt, &cos_tilt})
+    for (auto* v : {&ray_x, &ray_y, &ray_z, &length, &range, &smoothed, &stored_range, &tilt, &sin_tilt, &cos_tilt})
       v->resize(width);
   }
 };

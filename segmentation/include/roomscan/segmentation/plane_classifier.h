@@ -88,6 +88,11 @@ public:
     float wall_floor_gap = 0.3f;         ///< max height of a wall's bottom above the floor [m]
     float wall_ceiling_gap = 0.3f;       ///< max depth of a wall's top below the ceiling [m]
     float wall_min_height = 1.8f;        ///< min height extent of a wall when floor or ceiling is not in view [m]
+    float wall_partial_min_height = 2.1f; ///< a vertical plane this tall is a wall even when it does not reach
+                                          ///< the floor or the ceiling in view (taller than furniture) [m]
+    float wall_large_area = 4.0f;         ///< a vertical plane this large ... [m^2]
+    float wall_large_width = 1.5f;        ///< ... this wide ... [m]
+    float wall_large_min_height = 1.0f;   ///< ... and this tall is a wall even when seen only in part [m]
     float wall_coplanar_distance = 0.1f; ///< max distance of a wall piece's centroid from its wall's plane [m]
     float wall_piece_min_area = 0.2f;    ///< min area of a wall piece [m^2]
     float wall_line_gap = 0.5f;          ///< max horizontal gap between a plane and the wall it belongs to [m]
@@ -113,9 +118,13 @@ public:
     // cupboards (vertical furniture faces)
     float cupboard_min_width = 0.3f;         ///< [m]
     float cupboard_min_height = 0.3f;        ///< height extent [m]
-    float cupboard_floor_gap = 0.15f;        ///< max height of a cupboard's bottom above the floor [m]
+    float cupboard_floor_gap = 0.3f;         ///< max height of a cupboard's bottom above the floor (the foot of a
+                                             ///< cupboard is often hidden behind a desk or chair) [m]
     float cupboard_min_top_gap = 0.3f;       ///< min depth of a cupboard's top below the ceiling (or wall top) [m]
     float cupboard_max_wall_distance = 1.0f; ///< max distance of a cupboard's centroid in front of a wall [m]
+    float cupboard_free_min_height = 1.2f;   ///< a face on the floor this tall (and not a wall) is a cupboard
+                                             ///< even with no wall behind it (sides, free-standing) [m]
+    float cupboard_free_max_width = 2.5f;    ///< ... when it is at most this wide [m]
 
     // tables (horizontal furniture tops)
     float table_min_height = 0.4f; ///< min height above the floor [m]

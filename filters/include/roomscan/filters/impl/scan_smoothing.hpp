@@ -109,8 +109,10 @@ ScanSmoothing<PointT>::applyFilter(PointCloud& output)
     return;
   }
 
-  output = in; // keeps width, height, is_dense and every field; x, y, z (and range) are overwritten below
   const std::size_t n = in.size();
+  // Every field is copied; x, y, z (and range) are then changed line by line, while the line is in the cache.
+  output.clear();
+  output.points.reserve(n);
   const bool all = this->fake_indices_; // no setIndices(): every point takes part
   if (!all) {
     active_.assign(n, 0);
@@ -141,7 +143,7 @@ ScanSmoothing<PointT>::applyFilter(PointCloud& output)
     // sensor origin.
     if constexpr (std::is_same_v<PointT, PointScan>) {
       for (std::size_t c = 0; c < width; ++c) {
-        b.range[c] = p[c].range;
+        b.stored_range[c] = p[c].range;
         b.tilt[c] = p[c].tilt;
       }
       if (mirror_centre) {
@@ -160,38 +162,61 @@ ScanSmoothing<PointT>::applyFilter(PointCloud& output)
         b.ray_y[c] -= origin.y();
         b.ray_z[c] -= origin.z();
       }
-    for (std::size_t c = 0; c < width; ++c)
-      b.length[c] = std::sqrt(b.ray_x[c] * b.ray_x[c] + b.ray_y[c] * b.ray_y[c] + b.ray_z[c] * b.ray_z[c]);
+    {
+      // Eigen's array sqrt vectorizes; std::sqrt in a loop does not (errno).
+      using Line = Eigen::Map<Eigen::ArrayXf>;
+      const auto w = static_cast<Eigen::Index>(width);
+      const Line x(b.ray_x.data(), w), y(b.ray_y.data(), w), z(b.ray_z.data(), w);
+      Line(b.length.data(), w) = (x * x + y * y + z * z).sqrt();
+    }
     // A point takes part when its ray has a length (not NaN: no return or no tilt; not 0: no direction) and,
     // for PointScan, a positive finite stored range.
+    constexpr float nan = std::numeric_limits<float>::quiet_NaN();
     for (std::size_t c = 0; c < width; ++c) {
-      const bool ray_ok = positive(b.length[c]);
+      float r = b.length[c];
       if constexpr (std::is_same_v<PointT, PointScan>)
-        b.range[c] = ray_ok ? b.range[c] : std::numeric_limits<float>::quiet_NaN();
-      else
-        b.range[c] = ray_ok ? b.length[c] : std::numeric_limits<float>::quiet_NaN();
+        r = positive(b.stored_range[c]) ? b.stored_range[c] : nan;
+      b.range[c] = positive(b.length[c]) ? r : nan;
     }
-    for (std::size_t c = 0; c < width; ++c)
-      if (!positive(b.range[c]) || (!all && !active_[row + c]))
-        b.range[c] = std::numeric_limits<float>::quiet_NaN();
+    if (!all)
+      for (std::size_t c = 0; c < width; ++c)
+        if (!active_[row + c])
+          b.range[c] = nan;
 
     smoothScanLine(b.range.data(), width, params_, b.smoothed.data());
 
-    // Move along the ray: p += (p - start) * (new - old) / |p - start|; a zero or NaN factor leaves p alone.
-    for (std::size_t c = 0; c < width; ++c)
-      b.length[c] = (b.smoothed[c] - b.range[c]) / b.length[c];
+    // Move along the ray: p += (p - start) * (new - old) / |p - start|. Points not smoothed (NaN factor) or
+    // not moved get a zero step, so the loop over the points has no branch. (Two loops, so that both vectorize.)
+    for (std::size_t c = 0; c < width; ++c) {
+      const float k = (b.smoothed[c] - b.range[c]) / b.length[c];
+      b.length[c] = std::abs(k) > 0.0f ? k : 0.0f;
+    }
+    constexpr float max = std::numeric_limits<float>::max();
+    for (std::size_t c = 0; c < width; ++c) {
+      // The factor is finite; a non-finite ray component (no return, no tilt) becomes 0, so the step is 0.
+      const float k = b.length[c], x = b.ray_x[c], y = b.ray_y[c], z = b.ray_z[c];
+      b.ray_x[c] = (std::abs(x) <= max ? x : 0.0f) * k;
+      b.ray_y[c] = (std::abs(y) <= max ? y : 0.0f) * k;
+      b.ray_z[c] = (std::abs(z) <= max ? z : 0.0f) * k;
+    }
+    if constexpr (std::is_same_v<PointT, PointScan>)
+      for (std::size_t c = 0; c < width; ++c) {
+        const float before = b.stored_range[c], after = b.smoothed[c];
+        b.stored_range[c] = std::abs(b.length[c]) > 0.0f ? after : before;
+      }
+    output.points.insert(output.points.end(), p, p + width);
     PointT* q = &output[row];
     for (std::size_t c = 0; c < width; ++c) {
-      const float k = b.length[c];
-      if (!(std::abs(k) > 0.0f))
-        continue;
-      q[c].x += b.ray_x[c] * k;
-      q[c].y += b.ray_y[c] * k;
-      q[c].z += b.ray_z[c] * k;
+      q[c].x += b.ray_x[c];
+      q[c].y += b.ray_y[c];
+      q[c].z += b.ray_z[c];
       if constexpr (std::is_same_v<PointT, PointScan>)
-        q[c].range = b.smoothed[c];
+        q[c].range = b.stored_range[c];
     }
   }
+  output.width = in.width;
+  output.height = in.height;
+  output.is_dense = in.is_dense;
 }
 
 } // namespace roomscan

@@ -1,0 +1,269 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// TiltScannerGrabber end to end: recordings, a pseudo-terminal + socketpair CAN "device", errors, stop.
+#include <roomscan/exceptions.h>
+#include <roomscan/io/can_transports.h>
+#include <roomscan/io/device_streams.h>
+#include <roomscan/io/serial_port.h>
+#include <roomscan/io/tilt_scanner_grabber.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <thread>
+
+using namespace roomscan;
+
+namespace {
+
+const Scene&
+office()
+{
+  static const Scene scene = Scene::load("office");
+  return scene;
+}
+
+const VirtualTiltScanner&
+simulator()
+{
+  static const VirtualTiltScanner sim = [] {
+    VirtualTiltScanner::Params p;
+    p.noise_sigma = 0.0;
+    p.threads = 0;
+    return VirtualTiltScanner(office(), p);
+  }();
+  return sim;
+}
+
+/** Collects the sweeps of a grabber. */
+struct Collector
+{
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::vector<pcl::PointCloud<PointScan>::ConstPtr> scans;
+  std::size_t xyz = 0;
+
+  void connect(TiltScannerGrabber& g)
+  {
+    std::function<TiltScannerGrabber::sig_cb_sweep_scan> a = [this](const pcl::PointCloud<PointScan>::ConstPtr& c) {
+      std::lock_guard<std::mutex> lock(mutex);
+      scans.push_back(c);
+      cv.notify_all();
+    };
+    std::function<TiltScannerGrabber::sig_cb_sweep_xyz> b = [this](const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& c) {
+      EXPECT_TRUE(c->isOrganized());
+      std::lock_guard<std::mutex> lock(mutex);
+      ++xyz;
+    };
+    g.registerCallback(a);
+    g.registerCallback(b);
+  }
+  bool waitFor(std::size_t n)
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    return cv.wait_for(lock, std::chrono::seconds(20), [&] { return scans.size() >= n; });
+  }
+};
+
+void
+waitUntilStopped(const TiltScannerGrabber& g)
+{
+  for (int i = 0; i < 4000 && g.isRunning(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_FALSE(g.isRunning());
+}
+
+/** Every valid simulator point present and within tol; returns the fraction. */
+double
+matchedFraction(const pcl::PointCloud<PointScan>& got, const pcl::PointCloud<PointScan>& truth, double tol)
+{
+  EXPECT_EQ(got.width, truth.width);
+  EXPECT_EQ(got.height, truth.height);
+  if (got.size() != truth.size())
+    return 0.0;
+  std::size_t n = 0, ok = 0;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    if (!std::isfinite(truth[i].x))
+      continue;
+    ++n;
+    ok += std::isfinite(got[i].x) && (got[i].getVector3fMap() - truth[i].getVector3fMap()).norm() <= tol ? 1 : 0;
+  }
+  return n == 0 ? 0.0 : static_cast<double>(ok) / n;
+}
+
+std::string
+recordingDir(const std::string& name, const DeviceStreams& s)
+{
+  const std::string dir = std::string(ROOMSCAN_TEST_OUTPUT_DIR) + "/" + name;
+  writeDeviceRecording(s, dir);
+  return dir;
+}
+
+} // namespace
+
+TEST(TiltScannerGrabber, ReplayFilesGiveTheSimulatorsSweeps)
+{
+  DeviceStreamParams dp;
+  dp.sweeps = 2;
+  const DeviceStreams s = makeDeviceStreams(simulator(), dp);
+  const std::string dir = recordingDir("replay_two", s);
+  auto g = TiltScannerGrabber::fromRecording(dir + "/serial.bin", dir + "/can.log");
+  EXPECT_TRUE(g->providesCallback<TiltScannerGrabber::sig_cb_sweep_scan>());
+  EXPECT_TRUE(g->providesCallback<TiltScannerGrabber::sig_cb_sweep_xyz>());
+  EXPECT_FALSE(g->providesCallback<void(const pcl::PointCloud<pcl::PointXYZI>::ConstPtr&)>());
+  Collector c;
+  c.connect(*g);
+  g->start();
+  waitUntilStopped(*g);
+  EXPECT_TRUE(g->getLastError().empty()) << g->getLastError();
+  const auto truth = simulator().simulate(2);
+  ASSERT_EQ(c.scans.size(), 2u);
+  EXPECT_EQ(c.xyz, 2u);
+  for (std::size_t k = 0; k < 2; ++k)
+    EXPECT_GE(matchedFraction(*c.scans[k], truth[k].cloud, 1e-3), 0.999) << k;
+  const auto st = g->getStatistics();
+  EXPECT_EQ(st.telegrams, static_cast<std::uint64_t>(s.measurements));
+  EXPECT_EQ(g->getDecoderStatistics().crc_failures, 0u);
+  EXPECT_EQ(g->getCanFramesRead(), s.can.size());
+}
+
+TEST(TiltScannerGrabber, PseudoTerminalAndSocketPairWithStartupSequence)
+{
+  DeviceStreamParams dp;
+  dp.sweeps = 2;
+  const DeviceStreams s = makeDeviceStreams(simulator(), dp);
+  auto pty = std::make_shared<PseudoTerminal>();
+  auto pair = SocketPairCanTransport::createPair();
+  std::shared_ptr<SocketPairCanTransport> can_grabber = std::move(pair.first);
+  std::shared_ptr<SocketPairCanTransport> can_device = std::move(pair.second);
+  std::atomic<bool> stop{false};
+  std::atomic<int> requests{0};
+  // The simulated LMS: answers requests until continuous output is switched on, then streams.
+  std::thread device([&] {
+    Lms2xxCodec::Params cp;
+    cp.address = lms::kDeviceAddress;
+    cp.report_handshake = false;
+    Lms2xxCodec codec(cp);
+    std::uint8_t buf[512];
+    LmsEvent ev;
+    bool streaming = false;
+    while (!stop && !streaming) {
+      std::size_t n = 0;
+      if (pty->read(buf, sizeof(buf), n, std::chrono::milliseconds(20)) != ReadResult::Ok)
+        continue;
+      codec.feed(buf, n);
+      while (codec.next(ev)) {
+        ++requests;
+        const auto answer = simulatedLmsAnswer(ev.telegram);
+        pty->write(answer.data(), answer.size());
+        LmsOperatingModeRequest mode;
+        if (parseOperatingModeRequest(ev.telegram, mode) == LmsError::None && mode.mode == lms::kModeContinuous)
+          streaming = true;
+      }
+    }
+    if (streaming)
+      pushDeviceStreams(s, *pty, *can_device, &stop);
+  });
+  auto port = std::make_shared<SerialPort>(pty->getSlavePath(), 9600);
+  TiltScannerGrabber g(port, port, can_grabber, TiltScannerGrabber::Params{}, "pty");
+  Collector c;
+  c.connect(g);
+  g.start(); // runs the start-up sequence against the simulated LMS
+  EXPECT_EQ(requests.load(), 6);
+  EXPECT_EQ(port->getBaudRate(), 500000);
+  const bool got = c.waitFor(2);
+  g.stop();
+  stop = true;
+  pty->interrupt();
+  can_device->interrupt();
+  device.join();
+  ASSERT_TRUE(got);
+  EXPECT_FALSE(g.isRunning());
+  const auto truth = simulator().simulate(2);
+  for (std::size_t k = 0; k < 2; ++k)
+    EXPECT_GE(matchedFraction(*c.scans[k], truth[k].cloud, 1e-3), 0.999) << k;
+}
+
+TEST(TiltScannerGrabber, SilentDeviceGivesDeviceError)
+{
+  auto pty = std::make_shared<PseudoTerminal>();
+  auto pair = SocketPairCanTransport::createPair();
+  std::shared_ptr<SocketPairCanTransport> can = std::move(pair.first);
+  auto port = std::make_shared<SerialPort>(pty->getSlavePath(), 9600);
+  TiltScannerGrabber::Params p;
+  p.ack_timeout_ms = 20;
+  p.retries = 2;
+  TiltScannerGrabber g(port, port, can, p, "silent");
+  try {
+    g.start();
+    FAIL() << "no DeviceError";
+  } catch (const DeviceError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("did not acknowledge variant 180 deg / 0.5 deg (3Bh) within 20 ms (2 tries)"),
+              std::string::npos)
+      << msg;
+  }
+  EXPECT_FALSE(g.isRunning());
+}
+
+TEST(TiltScannerGrabber, StopsCleanlyAtAnyMoment)
+{
+  const DeviceStreams s = makeDeviceStreams(simulator(), {});
+  const std::string dir = recordingDir("replay_stop", s);
+  TiltScannerGrabber::Params p;
+  p.realtime = true; // ~8 s of data: stop long before the end
+  for (const int ms : {0, 3, 40}) {
+    auto g = TiltScannerGrabber::fromRecording(dir + "/serial.bin", dir + "/can.log", p);
+    Collector c;
+    c.connect(*g);
+    g->start();
+    EXPECT_TRUE(g->isRunning());
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+    g->stop();
+    EXPECT_FALSE(g->isRunning());
+    EXPECT_TRUE(c.scans.empty());
+  }
+  // Destruction while running.
+  auto g = TiltScannerGrabber::fromRecording(dir + "/serial.bin", dir + "/can.log", p);
+  g->start();
+  g.reset();
+  SUCCEED();
+}
+
+TEST(TiltScannerGrabber, TruncatedRecordingEndsCleanly)
+{
+  DeviceStreamParams dp;
+  dp.sweeps = 2;
+  const DeviceStreams s = makeDeviceStreams(simulator(), dp);
+  const std::string dir = recordingDir("replay_truncated", s);
+  // Cut the serial capture inside a telegram of the second sweep, and the log mid-line.
+  const std::size_t cut = s.telegram_offset[s.turn_boundaries[1] + 50] + 123;
+  std::filesystem::resize_file(dir + "/serial.bin", cut);
+  const auto log_size = std::filesystem::file_size(dir + "/can.log");
+  std::filesystem::resize_file(dir + "/can.log", log_size * 3 / 5 + 7);
+  auto g = TiltScannerGrabber::fromRecording(dir + "/serial.bin", dir + "/can.log");
+  Collector c;
+  c.connect(*g);
+  g->start();
+  waitUntilStopped(*g);
+  EXPECT_TRUE(g->getLastError().empty()) << g->getLastError();
+  ASSERT_EQ(c.scans.size(), 1u);
+  EXPECT_GE(matchedFraction(*c.scans[0], simulator().simulate(1)[0].cloud, 1e-3), 0.999);
+}
+
+TEST(TiltScannerGrabber, ParamsValidateNamesField)
+{
+  TiltScannerGrabber::Params p;
+  p.streaming_baud = 115200;
+  try {
+    p.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("roomscan::TiltScannerGrabber::Params::streaming_baud = 115200"),
+              std::string::npos);
+  }
+  EXPECT_THROW(TiltScannerGrabber::fromRecording("/nonexistent/serial.bin", "/nonexistent/can.log"), IOError);
+}

@@ -1,0 +1,427 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// TiltSweepAssembler on the simulator's device streams: exact sweeps, faults, wraps, truncation.
+#include <roomscan/io/device_streams.h>
+#include <roomscan/io/tilt_sweep_assembler.h>
+#include <roomscan/io/virtual_tilt_scanner.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <set>
+
+using namespace roomscan;
+
+namespace {
+
+const Scene&
+office()
+{
+  static const Scene scene = Scene::load("office");
+  return scene;
+}
+
+VirtualTiltScanner::Params
+noiseFree(double mirror_offset = 0.0)
+{
+  VirtualTiltScanner::Params p;
+  p.noise_sigma = 0.0;
+  p.mirror_offset = mirror_offset;
+  p.threads = 0;
+  return p;
+}
+
+/** CAN frames with times relative to the run start [s]. */
+struct TimedFrames
+{
+  std::vector<std::pair<double, CanFrame>> frames;
+};
+
+TimedFrames
+relativeFrames(const DeviceStreams& s)
+{
+  TimedFrames out;
+  const std::int64_t t0 = s.can.front().timestamp_ns;
+  for (const auto& f : s.can)
+    out.frames.emplace_back((f.timestamp_ns - t0) * 1e-9, f.frame);
+  return out;
+}
+
+/** Decodes and feeds both streams in time order (a telegram at the start of its transmission). */
+std::vector<AssembledSweep>
+assemble(const DeviceStreams& s, const std::vector<std::uint8_t>& serial, TimedFrames can,
+         const TiltSweepAssembler::Params& params, TiltSweepStatistics* stats = nullptr,
+         std::size_t serial_end = std::string::npos)
+{
+  std::stable_sort(can.frames.begin(), can.frames.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  TiltSweepAssembler assembler(params);
+  Lms2xxCodec codec;
+  TiltCanCodec can_codec;
+  LmsEvent event;
+  LmsMeasuredValues values;
+  std::size_t f = 0;
+  const std::size_t end_byte = std::min(serial_end, serial.size());
+  const auto feedSerial = [&](std::size_t begin, std::size_t end) {
+    codec.feed(serial.data() + begin, end - begin);
+    while (codec.next(event))
+      if (event.type == LmsEvent::Type::Telegram &&
+          decodeB0(event.telegram, LmsMeasuringMode::FieldsAndDazzle8m, true, values) == LmsError::None)
+        assembler.addTelegram(values);
+  };
+  feedSerial(0, std::min(s.startup_bytes, end_byte));
+  for (std::size_t m = 0; m <= s.telegram_offset.size(); ++m) {
+    const double t = m < s.telegram_offset.size() ? s.telegram_time[m] : 1e300;
+    for (; f < can.frames.size() && can.frames[f].first < t; ++f) {
+      TiltCanMessage msg;
+      if (can_codec.decode(can.frames[f].second, msg) == TiltCanError::None)
+        assembler.addCanMessage(msg);
+    }
+    if (m == s.telegram_offset.size())
+      break;
+    const std::size_t begin = s.telegram_offset[m];
+    const std::size_t end = m + 1 < s.telegram_offset.size() ? s.telegram_offset[m + 1] : serial.size();
+    if (begin < end_byte)
+      feedSerial(begin, std::min(end, end_byte));
+  }
+  assembler.flush();
+  std::vector<AssembledSweep> out;
+  AssembledSweep sweep;
+  while (assembler.popSweep(sweep))
+    out.push_back(sweep);
+  if (stats)
+    *stats = assembler.getStatistics();
+  return out;
+}
+
+struct Match
+{
+  std::size_t truth = 0;   ///< valid points of the simulator
+  std::size_t matched = 0; ///< of them present and within tolerance
+  std::size_t extra = 0;   ///< valid points where the simulator has none
+  double max_error = 0.0;  ///< over matched points [m]
+};
+
+Match
+compare(const pcl::PointCloud<PointScan>& got, const pcl::PointCloud<PointScan>& truth, double tol,
+        const std::set<std::uint32_t>* skip_rows = nullptr)
+{
+  Match m;
+  EXPECT_EQ(got.width, truth.width);
+  EXPECT_EQ(got.height, truth.height);
+  if (got.width != truth.width || got.height != truth.height)
+    return m;
+  for (std::uint32_t r = 0; r < truth.height; ++r) {
+    if (skip_rows && skip_rows->count(r))
+      continue;
+    for (std::uint32_t c = 0; c < truth.width; ++c) {
+      const PointScan& a = got.at(c, r);
+      const PointScan& b = truth.at(c, r);
+      EXPECT_EQ(a.beam, c);
+      EXPECT_EQ(a.line, r);
+      if (!std::isfinite(b.x)) {
+        m.extra += std::isfinite(a.x) ? 1 : 0;
+        continue;
+      }
+      ++m.truth;
+      if (!std::isfinite(a.x))
+        continue;
+      const double e = (a.getVector3fMap() - b.getVector3fMap()).norm();
+      if (e <= tol) {
+        ++m.matched;
+        m.max_error = std::max(m.max_error, e);
+      }
+    }
+  }
+  return m;
+}
+
+void
+expectSweepsMatch(const std::vector<AssembledSweep>& got, const std::vector<SimulatedSweep>& truth, double tol,
+                  double min_fraction = 0.999)
+{
+  ASSERT_EQ(got.size(), truth.size());
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    const Match m = compare(*got[k].cloud, truth[k].cloud, tol);
+    EXPECT_GT(m.truth, 50000u) << "sweep " << k;
+    EXPECT_GE(static_cast<double>(m.matched), min_fraction * m.truth) << "sweep " << k;
+    EXPECT_LE(m.extra, m.truth / 1000) << "sweep " << k;
+    EXPECT_FALSE(got[k].partial);
+  }
+}
+
+} // namespace
+
+TEST(TiltSweepAssembler, ParamsValidateNamesField)
+{
+  TiltSweepAssembler::Params p;
+  p.history = 1;
+  try {
+    p.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("roomscan::TiltSweepAssembler::Params::history = 1"), std::string::npos);
+  }
+  p = {};
+  p.max_wait = 0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  p = {};
+  p.mirror_period = 0.0;
+  EXPECT_THROW(TiltSweepAssembler{p}, std::invalid_argument);
+}
+
+TEST(TiltSweepAssembler, BeamTimingFollowsTiltUnitSpec)
+{
+  double t = 0, d = 0, a = 0;
+  ASSERT_TRUE(TiltSweepAssembler::beamTiming(361, 180, 0.01332, t, d, a));
+  EXPECT_DOUBLE_EQ(a, 90.0);
+  EXPECT_DOUBLE_EQ(t, 0.25 * 0.01332);
+  EXPECT_DOUBLE_EQ(d, 2 * 0.01332);
+  ASSERT_TRUE(TiltSweepAssembler::beamTiming(361, 1, 0.01332, t, d, a));
+  EXPECT_DOUBLE_EQ(t, 0.01332 + 0.5 / 360 * 0.01332);
+  EXPECT_FALSE(TiltSweepAssembler::beamTiming(360, 0, 0.01332, t, d, a));
+  // Same model as the simulator.
+  const ScannerModel sc = ScannerModel::lms200();
+  for (int j = 0; j < 361; ++j) {
+    ASSERT_TRUE(TiltSweepAssembler::beamTiming(361, j, sc.period, t, d, a));
+    EXPECT_DOUBLE_EQ(t, sc.beamTime(j));
+  }
+}
+
+TEST(TiltSweepAssembler, EndToEndMatchesSimulatorWithin1mm)
+{
+  const VirtualTiltScanner sim(office(), noiseFree());
+  DeviceStreamParams dp;
+  dp.sweeps = 2;
+  const DeviceStreams s = makeDeviceStreams(sim, dp);
+  TiltSweepStatistics st;
+  const auto got = assemble(s, s.serial, relativeFrames(s), {}, &st);
+  expectSweepsMatch(got, sim.simulate(2), 1e-3);
+  EXPECT_EQ(st.sweeps, 2u);
+  EXPECT_EQ(st.sweeps_partial_dropped, 2u); // lead-in and tail
+  EXPECT_EQ(st.telegrams, static_cast<std::uint64_t>(s.measurements));
+  EXPECT_EQ(st.telegrams_dropped_no_tag, 0u);
+  EXPECT_EQ(st.turns_lost, 0u);
+  EXPECT_EQ(st.rows_missing, 0u);
+  for (const auto& g : got)
+    EXPECT_EQ(g.end, SweepEnd::Turn);
+}
+
+TEST(TiltSweepAssembler, KeepPartialEmitsTheLeadIn)
+{
+  const VirtualTiltScanner sim(office(), noiseFree());
+  const DeviceStreams s = makeDeviceStreams(sim, {});
+  TiltSweepAssembler::Params p;
+  p.keep_partial = true;
+  const auto got = assemble(s, s.serial, relativeFrames(s), p);
+  ASSERT_EQ(got.size(), 3u); // lead-in, full sweep, tail
+  EXPECT_TRUE(got[0].partial);
+  EXPECT_EQ(got[0].cloud->height, static_cast<std::uint32_t>(s.first_full));
+  EXPECT_FALSE(got[1].partial);
+  EXPECT_TRUE(got[2].partial);
+  EXPECT_EQ(got[2].end, SweepEnd::EndOfStream);
+  const auto truth = sim.simulate(1, true);
+  const Match m = compare(*got[0].cloud, truth[0].cloud, 1e-3);
+  EXPECT_EQ(m.matched, m.truth);
+}
+
+TEST(TiltSweepAssembler, MirrorOffsetIsApplied)
+{
+  const VirtualTiltScanner sim(office(), noiseFree(0.12));
+  const DeviceStreams s = makeDeviceStreams(sim, {});
+  TiltSweepAssembler::Params p;
+  p.mirror_offset = 0.12;
+  expectSweepsMatch(assemble(s, s.serial, relativeFrames(s), p), sim.simulate(1), 1e-3);
+  // Without the offset the points are off by up to 12 cm.
+  const auto wrong = assemble(s, s.serial, relativeFrames(s), {});
+  const Match m = compare(*wrong[0].cloud, sim.simulate(1)[0].cloud, 1e-3);
+  EXPECT_LT(m.matched, m.truth / 2);
+}
+
+TEST(TiltSweepAssembler, ByteCorruptionLosesOnlyHitTelegrams)
+{
+  const VirtualTiltScanner sim(office(), noiseFree());
+  const DeviceStreams s = makeDeviceStreams(sim, {});
+  std::vector<std::uint8_t> serial = s.serial;
+  std::mt19937_64 rng(7);
+  std::bernoulli_distribution hit(1e-3);
+  std::uniform_int_distribution<int> flip(1, 255);
+  std::set<std::int64_t> hit_telegrams;
+  for (std::size_t i = 0; i < serial.size(); ++i)
+    if (hit(rng)) {
+      serial[i] ^= static_cast<std::uint8_t>(flip(rng));
+      const auto it = std::upper_bound(s.telegram_offset.begin(), s.telegram_offset.end(), i);
+      hit_telegrams.insert(static_cast<std::int64_t>(it - s.telegram_offset.begin()) - 1);
+    }
+  ASSERT_GT(hit_telegrams.size(), 50u);
+  TiltSweepStatistics st;
+  const auto got = assemble(s, serial, relativeFrames(s), {}, &st);
+  ASSERT_EQ(got.size(), 1u);
+  const auto truth = sim.simulate(1);
+  std::set<std::uint32_t> hit_rows;
+  for (const std::int64_t m : hit_telegrams)
+    if (m >= s.first_full && m < s.first_full + truth[0].cloud.height)
+      hit_rows.insert(static_cast<std::uint32_t>(m - s.first_full));
+  // Every telegram that was not hit is recovered and exact.
+  const Match m = compare(*got[0].cloud, truth[0].cloud, 1e-3, &hit_rows);
+  EXPECT_EQ(m.matched, m.truth);
+  EXPECT_EQ(m.extra, 0u);
+  // Every hit telegram is lost (a NaN row), none given wrong values.
+  for (const std::uint32_t r : hit_rows)
+    for (std::uint32_t c = 0; c < got[0].cloud->width; ++c)
+      ASSERT_FALSE(std::isfinite(got[0].cloud->at(c, r).x)) << "row " << r;
+  EXPECT_EQ(got[0].rows_missing, hit_rows.size());
+  EXPECT_EQ(st.telegrams, static_cast<std::uint64_t>(s.measurements) - hit_telegrams.size());
+  EXPECT_EQ(st.telegrams_dropped_no_tag, 0u);
+}
+
+TEST(TiltSweepAssembler, LostAndDuplicatedTagsStillGiveCompleteSweeps)
+{
+  const VirtualTiltScanner sim(office(), noiseFree());
+  DeviceStreamParams dp;
+  dp.sweeps = 2;
+  const DeviceStreams s = makeDeviceStreams(sim, dp);
+  TimedFrames can;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::size_t lost = 0, duplicated = 0;
+  const TiltCanCodec codec;
+  for (const auto& [t, frame] : relativeFrames(s).frames) {
+    if (frame.id == codec.angleTagId()) {
+      const double x = u(rng);
+      if (x < 0.10) {
+        ++lost;
+        continue;
+      }
+      if (x < 0.11) { // duplicated, the copy 1..3 measurements later
+        ++duplicated;
+        can.frames.emplace_back(t + 0.02664 * (1 + static_cast<int>(u(rng) * 3)), frame);
+      }
+    }
+    can.frames.emplace_back(t, frame);
+  }
+  ASSERT_GT(lost, 50u);
+  ASSERT_GT(duplicated, 2u);
+  TiltSweepStatistics st;
+  const auto got = assemble(s, s.serial, can, {}, &st);
+  expectSweepsMatch(got, sim.simulate(2), 5e-3);
+  for (const auto& g : got)
+    EXPECT_EQ(g.rows_missing, 0u);
+  EXPECT_EQ(st.tags_duplicate, duplicated);
+  EXPECT_GT(st.telegrams_interpolated, lost / 2);
+  EXPECT_EQ(st.turns_lost, 0u);
+}
+
+TEST(TiltSweepAssembler, TagsBeforeOrAfterTheirTelegramPairTheSame)
+{
+  const VirtualTiltScanner sim(office(), noiseFree());
+  const DeviceStreams s = makeDeviceStreams(sim, {});
+  const auto truth = sim.simulate(1);
+  for (const double shift : {-0.12, +0.15}) { // tags ~5 measurements early / late
+    TimedFrames can = relativeFrames(s);
+    for (auto& f : can.frames)
+      f.first += shift;
+    TiltSweepStatistics st;
+    const auto got = assemble(s, s.serial, can, {}, &st);
+    ASSERT_EQ(got.size(), 1u) << shift;
+    const Match m = compare(*got[0].cloud, truth[0].cloud, 1e-3);
+    EXPECT_EQ(m.matched, m.truth) << shift;
+    EXPECT_LE(st.telegrams_extrapolated, 1u) << shift; // only the stream's very last telegram
+  }
+}
+
+TEST(TiltSweepAssembler, LostTurnIsDetectedAndCounted)
+{
+  const VirtualTiltScanner sim(office(), noiseFree());
+  DeviceStreamParams dp;
+  dp.sweeps = 3;
+  const DeviceStreams s = makeDeviceStreams(sim, dp);
+  TimedFrames can;
+  const TiltCanCodec codec;
+  int turns = 0;
+  for (const auto& f : relativeFrames(s).frames) {
+    if (f.second.id == codec.turnId() && turns++ == 1)
+      continue; // the second TURN frame is lost
+    can.frames.push_back(f);
+  }
+  TiltSweepStatistics st;
+  const auto got = assemble(s, s.serial, can, {}, &st);
+  EXPECT_EQ(st.turns_lost, 1u);
+  ASSERT_EQ(got.size(), 3u); // not merged
+  EXPECT_EQ(got[0].end, SweepEnd::LostTurn);
+  EXPECT_EQ(got[1].end, SweepEnd::Turn);
+  expectSweepsMatch(got, sim.simulate(3), 1e-3);
+}
+
+TEST(TiltSweepAssembler, ThousandsOfTelegramsAcrossManyWraps)
+{
+  const VirtualTiltScanner sim(office(), noiseFree());
+  DeviceStreamParams dp;
+  dp.sweeps = 11;
+  const DeviceStreams s = makeDeviceStreams(sim, dp);
+  ASSERT_GE(s.measurements, 3000);
+  TiltSweepStatistics st;
+  const auto got = assemble(s, s.serial, relativeFrames(s), {}, &st);
+  ASSERT_EQ(got.size(), 11u);
+  EXPECT_EQ(st.telegrams_exact + 1, st.telegrams_used); // the last telegram's end angle is extrapolated
+  EXPECT_EQ(st.telegrams_extrapolated, 1u);
+  std::int64_t expected_first = s.turn_boundaries[0];
+  const auto truth = sim.simulate(11);
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    EXPECT_EQ(got[k].first_measurement, expected_first);
+    expected_first += got[k].cloud->height;
+    EXPECT_EQ(got[k].cloud->height, truth[k].cloud.height);
+  }
+  // Spot-check the last sweep, 11 wraps in.
+  const Match m = compare(*got.back().cloud, truth.back().cloud, 1e-3);
+  EXPECT_EQ(m.matched, m.truth);
+}
+
+TEST(TiltSweepAssembler, TruncatedStreamEndsCleanly)
+{
+  const VirtualTiltScanner sim(office(), noiseFree());
+  DeviceStreamParams dp;
+  dp.sweeps = 2;
+  const DeviceStreams s = makeDeviceStreams(sim, dp);
+  // Cut in the middle of a telegram of the second sweep; the CAN log is cut at the same time.
+  const std::int64_t cut_m = s.turn_boundaries[1] + 100;
+  const std::size_t cut = s.telegram_offset[cut_m] + 300;
+  TimedFrames can;
+  for (const auto& f : relativeFrames(s).frames)
+    if (f.first < s.telegram_time[cut_m])
+      can.frames.push_back(f);
+  TiltSweepStatistics st;
+  const auto got = assemble(s, s.serial, can, {}, &st, cut);
+  ASSERT_EQ(got.size(), 1u);
+  expectSweepsMatch(got, {sim.simulate(1)}, 1e-3);
+  EXPECT_EQ(st.sweeps_partial_dropped, 2u);
+  // Empty input.
+  TiltSweepAssembler empty;
+  empty.flush();
+  AssembledSweep none;
+  EXPECT_FALSE(empty.popSweep(none));
+}
+
+TEST(DeviceStreams, RefusesOtherScannersAndFollowsTheTimingSpec)
+{
+  VirtualTiltScanner::Params p = noiseFree();
+  p.scanner = ScannerModel::s300();
+  const VirtualTiltScanner s300(office(), p);
+  EXPECT_THROW(makeDeviceStreams(s300, {}), std::invalid_argument);
+  const VirtualTiltScanner sim(office(), noiseFree());
+  DeviceStreamParams dp;
+  dp.startup_replies = true;
+  const DeviceStreams s = makeDeviceStreams(sim, dp);
+  EXPECT_GT(s.startup_bytes, 0u);
+  EXPECT_EQ(s.telegram_offset[1] - s.telegram_offset[0], kLms361TelegramBytes);
+  // The first tag comes 2T + 734 bytes at 500 kBd after the start.
+  const TiltCanCodec codec;
+  for (const auto& f : s.can)
+    if (f.frame.id == codec.angleTagId()) {
+      EXPECT_EQ(f.timestamp_ns - 1700000000000000000LL, 26640000 + 14680000);
+      break;
+    }
+  // Start-up replies are skipped by the assembler; the sweep is still exact.
+  expectSweepsMatch(assemble(s, s.serial, relativeFrames(s), {}), sim.simulate(1), 1e-3);
+}
