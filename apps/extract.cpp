@@ -125,9 +125,12 @@ extractOne(const ExtractOptions& o, const std::string& in, const std::string& ou
     doc["timing_ms"] = {{"grid", t.grid},     {"ransac", t.ransac}, {"grow", t.grow},
                         {"refine", t.refine}, {"merge", t.merge},   {"total", t.total}};
     const auto& s = seg.getStats();
-    doc["stats"] = {{"finite_points", s.points},          {"cells", s.cells},
-                    {"planar_cells", s.planar_cells},     {"regions", s.regions},
-                    {"visibility_merges", s.visibility_merges}, {"kept_apart", s.kept_apart}};
+    doc["stats"] = {{"finite_points", s.points},
+                    {"cells", s.cells},
+                    {"planar_cells", s.planar_cells},
+                    {"regions", s.regions},
+                    {"visibility_merges", s.visibility_merges},
+                    {"kept_apart", s.kept_apart}};
     nlohmann::json list = nlohmann::json::array();
     for (const auto& pl : planes)
       list.push_back(toJson(pl));
@@ -154,7 +157,7 @@ extractOne(const ExtractOptions& o, const std::string& in, const std::string& ou
 int
 runExtract(ExtractOptions& o)
 {
-  parseUp(o.up);  // refuse a bad --up before any file is read
+  parseUp(o.up); // refuse a bad --up before any file is read
   o.params.refine = !o.no_refine;
   o.params.visibility_merge = !o.no_visibility;
   o.params.outline = outlineTypeFromString(o.outline);
@@ -168,7 +171,8 @@ runExtract(ExtractOptions& o)
   if (o.inputs.size() > 1 && o.out_dir.empty())
     throw std::invalid_argument("several inputs need --out-dir DIR (outputs are named after the inputs)");
   if (!o.out_dir.empty()) {
-    struct stat st{};
+    struct stat st
+    {};
     if (::stat(o.out_dir.c_str(), &st) != 0 && ::mkdir(o.out_dir.c_str(), 0755) != 0)
       throw IOError("cannot create directory '" + o.out_dir + "'");
     ProgressBar progress("extract", o.inputs.size());
@@ -183,7 +187,7 @@ runExtract(ExtractOptions& o)
   return 0;
 }
 
-}  // namespace
+} // namespace
 
 Runner
 addExtract(CLI::App& sub)
@@ -221,4 +225,4 @@ addExtract(CLI::App& sub)
   return [o] { return runExtract(*o); };
 }
 
-}  // namespace roomscan::apps
+} // namespace roomscan::apps

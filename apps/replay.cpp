@@ -61,24 +61,39 @@ runReplay(ReplayOptions& o)
   const nlohmann::json j = {
     {"sweeps", written},
     {"sweeps_partial_dropped", s.sweeps_partial_dropped},
-    {"serial", {{"bytes", d.bytes_fed}, {"telegrams", d.telegrams_ok}, {"crc_errors", d.crc_failures},
-                {"bytes_skipped", d.bytes_skipped}}},
-    {"telegrams", {{"received", s.telegrams}, {"used", s.telegrams_used}, {"exact", s.telegrams_exact},
-                   {"interpolated", s.telegrams_interpolated}, {"extrapolated", s.telegrams_extrapolated},
-                   {"dropped_no_tag", s.telegrams_dropped_no_tag}, {"missing", s.telegrams_missing},
-                   {"duplicate", s.telegrams_duplicate}, {"late", s.telegrams_late}, {"bad", s.telegrams_bad}}},
-    {"tags", {{"received", s.tags}, {"matched", s.tags_matched}, {"missing", s.tags_missing},
-              {"duplicate", s.tags_duplicate}, {"conflicting", s.tags_conflicting}, {"late", s.tags_late},
-              {"fault", s.tags_fault}}},
-    {"turns", {{"received", s.turns}, {"lost", s.turns_lost}, {"late", s.turns_late},
-               {"duplicate", s.turns_duplicate}}},
+    {"serial",
+     {{"bytes", d.bytes_fed},
+      {"telegrams", d.telegrams_ok},
+      {"crc_errors", d.crc_failures},
+      {"bytes_skipped", d.bytes_skipped}}},
+    {"telegrams",
+     {{"received", s.telegrams},
+      {"used", s.telegrams_used},
+      {"exact", s.telegrams_exact},
+      {"interpolated", s.telegrams_interpolated},
+      {"extrapolated", s.telegrams_extrapolated},
+      {"dropped_no_tag", s.telegrams_dropped_no_tag},
+      {"missing", s.telegrams_missing},
+      {"duplicate", s.telegrams_duplicate},
+      {"late", s.telegrams_late},
+      {"bad", s.telegrams_bad}}},
+    {"tags",
+     {{"received", s.tags},
+      {"matched", s.tags_matched},
+      {"missing", s.tags_missing},
+      {"duplicate", s.tags_duplicate},
+      {"conflicting", s.tags_conflicting},
+      {"late", s.tags_late},
+      {"fault", s.tags_fault}}},
+    {"turns",
+     {{"received", s.turns}, {"lost", s.turns_lost}, {"late", s.turns_late}, {"duplicate", s.turns_duplicate}}},
     {"can_frames", grabber->getCanFramesRead()},
     {"rows_missing", s.rows_missing}};
   std::printf("%s\n", j.dump(2).c_str());
   return 0;
 }
 
-}  // namespace
+} // namespace
 
 Runner
 addReplay(CLI::App& sub)
@@ -95,4 +110,4 @@ addReplay(CLI::App& sub)
   return [o] { return runReplay(*o); };
 }
 
-}  // namespace roomscan::apps
+} // namespace roomscan::apps

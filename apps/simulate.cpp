@@ -90,9 +90,9 @@ runSimulate(SimulateOptions& o)
     // A random rigid motion of the output (the extractor's grid then cuts the planes at arbitrary angles).
     std::mt19937 rng(static_cast<std::uint32_t>(o.orientation_seed));
     std::normal_distribution<float> n(0.0f, 1.0f);
-    const Eigen::Isometry3f T = Eigen::Translation3f(5.0f * n(rng), 5.0f * n(rng), 5.0f * n(rng)) *
-                                Eigen::AngleAxisf(std::acos(-1.0f) * std::abs(n(rng)),
-                                                  Eigen::Vector3f(n(rng), n(rng), n(rng)).normalized());
+    const Eigen::Isometry3f T =
+      Eigen::Translation3f(5.0f * n(rng), 5.0f * n(rng), 5.0f * n(rng)) *
+      Eigen::AngleAxisf(std::acos(-1.0f) * std::abs(n(rng)), Eigen::Vector3f(n(rng), n(rng), n(rng)).normalized());
     std::vector<GroundTruthPlane> unused;
     for (auto& s : sweeps)
       transformSweep(T, s, unused);
@@ -137,7 +137,7 @@ runSimulate(SimulateOptions& o)
   return 0;
 }
 
-}  // namespace
+} // namespace
 
 Runner
 addSimulate(CLI::App& sub)
@@ -152,7 +152,9 @@ addSimulate(CLI::App& sub)
   sub.add_option("--sweeps", o->sweeps, "Number of full sweeps")->capture_default_str();
   sub.add_option("--tilt-min", p.tilt_min_deg, "Lower sweep limit [deg]")->capture_default_str();
   sub.add_option("--tilt-max", p.tilt_max_deg, "Upper sweep limit [deg]")->capture_default_str();
-  sub.add_option("--tilt-speed", p.tilt_speed_deg_s, "Tilt speed [deg/s] (rounded to whole encoder ticks per measurement)")
+  sub
+    .add_option("--tilt-speed", p.tilt_speed_deg_s,
+                "Tilt speed [deg/s] (rounded to whole encoder ticks per measurement)")
     ->capture_default_str();
   sub.add_option("--pose", o->pose, "Scanner pose x,y,z,yaw [m, m, m, deg] (default: the scene's)");
   sub.add_option("--mirror-offset", p.mirror_offset, "Mirror centre above the tilt axis [m]")->capture_default_str();
@@ -170,4 +172,4 @@ addSimulate(CLI::App& sub)
   return [o] { return runSimulate(*o); };
 }
 
-}  // namespace roomscan::apps
+} // namespace roomscan::apps

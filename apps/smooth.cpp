@@ -73,8 +73,8 @@ runSmooth(const SmoothOptions& o)
   loadPCD(o.input, blob, &origin, &orientation);
   const int ox = floatFieldOffset(blob, "x"), oy = floatFieldOffset(blob, "y"), oz = floatFieldOffset(blob, "z");
   if (ox < 0 || oy < 0 || oz < 0)
-    throw DataError("'" + o.input + "' needs float32 fields x, y, z to be smoothed (fields: " +
-                    pcl::getFieldsList(blob) + ")");
+    throw DataError("'" + o.input +
+                    "' needs float32 fields x, y, z to be smoothed (fields: " + pcl::getFieldsList(blob) + ")");
   const int orange = floatFieldOffset(blob, "range"), otilt = floatFieldOffset(blob, "tilt");
 
   if (orange >= 0 && otilt >= 0) {

@@ -295,15 +295,24 @@ std::uint32_t
 classColor(PlaneClass c)
 {
   switch (c) {
-  case PlaneClass::floor: return 0x8B5A2B;
-  case PlaneClass::ceiling: return 0x9ECAE1;
-  case PlaneClass::wall: return 0xE6D8AD;
-  case PlaneClass::door: return 0xD62728;
-  case PlaneClass::table: return 0x2CA02C;
-  case PlaneClass::cupboard: return 0x9467BD;
-  case PlaneClass::window: return 0x17BECF;
-  case PlaneClass::other: return 0xFF7F0E;
-  case PlaneClass::unknown: break;
+    case PlaneClass::floor:
+      return 0x8B5A2B;
+    case PlaneClass::ceiling:
+      return 0x9ECAE1;
+    case PlaneClass::wall:
+      return 0xE6D8AD;
+    case PlaneClass::door:
+      return 0xD62728;
+    case PlaneClass::table:
+      return 0x2CA02C;
+    case PlaneClass::cupboard:
+      return 0x9467BD;
+    case PlaneClass::window:
+      return 0x17BECF;
+    case PlaneClass::other:
+      return 0xFF7F0E;
+    case PlaneClass::unknown:
+      break;
   }
   return 0x808080;
 }
@@ -354,9 +363,8 @@ withLabelFields(const pcl::PCLPointCloud2& blob, const std::vector<int>& labels,
       std::memcpy(dst + out.fields[k].offset, src + kept[k]->offset,
                   pcl::getFieldSize(kept[k]->datatype) * std::max<std::uint32_t>(1, kept[k]->count));
     const std::int32_t l = labels[i];
-    const std::uint32_t c = (label_colors && l >= 0 && l < static_cast<int>(label_colors->size()))
-                              ? (*label_colors)[l]
-                              : labelColor(l);
+    const std::uint32_t c =
+      (label_colors && l >= 0 && l < static_cast<int>(label_colors->size())) ? (*label_colors)[l] : labelColor(l);
     std::memcpy(dst + offset, &l, 4);
     std::memcpy(dst + offset + 4, &c, 4);
   }

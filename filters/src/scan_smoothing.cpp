@@ -55,8 +55,8 @@ smoothScanLine(const float* ranges, std::size_t count, const ScanSmoothingParams
     for (std::size_t i = begin; i < end; ++i) {
       // Clamping to the largest float makes one comparison enough: NaN and +-inf neighbours always fail it,
       // and a NaN centre (NaN threshold) takes no neighbour.
-      threshold[i - begin] = std::min(params.max_range_jump + params.relative_range_jump * ranges[i],
-                                      std::numeric_limits<float>::max());
+      threshold[i - begin] =
+        std::min(params.max_range_jump + params.relative_range_jump * ranges[i], std::numeric_limits<float>::max());
       sum[i - begin] = ranges[i];
       used[i - begin] = 1.0f;
     }

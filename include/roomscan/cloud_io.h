@@ -50,21 +50,18 @@ void writeFileAtomic(const std::string& path, const std::string& contents);
 std::string readFile(const std::string& path);
 
 /** \brief Fixed colour (0xRRGGBB) of plane label l; grey for l < 0. Same label, same colour, everywhere. */
-std::uint32_t
-labelColor(int label);
+std::uint32_t labelColor(int label);
 
 /** \brief A copy of blob with a `label` field (int32, -1 = no plane) and an `rgb` field (packed float) per point
   * appended; fields of blob named label, rgb or rgba are replaced. The colour of label l is
   * (*label_colors)[l] when given and in range, labelColor(l) otherwise.
   * \throws std::invalid_argument when labels.size() differs from the point count
   */
-void
-withLabelFields(const pcl::PCLPointCloud2& blob, const std::vector<int>& labels, pcl::PCLPointCloud2& out,
-                const std::vector<std::uint32_t>* label_colors = nullptr);
+void withLabelFields(const pcl::PCLPointCloud2& blob, const std::vector<int>& labels, pcl::PCLPointCloud2& out,
+                     const std::vector<std::uint32_t>* label_colors = nullptr);
 
 /** \brief Fixed colour (0xRRGGBB) of a room-primitive class (floor brown, ceiling light blue, walls beige, ...). */
-std::uint32_t
-classColor(PlaneClass c);
+std::uint32_t classColor(PlaneClass c);
 
 /** \brief JSON of one plane (id, normal, d, centroid, counts, rms, eigenvalues, rectangle, box, outline, class). */
 nlohmann::json toJson(const Plane& plane);

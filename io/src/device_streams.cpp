@@ -29,8 +29,8 @@ startupReplies()
   LmsConfiguration config = LmsConfiguration::defaults();
   config.configureForStreaming();
   const std::vector<std::vector<std::uint8_t>> requests = {
-    encodeVariantRequest(LmsVariant{180, 50}),  encodeInstallationModeRequest(), encodeReadConfigurationRequest(),
-    encodeConfigurationRequest(config),         encodeBaudRateRequest(500000),  encodeContinuousModeRequest()};
+    encodeVariantRequest(LmsVariant{180, 50}), encodeInstallationModeRequest(), encodeReadConfigurationRequest(),
+    encodeConfigurationRequest(config),        encodeBaudRateRequest(500000),   encodeContinuousModeRequest()};
   std::vector<std::uint8_t> out;
   for (const auto& r : requests) {
     LmsTelegram t;
@@ -92,11 +92,11 @@ makeDeviceStreams(const VirtualTiltScanner& scanner, const DeviceStreamParams& p
     }
     out.telegram_offset.push_back(out.serial.size());
     out.telegram_time.push_back((m + 1) * T2);
-    appendB0(out.serial, words.data(), words.size(), LmsUnit::Millimetre, true, static_cast<std::uint8_t>((2 * m) & 0xFF),
-             static_cast<std::uint8_t>(m & 0xFF));
+    appendB0(out.serial, words.data(), words.size(), LmsUnit::Millimetre, true,
+             static_cast<std::uint8_t>((2 * m) & 0xFF), static_cast<std::uint8_t>(m & 0xFF));
   }
-  const std::size_t telegram_bytes = out.telegram_offset.size() > 1 ? out.telegram_offset[1] - out.telegram_offset[0]
-                                                                    : kLms361TelegramBytes;
+  const std::size_t telegram_bytes =
+    out.telegram_offset.size() > 1 ? out.telegram_offset[1] - out.telegram_offset[0] : kLms361TelegramBytes;
 
   const double speed_deg_s = scanner.ticksPerMeasurement() * VirtualTiltScanner::kTickDeg / T2;
   const auto status = [&](double t, int direction) {
@@ -162,8 +162,8 @@ pushDeviceStreams(const DeviceStreams& streams, ByteSink& serial, CanFrameSink& 
                   TransportTimeout timeout)
 {
   const auto stopped = [stop] { return stop != nullptr && stop->load(); };
-  if (streams.startup_bytes > 0 && serial.write(streams.serial.data(), streams.startup_bytes, timeout) <
-                                     streams.startup_bytes)
+  if (streams.startup_bytes > 0 &&
+      serial.write(streams.serial.data(), streams.startup_bytes, timeout) < streams.startup_bytes)
     return false;
   const std::int64_t epoch_ns = streams.can.empty() ? 0 : streams.can.front().timestamp_ns;
   std::size_t f = 0;
@@ -202,8 +202,7 @@ simulatedLmsAnswer(const LmsTelegram& request)
     reply = encodeOperatingModeReply(LmsOperatingModeReply{});
   } else if (isLmsRequest(request, lms::kReadConfiguration)) {
     reply = encodeReadConfigurationReply(LmsConfiguration::defaults());
-  } else if (request.command == lms::kConfiguration &&
-             parseConfigurationRequest(request, config) == LmsError::None) {
+  } else if (request.command == lms::kConfiguration && parseConfigurationRequest(request, config) == LmsError::None) {
     LmsConfigurationReply r;
     r.configuration = config;
     reply = encodeConfigurationReply(r);

@@ -15,43 +15,43 @@ void
 shapeBounds(const Shape& s, Eigen::Vector3d& lo, Eigen::Vector3d& hi)
 {
   switch (s.type) {
-  case Shape::Type::parallelogram: {
-    const Eigen::Vector3d c[4] = {s.o, s.o + s.e1, s.o + s.e2, s.o + s.e1 + s.e2};
-    lo = hi = c[0];
-    for (const auto& p : c) {
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
+    case Shape::Type::parallelogram: {
+      const Eigen::Vector3d c[4] = {s.o, s.o + s.e1, s.o + s.e2, s.o + s.e1 + s.e2};
+      lo = hi = c[0];
+      for (const auto& p : c) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+      break;
     }
-    break;
-  }
-  case Shape::Type::box: {
-    const Eigen::Vector3d ext = s.e1.cwiseAbs() + s.e2.cwiseAbs() + s.e3.cwiseAbs();
-    lo = s.o - ext;
-    hi = s.o + ext;
-    break;
-  }
-  case Shape::Type::cylinder: {
-    const Eigen::Vector3d p1 = s.o + s.e1 * s.h;
-    lo = s.o.cwiseMin(p1) - Eigen::Vector3d::Constant(s.r);
-    hi = s.o.cwiseMax(p1) + Eigen::Vector3d::Constant(s.r);
-    break;
-  }
-  case Shape::Type::disc:
-    lo = s.o - Eigen::Vector3d::Constant(s.r);
-    hi = s.o + Eigen::Vector3d::Constant(s.r);
-    break;
-  case Shape::Type::triangle:
-    lo = s.o.cwiseMin(s.o + s.e1).cwiseMin(s.o + s.e2);
-    hi = s.o.cwiseMax(s.o + s.e1).cwiseMax(s.o + s.e2);
-    break;
+    case Shape::Type::box: {
+      const Eigen::Vector3d ext = s.e1.cwiseAbs() + s.e2.cwiseAbs() + s.e3.cwiseAbs();
+      lo = s.o - ext;
+      hi = s.o + ext;
+      break;
+    }
+    case Shape::Type::cylinder: {
+      const Eigen::Vector3d p1 = s.o + s.e1 * s.h;
+      lo = s.o.cwiseMin(p1) - Eigen::Vector3d::Constant(s.r);
+      hi = s.o.cwiseMax(p1) + Eigen::Vector3d::Constant(s.r);
+      break;
+    }
+    case Shape::Type::disc:
+      lo = s.o - Eigen::Vector3d::Constant(s.r);
+      hi = s.o + Eigen::Vector3d::Constant(s.r);
+      break;
+    case Shape::Type::triangle:
+      lo = s.o.cwiseMin(s.o + s.e1).cwiseMin(s.o + s.e2);
+      hi = s.o.cwiseMax(s.o + s.e1).cwiseMax(s.o + s.e2);
+      break;
   }
   lo.array() -= 1e-9;
   hi.array() += 1e-9;
 }
 
 bool
-hitAabb(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& o,
-        const Eigen::Vector3d& inv, double max_t, double& t_enter)
+hitAabb(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& o, const Eigen::Vector3d& inv,
+        double max_t, double& t_enter)
 {
   double t0 = 0.0, t1 = max_t;
   for (int k = 0; k < 3; ++k) {
@@ -68,124 +68,124 @@ hitAabb(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vecto
   return true;
 }
 
-}  // namespace
+} // namespace
 
 bool
 intersectShape(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit& hit)
 {
   switch (s.type) {
-  case Shape::Type::parallelogram: {
-    const Eigen::Vector3d n = s.e1.cross(s.e2);
-    const double denom = n.dot(d);
-    if (std::abs(denom) < kEps)
-      return false;
-    const double t = n.dot(s.o - o) / denom;
-    if (t <= kEps || t >= hit.t)
-      return false;
-    const Eigen::Vector3d p = o + t * d - s.o;
-    const double nn = n.squaredNorm();
-    const double a = p.cross(s.e2).dot(n) / nn;
-    const double b = s.e1.cross(p).dot(n) / nn;
-    if (a < 0.0 || a > 1.0 || b < 0.0 || b > 1.0)
-      return false;
-    for (const auto& hole : s.holes)
-      if (a > hole[0] && a < hole[2] && b > hole[1] && b < hole[3])
+    case Shape::Type::parallelogram: {
+      const Eigen::Vector3d n = s.e1.cross(s.e2);
+      const double denom = n.dot(d);
+      if (std::abs(denom) < kEps)
         return false;
-    hit.t = t;
-    hit.face = s.face;
-    return true;
-  }
-  case Shape::Type::box: {
-    const Eigen::Vector3d q = o - s.o;
-    const Eigen::Vector3d* axes[3] = {&s.e1, &s.e2, &s.e3};
-    double t0 = -std::numeric_limits<double>::infinity(), t1 = hit.t;
-    int enter = -1;
-    for (int k = 0; k < 3; ++k) {
-      const double half = axes[k]->norm();
-      const Eigen::Vector3d ax = *axes[k] / half;
-      const double ql = q.dot(ax), dl = d.dot(ax);
-      if (std::abs(dl) < kEps) {
-        if (std::abs(ql) > half)
-          return false;
-        continue;
-      }
-      double a = (-half - ql) / dl, b = (half - ql) / dl;
-      const int face_a = 2 * k + 1;  // entering at -half: the "-" face
-      int face_enter = face_a;
-      if (a > b) {
-        std::swap(a, b);
-        face_enter = 2 * k;  // entering at +half
-      }
-      if (a > t0) {
-        t0 = a;
-        enter = face_enter;
-      }
-      t1 = std::min(t1, b);
-      if (t0 > t1)
-        return false;
-    }
-    if (enter < 0 || t0 <= kEps || t0 >= hit.t)  // origin inside the box: boxes are seen from outside
-      return false;
-    hit.t = t0;
-    hit.face = s.face + enter;
-    return true;
-  }
-  case Shape::Type::cylinder: {
-    const Eigen::Vector3d q = o - s.o;
-    const Eigen::Vector3d qp = q - q.dot(s.e1) * s.e1;
-    const Eigen::Vector3d dp = d - d.dot(s.e1) * s.e1;
-    const double A = dp.squaredNorm();
-    if (A < kEps)
-      return false;
-    const double B = 2.0 * qp.dot(dp), C = qp.squaredNorm() - s.r * s.r;
-    const double disc = B * B - 4.0 * A * C;
-    if (disc < 0.0)
-      return false;
-    const double sq = std::sqrt(disc);
-    for (double t : {(-B - sq) / (2.0 * A), (-B + sq) / (2.0 * A)}) {
+      const double t = n.dot(s.o - o) / denom;
       if (t <= kEps || t >= hit.t)
-        continue;
-      const double axial = (q + t * d).dot(s.e1);
-      if (axial >= 0.0 && axial <= s.h) {
-        hit.t = t;
-        hit.face = s.face;
-        return true;
-      }
+        return false;
+      const Eigen::Vector3d p = o + t * d - s.o;
+      const double nn = n.squaredNorm();
+      const double a = p.cross(s.e2).dot(n) / nn;
+      const double b = s.e1.cross(p).dot(n) / nn;
+      if (a < 0.0 || a > 1.0 || b < 0.0 || b > 1.0)
+        return false;
+      for (const auto& hole : s.holes)
+        if (a > hole[0] && a < hole[2] && b > hole[1] && b < hole[3])
+          return false;
+      hit.t = t;
+      hit.face = s.face;
+      return true;
     }
-    return false;
-  }
-  case Shape::Type::disc: {
-    const double denom = s.e3.dot(d);
-    if (std::abs(denom) < kEps)
+    case Shape::Type::box: {
+      const Eigen::Vector3d q = o - s.o;
+      const Eigen::Vector3d* axes[3] = {&s.e1, &s.e2, &s.e3};
+      double t0 = -std::numeric_limits<double>::infinity(), t1 = hit.t;
+      int enter = -1;
+      for (int k = 0; k < 3; ++k) {
+        const double half = axes[k]->norm();
+        const Eigen::Vector3d ax = *axes[k] / half;
+        const double ql = q.dot(ax), dl = d.dot(ax);
+        if (std::abs(dl) < kEps) {
+          if (std::abs(ql) > half)
+            return false;
+          continue;
+        }
+        double a = (-half - ql) / dl, b = (half - ql) / dl;
+        const int face_a = 2 * k + 1; // entering at -half: the "-" face
+        int face_enter = face_a;
+        if (a > b) {
+          std::swap(a, b);
+          face_enter = 2 * k; // entering at +half
+        }
+        if (a > t0) {
+          t0 = a;
+          enter = face_enter;
+        }
+        t1 = std::min(t1, b);
+        if (t0 > t1)
+          return false;
+      }
+      if (enter < 0 || t0 <= kEps || t0 >= hit.t) // origin inside the box: boxes are seen from outside
+        return false;
+      hit.t = t0;
+      hit.face = s.face + enter;
+      return true;
+    }
+    case Shape::Type::cylinder: {
+      const Eigen::Vector3d q = o - s.o;
+      const Eigen::Vector3d qp = q - q.dot(s.e1) * s.e1;
+      const Eigen::Vector3d dp = d - d.dot(s.e1) * s.e1;
+      const double A = dp.squaredNorm();
+      if (A < kEps)
+        return false;
+      const double B = 2.0 * qp.dot(dp), C = qp.squaredNorm() - s.r * s.r;
+      const double disc = B * B - 4.0 * A * C;
+      if (disc < 0.0)
+        return false;
+      const double sq = std::sqrt(disc);
+      for (double t : {(-B - sq) / (2.0 * A), (-B + sq) / (2.0 * A)}) {
+        if (t <= kEps || t >= hit.t)
+          continue;
+        const double axial = (q + t * d).dot(s.e1);
+        if (axial >= 0.0 && axial <= s.h) {
+          hit.t = t;
+          hit.face = s.face;
+          return true;
+        }
+      }
       return false;
-    const double t = s.e3.dot(s.o - o) / denom;
-    if (t <= kEps || t >= hit.t || (o + t * d - s.o).squaredNorm() > s.r * s.r)
-      return false;
-    hit.t = t;
-    hit.face = s.face;
-    return true;
-  }
-  case Shape::Type::triangle: {
-    const Eigen::Vector3d pv = d.cross(s.e2);
-    const double det = s.e1.dot(pv);
-    if (std::abs(det) < 1e-14)
-      return false;
-    const double inv = 1.0 / det;
-    const Eigen::Vector3d tv = o - s.o;
-    const double a = tv.dot(pv) * inv;
-    if (a < 0.0 || a > 1.0)
-      return false;
-    const Eigen::Vector3d qv = tv.cross(s.e1);
-    const double b = d.dot(qv) * inv;
-    if (b < 0.0 || a + b > 1.0)
-      return false;
-    const double t = s.e2.dot(qv) * inv;
-    if (t <= kEps || t >= hit.t)
-      return false;
-    hit.t = t;
-    hit.face = s.face;
-    return true;
-  }
+    }
+    case Shape::Type::disc: {
+      const double denom = s.e3.dot(d);
+      if (std::abs(denom) < kEps)
+        return false;
+      const double t = s.e3.dot(s.o - o) / denom;
+      if (t <= kEps || t >= hit.t || (o + t * d - s.o).squaredNorm() > s.r * s.r)
+        return false;
+      hit.t = t;
+      hit.face = s.face;
+      return true;
+    }
+    case Shape::Type::triangle: {
+      const Eigen::Vector3d pv = d.cross(s.e2);
+      const double det = s.e1.dot(pv);
+      if (std::abs(det) < 1e-14)
+        return false;
+      const double inv = 1.0 / det;
+      const Eigen::Vector3d tv = o - s.o;
+      const double a = tv.dot(pv) * inv;
+      if (a < 0.0 || a > 1.0)
+        return false;
+      const Eigen::Vector3d qv = tv.cross(s.e1);
+      const double b = d.dot(qv) * inv;
+      if (b < 0.0 || a + b > 1.0)
+        return false;
+      const double t = s.e2.dot(qv) * inv;
+      if (t <= kEps || t >= hit.t)
+        return false;
+      hit.t = t;
+      hit.face = s.face;
+      return true;
+    }
   }
   return false;
 }
@@ -230,9 +230,8 @@ RayCaster::buildNode(int first, int count, std::vector<Eigen::Vector3d>& lo, std
   std::vector<int> order(count);
   std::iota(order.begin(), order.end(), first);
   const int half = count / 2;
-  std::nth_element(order.begin(), order.begin() + half, order.end(), [&](int a, int b) {
-    return lo[a][axis] + hi[a][axis] < lo[b][axis] + hi[b][axis];
-  });
+  std::nth_element(order.begin(), order.begin() + half, order.end(),
+                   [&](int a, int b) { return lo[a][axis] + hi[a][axis] < lo[b][axis] + hi[b][axis]; });
   std::vector<Shape> s(count);
   std::vector<Eigen::Vector3d> l(count), h(count);
   for (int i = 0; i < count; ++i) {
@@ -277,7 +276,7 @@ RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_t
     double tl, tr;
     const bool hl = hitAabb(nodes_[left].lo, nodes_[left].hi, o, inv, hit.t, tl);
     const bool hr = hitAabb(nodes_[right].lo, nodes_[right].hi, o, inv, hit.t, tr);
-    if (hl && hr) {  // push the farther child first so the nearer one is visited first
+    if (hl && hr) { // push the farther child first so the nearer one is visited first
       stack[top++] = tl < tr ? right : left;
       stack[top++] = tl < tr ? left : right;
     } else if (hl) {
@@ -303,4 +302,4 @@ RayCaster::castBruteForce(const Eigen::Vector3d& o, const Eigen::Vector3d& d, do
   return hit;
 }
 
-}  // namespace roomscan
+} // namespace roomscan

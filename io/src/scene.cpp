@@ -29,36 +29,21 @@ public:
     if (!j.is_object())
       fail("is not a JSON object");
     type_ = j.contains("type") && j["type"].is_string() ? j["type"].get<std::string>() : "";
-    id_ = j.contains("id") && j["id"].is_string() ? j["id"].get<std::string>()
-                                                  : type_ + "#" + std::to_string(index);
+    id_ = j.contains("id") && j["id"].is_string() ? j["id"].get<std::string>() : type_ + "#" + std::to_string(index);
     index_ = index;
   }
 
-  [[noreturn]] void
-  fail(const std::string& what) const
+  [[noreturn]] void fail(const std::string& what) const
   {
     throw DataError("scene '" + source_ + "': primitive " + std::to_string(index_) + " ('" + id_ + "'" +
                     (type_.empty() ? "" : ", " + type_) + "): " + what);
   }
 
-  const std::string&
-  type() const
-  {
-    return type_;
-  }
-  const std::string&
-  id() const
-  {
-    return id_;
-  }
-  bool
-  has(const char* key) const
-  {
-    return j_.contains(key);
-  }
+  const std::string& type() const { return type_; }
+  const std::string& id() const { return id_; }
+  bool has(const char* key) const { return j_.contains(key); }
 
-  double
-  number(const char* key, bool positive) const
+  double number(const char* key, bool positive) const
   {
     if (!j_.contains(key))
       fail(std::string("missing '") + key + "'");
@@ -70,22 +55,16 @@ public:
     return v;
   }
 
-  double
-  numberOr(const char* key, double fallback) const
-  {
-    return j_.contains(key) ? number(key, false) : fallback;
-  }
+  double numberOr(const char* key, double fallback) const { return j_.contains(key) ? number(key, false) : fallback; }
 
-  Eigen::Vector3d
-  vec3(const char* key, bool positive = false) const
+  Eigen::Vector3d vec3(const char* key, bool positive = false) const
   {
     if (!j_.contains(key))
       fail(std::string("missing '") + key + "'");
     return parseVec3(j_[key], key, positive);
   }
 
-  Eigen::Vector3d
-  parseVec3(const nlohmann::json& a, const std::string& key, bool positive) const
+  Eigen::Vector3d parseVec3(const nlohmann::json& a, const std::string& key, bool positive) const
   {
     if (!a.is_array() || a.size() != 3 || !a[0].is_number() || !a[1].is_number() || !a[2].is_number())
       fail("'" + key + "' must be an array of 3 numbers, got " + a.dump());
@@ -95,8 +74,7 @@ public:
     return v;
   }
 
-  PlaneClass
-  label(const nlohmann::json& v, PlaneClass fallback) const
+  PlaneClass label(const nlohmann::json& v, PlaneClass fallback) const
   {
     if (v.is_null())
       return fallback;
@@ -111,17 +89,12 @@ public:
     }
   }
 
-  PlaneClass
-  label(PlaneClass fallback = PlaneClass::other) const
+  PlaneClass label(PlaneClass fallback = PlaneClass::other) const
   {
     return label(j_.contains("class") ? j_["class"] : nlohmann::json(), fallback);
   }
 
-  const nlohmann::json&
-  json() const
-  {
-    return j_;
-  }
+  const nlohmann::json& json() const { return j_; }
 
 private:
   const nlohmann::json& j_;
@@ -139,13 +112,14 @@ yawRotation(double yaw)
 bool
 isFile(const std::string& p)
 {
-  struct stat st{};
+  struct stat st
+  {};
   return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
 const char* const kBoxFaces[6] = {"+x", "-x", "+y", "-y", "+z", "-z"};
 
-}  // namespace
+} // namespace
 
 std::string
 Scene::builtinPath(const std::string& name)
@@ -167,8 +141,7 @@ Scene
 Scene::load(const std::string& name_or_path)
 {
   std::string path = name_or_path;
-  if (!isFile(path) && name_or_path.find('/') == std::string::npos &&
-      name_or_path.find(".json") == std::string::npos) {
+  if (!isFile(path) && name_or_path.find('/') == std::string::npos && name_or_path.find(".json") == std::string::npos) {
     path = builtinPath(name_or_path);
     if (path.empty())
       throw IOError("unknown scene '" + name_or_path + "' (built-in: office, corridor, hall; or a .json file)");
@@ -261,9 +234,10 @@ Scene::fromJson(const nlohmann::json& j, const std::string& source, const std::s
       const Eigen::Vector3d half = size / 2;
       const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
       // Walls: origin at the wall's left end (seen from inside) at floor level, e1 to the right, e2 up.
-      const std::pair<const char*, Eigen::Vector3d> walls[4] = {
-        {"+x", Eigen::Vector3d::UnitX()}, {"-x", -Eigen::Vector3d::UnitX()},
-        {"+y", Eigen::Vector3d::UnitY()}, {"-y", -Eigen::Vector3d::UnitY()}};
+      const std::pair<const char*, Eigen::Vector3d> walls[4] = {{"+x", Eigen::Vector3d::UnitX()},
+                                                                {"-x", -Eigen::Vector3d::UnitX()},
+                                                                {"+y", Eigen::Vector3d::UnitY()},
+                                                                {"-y", -Eigen::Vector3d::UnitY()}};
       for (const auto& [face, nl] : walls) {
         const Eigen::Vector3d left = up.cross(nl);
         const double width = std::abs(left.dot(size)), depth = std::abs(nl.dot(half));
@@ -370,7 +344,7 @@ Scene::fromJson(const nlohmann::json& j, const std::string& source, const std::s
         return Eigen::Vector3d(pos + R * (scale * vertices[k].getVector3fMap().cast<double>()));
       };
       for (const auto& poly : mesh.polygons)
-        for (std::size_t k = 2; k < poly.vertices.size(); ++k) {  // fan triangulation
+        for (std::size_t k = 2; k < poly.vertices.size(); ++k) { // fan triangulation
           Shape t;
           t.type = Shape::Type::triangle;
           t.face = face;
@@ -419,4 +393,4 @@ Scene::insideRoom(const Eigen::Vector3d& p) const
   return false;
 }
 
-}  // namespace roomscan
+} // namespace roomscan

@@ -51,12 +51,12 @@ TiltScannerGrabberParams::validate() const
 
 TiltScannerGrabber::TiltScannerGrabber(ByteSource::Ptr serial_in, ByteSink::Ptr serial_out, CanFrameSource::Ptr can,
                                        const Params& params, const std::string& name, bool recording)
-  : name_(name)
-  , params_(params)
-  , recording_(recording)
-  , serial_in_(std::move(serial_in))
-  , serial_out_(std::move(serial_out))
-  , can_(std::move(can))
+  : name_(name),
+    params_(params),
+    recording_(recording),
+    serial_in_(std::move(serial_in)),
+    serial_out_(std::move(serial_out)),
+    can_(std::move(can))
 {
   params_.validate();
   if (!serial_in_ || !can_)
@@ -67,8 +67,7 @@ TiltScannerGrabber::TiltScannerGrabber(ByteSource::Ptr serial_in, ByteSink::Ptr 
 
 TiltScannerGrabber::TiltScannerGrabber(const std::string& serial_path, int baud, const std::string& can_interface,
                                        const Params& params)
-  : name_("TiltScannerGrabber")
-  , params_(params)
+  : name_("TiltScannerGrabber"), params_(params)
 {
   params_.validate();
   auto port = std::make_shared<SerialPort>(serial_path, baud);
@@ -191,8 +190,8 @@ TiltScannerGrabber::request(const std::vector<std::uint8_t>& bytes, std::uint8_t
       std::size_t n = 0;
       const ReadResult r = serial_in_->read(buffer, sizeof(buffer), n, std::max(left, std::chrono::milliseconds(1)));
       if (r == ReadResult::Interrupted || r == ReadResult::EndOfStream)
-        throw DeviceError("roomscan::TiltScannerGrabber::start: " + std::string(readResultString(r)) +
-                          " on " + device + " while waiting for the LMS to acknowledge " + what);
+        throw DeviceError("roomscan::TiltScannerGrabber::start: " + std::string(readResultString(r)) + " on " + device +
+                          " while waiting for the LMS to acknowledge " + what);
       if (r != ReadResult::Ok)
         continue;
       codec_.feed(buffer, n);
@@ -232,9 +231,9 @@ TiltScannerGrabber::startupSequence()
       throw DeviceError("roomscan::TiltScannerGrabber::start: the LMS rejected " + what);
   };
   LmsVariantReply variant;
-  check(parseVariantReply(request(encodeVariantRequest(LmsVariant{180, 50}), lms::kVariantReply,
-                                  "variant 180 deg / 0.5 deg (3Bh)"),
-                          variant) == LmsError::None &&
+  check(parseVariantReply(
+          request(encodeVariantRequest(LmsVariant{180, 50}), lms::kVariantReply, "variant 180 deg / 0.5 deg (3Bh)"),
+          variant) == LmsError::None &&
           variant.success,
         "variant 180 deg / 0.5 deg (3Bh)");
   LmsOperatingModeReply mode;
@@ -245,9 +244,9 @@ TiltScannerGrabber::startupSequence()
         "installation mode (20h 00h)");
   LmsConfiguration config;
   std::uint8_t status = 0;
-  check(parseReadConfigurationReply(request(encodeReadConfigurationRequest(), lms::kReadConfigurationReply,
-                                            "read configuration (74h)"),
-                                    config, status) == LmsError::None,
+  check(parseReadConfigurationReply(
+          request(encodeReadConfigurationRequest(), lms::kReadConfigurationReply, "read configuration (74h)"), config,
+          status) == LmsError::None,
         "read configuration (74h)");
   config.configureForStreaming();
   LmsConfigurationReply accepted;

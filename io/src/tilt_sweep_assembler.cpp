@@ -80,12 +80,23 @@ TiltSweepAssembler::beamTiming(int n, int j, double period, double& time, double
   double first = 0.0, resolution = 0.5;
   int rotations = 2;
   switch (n) {
-    case 361: first = 0.0, resolution = 0.5, rotations = 2; break;
-    case 181: first = 0.0, resolution = 1.0, rotations = 1; break;
-    case 201: first = 40.0, resolution = 0.5, rotations = 2; break;
-    case 101: first = 40.0, resolution = 1.0, rotations = 1; break;
-    case 401: first = 40.0, resolution = 0.25, rotations = 4; break;
-    default: return false;
+    case 361:
+      first = 0.0, resolution = 0.5, rotations = 2;
+      break;
+    case 181:
+      first = 0.0, resolution = 1.0, rotations = 1;
+      break;
+    case 201:
+      first = 40.0, resolution = 0.5, rotations = 2;
+      break;
+    case 101:
+      first = 40.0, resolution = 1.0, rotations = 1;
+      break;
+    case 401:
+      first = 40.0, resolution = 0.25, rotations = 4;
+      break;
+    default:
+      return false;
   }
   if (j < 0 || j >= n)
     return false;
@@ -146,8 +157,8 @@ TiltSweepAssembler::addTelegram(const LmsMeasuredValues& values, std::int64_t ti
     ++stats_.telegrams_late;
     return;
   }
-  auto it = std::lower_bound(pending_.begin(), pending_.end(), s,
-                             [](const Pending& p, std::int64_t v) { return p.seq < v; });
+  auto it =
+    std::lower_bound(pending_.begin(), pending_.end(), s, [](const Pending& p, std::int64_t v) { return p.seq < v; });
   if (it != pending_.end() && it->seq == s) {
     ++stats_.telegrams_duplicate;
     return;

@@ -33,8 +33,8 @@ splitmix64(std::uint64_t& state)
 double
 gaussian(std::uint64_t seed, std::int64_t m, int j)
 {
-  std::uint64_t state = seed * 0xD1B54A32D192ED03ULL ^ (static_cast<std::uint64_t>(m) << 20) ^
-                        static_cast<std::uint64_t>(j);
+  std::uint64_t state =
+    seed * 0xD1B54A32D192ED03ULL ^ (static_cast<std::uint64_t>(m) << 20) ^ static_cast<std::uint64_t>(j);
   splitmix64(state);
   const double u1 = (static_cast<double>(splitmix64(state) >> 11) + 0.5) * 0x1.0p-53;
   const double u2 = static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53;
@@ -57,7 +57,7 @@ bad(const std::string& field, double value, const std::string& valid)
   throw std::invalid_argument(s.str());
 }
 
-}  // namespace
+} // namespace
 
 int
 ScannerModel::beams() const
@@ -69,7 +69,7 @@ double
 ScannerModel::beamTime(int j) const
 {
   const double a = beamAngleDeg(j);
-  if (rotations <= 1)  // sequential: the beams fire in order as the mirror turns
+  if (rotations <= 1) // sequential: the beams fire in order as the mirror turns
     return (a - first_angle_deg) / 360.0 * period;
   // Interlaced (LMS2xx): rotation k measures the angles whose offset from the 1-deg grid is k / rotations.
   const int k = j % rotations;
@@ -89,8 +89,8 @@ ScannerModel::lms200Variant(double fov_deg, double resolution_deg)
     throw std::invalid_argument("roomscan::ScannerModel::lms200Variant: fov " + std::to_string(fov_deg) +
                                 " deg is not an LMS200 variant (valid: 100, 180)");
   if (resolution_deg != 1.0 && resolution_deg != 0.5)
-    throw std::invalid_argument("roomscan::ScannerModel::lms200Variant: resolution " +
-                                std::to_string(resolution_deg) + " deg is not supported (valid: 1, 0.5)");
+    throw std::invalid_argument("roomscan::ScannerModel::lms200Variant: resolution " + std::to_string(resolution_deg) +
+                                " deg is not supported (valid: 1, 0.5)");
   ScannerModel m;
   m.name = "lms200";
   m.fov_deg = fov_deg;
@@ -106,7 +106,7 @@ ScannerModel::urg04lx()
   ScannerModel m;
   m.name = "urg04lx";
   m.resolution_deg = 360.0 / 1024.0;
-  m.fov_deg = 682 * m.resolution_deg;  // 683 steps, ~240 deg
+  m.fov_deg = 682 * m.resolution_deg; // 683 steps, ~240 deg
   m.first_angle_deg = 90.0 - m.fov_deg / 2;
   m.max_range = 4.0;
   m.min_range = 0.02;
@@ -183,8 +183,8 @@ VirtualTiltScanner::VirtualTiltScanner(const Scene& scene, const Params& params)
     throw DataError(s.str());
   }
   pose_ = Eigen::Translation3d(position) * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
-  step_ = std::max(1, static_cast<int>(std::lround(params.tilt_speed_deg_s *
-                                                    params.scanner.measurementDuration() / kTickDeg)));
+  step_ = std::max(
+    1, static_cast<int>(std::lround(params.tilt_speed_deg_s * params.scanner.measurementDuration() / kTickDeg)));
   lo_ = static_cast<std::int32_t>(std::ceil(params.tilt_min_deg / kTickDeg - 1e-9));
   hi_ = static_cast<std::int32_t>(std::floor(params.tilt_max_deg / kTickDeg + 1e-9));
   start_ = std::min(hi_, static_cast<std::int32_t>(std::lround((params.tilt_min_deg + params.lead_in_deg) / kTickDeg)));
@@ -331,10 +331,9 @@ VirtualTiltScanner::groundTruth(const SimulatedSweep& sweep, std::vector<int>& l
   std::vector<bool> significant(faces.size(), false);
   // The sweep's frame relative to the scene: scene = pose_ * sensor_frame; a transformed sweep carries its
   // own sensor origin/orientation (transformSweep), which maps its frame to the original sensor frame.
-  const Eigen::Isometry3d sweep_to_sensor =
-    (Eigen::Translation3d(sweep.cloud.sensor_origin_.head<3>().cast<double>()) *
-     sweep.cloud.sensor_orientation_.cast<double>())
-      .inverse();
+  const Eigen::Isometry3d sweep_to_sensor = (Eigen::Translation3d(sweep.cloud.sensor_origin_.head<3>().cast<double>()) *
+                                             sweep.cloud.sensor_orientation_.cast<double>())
+                                              .inverse();
   const Eigen::Isometry3d sweep_to_scene = pose_ * sweep_to_sensor;
   for (const auto& [f, per_cell] : cells) {
     const SceneFace& face = faces[f];
@@ -373,8 +372,8 @@ void
 transformSweep(const Eigen::Isometry3f& T, SimulatedSweep& sweep, std::vector<GroundTruthPlane>& planes)
 {
   pcl::transformPointCloud(sweep.cloud, sweep.cloud, T.matrix());
-  const Eigen::Isometry3f old = Eigen::Translation3f(sweep.cloud.sensor_origin_.head<3>()) *
-                                sweep.cloud.sensor_orientation_;
+  const Eigen::Isometry3f old =
+    Eigen::Translation3f(sweep.cloud.sensor_origin_.head<3>()) * sweep.cloud.sensor_orientation_;
   const Eigen::Isometry3f now = T * old;
   sweep.cloud.sensor_origin_.head<3>() = now.translation();
   sweep.cloud.sensor_origin_[3] = 0.0f;
@@ -386,4 +385,4 @@ transformSweep(const Eigen::Isometry3f& T, SimulatedSweep& sweep, std::vector<Gr
   }
 }
 
-}  // namespace roomscan
+} // namespace roomscan

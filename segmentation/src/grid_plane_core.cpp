@@ -13,6 +13,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -82,8 +83,7 @@ public:
     mask_ = cap - 1;
   }
   /** Index of key, inserting next_index when absent. */
-  int
-  findOrInsert(std::uint64_t key, int next_index)
+  int findOrInsert(std::uint64_t key, int next_index)
   {
     if (2 * (size_ + 1) > keys_.size())
       grow();
@@ -100,8 +100,7 @@ public:
       h = (h + 1) & mask_;
     }
   }
-  int
-  find(std::uint64_t key) const
+  int find(std::uint64_t key) const
   {
     std::size_t h = mix64(key) & mask_;
     while (true) {
@@ -115,8 +114,7 @@ public:
 
 private:
   static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
-  void
-  grow()
+  void grow()
   {
     std::vector<std::uint64_t> k = std::move(keys_);
     std::vector<int> v = std::move(vals_);
@@ -140,16 +138,14 @@ struct Moments
   double n = 0;
   Eigen::Vector3d s = Eigen::Vector3d::Zero();
   Eigen::Matrix3d ss = Eigen::Matrix3d::Zero();
-  void
-  add(const Eigen::Vector3f& p)
+  void add(const Eigen::Vector3f& p)
   {
     const Eigen::Vector3d q = p.cast<double>();
     n += 1;
     s += q;
     ss.noalias() += q * q.transpose();
   }
-  void
-  add(const Moments& o)
+  void add(const Moments& o)
   {
     n += o.n;
     s += o.s;
@@ -163,7 +159,7 @@ struct PlaneFit
   Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();
   float d = 0;
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
-  Eigen::Vector3f eigenvalues = Eigen::Vector3f::Zero();  // ascending
+  Eigen::Vector3f eigenvalues = Eigen::Vector3f::Zero(); // ascending
   Eigen::Vector3f major = Eigen::Vector3f::UnitX();
 };
 
@@ -261,7 +257,7 @@ fitCell(const Eigen::Vector3f* pts, int n, const GridPlaneParams& p, std::uint64
     }
   }
   if (done == 0)
-    return r;  // every sample degenerate: collinear or duplicate points
+    return r; // every sample degenerate: collinear or duplicate points
   Moments m;
   for (int i = 0; i < n; ++i)
     if (std::abs(best_n.dot(pts[i]) - best_d) < t)
@@ -273,7 +269,8 @@ fitCell(const Eigen::Vector3f* pts, int n, const GridPlaneParams& p, std::uint64
   // A cell whose inliers are (nearly) one scan line has no defined plane: the orientation around the line
   // would be noise. Require a real spread across the line and a clearly smallest direction.
   const float min_spread = std::max(0.5f * p.inlier_distance, 0.1f * p.cell_size);
-  if (r.fit.ok && (r.fit.eigenvalues[1] < min_spread * min_spread || r.fit.eigenvalues[0] > 0.25f * r.fit.eigenvalues[1]))
+  if (r.fit.ok &&
+      (r.fit.eigenvalues[1] < min_spread * min_spread || r.fit.eigenvalues[0] > 0.25f * r.fit.eigenvalues[1]))
     r.fit.ok = false;
   return r;
 }
@@ -387,12 +384,12 @@ cellOutline(const std::vector<Eigen::Vector2f>& pts, float res)
     const auto& b = loop[i];
     const auto& c = loop[(i + 1) % n];
     if ((b.first - a.first) * (c.second - b.second) - (b.second - a.second) * (c.first - b.first) != 0)
-      poly.emplace_back(lo.x() + b.first * res, lo.y() + b.second * res);  // keep corners only
+      poly.emplace_back(lo.x() + b.first * res, lo.y() + b.second * res); // keep corners only
   }
   return poly;
 }
 
-}  // namespace
+} // namespace
 
 std::vector<Eigen::Vector2f>
 convexHull2D(std::vector<Eigen::Vector2f> pts)
@@ -437,6 +434,8 @@ GridPlaneParams::validate() const
     invalid("min_cells", min_cells, "must be >= 1");
   if (!(ransac_confidence >= 0 && ransac_confidence < 1))
     invalid("ransac_confidence", ransac_confidence, "must lie in [0, 1)");
+  if (!(max_merge_gap >= 0) || !std::isfinite(max_merge_gap))
+    invalid("max_merge_gap", max_merge_gap, "must be >= 0 m");
   if (!(see_through_ratio > 0 && see_through_ratio <= 1))
     invalid("see_through_ratio", see_through_ratio, "must lie in (0, 1]");
   if (threads < 0)
@@ -469,8 +468,7 @@ outlineTypeFromString(const std::string& s)
 
 void
 extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& viewpoint,
-                  const GridPlaneParams& p, std::vector<Plane>& planes, GridPlaneTiming* timing,
-                  GridPlaneStats* stats)
+                  const GridPlaneParams& p, std::vector<Plane>& planes, GridPlaneTiming* timing, GridPlaneStats* stats)
 {
   const auto t_start = Clock::now();
   GridPlaneTiming tm;
@@ -485,7 +483,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
   // 1. Grid: cell of every point, points grouped by cell (counting sort).
   auto t0 = Clock::now();
   const float inv = 1.0f / p.cell_size;
-  CellMap map(static_cast<std::size_t>(N / 8 + 16));
+  CellMap map(static_cast<std::size_t>(N / 4 + 16));
   std::vector<int> cell_of(N);
   std::vector<std::uint64_t> cell_key;
   for (int i = 0; i < N; ++i) {
@@ -494,7 +492,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
     const std::int64_t y = static_cast<std::int64_t>(std::floor(q.y() * inv));
     const std::int64_t z = static_cast<std::int64_t>(std::floor(q.z() * inv));
     if (std::abs(x) >= kKeyBias || std::abs(y) >= kKeyBias || std::abs(z) >= kKeyBias) {
-      cell_of[i] = -1;  // farther than 2^20 cells from the reference point: ignored
+      cell_of[i] = -1; // farther than 2^20 cells from the reference point: ignored
       continue;
     }
     const std::uint64_t key = packKey(x, y, z);
@@ -517,7 +515,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
       if (cell_of[i] >= 0)
         order[fill[cell_of[i]]++] = i;
   }
-  std::vector<Eigen::Vector3f> sorted(order.size());  // points in cell order, for locality
+  std::vector<Eigen::Vector3f> sorted(order.size()); // points in cell order, for locality
   for (std::size_t k = 0; k < order.size(); ++k)
     sorted[k] = points[order[k]];
   tm.grid = msSince(t0);
@@ -716,10 +714,16 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
         s += sorted[k2].cast<double>();
       ray_end[c] = (s / std::max(1, start[c + 1] - start[c])).cast<float>();
     }
+    std::vector<Eigen::AlignedBox3f> rbox(R);
+    for (int r = 0; r < R; ++r)
+      for (const auto& x : rsamples[r])
+        rbox[r].extend(x);
     for (int a = 0; a < R; ++a)
       for (int b = a + 1; b < R; ++b) {
         if (static_cast<int>(rsupport[a].size() + rsupport[b].size()) < p.min_cells)
-          continue;  // both pieces too small to ever form a plane
+          continue; // both pieces too small to ever form a plane
+        if (rbox[a].isEmpty() || rbox[b].isEmpty() || rbox[a].exteriorDistance(rbox[b]) > p.max_merge_gap)
+          continue; // too far apart to be one surface broken up by shadows
         // Coplanar: the smaller region's centroid lies on the larger one's plane (the small one's own plane is
         // too uncertain to be extrapolated to the large one's centroid metres away).
         const bool a_larger = rm[a].n >= rm[b].n;
@@ -739,7 +743,9 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
         if (!P.ok)
           continue;
         const Eigen::Vector3f u = P.major, v = P.normal.cross(P.major);
-        auto to2 = [&](const Eigen::Vector3f& x) { return Eigen::Vector2f((x - P.centroid).dot(u), (x - P.centroid).dot(v)); };
+        auto to2 = [&](const Eigen::Vector3f& x) {
+          return Eigen::Vector2f((x - P.centroid).dot(u), (x - P.centroid).dot(v));
+        };
         std::vector<Eigen::Vector2f> sa, sb;
         for (const auto& x : rsamples[a])
           sa.push_back(to2(x));
@@ -748,31 +754,43 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
         std::vector<Eigen::Vector2f> sab = sa;
         sab.insert(sab.end(), sb.begin(), sb.end());
         const auto ha = convexHull2D(sa), hb = convexHull2D(sb), hab = convexHull2D(sab);
+        // Votes of the rays towards the gap. A cell whose centroid ray lands near the gap (within a cell) has
+        // each of its points cast; every cell weighs 1 in total, shared by its points.
         double see = 0, hidden = 0, on_plane = 0;
-        for (int c = 0; c < C; ++c) {
-          const Eigen::Vector3f dir = ray_end[c] - viewpoint;
+        auto cross = [&](const Eigen::Vector3f& end, float& behind) -> std::optional<Eigen::Vector2f> {
+          const Eigen::Vector3f dir = end - viewpoint;
           const float denom = P.normal.dot(dir);
           if (std::abs(denom) < 1e-6f)
-            continue;
-          const float s = (P.d - P.normal.dot(viewpoint)) / denom;  // the plane is hit at ray_end when s = 1
+            return std::nullopt;
+          const float s = (P.d - P.normal.dot(viewpoint)) / denom; // the plane is hit at `end` when s = 1
           if (s <= 0)
+            return std::nullopt;
+          behind = (1.0f - s) * dir.norm(); // > 0: the ray ended behind the plane
+          return to2(viewpoint + s * dir);
+        };
+        const float half = 0.5f * p.cell_size; // the hulls come from cell centroids: grow them by half a cell
+        for (int c = 0; c < C; ++c) {
+          float behind = 0;
+          const auto xc = cross(ray_end[c], behind);
+          if (!xc || !insideConvex(hab, *xc, -p.cell_size) || insideConvex(ha, *xc, p.cell_size) ||
+              insideConvex(hb, *xc, p.cell_size))
             continue;
-          const Eigen::Vector2f x = to2(viewpoint + s * dir);
-          // the gap: inside the joint hull but outside both, by half a cell (the hulls are cell-sampled)
-          if (!insideConvex(hab, x, 0.5f * p.cell_size) || insideConvex(ha, x, -0.5f * p.cell_size) ||
-              insideConvex(hb, x, -0.5f * p.cell_size))
-            continue;
-          const float behind = (1.0f - s) * dir.norm();  // > 0: the ray ended behind the plane
-          if (behind > p.inlier_distance)
-            see += 1;
-          else if (behind < -p.inlier_distance)
-            hidden += 1;
-          else
-            on_plane += 1;  // the surface itself continues in the gap
+          const double w = 1.0 / (start[c + 1] - start[c]);
+          for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
+            const auto x = cross(sorted[k2], behind);
+            if (!x || !insideConvex(hab, *x, 0.0f) || insideConvex(ha, *x, -half) || insideConvex(hb, *x, -half))
+              continue;
+            if (behind > p.inlier_distance)
+              see += w;
+            else if (behind < -p.inlier_distance)
+              hidden += w;
+            else
+              on_plane += w; // the surface itself continues in the gap
+          }
         }
-        const bool apart = see >= 2 && see >= p.see_through_ratio * (see + hidden + on_plane);
+        const bool apart = see >= 1.0 && see >= p.see_through_ratio * (see + hidden + on_plane);
         PCL_DEBUG("[roomscan::GridPlaneSegmentation] coplanar regions %d (%zu cells) and %d (%zu cells): gap seen "
-                  "through by %.0f cells, hidden by %.0f, on the plane %.0f: %s\n",
+                  "through by %.1f cells, hidden by %.1f, on the plane %.1f: %s\n",
                   a, rsupport[a].size(), b, rsupport[b].size(), see, hidden, on_plane, apart ? "kept apart" : "merged");
         if (apart) {
           ++st.kept_apart;
@@ -845,9 +863,9 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
   for (int i = 0; i < N; ++i)
     if (label[i] >= 0 && group[label[i]] >= 0)
       planes[group[label[i]]].inliers.push_back(i);
-  // Trimmed refit: drop the points farther than max(3 sigma, inlier_distance / 4) from the plane (sigma from
-  // the median absolute residual) and fit again, so that the rims of thin slabs (the edges of a desk top lie
-  // within inlier_distance of it) and stray border points do not tilt or shift the plane.
+      // Trimmed refit: drop the points farther than max(3 sigma, inlier_distance / 4) from the plane (sigma from
+      // the median absolute residual) and fit again, so that the rims of thin slabs (the edges of a desk top lie
+      // within inlier_distance of it) and stray border points do not tilt or shift the plane.
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int g = 0; g < kept; ++g) {
     Plane& pl = planes[g];
@@ -901,7 +919,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
     pl.rect_min = lo;
     pl.rect_max = hi;
     const bool flipped = pl.signedDistance(viewpoint) < 0;
-    pl.orientTowards(viewpoint);  // mirrors v (and the rectangle) when it flips the normal
+    pl.orientTowards(viewpoint); // mirrors v (and the rectangle) when it flips the normal
     if (p.outline == OutlineType::bbox) {
       const auto c = pl.rectangleCorners();
       pl.outline.assign(c.begin(), c.end());
@@ -931,4 +949,4 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
     *stats = st;
 }
 
-}  // namespace roomscan
+} // namespace roomscan

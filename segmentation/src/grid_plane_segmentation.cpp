@@ -5,6 +5,6 @@
 #include <roomscan/segmentation/grid_plane_segmentation.h>
 #include <roomscan/segmentation/impl/grid_plane_segmentation.hpp>
 
-#include <pcl/impl/pcl_base.hpp>  // PCLBase for roomscan::PointScan
+#include <pcl/impl/pcl_base.hpp> // PCLBase for roomscan::PointScan
 
 ROOMSCAN_INSTANTIATE(GridPlaneSegmentation, ROOMSCAN_XYZ_POINT_TYPES)

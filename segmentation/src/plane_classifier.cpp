@@ -418,7 +418,7 @@ PlaneClassifier::classify(std::vector<Plane>& planes)
     const bool tall = g.extent() >= P.wall_min_height;
     const bool extent_ok = (floor_h && ceiling_h) || tall;
     const bool large = g.area >= P.wall_large_area && g.width() >= P.wall_large_width &&
-                       g.extent() >= P.wall_large_min_height;  // bigger than furniture
+                       g.extent() >= P.wall_large_min_height; // bigger than furniture
     candidate[i] = (floor_ok && ceiling_ok && extent_ok) || g.extent() >= P.wall_partial_min_height || large;
   }
   // 4. a candidate standing in front of a larger, taller parallel one is furniture
@@ -567,8 +567,9 @@ PlaneClassifier::classify(std::vector<Plane>& planes)
       return r.angle_deg <= P.parallel_max_angle && r.offset < -P.wall_coplanar_distance;
     });
     if (behind >= 0)
-      continue;  // set into or behind a wall (a recess, an opening): not furniture
-    set(i, PlaneClass::cupboard, confidence({tiltMarginV(g), ramp(g.lo - *floor_h, P.cupboard_floor_gap, 0.0f)}, 0.75f));
+      continue; // set into or behind a wall (a recess, an opening): not furniture
+    set(i, PlaneClass::cupboard,
+        confidence({tiltMarginV(g), ramp(g.lo - *floor_h, P.cupboard_floor_gap, 0.0f)}, 0.75f));
   }
   // 9. tables
   for (std::size_t i = 0; floor_h && i < n; ++i) {

@@ -95,3 +95,23 @@ if(TARGET roomscan_render)
     "-DCOMMAND=${CMAKE_COMMAND};-E;env;--unset=DISPLAY;${RS};render;${SAMPLE};-o;${RENDER_DIR}/x.png"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake)
 endif()
+
+# roomscan simulate --record / roomscan replay: a recorded noise-free office sweep assembled again.
+set(RECORD_DIR ${CMAKE_CURRENT_BINARY_DIR}/record)
+add_test(NAME cli_simulate_record COMMAND ${RS} simulate --noise 0 --record ${RECORD_DIR})
+set_tests_properties(cli_simulate_record PROPERTIES FIXTURES_SETUP roomscan_recording
+  PASS_REGULAR_EXPRESSION "recorded 3[0-9][0-9] telegrams")
+add_test(NAME cli_replay_recording COMMAND ${RS} replay --serial ${RECORD_DIR}/serial.bin --can ${RECORD_DIR}/can.log
+  -o ${RECORD_DIR}/sweeps)
+set_tests_properties(cli_replay_recording PROPERTIES FIXTURES_REQUIRED roomscan_recording
+  PASS_REGULAR_EXPRESSION "\"crc_errors\": 0.*\"sweeps\": 1,")
+add_test(NAME cli_replay_keep_partial COMMAND ${RS} replay --serial ${RECORD_DIR}/serial.bin
+  --can ${RECORD_DIR}/can.log -o ${RECORD_DIR}/partial --keep-partial)
+set_tests_properties(cli_replay_keep_partial PROPERTIES FIXTURES_REQUIRED roomscan_recording
+  PASS_REGULAR_EXPRESSION "\"sweeps\": 3,")
+roomscan_expect_failure(cli_replay_missing_file 1 "serial.bin" replay --serial /nonexistent/serial.bin
+  --can /nonexistent/can.log -o ${RECORD_DIR}/none)
+roomscan_expect_failure(cli_simulate_record_other_scanner 2 "LMS200 device streams only" simulate --scanner s300
+  --record ${RECORD_DIR}/s300)
+roomscan_expect_failure(cli_replay_bad_mirror_offset 2 "mirror_offset = 5" replay --serial ${RECORD_DIR}/serial.bin
+  --can ${RECORD_DIR}/can.log -o ${RECORD_DIR}/x --mirror-offset 5)

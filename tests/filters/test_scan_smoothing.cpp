@@ -370,9 +370,18 @@ checkAgainstReference(std::uint32_t seed)
 
 // --- Oracle ----------------------------------------------------------------------------------------------
 
-TEST(ScanSmoothing, MatchesBruteForceReferenceXYZ) { checkAgainstReference<pcl::PointXYZ>(1); }
-TEST(ScanSmoothing, MatchesBruteForceReferenceXYZI) { checkAgainstReference<pcl::PointXYZI>(2); }
-TEST(ScanSmoothing, MatchesBruteForceReferencePointScanWithMirrorOffset) { checkAgainstReference<PointScan>(3); }
+TEST(ScanSmoothing, MatchesBruteForceReferenceXYZ)
+{
+  checkAgainstReference<pcl::PointXYZ>(1);
+}
+TEST(ScanSmoothing, MatchesBruteForceReferenceXYZI)
+{
+  checkAgainstReference<pcl::PointXYZI>(2);
+}
+TEST(ScanSmoothing, MatchesBruteForceReferencePointScanWithMirrorOffset)
+{
+  checkAgainstReference<PointScan>(3);
+}
 
 TEST(ScanSmoothingCore, AveragesOnlyNeighboursWithinTheJump)
 {
@@ -511,11 +520,10 @@ TEST(ScanSmoothing, PointScanMovesAlongTheRayFromTheMirrorCentre)
 
 TEST(ScanSmoothing, AllNanRowsStayNanAndOtherRowsAreSmoothed)
 {
-  auto scan = scanSweep(
-    [](const Eigen::Vector3d& o, const Eigen::Vector3d& dir) {
-      return hitPlane(o, dir, Eigen::Vector3d::UnitX(), 3.0, -3.0, 3.0);
-    },
-    0.0, 0.01, 0.0, 3, -5 * kDeg, 5 * kDeg, 6);
+  auto scan =
+    scanSweep([](const Eigen::Vector3d& o,
+                 const Eigen::Vector3d& dir) { return hitPlane(o, dir, Eigen::Vector3d::UnitX(), 3.0, -3.0, 3.0); },
+              0.0, 0.01, 0.0, 3, -5 * kDeg, 5 * kDeg, 6);
   for (std::uint32_t row : {0u, 3u, 5u})
     for (std::uint32_t col = 0; col < scan.width; ++col)
       scan.at(col, row).x = scan.at(col, row).y = scan.at(col, row).z = scan.at(col, row).range = kNaN;
@@ -639,11 +647,10 @@ TEST(ScanSmoothing, InPlaceEqualsOutOfPlace)
 
 TEST(ScanSmoothing, WindowOneIsTheIdentityAndDenseIsKept)
 {
-  auto scan = toXYZ(scanSweep(
-    [](const Eigen::Vector3d& o, const Eigen::Vector3d& dir) {
-      return hitPlane(o, dir, Eigen::Vector3d::UnitX(), 3.0, -30.0, 30.0);
-    },
-    0.0, 0.01, 0.0, 4, -5 * kDeg, 5 * kDeg, 5));
+  auto scan = toXYZ(
+    scanSweep([](const Eigen::Vector3d& o,
+                 const Eigen::Vector3d& dir) { return hitPlane(o, dir, Eigen::Vector3d::UnitX(), 3.0, -30.0, 30.0); },
+              0.0, 0.01, 0.0, 4, -5 * kDeg, 5 * kDeg, 5));
   // keep only the beams that hit (columns 60..300), so the cloud is dense
   pcl::PointCloud<pcl::PointXYZ> dense(241, scan.height);
   for (std::uint32_t r = 0; r < scan.height; ++r)

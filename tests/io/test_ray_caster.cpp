@@ -34,7 +34,7 @@ boxRoom(double a, double b, double c)
   return s;
 }
 
-}  // namespace
+} // namespace
 
 TEST(RayCaster, DistancesToABoxRoomFromItsCentreAreAnalytic)
 {
@@ -51,13 +51,13 @@ TEST(RayCaster, DistancesToABoxRoomFromItsCentreAreAnalytic)
   }
   EXPECT_EQ(rc.cast(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()).face, 0);
   EXPECT_EQ(rc.cast(Eigen::Vector3d::Zero(), -Eigen::Vector3d::UnitZ()).face, 5);
-  EXPECT_LT(rc.cast(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), 3.0).face, 0);  // beyond max_t
+  EXPECT_LT(rc.cast(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), 3.0).face, 0); // beyond max_t
 }
 
 TEST(RayCaster, BoxCylinderDiscAndHoleAgreeWithBruteForce)
 {
   std::vector<Shape> shapes = boxRoom(5.0, 5.0, 2.0);
-  shapes[0].holes.emplace_back(0.4, 0.0, 0.6, 0.5);  // a door-sized hole in the +x wall
+  shapes[0].holes.emplace_back(0.4, 0.0, 0.6, 0.5); // a door-sized hole in the +x wall
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-3.5, 3.5);
   for (int i = 0; i < 60; ++i) {
@@ -102,7 +102,7 @@ TEST(RayCaster, BoxCylinderDiscAndHoleAgreeWithBruteForce)
     through_hole += a.face < 0 ? 1 : 0;
   }
   EXPECT_GT(hits_on_objects, 100);
-  EXPECT_GT(through_hole, 10);  // rays leave through the hole: no hit
+  EXPECT_GT(through_hole, 10); // rays leave through the hole: no hit
 }
 
 TEST(RayCaster, CylinderAndBoxHitsAreExact)
@@ -127,7 +127,7 @@ TEST(RayCaster, CylinderAndBoxHitsAreExact)
   EXPECT_EQ(h.face, 1);
   EXPECT_NEAR(h.t, 2.5, 1e-12);
   h = rc.cast(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
-  EXPECT_EQ(h.face, 10 + 3);  // enters through the box's -y face
+  EXPECT_EQ(h.face, 10 + 3); // enters through the box's -y face
   EXPECT_NEAR(h.t, 3.0, 1e-12);
   EXPECT_LT(rc.cast(Eigen::Vector3d(0, 0, 5), Eigen::Vector3d::UnitX()).face, 0);
 }

@@ -202,8 +202,7 @@ TEST(TiltScannerGrabber, SilentDeviceGivesDeviceError)
     FAIL() << "no DeviceError";
   } catch (const DeviceError& e) {
     const std::string msg = e.what();
-    EXPECT_NE(msg.find("did not acknowledge variant 180 deg / 0.5 deg (3Bh) within 20 ms (2 tries)"),
-              std::string::npos)
+    EXPECT_NE(msg.find("did not acknowledge variant 180 deg / 0.5 deg (3Bh) within 20 ms (2 tries)"), std::string::npos)
       << msg;
   }
   EXPECT_FALSE(g.isRunning());

@@ -8,8 +8,8 @@
 #include <cmath>
 #include <fstream>
 
-using roomscan::Scene;
 using roomscan::ScannerModel;
+using roomscan::Scene;
 using roomscan::VirtualTiltScanner;
 
 namespace {
@@ -53,7 +53,7 @@ expectDataError(const nlohmann::json& j)
   return "";
 }
 
-}  // namespace
+} // namespace
 
 TEST(ScannerModel, BeamTimingFollowsTiltUnitSpec)
 {
@@ -61,11 +61,11 @@ TEST(ScannerModel, BeamTimingFollowsTiltUnitSpec)
   const double T = 0.01332;
   EXPECT_EQ(m.beams(), 361);
   EXPECT_DOUBLE_EQ(m.measurementDuration(), 2 * T);
-  EXPECT_DOUBLE_EQ(m.beamTime(0), 0.0);                        // 0 deg, first rotation
-  EXPECT_DOUBLE_EQ(m.beamTime(180), 90.0 / 360.0 * T);         // 90 deg, whole degree: first rotation
-  EXPECT_DOUBLE_EQ(m.beamTime(1), T + 0.5 / 360.0 * T);        // 0.5 deg: second rotation
-  EXPECT_DOUBLE_EQ(m.beamTime(359), T + 179.5 / 360.0 * T);    // 179.5 deg
-  EXPECT_DOUBLE_EQ(m.beamTime(360), 180.0 / 360.0 * T);        // 180 deg
+  EXPECT_DOUBLE_EQ(m.beamTime(0), 0.0);                     // 0 deg, first rotation
+  EXPECT_DOUBLE_EQ(m.beamTime(180), 90.0 / 360.0 * T);      // 90 deg, whole degree: first rotation
+  EXPECT_DOUBLE_EQ(m.beamTime(1), T + 0.5 / 360.0 * T);     // 0.5 deg: second rotation
+  EXPECT_DOUBLE_EQ(m.beamTime(359), T + 179.5 / 360.0 * T); // 179.5 deg
+  EXPECT_DOUBLE_EQ(m.beamTime(360), 180.0 / 360.0 * T);     // 180 deg
   const ScannerModel one = ScannerModel::lms200Variant(100, 1.0);
   EXPECT_EQ(one.beams(), 101);
   EXPECT_DOUBLE_EQ(one.beamAngleDeg(0), 40.0);
@@ -89,7 +89,7 @@ TEST(VirtualTiltScanner, NoiseFreeRangesMatchTheAnalyticRoomAndTiltIsInterpolate
     ASSERT_EQ(sweeps.size(), 2u);
     const auto& s = sweeps[1];
     ASSERT_EQ(s.cloud.width, 361u);
-    ASSERT_EQ(s.cloud.height, 296u);  // 888 ticks (-39.96..39.96 deg) at 3 ticks per measurement
+    ASSERT_EQ(s.cloud.height, 296u); // 888 ticks (-39.96..39.96 deg) at 3 ticks per measurement
     const double dur = p.scanner.measurementDuration();
     std::size_t valid = 0;
     for (std::uint32_t r = 0; r < s.cloud.height; ++r) {
@@ -109,12 +109,12 @@ TEST(VirtualTiltScanner, NoiseFreeRangesMatchTheAnalyticRoomAndTiltIsInterpolate
         const Eigen::Vector3d d(std::sin(a) * std::cos(theta), -std::cos(a), std::sin(a) * std::sin(theta));
         const Eigen::Vector3d mirror(-mirror_offset * std::sin(theta), 0.0, mirror_offset * std::cos(theta));
         const Eigen::Vector3d origin = Eigen::Vector3d(0.5, -0.5, 1.2) + mirror;
-        ASSERT_NEAR(pt.range, roomDistance(origin, d), 5e-4 + 1e-6);  // quantized to mm
+        ASSERT_NEAR(pt.range, roomDistance(origin, d), 5e-4 + 1e-6); // quantized to mm
         const Eigen::Vector3d q = pt.getVector3fMap().cast<double>() - mirror;
         ASSERT_NEAR(q.norm(), pt.range, 1e-4);
       }
     }
-    EXPECT_EQ(valid, s.cloud.size());  // every beam hits the closed room within 8 m
+    EXPECT_EQ(valid, s.cloud.size()); // every beam hits the closed room within 8 m
     // The two sweeps run in opposite directions.
     EXPECT_GT(sweeps[0].cloud.at(180, 10).tilt, sweeps[0].cloud.at(180, 0).tilt);
     EXPECT_LT(sweeps[1].cloud.at(180, 10).tilt, sweeps[1].cloud.at(180, 0).tilt);
@@ -185,7 +185,7 @@ TEST(VirtualTiltScanner, DefaultOfficeSweepLooksLikeThePapers)
       continue;
     ++significant[g.label];
     EXPECT_NEAR(g.normal.norm(), 1.0f, 1e-5f);
-    EXPECT_GT(-g.d, 0.0f) << "normal must face the sensor: " << g.name;  // <n, 0> - d > 0
+    EXPECT_GT(-g.d, 0.0f) << "normal must face the sensor: " << g.name; // <n, 0> - d > 0
   }
   EXPECT_EQ(significant[roomscan::PlaneClass::floor], 1);
   EXPECT_EQ(significant[roomscan::PlaneClass::ceiling], 1);
@@ -213,10 +213,10 @@ TEST(VirtualTiltScanner, TransformedSweepKeepsGroundTruthConsistent)
   std::vector<int> labels, labels2;
   std::vector<roomscan::GroundTruthPlane> planes, planes2;
   sim.groundTruth(s, labels, planes);
-  const Eigen::Isometry3f T = Eigen::Translation3f(3.0f, -2.0f, 1.0f) *
-                              Eigen::AngleAxisf(0.7f, Eigen::Vector3f(1, 2, 3).normalized());
+  const Eigen::Isometry3f T =
+    Eigen::Translation3f(3.0f, -2.0f, 1.0f) * Eigen::AngleAxisf(0.7f, Eigen::Vector3f(1, 2, 3).normalized());
   roomscan::transformSweep(T, s, planes);
-  sim.groundTruth(s, labels2, planes2);  // recomputed in the new frame from the sensor pose
+  sim.groundTruth(s, labels2, planes2); // recomputed in the new frame from the sensor pose
   ASSERT_EQ(planes.size(), planes2.size());
   for (std::size_t k = 0; k < planes.size(); ++k) {
     EXPECT_TRUE(planes[k].normal.isApprox(planes2[k].normal, 1e-4f)) << planes[k].name;
@@ -271,7 +271,8 @@ TEST(Scene, BadScenesGiveOneClearError)
   EXPECT_NE(expectDataError(j).find("does not load"), std::string::npos);
   j = boxRoomJson();
   j["primitives"][0]["class"] = "sofa";
-  j["primitives"].push_back({{"type", "box"}, {"id", "b"}, {"center", {0, 0, 0}}, {"size", {1, 1, 1}}, {"class", "sofa"}});
+  j["primitives"].push_back(
+    {{"type", "box"}, {"id", "b"}, {"center", {0, 0, 0}}, {"size", {1, 1, 1}}, {"class", "sofa"}});
   EXPECT_NE(expectDataError(j).find("unknown class 'sofa'"), std::string::npos);
   j = boxRoomJson();
   j["scanner"]["position"] = {10, 0, 1};

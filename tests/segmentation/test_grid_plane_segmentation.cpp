@@ -51,7 +51,7 @@ simulate(const roomscan::Scene& scene, double noise, const Eigen::Isometry3f& T,
   s.sweep = sim.simulate(1)[0];
   std::vector<roomscan::GroundTruthPlane> unused;
   roomscan::transformSweep(T, s.sweep, unused);
-  sim.groundTruth(s.sweep, s.labels, s.planes);  // significance counted in the grid the extractor sees
+  sim.groundTruth(s.sweep, s.labels, s.planes); // significance counted in the grid the extractor sees
   return s;
 }
 
@@ -80,13 +80,13 @@ extract(const pcl::PointCloud<roomscan::PointScan>::ConstPtr& cloud, roomscan::G
 void
 expectPlanesMatch(const Sweep& s, const std::vector<Plane>& planes, float max_angle_deg, float max_dist)
 {
-  std::map<int, int> detections_of;  // gt id -> number of detected planes that are mostly on it
+  std::map<int, int> detections_of; // gt id -> number of detected planes that are mostly on it
   for (const auto& pl : planes) {
     std::map<int, int> votes;
     for (auto i : pl.inliers)
       ++votes[s.sweep.faces[i]];
-    const auto best = std::max_element(votes.begin(), votes.end(),
-                                       [](const auto& a, const auto& b) { return a.second < b.second; });
+    const auto best =
+      std::max_element(votes.begin(), votes.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
     ASSERT_NE(best, votes.end());
     const auto gt = std::find_if(s.planes.begin(), s.planes.end(), [&](const auto& g) { return g.id == best->first; });
     ASSERT_NE(gt, s.planes.end()) << "plane " << pl.id << " lies on no planar face";
@@ -96,8 +96,9 @@ expectPlanesMatch(const Sweep& s, const std::vector<Plane>& planes, float max_an
     EXPECT_GT(pl.normal.dot(gt->normal), 0.0f) << gt->name << ": both normals face the sensor";
     // the planes are within max_dist of each other where the points are
     EXPECT_LT(std::abs(gt->normal.dot(pl.centroid) - gt->d), max_dist) << gt->name;
-    EXPECT_LT(std::abs(pl.signedDistance(gt->normal * gt->d + (pl.centroid - gt->normal * gt->normal.dot(pl.centroid)))),
-              max_dist)
+    EXPECT_LT(
+      std::abs(pl.signedDistance(gt->normal * gt->d + (pl.centroid - gt->normal * gt->normal.dot(pl.centroid)))),
+      max_dist)
       << gt->name;
     ++detections_of[gt->id];
   }
@@ -108,7 +109,7 @@ expectPlanesMatch(const Sweep& s, const std::vector<Plane>& planes, float max_an
   }
 }
 
-}  // namespace
+} // namespace
 
 TEST(GridPlaneSegmentation, FindsEveryPlaneOfRotatedBoxRoomsWithinHalfADegreeAndOneCentimetre)
 {
@@ -286,7 +287,7 @@ TEST(GridPlaneSegmentation, RobustToEmptyNanSinglePointCollinearAndDuplicatePoin
 {
   GridPlaneSegmentation<pcl::PointXYZ> seg;
   std::vector<Plane> planes;
-  seg.extract(planes);  // no input at all
+  seg.extract(planes); // no input at all
   EXPECT_TRUE(planes.empty());
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
   seg.setInputCloud(cloud);
@@ -350,7 +351,7 @@ TEST(GridPlaneSegmentation, InvalidParametersNameTheField)
   expectInvalid([](auto& p) { p.min_cells = 0; }, "min_cells");
   GridPlaneSegmentation<pcl::PointXYZ> seg;
   EXPECT_THROW(seg.setCellSize(-0.2f), std::invalid_argument);
-  EXPECT_FLOAT_EQ(seg.getCellSize(), 0.2f);  // unchanged after the refused value
+  EXPECT_FLOAT_EQ(seg.getCellSize(), 0.2f); // unchanged after the refused value
   EXPECT_THROW(seg.setNumberOfThreads(-1), std::invalid_argument);
 }
 

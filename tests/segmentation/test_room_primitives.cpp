@@ -22,18 +22,18 @@ struct Pose
 };
 
 const Pose kPoses[] = {
-  {"office", {-1.5, 0.5, 1.4}, 0.0},   {"office", {0.3, -0.6, 1.2}, 25.0},  {"office", {-2.5, -1.0, 1.0}, -20.0},
+  {"office", {-1.5, 0.5, 1.4}, 0.0},    {"office", {0.3, -0.6, 1.2}, 25.0},   {"office", {-2.5, -1.0, 1.0}, -20.0},
   {"corridor", {-8.0, -0.2, 1.0}, 0.0}, {"corridor", {0.0, 0.0, 1.2}, 180.0}, {"corridor", {4.0, -0.3, 1.0}, 170.0},
-  {"hall", {-1.0, 0.5, 1.0}, 0.0},     {"hall", {0.0, -2.0, 1.2}, 45.0},    {"hall", {-4.0, 2.0, 1.4}, -30.0},
+  {"hall", {-1.0, 0.5, 1.0}, 0.0},      {"hall", {0.0, -2.0, 1.2}, 45.0},     {"hall", {-4.0, 2.0, 1.4}, -30.0},
 };
 
-constexpr int kClasses = 9;  // PlaneClass values
+constexpr int kClasses = 9; // PlaneClass values
 
-}  // namespace
+} // namespace
 
 TEST(RoomPrimitives, ClassifiesFloorCeilingWallsTablesAndCupboardsOfTheBuiltInScenes)
 {
-  std::array<std::array<int, kClasses>, kClasses> confusion{};  // [truth][predicted]
+  std::array<std::array<int, kClasses>, kClasses> confusion{}; // [truth][predicted]
   std::map<std::string, roomscan::Scene> scenes;
   for (const auto& pose : kPoses) {
     if (!scenes.count(pose.scene))
@@ -64,15 +64,16 @@ TEST(RoomPrimitives, ClassifiesFloorCeilingWallsTablesAndCupboardsOfTheBuiltInSc
       std::map<int, int> votes;
       for (auto i : pl.inliers)
         ++votes[labels[i]];
-      const auto best = std::max_element(votes.begin(), votes.end(),
-                                         [](const auto& a, const auto& b) { return a.second < b.second; });
+      const auto best =
+        std::max_element(votes.begin(), votes.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
       if (best == votes.end() || best->first < 0)
-        continue;  // a plane mostly on no significant planar face (a pillar, clutter): not scored
+        continue; // a plane mostly on no significant planar face (a pillar, clutter): not scored
       const roomscan::GroundTruthPlane& truth = *by_id.at(best->first);
       ++confusion[static_cast<int>(truth.label)][static_cast<int>(pl.label)];
       if (truth.label != pl.label)
         std::printf("  %s: %s (%zu cells, z %.2f..%.2f, area %.2f) taken for %s\n", where.c_str(), truth.name.c_str(),
-                    pl.support_cells.size(), pl.box_min.z(), pl.box_max.z(), pl.area(), roomscan::toString(pl.label).c_str());
+                    pl.support_cells.size(), pl.box_min.z(), pl.box_max.z(), pl.area(),
+                    roomscan::toString(pl.label).c_str());
       if ((truth.label == roomscan::PlaneClass::floor || truth.label == roomscan::PlaneClass::ceiling ||
            truth.label == roomscan::PlaneClass::wall) &&
           truth.cells >= 10 && pl.support_cells.size() >= 10 &&

@@ -5,11 +5,8 @@
 #include <pcl/filters/filter.h>
 #include <pcl/point_cloud.h>
 
-#include <Eigen/Core>
-
 #include <cstddef>
 #include <cstdint>
-#include <limits>
 #include <memory>
 #include <vector>
 
@@ -32,7 +29,7 @@ struct ScanSmoothingParams
   /** \brief Use neighbours in pairs: the beams at offsets -k and +k count only when both are usable (inside
     * the line, valid, within the jump). A surface seen at an angle is a range ramp along the line; a one-sided
     * window (at a line end, a hole or a depth edge) would pull its points towards one side by up to half the
-    * range step per beam (1.5 cm at 3 m and 45 deg), whereas a symmetric window leaves a ramp where it is.
+    * range step per beam (1.3 cm at 3 m and 45 deg incidence), whereas a symmetric window leaves a ramp where it is.
     * false: every usable neighbour counts.
     */
   bool symmetric_window = true;
@@ -47,8 +44,7 @@ struct ScanSmoothingParams
   bool single_row_is_scan_line = false;
 
   /** \brief Throws std::invalid_argument naming the first invalid field, its value and the valid range. */
-  void
-  validate() const;
+  void validate() const;
 };
 
 /** \brief The PCL-free core: smooths one scan line of ranges.
@@ -63,8 +59,7 @@ struct ScanSmoothingParams
   * \param[in] params window and jump parameters (not validated here; call params.validate() first)
   * \param[out] smoothed count values; must not overlap ranges
   */
-void
-smoothScanLine(const float* ranges, std::size_t count, const ScanSmoothingParams& params, float* smoothed);
+void smoothScanLine(const float* ranges, std::size_t count, const ScanSmoothingParams& params, float* smoothed);
 
 namespace detail {
 
@@ -73,20 +68,18 @@ namespace detail {
   * std::sin and std::cos for the others; NaN gives NaN. The tilts of one scan line differ by far less than
   * 0.1 rad, so the vectorized expansion does nearly all the work. Defined in the library.
   */
-void
-sinCosTilts(const float* tilt, std::size_t count, float* sin_tilt, float* cos_tilt);
+void sinCosTilts(const float* tilt, std::size_t count, float* sin_tilt, float* cos_tilt);
 
 /** \brief Scratch buffers for one scan line, structure of arrays. */
 struct ScanLineBuffers
 {
-  std::vector<float> ray_x, ray_y, ray_z; ///< point minus ray start [m]
-  std::vector<float> length;              ///< |ray| [m], then the factor to move the point by
-  std::vector<float> range, smoothed;     ///< range before and after smoothing [m], NaN if not smoothed
-  std::vector<float> stored_range;         ///< PointScan: the range field, then the one to write back [m]
+  std::vector<float> ray_x, ray_y, ray_z;      ///< point minus ray start [m]
+  std::vector<float> length;                   ///< |ray| [m], then the factor to move the point by
+  std::vector<float> range, smoothed;          ///< range before and after smoothing [m], NaN if not smoothed
+  std::vector<float> stored_range;             ///< PointScan: the range field, then the one to write back [m]
   std::vector<float> tilt, sin_tilt, cos_tilt; ///< PointScan: tilt [rad], its sine and cosine
 
-  void
-  resize(std::size_t width)
+  void resize(std::size_t width)
   {
     for (auto* v : {&ray_x, &ray_y, &ray_z, &length, &range, &smoothed, &stored_range, &tilt, &sin_tilt, &cos_tilt})
       v->resize(width);
@@ -145,59 +138,34 @@ public:
   explicit ScanSmoothing(const Params& params);
 
   /** \brief Sets all parameters at once. \throws std::invalid_argument when params are invalid */
-  void
-  setParams(const Params& params);
+  void setParams(const Params& params);
 
   /** \brief The current parameters. */
-  const Params&
-  getParams() const
-  {
-    return params_;
-  }
+  const Params& getParams() const { return params_; }
 
   /** \brief Window length [beams], odd, >= 1. \throws std::invalid_argument */
-  void
-  setWindowSize(int window_size);
+  void setWindowSize(int window_size);
 
   /** \brief Window length [beams]. */
-  int
-  getWindowSize() const
-  {
-    return params_.window_size;
-  }
+  int getWindowSize() const { return params_.window_size; }
 
   /** \brief Absolute jump threshold [m], >= 0 or +inf (plain average). \throws std::invalid_argument */
-  void
-  setMaxRangeJump(float max_range_jump);
+  void setMaxRangeJump(float max_range_jump);
 
   /** \brief Absolute jump threshold [m]. */
-  float
-  getMaxRangeJump() const
-  {
-    return params_.max_range_jump;
-  }
+  float getMaxRangeJump() const { return params_.max_range_jump; }
 
   /** \brief Range-proportional jump threshold [m per m], >= 0. \throws std::invalid_argument */
-  void
-  setRelativeRangeJump(float relative_range_jump);
+  void setRelativeRangeJump(float relative_range_jump);
 
   /** \brief Range-proportional jump threshold [m per m]. */
-  float
-  getRelativeRangeJump() const
-  {
-    return params_.relative_range_jump;
-  }
+  float getRelativeRangeJump() const { return params_.relative_range_jump; }
 
   /** \brief Mirror centre above the tilt axis [m] (PointScan only). \throws std::invalid_argument */
-  void
-  setMirrorOffset(float mirror_offset);
+  void setMirrorOffset(float mirror_offset);
 
   /** \brief Mirror centre above the tilt axis [m]. */
-  float
-  getMirrorOffset() const
-  {
-    return params_.mirror_offset;
-  }
+  float getMirrorOffset() const { return params_.mirror_offset; }
 
 protected:
   using pcl::Filter<PointT>::filter_name_;
@@ -205,12 +173,10 @@ protected:
   using pcl::Filter<PointT>::indices_;
 
   /** \brief Smooths input_ into output (see the class description). */
-  void
-  applyFilter(PointCloud& output) override;
+  void applyFilter(PointCloud& output) override;
 
   /** \brief Whether the input has scan lines (organized, or a single line); reports PCL_ERROR if not. */
-  bool
-  hasScanLines() const;
+  bool hasScanLines() const;
 
 private:
   Params params_;

@@ -16,8 +16,8 @@ namespace roomscan {
 /** \brief What makeDeviceStreams() produces. */
 struct DeviceStreamParams
 {
-  int sweeps = 1;              ///< full sweeps after the lead-in, >= 1
-  int tail_measurements = 3;   ///< measurements after the last turn, so its sweep can be closed, >= 1
+  int sweeps = 1;               ///< full sweeps after the lead-in, >= 1
+  int tail_measurements = 3;    ///< measurements after the last turn, so its sweep can be closed, >= 1
   bool startup_replies = false; ///< begin the serial stream with the replies to the grabber's start-up requests
   std::uint32_t can_base_id = kTiltDefaultBaseId; ///< tilt unit base identifier
   int baud = 500000;                              ///< serial rate used for the frame timing [Bd]
@@ -29,14 +29,14 @@ struct DeviceStreamParams
 /** \brief The two device streams of a simulated run (measurements 0 .. measurements-1, lead-in included). */
 struct DeviceStreams
 {
-  std::vector<std::uint8_t> serial;           ///< LMS output: [start-up replies] + B0 telegrams
-  std::vector<std::size_t> telegram_offset;   ///< byte offset of the telegram of measurement m in serial
-  std::vector<double> telegram_time;          ///< start of transmission of telegram m [s]
-  std::vector<TimedCanFrame> can;             ///< CAN frames in time order (timestamps: epoch + time)
-  std::int64_t measurements = 0;              ///< number of measurements (= telegrams)
-  std::int64_t first_full = 0;                ///< first measurement of the first full sweep (first TURN + 1)
-  std::vector<std::int64_t> turn_boundaries;  ///< first measurement after each turn
-  std::size_t startup_bytes = 0;              ///< bytes before the first telegram
+  std::vector<std::uint8_t> serial;          ///< LMS output: [start-up replies] + B0 telegrams
+  std::vector<std::size_t> telegram_offset;  ///< byte offset of the telegram of measurement m in serial
+  std::vector<double> telegram_time;         ///< start of transmission of telegram m [s]
+  std::vector<TimedCanFrame> can;            ///< CAN frames in time order (timestamps: epoch + time)
+  std::int64_t measurements = 0;             ///< number of measurements (= telegrams)
+  std::int64_t first_full = 0;               ///< first measurement of the first full sweep (first TURN + 1)
+  std::vector<std::int64_t> turn_boundaries; ///< first measurement after each turn
+  std::size_t startup_bytes = 0;             ///< bytes before the first telegram
 };
 
 /** \brief Size of one 361-value B0 telegram with real-time indices [bytes] (TILT_UNIT.md timing). */

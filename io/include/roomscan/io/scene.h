@@ -16,12 +16,12 @@ namespace roomscan {
 /** \brief One surface of the scene: the unit of ground truth. */
 struct SceneFace
 {
-  int id = -1;                                      ///< index in Scene::faces
-  std::string name;                                 ///< "<primitive id>/<face>", e.g. "desk1/+z", "room/floor"
-  PlaneClass label = PlaneClass::other;             ///< semantic class
-  bool planar = true;                               ///< false for cylinder sides and meshes
+  int id = -1;                                       ///< index in Scene::faces
+  std::string name;                                  ///< "<primitive id>/<face>", e.g. "desk1/+z", "room/floor"
+  PlaneClass label = PlaneClass::other;              ///< semantic class
+  bool planar = true;                                ///< false for cylinder sides and meshes
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(); ///< world frame (planar faces), any orientation
-  double d = 0.0;                                   ///< <normal, x> = d on the face [m]
+  double d = 0.0;                                    ///< <normal, x> = d on the face [m]
 };
 
 /** \brief A scene: faces (ground truth) and the shapes that realise them.
@@ -51,49 +51,25 @@ public:
     * \param[in] base_dir directory relative mesh files are resolved against.
     * \throws DataError naming the source, the primitive and the problem.
     */
-  static Scene
-  fromJson(const nlohmann::json& j, const std::string& source, const std::string& base_dir = ".");
+  static Scene fromJson(const nlohmann::json& j, const std::string& source, const std::string& base_dir = ".");
 
   /** \brief Loads a scene file, or a built-in scene by name ("office", "corridor", "hall").
     * \throws IOError (unreadable file), DataError (bad content)
     */
-  static Scene
-  load(const std::string& name_or_path);
+  static Scene load(const std::string& name_or_path);
 
   /** \brief Path of a built-in scene file (data/scenes/NAME.json), "" when unknown. */
-  static std::string
-  builtinPath(const std::string& name);
+  static std::string builtinPath(const std::string& name);
 
-  const std::string&
-  name() const
-  {
-    return name_;
-  }
-  const std::vector<SceneFace>&
-  faces() const
-  {
-    return faces_;
-  }
-  const RayCaster&
-  caster() const
-  {
-    return caster_;
-  }
+  const std::string& name() const { return name_; }
+  const std::vector<SceneFace>& faces() const { return faces_; }
+  const RayCaster& caster() const { return caster_; }
   /** \brief Default scanner position (tilt axis centre, world frame) [m] and yaw [rad]. */
-  const Eigen::Vector3d&
-  defaultPosition() const
-  {
-    return default_position_;
-  }
-  double
-  defaultYaw() const
-  {
-    return default_yaw_;
-  }
+  const Eigen::Vector3d& defaultPosition() const { return default_position_; }
+  double defaultYaw() const { return default_yaw_; }
 
   /** \brief True when p lies inside some room primitive (or the scene has no rooms). */
-  bool
-  insideRoom(const Eigen::Vector3d& p) const;
+  bool insideRoom(const Eigen::Vector3d& p) const;
 
 private:
   struct RoomBox
@@ -109,4 +85,4 @@ private:
   double default_yaw_ = 0.0;
 };
 
-}  // namespace roomscan
+} // namespace roomscan

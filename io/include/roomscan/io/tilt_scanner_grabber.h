@@ -26,14 +26,14 @@ class SerialPort;
 /** \brief Parameters of TiltScannerGrabber (TiltScannerGrabber::Params). */
 struct TiltScannerGrabberParams
 {
-  TiltSweepAssembler::Params assembler;      ///< pairing, mirror offset, keep_partial
-  std::uint32_t can_base_id = 0x300;         ///< tilt unit base identifier
-  bool startup = true;                       ///< live: run the LMS start-up sequence in start()
-  int streaming_baud = 500000;               ///< live: rate requested from the LMS (9600/19200/38400/500000)
-  int ack_timeout_ms = 60;                   ///< live: ACK of a request (listing: 60 ms) [ms]
-  int reply_timeout_ms = 3000;               ///< live: reply after the ACK (mode changes up to 3 s) [ms]
-  int retries = 3;                           ///< live: tries per request (no ACK or NAK), >= 1
-  bool realtime = false;                     ///< recording: pace by the CAN log and the telegram rate
+  TiltSweepAssembler::Params assembler; ///< pairing, mirror offset, keep_partial
+  std::uint32_t can_base_id = 0x300;    ///< tilt unit base identifier
+  bool startup = true;                  ///< live: run the LMS start-up sequence in start()
+  int streaming_baud = 500000;          ///< live: rate requested from the LMS (9600/19200/38400/500000)
+  int ack_timeout_ms = 60;              ///< live: ACK of a request (listing: 60 ms) [ms]
+  int reply_timeout_ms = 3000;          ///< live: reply after the ACK (mode changes up to 3 s) [ms]
+  int retries = 3;                      ///< live: tries per request (no ACK or NAK), >= 1
+  bool realtime = false;                ///< recording: pace by the CAN log and the telegram rate
   /** \brief \throws std::invalid_argument naming roomscan::TiltScannerGrabber::Params::<field> */
   void validate() const;
 };
@@ -65,7 +65,6 @@ public:
 
   using Params = TiltScannerGrabberParams;
 
-
   /** \brief Live devices: opens the serial device at `baud` (the LMS's current rate; 9600 after power-on)
     * and a SocketCAN interface. \throws IOError, DeviceError (no SocketCAN, no such interface)
     */
@@ -73,16 +72,15 @@ public:
                      const Params& params = Params());
 
   /** \brief A recording: the raw serial capture and the candump log. \throws IOError when a file is missing */
-  static std::unique_ptr<TiltScannerGrabber> fromRecording(const std::string& serial_file,
-                                                           const std::string& can_log,
+  static std::unique_ptr<TiltScannerGrabber> fromRecording(const std::string& serial_file, const std::string& can_log,
                                                            const Params& params = Params());
 
   /** \brief Any transports (e.g. a pty-backed SerialPort and a socketpair CAN transport).
     * \param[in] serial_out where start-up requests go (null: no start-up sequence)
     * \param[in] recording true for files: CAN frames are released in step with the telegram indices
     */
-  TiltScannerGrabber(ByteSource::Ptr serial_in, ByteSink::Ptr serial_out, CanFrameSource::Ptr can,
-                     const Params& params, const std::string& name, bool recording = false);
+  TiltScannerGrabber(ByteSource::Ptr serial_in, ByteSink::Ptr serial_out, CanFrameSource::Ptr can, const Params& params,
+                     const std::string& name, bool recording = false);
 
   ~TiltScannerGrabber() noexcept override;
 

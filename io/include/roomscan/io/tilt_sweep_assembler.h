@@ -18,11 +18,11 @@ namespace roomscan {
 /** \brief Counters of a TiltSweepAssembler since construction or reset(). */
 struct TiltSweepStatistics
 {
-  std::uint64_t telegrams = 0;              ///< B0 telegrams fed
-  std::uint64_t telegrams_used = 0;         ///< telegrams that became a row
-  std::uint64_t telegrams_exact = 0;        ///< both angles straight from ANGLE_TAG / TURN frames
-  std::uint64_t telegrams_interpolated = 0; ///< an angle interpolated between neighbouring tags (tag lost)
-  std::uint64_t telegrams_extrapolated = 0; ///< end angle extrapolated from the tilt speed (flagged)
+  std::uint64_t telegrams = 0;                ///< B0 telegrams fed
+  std::uint64_t telegrams_used = 0;           ///< telegrams that became a row
+  std::uint64_t telegrams_exact = 0;          ///< both angles straight from ANGLE_TAG / TURN frames
+  std::uint64_t telegrams_interpolated = 0;   ///< an angle interpolated between neighbouring tags (tag lost)
+  std::uint64_t telegrams_extrapolated = 0;   ///< end angle extrapolated from the tilt speed (flagged)
   std::uint64_t telegrams_dropped_no_tag = 0; ///< no usable start angle: dropped (row stays NaN)
   std::uint64_t telegrams_missing = 0;        ///< gaps in the telegram index sequence (lost on the serial line)
   std::uint64_t telegrams_duplicate = 0;      ///< a telegram index seen twice while pending (first kept)
@@ -91,12 +91,12 @@ public:
 
   struct Params
   {
-    double mirror_offset = 0.0;       ///< mirror centre above the tilt axis [m]
-    double mirror_period = 0.01332;   ///< LMS mirror rotation period T [s], > 0
-    bool keep_partial = false;        ///< also emit the lead-in before the first TURN and the end of stream
-    std::size_t history = 64;         ///< telegrams waiting for tags, at most [measurements], 2..128
-    int max_wait = 8;                 ///< close a telegram once this many newer measurements were seen, 1..history
-    int max_interpolation_gap = 4;    ///< farthest neighbouring tag used for a lost tag [measurements], 1..64
+    double mirror_offset = 0.0;     ///< mirror centre above the tilt axis [m]
+    double mirror_period = 0.01332; ///< LMS mirror rotation period T [s], > 0
+    bool keep_partial = false;      ///< also emit the lead-in before the first TURN and the end of stream
+    std::size_t history = 64;       ///< telegrams waiting for tags, at most [measurements], 2..128
+    int max_wait = 8;               ///< close a telegram once this many newer measurements were seen, 1..history
+    int max_interpolation_gap = 4;  ///< farthest neighbouring tag used for a lost tag [measurements], 1..64
     /** \brief \throws std::invalid_argument naming roomscan::TiltSweepAssembler::Params::<field> */
     void validate() const;
   };
@@ -147,9 +147,9 @@ private:
   };
   struct Turn
   {
-    bool real = false;  ///< from a TURN frame (else detected)
+    bool real = false; ///< from a TURN frame (else detected)
     std::int32_t ticks = 0;
-    int direction = 0;  ///< new direction
+    int direction = 0; ///< new direction
   };
   struct Anchor
   {
@@ -185,12 +185,12 @@ private:
   std::map<std::int64_t, Tag> tags_;
   std::map<std::int64_t, Turn> turns_; ///< key: first measurement after the turn
   bool have_ref_ = false;
-  std::int64_t ref_ = 0;        ///< newest unwrapped index seen
+  std::int64_t ref_ = 0; ///< newest unwrapped index seen
   bool have_final_ = false;
   std::int64_t last_final_ = 0; ///< newest closed telegram index
   std::int64_t last_seen_telegram_ = 0;
   bool have_seen_telegram_ = false;
-  double rate_ticks_ = 0.0;     ///< |ticks| per measurement from recent tags, 0 = unknown
+  double rate_ticks_ = 0.0; ///< |ticks| per measurement from recent tags, 0 = unknown
   double status_rate_ticks_ = 0.0;
   // Sweep in progress.
   bool sweep_open_ = false;

@@ -15,42 +15,42 @@ namespace roomscan {
 /** \brief How a RANSAC hypothesis is scored against the points of its cell. */
 enum class RansacScore
 {
-  distance_sum,  ///< the seed paper's: sum of point-to-plane distances of all points (lower is better)
-  msac           ///< truncated quadratic: sum of min(dist^2, inlier_distance^2) (Torr & Zisserman's MSAC)
+  distance_sum, ///< the seed paper's: sum of point-to-plane distances of all points (lower is better)
+  msac          ///< truncated quadratic: sum of min(dist^2, inlier_distance^2) (Torr & Zisserman's MSAC)
 };
 
 /** \brief Which outline polygon a plane carries. */
 enum class OutlineType
 {
-  bbox,   ///< the in-plane bounding rectangle of the inliers (the paper's clipping)
-  cells,  ///< the boundary of the inliers' occupied in-plane grid cells (largest component)
-  hull    ///< the 2D convex hull of the inliers in the plane
+  bbox,  ///< the in-plane bounding rectangle of the inliers (the paper's clipping)
+  cells, ///< the boundary of the inliers' occupied in-plane grid cells (largest component)
+  hull   ///< the 2D convex hull of the inliers in the plane
 };
 
 /** \brief Parameters of grid-based plane extraction. Defaults are the seed paper's Table 1. */
 struct GridPlaneParams
 {
-  float cell_size = 0.2f;             ///< edge of the cubic grid cells [m]
-  int min_points_per_cell = 10;       ///< cells with fewer points get no plane
-  int ransac_iterations = 50;         ///< RANSAC hypotheses per cell (at most)
-  float inlier_distance = 0.05f;      ///< RANSAC inlier band and refinement distance [m]
-  float merge_angle_deg = 15.0f;      ///< region growing: max angle between normals [deg], in (0, 90)
-  float merge_distance = 0.05f;       ///< region growing: max distance of a neighbour's centroid to the plane [m]
-  int min_cells = 10;                 ///< regions supported by fewer cells are removed
-  RansacScore score = RansacScore::msac;  ///< chosen by measurement (see the README)
-  double ransac_confidence = 0.99;    ///< stop a cell's RANSAC early once a better plane is this unlikely
-                                      ///< (adaptive termination); 0 = always run ransac_iterations
-  bool refine = true;                 ///< re-assign points of region and bordering cells to the nearest plane
-  bool visibility_merge = true;       ///< merge coplanar regions whose gap is hidden from the sensor
-  float see_through_ratio = 0.2f;     ///< keep coplanar regions apart when at least this share of the rays
-                                      ///< crossing their gap ended behind the plane
-  OutlineType outline = OutlineType::bbox;  ///< outline polygon stored in Plane::outline
-  std::uint64_t seed = 0;             ///< seed of the per-cell random streams
-  int threads = 1;                    ///< worker threads (0 = all cores); the result does not depend on it
+  float cell_size = 0.2f;                  ///< edge of the cubic grid cells [m]
+  int min_points_per_cell = 10;            ///< cells with fewer points get no plane
+  int ransac_iterations = 50;              ///< RANSAC hypotheses per cell (at most)
+  float inlier_distance = 0.05f;           ///< RANSAC inlier band and refinement distance [m]
+  float merge_angle_deg = 15.0f;           ///< region growing: max angle between normals [deg], in (0, 90)
+  float merge_distance = 0.05f;            ///< region growing: max distance of a neighbour's centroid to the plane [m]
+  int min_cells = 10;                      ///< regions supported by fewer cells are removed
+  RansacScore score = RansacScore::msac;   ///< chosen by measurement (see the README)
+  double ransac_confidence = 0.99;         ///< stop a cell's RANSAC early once a better plane is this unlikely
+                                           ///< (adaptive termination); 0 = always run ransac_iterations
+  bool refine = true;                      ///< re-assign points of region and bordering cells to the nearest plane
+  bool visibility_merge = true;            ///< merge coplanar regions whose gap is hidden from the sensor
+  float max_merge_gap = 3.0f;              ///< coplanar regions farther apart than this are never merged [m]
+  float see_through_ratio = 0.2f;          ///< keep coplanar regions apart when at least this share of the rays
+                                           ///< crossing their gap ended behind the plane
+  OutlineType outline = OutlineType::bbox; ///< outline polygon stored in Plane::outline
+  std::uint64_t seed = 0;                  ///< seed of the per-cell random streams
+  int threads = 1;                         ///< worker threads (0 = all cores); the result does not depend on it
 
   /** \brief \throws std::invalid_argument naming the field, the value and the valid range. */
-  void
-  validate() const;
+  void validate() const;
 };
 
 /** \brief Wall time per stage [ms]. */
@@ -62,12 +62,12 @@ struct GridPlaneTiming
 /** \brief Statistics of one extraction. */
 struct GridPlaneStats
 {
-  std::size_t points = 0;          ///< finite input points
-  std::size_t cells = 0;           ///< occupied grid cells
-  std::size_t planar_cells = 0;    ///< cells that got a plane
-  std::size_t regions = 0;         ///< regions after growing (before removal of small ones)
-  std::size_t visibility_merges = 0;  ///< coplanar region pairs merged because their gap was hidden
-  std::size_t kept_apart = 0;      ///< coplanar region pairs kept apart because the sensor saw through the gap
+  std::size_t points = 0;            ///< finite input points
+  std::size_t cells = 0;             ///< occupied grid cells
+  std::size_t planar_cells = 0;      ///< cells that got a plane
+  std::size_t regions = 0;           ///< regions after growing (before removal of small ones)
+  std::size_t visibility_merges = 0; ///< coplanar region pairs merged because their gap was hidden
+  std::size_t kept_apart = 0;        ///< coplanar region pairs kept apart because the sensor saw through the gap
 };
 
 /** \brief Extracts planes from points given relative to a reference point (centre large coordinates first).
@@ -76,22 +76,17 @@ struct GridPlaneStats
   * \param[in] params validated parameters
   * \param[out] planes planes in the relative frame; inliers index into points; sorted by inlier count, descending
   */
-void
-extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& viewpoint,
-                  const GridPlaneParams& params, std::vector<Plane>& planes, GridPlaneTiming* timing = nullptr,
-                  GridPlaneStats* stats = nullptr);
+void extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& viewpoint,
+                       const GridPlaneParams& params, std::vector<Plane>& planes, GridPlaneTiming* timing = nullptr,
+                       GridPlaneStats* stats = nullptr);
 
 /** \brief Names for the enums as used on the command line and in JSON. */
-std::string
-toString(RansacScore s);
-std::string
-toString(OutlineType o);
+std::string toString(RansacScore s);
+std::string toString(OutlineType o);
 /** \throws std::invalid_argument */
-OutlineType
-outlineTypeFromString(const std::string& s);
+OutlineType outlineTypeFromString(const std::string& s);
 
 /** \brief 2D convex hull (counter-clockwise, no repeated first vertex) of points (Andrew's monotone chain). */
-std::vector<Eigen::Vector2f>
-convexHull2D(std::vector<Eigen::Vector2f> points);
+std::vector<Eigen::Vector2f> convexHull2D(std::vector<Eigen::Vector2f> points);
 
-}  // namespace roomscan
+} // namespace roomscan

@@ -34,7 +34,7 @@ namespace roomscan {
   * seg.segment(coefficients, inliers);
   * \endcode
   */
-template <typename PointT>
+template<typename PointT>
 class GridPlaneSegmentation : public pcl::PCLBase<PointT>
 {
 public:
@@ -45,30 +45,25 @@ public:
   GridPlaneSegmentation() = default;
 
   /** \brief Sets all parameters. \throws std::invalid_argument (Params::validate) */
-  void
-  setParams(const Params& params)
+  void setParams(const Params& params)
   {
     params.validate();
     params_ = params;
   }
-  const Params&
-  getParams() const
-  {
-    return params_;
-  }
+  const Params& getParams() const { return params_; }
 
-  void setCellSize(float v) { set(&Params::cell_size, v); }                 ///< [m]
-  float getCellSize() const { return params_.cell_size; }                   ///< [m]
+  void setCellSize(float v) { set(&Params::cell_size, v); } ///< [m]
+  float getCellSize() const { return params_.cell_size; }   ///< [m]
   void setMinPointsPerCell(int v) { set(&Params::min_points_per_cell, v); }
   int getMinPointsPerCell() const { return params_.min_points_per_cell; }
   void setRansacIterations(int v) { set(&Params::ransac_iterations, v); }
   int getRansacIterations() const { return params_.ransac_iterations; }
-  void setInlierDistance(float v) { set(&Params::inlier_distance, v); }     ///< [m]
-  float getInlierDistance() const { return params_.inlier_distance; }       ///< [m]
-  void setMergeAngle(float deg) { set(&Params::merge_angle_deg, deg); }     ///< [deg]
-  float getMergeAngle() const { return params_.merge_angle_deg; }           ///< [deg]
-  void setMergeDistance(float v) { set(&Params::merge_distance, v); }       ///< [m]
-  float getMergeDistance() const { return params_.merge_distance; }         ///< [m]
+  void setInlierDistance(float v) { set(&Params::inlier_distance, v); } ///< [m]
+  float getInlierDistance() const { return params_.inlier_distance; }   ///< [m]
+  void setMergeAngle(float deg) { set(&Params::merge_angle_deg, deg); } ///< [deg]
+  float getMergeAngle() const { return params_.merge_angle_deg; }       ///< [deg]
+  void setMergeDistance(float v) { set(&Params::merge_distance, v); }   ///< [m]
+  float getMergeDistance() const { return params_.merge_distance; }     ///< [m]
   void setMinCells(int v) { set(&Params::min_cells, v); }
   int getMinCells() const { return params_.min_cells; }
   void setRefine(bool v) { set(&Params::refine, v); }
@@ -89,25 +84,15 @@ public:
   /** \brief PCL's form: one (a, b, c, d) with a x + b y + c z + d = 0 and one inlier list per plane,
     * largest plane first. Empty when nothing is found (PCL_WARN says why).
     */
-  void
-  segment(std::vector<pcl::ModelCoefficients>& coefficients, std::vector<pcl::PointIndices>& inliers);
+  void segment(std::vector<pcl::ModelCoefficients>& coefficients, std::vector<pcl::PointIndices>& inliers);
 
   /** \brief The rich form: roomscan::Plane with centroid, eigenvalues, support cells, rectangle, outline. */
-  void
-  extract(std::vector<Plane>& planes);
+  void extract(std::vector<Plane>& planes);
 
   /** \brief Time per stage of the last run [ms]. */
-  const GridPlaneTiming&
-  getTiming() const
-  {
-    return timing_;
-  }
+  const GridPlaneTiming& getTiming() const { return timing_; }
   /** \brief Statistics of the last run. */
-  const GridPlaneStats&
-  getStats() const
-  {
-    return stats_;
-  }
+  const GridPlaneStats& getStats() const { return stats_; }
 
 protected:
   using pcl::PCLBase<PointT>::input_;
@@ -116,9 +101,8 @@ protected:
   using pcl::PCLBase<PointT>::deinitCompute;
 
 private:
-  template <typename T>
-  void
-  set(T Params::*field, T value)
+  template<typename T>
+  void set(T Params::*field, T value)
   {
     Params p = params_;
     p.*field = value;
@@ -130,7 +114,7 @@ private:
   GridPlaneStats stats_;
 };
 
-}  // namespace roomscan
+} // namespace roomscan
 
 #ifdef PCL_NO_PRECOMPILE
 #include <roomscan/segmentation/impl/grid_plane_segmentation.hpp>

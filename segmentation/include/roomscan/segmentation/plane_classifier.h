@@ -83,19 +83,19 @@ public:
     float min_room_height = 1.8f;         ///< min height of the ceiling above the floor [m]
 
     // walls
-    float wall_min_area = 1.0f;          ///< min area of a wall [m^2]
-    float wall_min_width = 0.3f;         ///< min horizontal extent of a wall [m]
-    float wall_floor_gap = 0.3f;         ///< max height of a wall's bottom above the floor [m]
-    float wall_ceiling_gap = 0.3f;       ///< max depth of a wall's top below the ceiling [m]
-    float wall_min_height = 1.8f;        ///< min height extent of a wall when floor or ceiling is not in view [m]
+    float wall_min_area = 1.0f;           ///< min area of a wall [m^2]
+    float wall_min_width = 0.3f;          ///< min horizontal extent of a wall [m]
+    float wall_floor_gap = 0.3f;          ///< max height of a wall's bottom above the floor [m]
+    float wall_ceiling_gap = 0.3f;        ///< max depth of a wall's top below the ceiling [m]
+    float wall_min_height = 1.8f;         ///< min height extent of a wall when floor or ceiling is not in view [m]
     float wall_partial_min_height = 2.1f; ///< a vertical plane this tall is a wall even when it does not reach
                                           ///< the floor or the ceiling in view (taller than furniture) [m]
     float wall_large_area = 4.0f;         ///< a vertical plane this large ... [m^2]
     float wall_large_width = 1.5f;        ///< ... this wide ... [m]
     float wall_large_min_height = 1.0f;   ///< ... and this tall is a wall even when seen only in part [m]
-    float wall_coplanar_distance = 0.1f; ///< max distance of a wall piece's centroid from its wall's plane [m]
-    float wall_piece_min_area = 0.2f;    ///< min area of a wall piece [m^2]
-    float wall_line_gap = 0.5f;          ///< max horizontal gap between a plane and the wall it belongs to [m]
+    float wall_coplanar_distance = 0.1f;  ///< max distance of a wall piece's centroid from its wall's plane [m]
+    float wall_piece_min_area = 0.2f;     ///< min area of a wall piece [m^2]
+    float wall_line_gap = 0.5f;           ///< max horizontal gap between a plane and the wall it belongs to [m]
 
     // doors
     float door_min_width = 0.7f;       ///< [m]

@@ -10,7 +10,7 @@
 
 namespace roomscan {
 
-template <typename PointT>
+template<typename PointT>
 void
 GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
 {
@@ -49,7 +49,8 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
       source.push_back(i);
     }
   }
-  const Eigen::Vector3f viewpoint = (input_->sensor_origin_.template head<3>().template cast<double>() - mean).template cast<float>();
+  const Eigen::Vector3f viewpoint =
+    (input_->sensor_origin_.template head<3>().template cast<double>() - mean).template cast<float>();
   extractGridPlanes(points, viewpoint, params_, planes, &timing_, &stats_);
   // Back to the cloud's frame and indices.
   const Eigen::Vector3f m = mean.cast<float>();
@@ -68,7 +69,7 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   deinitCompute();
 }
 
-template <typename PointT>
+template<typename PointT>
 void
 GridPlaneSegmentation<PointT>::segment(std::vector<pcl::ModelCoefficients>& coefficients,
                                        std::vector<pcl::PointIndices>& inliers)
@@ -87,6 +88,6 @@ GridPlaneSegmentation<PointT>::segment(std::vector<pcl::ModelCoefficients>& coef
   }
 }
 
-}  // namespace roomscan
+} // namespace roomscan
 
 #define ROOMSCAN_INSTANTIATE_GridPlaneSegmentation(T) template class roomscan::GridPlaneSegmentation<T>;
