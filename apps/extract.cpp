@@ -112,7 +112,7 @@ extractOne(const ExtractOptions& o, const std::string& in, const std::string& ou
     for (const auto& pl : planes)
       colors.push_back(o.classify ? classColor(pl.label) : labelColor(pl.id));
     withLabelFields(blob, labels, labelled, &colors);
-    savePCD(out, labelled);
+    savePCD(out, labelled, origin, orientation);
   }
   if (!labels_path.empty())
     saveLabels(labels_path, labels);

@@ -113,7 +113,7 @@ runSmooth(const SmoothOptions& o)
       }
     }
   }
-  savePCD(o.output, blob);
+  savePCD(o.output, blob, origin, orientation);
   return 0;
 }
 

@@ -251,13 +251,14 @@ readFile(const std::string& path)
 }
 
 void
-savePCD(const std::string& path, const pcl::PCLPointCloud2& blob)
+savePCD(const std::string& path, const pcl::PCLPointCloud2& blob, const Eigen::Vector4f& origin,
+        const Eigen::Quaternionf& orientation)
 {
   const std::string tmp = path + ".tmp" + std::to_string(::getpid());
   pcl::PCDWriter writer;
   const auto level = pcl::console::getVerbosityLevel();
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  const int rc = writer.writeBinary(tmp, blob);
+  const int rc = writer.writeBinary(tmp, blob, origin, orientation);
   pcl::console::setVerbosityLevel(level);
   if (rc != 0 || std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());
@@ -271,7 +272,7 @@ savePCD(const std::string& path, const pcl::PointCloud<PointT>& cloud)
 {
   pcl::PCLPointCloud2 blob;
   pcl::toPCLPointCloud2(cloud, blob);
-  savePCD(path, blob);
+  savePCD(path, blob, cloud.sensor_origin_, cloud.sensor_orientation_);
 }
 
 template void savePCD<pcl::PointXYZ>(const std::string&, const pcl::PointCloud<pcl::PointXYZ>&);

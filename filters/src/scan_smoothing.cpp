@@ -4,7 +4,6 @@
 #include <roomscan/instantiate.h>
 #include <roomscan/point_types.h>
 
-#include <pcl/impl/pcl_base.hpp> // PCLBase<PointScan>: PCL precompiles it for its own point types only
 #include <pcl/point_types.h>
 
 #include <algorithm>
@@ -130,7 +129,5 @@ sinCosTilts(const float* tilt, std::size_t count, float* sin_tilt, float* cos_ti
 
 } // namespace roomscan
 
-// PCL precompiles PCLBase only for its own point types; Filter::filter() (inline in users' code) needs
-// PCLBase<PointScan>::initCompute() and deinitCompute(). Duplicates in other modules are harmless (COMDAT).
-template class pcl::PCLBase<roomscan::PointScan>;
+// PCLBase<roomscan::PointScan> (needed by Filter::filter()) is instantiated once in the core (src/point_types.cpp).
 ROOMSCAN_INSTANTIATE(ScanSmoothing, ROOMSCAN_SCAN_POINT_TYPES)

@@ -37,9 +37,11 @@ void blobToXYZ(const pcl::PCLPointCloud2& blob, pcl::PointCloud<pcl::PointXYZ>& 
 /** \brief Writes a binary PCD atomically (temporary file + rename: no partial file on failure).
   * \throws IOError
   */
-void savePCD(const std::string& path, const pcl::PCLPointCloud2& blob);
+void savePCD(const std::string& path, const pcl::PCLPointCloud2& blob,
+             const Eigen::Vector4f& origin = Eigen::Vector4f::Zero(),
+             const Eigen::Quaternionf& orientation = Eigen::Quaternionf::Identity());
 
-/** \brief Typed overload of savePCD(). */
+/** \brief Typed overload of savePCD(); keeps the cloud's sensor origin and orientation (PCD VIEWPOINT). */
 template<typename PointT>
 void savePCD(const std::string& path, const pcl::PointCloud<PointT>& cloud);
 
