@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Command-line behaviour of build/bin/roomscan: exit codes and messages.
 set(RS $<TARGET_FILE:roomscan>)
-set(SAMPLE ${PROJECT_SOURCE_DIR}/data/sample/tiny_room.pcd)
+set(SAMPLE ${PROJECT_SOURCE_DIR}/data/sample/office_sweep_small.pcd)
 
 add_test(NAME cli_help COMMAND ${RS} --help)
 add_test(NAME cli_version COMMAND ${RS} --version)
