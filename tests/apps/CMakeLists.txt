@@ -115,3 +115,20 @@ roomscan_expect_failure(cli_simulate_record_other_scanner 2 "LMS200 device strea
   --record ${RECORD_DIR}/s300)
 roomscan_expect_failure(cli_replay_bad_mirror_offset 2 "mirror_offset = 5" replay --serial ${RECORD_DIR}/serial.bin
   --can ${RECORD_DIR}/can.log -o ${RECORD_DIR}/x --mirror-offset 5)
+
+# The numbered examples run on the sample sweep and on a fresh recording of the simulator.
+set(EX_DIR ${CMAKE_CURRENT_BINARY_DIR}/examples)
+add_test(NAME examples_make_recording COMMAND ${RS} simulate --scene office --sweeps 1 -o ${EX_DIR}/sweep.pcd
+  --record ${EX_DIR}/recording -q)
+set_tests_properties(examples_make_recording PROPERTIES FIXTURES_SETUP example_data)
+file(MAKE_DIRECTORY ${EX_DIR})
+add_test(NAME example_01_extract_planes COMMAND example_01_extract_planes ${SAMPLE})
+set_tests_properties(example_01_extract_planes PROPERTIES PASS_REGULAR_EXPRESSION "plane 0: ")
+add_test(NAME example_02_smooth_then_extract COMMAND example_02_smooth_then_extract ${EX_DIR}/sweep.pcd)
+add_test(NAME example_03_grabber_pipeline COMMAND example_03_grabber_pipeline ${EX_DIR}/recording)
+set_tests_properties(example_02_smooth_then_extract example_03_grabber_pipeline PROPERTIES
+  FIXTURES_REQUIRED example_data PASS_REGULAR_EXPRESSION "plane 0: ")
+if(TARGET example_04_render)
+  add_test(NAME example_04_render COMMAND example_04_render ${SAMPLE} ${EX_DIR}/example.png)
+  set_tests_properties(example_04_render PROPERTIES PASS_REGULAR_EXPRESSION "planes -> ")
+endif()
