@@ -53,10 +53,7 @@ CanSocketTransport::read(TimedCanFrame& frame, TransportTimeout timeout)
     return ReadResult::Interrupted;
   const auto deadline = std::chrono::steady_clock::now() + (timeout.count() < 0 ? TransportTimeout(0) : timeout);
   for (;;) {
-    TransportTimeout left = timeout;
-    if (timeout.count() >= 0)
-      left = std::max(TransportTimeout(0),
-                      std::chrono::duration_cast<TransportTimeout>(deadline - std::chrono::steady_clock::now()));
+    const TransportTimeout left = detail::remaining(deadline, timeout);
     short revents = 0;
     switch (detail::waitFor(fd_->get(), POLLIN, *interrupter_, left, &revents)) {
       case detail::WaitResult::Interrupted:
@@ -114,12 +111,9 @@ CanSocketTransport::write(const CanFrame& frame, TransportTimeout timeout)
       continue;
     if (errno != EAGAIN && errno != ENOBUFS)
       throw IOError(detail::errnoMessage("roomscan::CanSocketTransport(" + name_ + "): send", errno));
-    TransportTimeout left = timeout;
-    if (timeout.count() >= 0) {
-      left = std::chrono::duration_cast<TransportTimeout>(deadline - std::chrono::steady_clock::now());
-      if (left.count() <= 0)
-        return false;
-    }
+    const TransportTimeout left = detail::remaining(deadline, timeout);
+    if (timeout.count() >= 0 && left.count() <= 0)
+      return false;
     short revents = 0;
     switch (detail::waitFor(fd_->get(), POLLOUT, *interrupter_, left, &revents)) {
       case detail::WaitResult::Ready:

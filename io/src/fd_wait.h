@@ -2,6 +2,8 @@
 // Private helpers of the transports: an interrupt eventfd and poll() with a deadline.
 #pragma once
 
+#include <algorithm>
+
 #include <roomscan/io/transport.h>
 
 #include <chrono>
@@ -62,6 +64,18 @@ WaitResult waitFor(int fd, short events, const Interrupter& interrupter, Transpo
 
 /** \brief Waits for the interrupter only, until deadline (steady clock). \return Interrupted or Timeout */
 WaitResult sleepUntil(const Interrupter& interrupter, std::chrono::steady_clock::time_point deadline);
+
+/** \brief What is left of `timeout` (started so that it ends at `deadline`), never negative; a negative timeout
+  * (kWaitForever) stays as it is.
+  */
+inline TransportTimeout
+remaining(std::chrono::steady_clock::time_point deadline, TransportTimeout timeout)
+{
+  if (timeout.count() < 0)
+    return timeout;
+  return std::max(TransportTimeout(0),
+                  std::chrono::duration_cast<TransportTimeout>(deadline - std::chrono::steady_clock::now()));
+}
 
 /** \brief "what: strerror(errno)". */
 std::string errnoMessage(const std::string& what, int error);

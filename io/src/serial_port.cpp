@@ -96,10 +96,7 @@ readFd(int fd, const detail::Interrupter& interrupter, std::uint8_t* buffer, std
     return ReadResult::Ok;
   const auto deadline = std::chrono::steady_clock::now() + (timeout.count() < 0 ? TransportTimeout(0) : timeout);
   for (;;) {
-    TransportTimeout left = timeout;
-    if (timeout.count() >= 0)
-      left = std::max(TransportTimeout(0),
-                      std::chrono::duration_cast<TransportTimeout>(deadline - std::chrono::steady_clock::now()));
+    const TransportTimeout left = detail::remaining(deadline, timeout);
     short revents = 0;
     switch (detail::waitFor(fd, POLLIN, interrupter, left, &revents)) {
       case detail::WaitResult::Interrupted:
@@ -147,12 +144,9 @@ writeFd(int fd, const detail::Interrupter& interrupter, const std::uint8_t* data
       continue;
     if (n < 0 && errno != EAGAIN)
       throw IOError(detail::errnoMessage(name() + ": write failed", errno));
-    TransportTimeout left = timeout;
-    if (timeout.count() >= 0) {
-      left = std::chrono::duration_cast<TransportTimeout>(deadline - std::chrono::steady_clock::now());
-      if (left.count() <= 0)
-        return written;
-    }
+    const TransportTimeout left = detail::remaining(deadline, timeout);
+    if (timeout.count() >= 0 && left.count() <= 0)
+      return written;
     short revents = 0;
     switch (detail::waitFor(fd, POLLOUT, interrupter, left, &revents)) {
       case detail::WaitResult::Ready:
