@@ -282,11 +282,33 @@ cross2(const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
 
-/** q inside the counter-clockwise convex polygon by at least margin (a negative margin grows the polygon). */
-bool
-insideConvex(const std::vector<Eigen::Vector2f>& hull, const Eigen::Vector2f& q, float margin)
+/** A counter-clockwise convex polygon with its bounding box (for a cheap first test). */
+struct ConvexPolygon
 {
+  std::vector<Eigen::Vector2f> v;
+  Eigen::Vector2f lo = Eigen::Vector2f::Zero(), hi = Eigen::Vector2f::Zero();
+  explicit ConvexPolygon(std::vector<Eigen::Vector2f> vertices) : v(std::move(vertices))
+  {
+    if (v.empty())
+      return;
+    lo = hi = v[0];
+    for (const auto& q : v) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+  }
+};
+
+/** q inside the polygon by at least margin (a negative margin grows the polygon). */
+bool
+insideConvex(const ConvexPolygon& poly, const Eigen::Vector2f& q, float margin)
+{
+  const std::vector<Eigen::Vector2f>& hull = poly.v;
   if (hull.size() < 3)
+    return false;
+  const float grow = std::max(0.0f, -margin);
+  if (q.x() < poly.lo.x() - grow || q.y() < poly.lo.y() - grow || q.x() > poly.hi.x() + grow ||
+      q.y() > poly.hi.y() + grow)
     return false;
   for (std::size_t i = 0; i < hull.size(); ++i) {
     const Eigen::Vector2f& a = hull[i];
@@ -753,7 +775,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
           sb.push_back(to2(x));
         std::vector<Eigen::Vector2f> sab = sa;
         sab.insert(sab.end(), sb.begin(), sb.end());
-        const auto ha = convexHull2D(sa), hb = convexHull2D(sb), hab = convexHull2D(sab);
+        const ConvexPolygon ha(convexHull2D(sa)), hb(convexHull2D(sb)), hab(convexHull2D(sab));
         // Votes of the rays towards the gap. A cell whose centroid ray lands near the gap (within a cell) has
         // each of its points cast; every cell weighs 1 in total, shared by its points.
         double see = 0, hidden = 0, on_plane = 0;
