@@ -5,7 +5,7 @@
 set -euo pipefail
 
 PACKAGES=(
-  build-essential cmake make pkg-config ccache clang-format
+  build-essential cmake make pkg-config ccache clang-format clang libclang-rt-14-dev
   libpcl-dev libeigen3-dev libflann-dev libboost-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
