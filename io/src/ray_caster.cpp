@@ -70,12 +70,30 @@ hitAabb(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vecto
 
 } // namespace
 
+void
+Shape::prepare()
+{
+  if (type == Type::parallelogram) {
+    const Eigen::Vector3d n = e1.cross(e2);
+    const double nn = n.squaredNorm();
+    aux[0] = n;
+    aux[1] = nn > 0 ? Eigen::Vector3d(e2.cross(n) / nn) : Eigen::Vector3d::Zero();
+    aux[2] = nn > 0 ? Eigen::Vector3d(n.cross(e1) / nn) : Eigen::Vector3d::Zero();
+  } else if (type == Type::box) {
+    const Eigen::Vector3d* axes[3] = {&e1, &e2, &e3};
+    for (int k = 0; k < 3; ++k) {
+      half[k] = axes[k]->norm();
+      aux[k] = half[k] > 0 ? Eigen::Vector3d(*axes[k] / half[k]) : Eigen::Vector3d::Zero();
+    }
+  }
+}
+
 bool
 intersectShape(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit& hit)
 {
   switch (s.type) {
     case Shape::Type::parallelogram: {
-      const Eigen::Vector3d n = s.e1.cross(s.e2);
+      const Eigen::Vector3d& n = s.aux[0]; // e1 x e2 (prepare())
       const double denom = n.dot(d);
       if (std::abs(denom) < kEps)
         return false;
@@ -83,9 +101,8 @@ intersectShape(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vector3d& 
       if (t <= kEps || t >= hit.t)
         return false;
       const Eigen::Vector3d p = o + t * d - s.o;
-      const double nn = n.squaredNorm();
-      const double a = p.cross(s.e2).dot(n) / nn;
-      const double b = s.e1.cross(p).dot(n) / nn;
+      const double a = p.dot(s.aux[1]);
+      const double b = p.dot(s.aux[2]);
       if (a < 0.0 || a > 1.0 || b < 0.0 || b > 1.0)
         return false;
       for (const auto& hole : s.holes)
@@ -97,13 +114,11 @@ intersectShape(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vector3d& 
     }
     case Shape::Type::box: {
       const Eigen::Vector3d q = o - s.o;
-      const Eigen::Vector3d* axes[3] = {&s.e1, &s.e2, &s.e3};
       double t0 = -std::numeric_limits<double>::infinity(), t1 = hit.t;
       int enter = -1;
       for (int k = 0; k < 3; ++k) {
-        const double half = axes[k]->norm();
-        const Eigen::Vector3d ax = *axes[k] / half;
-        const double ql = q.dot(ax), dl = d.dot(ax);
+        const double half = s.half[k]; // unit axes and half sizes from prepare()
+        const double ql = q.dot(s.aux[k]), dl = d.dot(s.aux[k]);
         if (std::abs(dl) < kEps) {
           if (std::abs(ql) > half)
             return false;
@@ -194,6 +209,8 @@ void
 RayCaster::build(std::vector<Shape> shapes)
 {
   shapes_ = std::move(shapes);
+  for (auto& shape : shapes_)
+    shape.prepare();
   nodes_.clear();
   if (shapes_.empty())
     return;

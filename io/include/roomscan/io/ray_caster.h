@@ -31,6 +31,15 @@ struct Shape
   double r = 0.0;                               ///< cylinder / disc radius [m]
   double h = 0.0;                               ///< cylinder length [m]
   std::vector<Eigen::Vector4d> holes;           ///< parallelogram holes (a0, b0, a1, b1) in [0, 1] coordinates
+
+  /** \brief Derived by RayCaster::build() (or prepare()) so that casting needs no square root:
+    * parallelogram: aux[0] = e1 x e2, aux[1], aux[2] the dual vectors giving a and b; box: unit axes, half sizes.
+    */
+  Eigen::Vector3d aux[3] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  double half[3] = {0.0, 0.0, 0.0};
+
+  /** \brief Fills aux and half from the defining fields. */
+  void prepare();
 };
 
 /** \brief Result of a ray cast. */
@@ -75,7 +84,9 @@ private:
   std::vector<Node> nodes_;
 };
 
-/** \brief Intersects one shape; updates hit when closer than hit.t. */
+/** \brief Intersects one shape (prepared: Shape::prepare(), which RayCaster::build() calls); updates hit when
+  * closer than hit.t.
+  */
 bool intersectShape(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit& hit);
 
 } // namespace roomscan
