@@ -3,6 +3,11 @@
 function(roomscan_set_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor
     -Wno-unused-parameter)  # PCL headers trip -Wunused-parameter in inline code
+  if(ROOMSCAN_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC 12's -Wmaybe-uninitialized gives false positives inside std::regex and boost::signals2 once the
+    # sanitizers instrument them; the same code is warning-free in the plain build.
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+  endif()
   if(ROOMSCAN_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
