@@ -3,6 +3,7 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_ARGS ?=
+CTEST_ARGS ?=
 XVFB = xvfb-run -a -s "-screen 0 1280x1024x24"
 
 .PHONY: all deps configure build demo test format format-check bench clean
@@ -25,7 +26,7 @@ demo: deps build
 	@./scripts/demo.sh $(BUILD)
 
 test: deps build
-	cd $(BUILD) && $(XVFB) ctest --output-on-failure -j $(JOBS) --timeout 900
+	cd $(BUILD) && $(XVFB) ctest --output-on-failure -j $(JOBS) --timeout 900 $(CTEST_ARGS)
 
 bench: deps build
 	$(BUILD)/bin/roomscan_bench

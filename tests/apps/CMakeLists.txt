@@ -19,10 +19,10 @@ roomscan_expect_failure(cli_unknown_option 2 "--bogus" info --bogus ${SAMPLE})
 roomscan_expect_failure(cli_missing_file 1 "no such file" info /nonexistent.pcd)
 roomscan_expect_failure(cli_not_a_pcd 1 "not a valid PCD" info ${PROJECT_SOURCE_DIR}/README.md)
 
-# roomscan eval: label files for the 720-point sample, written at configure time.
+# roomscan eval: label files for the 17328-point sample (361 x 48), written at configure time.
 set(EVAL_DIR ${CMAKE_CURRENT_BINARY_DIR}/eval)
-string(REPEAT "0\n" 360 EVAL_HALF0)
-string(REPEAT "1\n" 360 EVAL_HALF1)
+string(REPEAT "0\n" 8664 EVAL_HALF0)
+string(REPEAT "1\n" 8664 EVAL_HALF1)
 file(WRITE ${EVAL_DIR}/gt_two.txt "${EVAL_HALF0}${EVAL_HALF1}")
 file(WRITE ${EVAL_DIR}/pred_one.txt "${EVAL_HALF0}${EVAL_HALF0}")
 file(WRITE ${EVAL_DIR}/three.txt "0\n0\n1\n")
@@ -35,7 +35,7 @@ set_tests_properties(cli_eval_under_json PROPERTIES PASS_REGULAR_EXPRESSION "\"u
 roomscan_expect_failure(cli_eval_missing_gt 2 "--gt" eval ${SAMPLE} --labels ${EVAL_DIR}/gt_two.txt)
 roomscan_expect_failure(cli_eval_bad_tolerance 2 "roomscan::SegComp::tolerance" eval ${SAMPLE}
   --labels ${EVAL_DIR}/gt_two.txt --gt ${EVAL_DIR}/gt_two.txt --tolerance 0.5)
-roomscan_expect_failure(cli_eval_label_count 1 "has 3 labels but .* has 720 points" eval ${SAMPLE}
+roomscan_expect_failure(cli_eval_label_count 1 "has 3 labels but .* has 17328 points" eval ${SAMPLE}
   --labels ${EVAL_DIR}/three.txt --gt ${EVAL_DIR}/gt_two.txt)
 roomscan_expect_failure(cli_eval_gt_count 1 "three.txt' has 3 labels" eval ${SAMPLE}
   --labels ${EVAL_DIR}/gt_two.txt --gt ${EVAL_DIR}/three.txt)
@@ -89,7 +89,7 @@ if(TARGET roomscan_render)
   roomscan_expect_failure(cli_render_missing_file 1 "no such file" render /nonexistent.pcd -o ${RENDER_DIR}/x.png)
   roomscan_expect_failure(cli_render_no_intensity 1 "no intensity field" render ${SAMPLE} -o ${RENDER_DIR}/x.png
     --color intensity)
-  roomscan_expect_failure(cli_render_label_count 1 "has 3 labels but .* has 720 points" render ${SAMPLE}
+  roomscan_expect_failure(cli_render_label_count 1 "has 3 labels but .* has 17328 points" render ${SAMPLE}
     --labels ${RENDER_DIR}/three_labels.txt -o ${RENDER_DIR}/x.png)
   add_test(NAME cli_render_no_display COMMAND ${CMAKE_COMMAND} -DEXPECT_CODE=1 "-DEXPECT_REGEX=DISPLAY is not set.*xvfb-run -a"
     "-DCOMMAND=${CMAKE_COMMAND};-E;env;--unset=DISPLAY;${RS};render;${SAMPLE};-o;${RENDER_DIR}/x.png"
