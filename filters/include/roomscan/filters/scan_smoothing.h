@@ -179,6 +179,10 @@ protected:
   bool hasScanLines() const;
 
 private:
+  /** \brief Sets one field through setParams(). */
+  template<typename T>
+  void set(T Params::*field, T value);
+
   Params params_;
   detail::ScanLineBuffers line_;     ///< one scan line at a time
   std::vector<std::uint8_t> active_; ///< per point: 1 when in indices_

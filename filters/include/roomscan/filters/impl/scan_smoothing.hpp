@@ -33,39 +33,41 @@ ScanSmoothing<PointT>::setParams(const Params& params)
 }
 
 template<typename PointT>
+template<typename T>
+void
+ScanSmoothing<PointT>::set(T Params::*field, T value)
+{
+  Params p = params_; // validated as a whole, so a refused value leaves the filter unchanged
+  p.*field = value;
+  setParams(p);
+}
+
+template<typename PointT>
 void
 ScanSmoothing<PointT>::setWindowSize(int window_size)
 {
-  Params p = params_;
-  p.window_size = window_size;
-  setParams(p);
+  set(&Params::window_size, window_size);
 }
 
 template<typename PointT>
 void
 ScanSmoothing<PointT>::setMaxRangeJump(float max_range_jump)
 {
-  Params p = params_;
-  p.max_range_jump = max_range_jump;
-  setParams(p);
+  set(&Params::max_range_jump, max_range_jump);
 }
 
 template<typename PointT>
 void
 ScanSmoothing<PointT>::setRelativeRangeJump(float relative_range_jump)
 {
-  Params p = params_;
-  p.relative_range_jump = relative_range_jump;
-  setParams(p);
+  set(&Params::relative_range_jump, relative_range_jump);
 }
 
 template<typename PointT>
 void
 ScanSmoothing<PointT>::setMirrorOffset(float mirror_offset)
 {
-  Params p = params_;
-  p.mirror_offset = mirror_offset;
-  setParams(p);
+  set(&Params::mirror_offset, mirror_offset);
 }
 
 template<typename PointT>
