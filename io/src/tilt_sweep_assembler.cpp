@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // TiltSweepAssembler: telegram/tag pairing in a bounded history, per-beam tilt, sweeps closed at turns.
+#include <roomscan/io/scanner_model.h>
 #include <roomscan/io/tilt_sweep_assembler.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -77,33 +79,14 @@ TiltSweepAssembler::reset()
 bool
 TiltSweepAssembler::beamTiming(int n, int j, double period, double& time, double& duration, double& angle_deg)
 {
-  double first = 0.0, resolution = 0.5;
-  int rotations = 2;
-  switch (n) {
-    case 361:
-      first = 0.0, resolution = 0.5, rotations = 2;
-      break;
-    case 181:
-      first = 0.0, resolution = 1.0, rotations = 1;
-      break;
-    case 201:
-      first = 40.0, resolution = 0.5, rotations = 2;
-      break;
-    case 101:
-      first = 40.0, resolution = 1.0, rotations = 1;
-      break;
-    case 401:
-      first = 40.0, resolution = 0.25, rotations = 4;
-      break;
-    default:
-      return false;
-  }
-  if (j < 0 || j >= n)
+  const std::optional<ScannerModel> model = ScannerModel::lms200ForValueCount(n);
+  if (!model || j < 0 || j >= n)
     return false;
-  angle_deg = first + j * resolution;
-  duration = rotations * period;
-  // Same model as ScannerModel::beamTime(): rotation k of an interlaced scan measures the k-th offset grid.
-  time = rotations <= 1 ? (angle_deg - first) / 360.0 * period : (j % rotations) * period + angle_deg / 360.0 * period;
+  ScannerModel m = *model;
+  m.period = period;
+  angle_deg = m.beamAngleDeg(j);
+  duration = m.measurementDuration();
+  time = m.beamTime(j);
   return true;
 }
 

@@ -5,6 +5,7 @@
 #include <pcl/common/transforms.h>
 
 #include <cmath>
+#include <utility>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -88,16 +89,28 @@ ScannerModel::lms200Variant(double fov_deg, double resolution_deg)
   if (fov_deg != 180.0 && fov_deg != 100.0)
     throw std::invalid_argument("roomscan::ScannerModel::lms200Variant: fov " + std::to_string(fov_deg) +
                                 " deg is not an LMS200 variant (valid: 100, 180)");
-  if (resolution_deg != 1.0 && resolution_deg != 0.5)
+  if (resolution_deg != 1.0 && resolution_deg != 0.5 && !(resolution_deg == 0.25 && fov_deg == 100.0))
     throw std::invalid_argument("roomscan::ScannerModel::lms200Variant: resolution " + std::to_string(resolution_deg) +
-                                " deg is not supported (valid: 1, 0.5)");
+                                " deg is not supported (valid: 1, 0.5; 0.25 in the 100 deg field)");
   ScannerModel m;
   m.name = "lms200";
   m.fov_deg = fov_deg;
   m.first_angle_deg = (180.0 - fov_deg) / 2;
   m.resolution_deg = resolution_deg;
-  m.rotations = resolution_deg == 1.0 ? 1 : 2;
+  m.rotations = static_cast<int>(std::lround(1.0 / resolution_deg));
   return m;
+}
+
+std::optional<ScannerModel>
+ScannerModel::lms200ForValueCount(int n)
+{
+  const std::pair<double, double> variants[] = {{180, 0.5}, {180, 1.0}, {100, 0.5}, {100, 1.0}, {100, 0.25}};
+  for (const auto& [fov, resolution] : variants) {
+    const ScannerModel m = lms200Variant(fov, resolution);
+    if (m.beams() == n)
+      return m;
+  }
+  return std::nullopt;
 }
 
 ScannerModel
