@@ -29,6 +29,8 @@ Runner addEval(CLI::App& sub);
 Runner addSimulate(CLI::App& sub);
 Runner addSmooth(CLI::App& sub);
 Runner addReplay(CLI::App& sub);
+Runner addRecord(CLI::App& sub);
+Runner addGrab(CLI::App& sub);
 
 /** \brief Every subcommand, in the order --help lists them (defined in roomscan.cpp). */
 extern const Command kCommands[];

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // roomscan extract: grid-based plane extraction of PCD files.
 #include "command.h"
+#include "plane_options.h"
 #include "progress.h"
 
 #include <roomscan/cloud_io.h>
@@ -21,11 +22,12 @@ namespace {
 struct ExtractOptions
 {
   std::vector<std::string> inputs;
-  std::string out, planes, labels, out_dir, outline = "bbox", score = "msac";
-  bool no_refine = false, no_visibility = false, quiet = false, keep_zero = false;
+  std::string out, planes, labels, out_dir;
+  bool quiet = false, keep_zero = false;
   bool classify = false, estimate_up = false;
   std::string up;
-  GridPlaneParams params;
+  PlaneOptions plane_options;
+  GridPlaneParams params; ///< plane_options resolved
 };
 
 std::string
@@ -35,25 +37,6 @@ stem(const std::string& path)
   std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
   const auto dot = name.find_last_of('.');
   return dot == std::string::npos ? name : name.substr(0, dot);
-}
-
-nlohmann::json
-paramsJson(const GridPlaneParams& p)
-{
-  return {{"cell_size", p.cell_size},
-          {"min_points_per_cell", p.min_points_per_cell},
-          {"ransac_iterations", p.ransac_iterations},
-          {"inlier_distance", p.inlier_distance},
-          {"merge_angle_deg", p.merge_angle_deg},
-          {"merge_distance", p.merge_distance},
-          {"min_cells", p.min_cells},
-          {"score", toString(p.score)},
-          {"ransac_confidence", p.ransac_confidence},
-          {"refine", p.refine},
-          {"visibility_merge", p.visibility_merge},
-          {"outline", toString(p.outline)},
-          {"seed", p.seed},
-          {"threads", p.threads}};
 }
 
 Eigen::Vector3f
@@ -117,24 +100,7 @@ extractOne(const ExtractOptions& o, const std::string& in, const std::string& ou
   if (!labels_path.empty())
     saveLabels(labels_path, labels);
   if (!planes_path.empty()) {
-    nlohmann::json doc;
-    doc["input"] = in;
-    doc["points"] = cloud->size();
-    doc["parameters"] = paramsJson(o.params);
-    const auto& t = seg.getTiming();
-    doc["timing_ms"] = {{"grid", t.grid},     {"ransac", t.ransac}, {"grow", t.grow},
-                        {"refine", t.refine}, {"merge", t.merge},   {"total", t.total}};
-    const auto& s = seg.getStats();
-    doc["stats"] = {{"finite_points", s.points},
-                    {"cells", s.cells},
-                    {"planar_cells", s.planar_cells},
-                    {"regions", s.regions},
-                    {"visibility_merges", s.visibility_merges},
-                    {"kept_apart", s.kept_apart}};
-    nlohmann::json list = nlohmann::json::array();
-    for (const auto& pl : planes)
-      list.push_back(toJson(pl));
-    doc["planes"] = list;
+    nlohmann::json doc = planesDocument(in, cloud->size(), o.params, seg.getTiming(), seg.getStats(), planes);
     if (o.classify) {
       const auto& info = classifier.getInfo();
       doc["up"] = {info.up.x(), info.up.y(), info.up.z()};
@@ -158,16 +124,7 @@ int
 runExtract(ExtractOptions& o)
 {
   parseUp(o.up); // refuse a bad --up before any file is read
-  o.params.refine = !o.no_refine;
-  o.params.visibility_merge = !o.no_visibility;
-  o.params.outline = outlineTypeFromString(o.outline);
-  if (o.score == "msac")
-    o.params.score = RansacScore::msac;
-  else if (o.score == "distance_sum")
-    o.params.score = RansacScore::distance_sum;
-  else
-    throw std::invalid_argument("--score must be msac or distance_sum, got '" + o.score + "'");
-  o.params.validate();
+  o.params = o.plane_options.resolved();
   if (o.inputs.size() > 1 && o.out_dir.empty())
     throw std::invalid_argument("several inputs need --out-dir DIR (outputs are named after the inputs)");
   if (!o.out_dir.empty()) {
@@ -193,33 +150,15 @@ Runner
 addExtract(CLI::App& sub)
 {
   auto o = std::make_shared<ExtractOptions>();
-  auto& p = o->params;
   sub.add_option("inputs", o->inputs, "PCD files (x, y, z; any encoding; organized or not)")->required();
   sub.add_option("-o,--output", o->out, "Write the cloud with a label and an rgb field per point");
   sub.add_option("--planes", o->planes, "Write the planes, parameters and timing as JSON");
   sub.add_option("--labels", o->labels, "Write one plane id per input point (-1: none)");
   sub.add_option("--out-dir", o->out_dir, "With several inputs: write DIR/<name>.{pcd,planes.json,labels.txt}");
-  sub.add_option("--cell-size", p.cell_size, "Grid cell edge [m]")->capture_default_str();
-  sub.add_option("--min-points", p.min_points_per_cell, "Points a cell needs for a plane")->capture_default_str();
-  sub.add_option("--iterations", p.ransac_iterations, "RANSAC hypotheses per cell (at most)")->capture_default_str();
-  sub.add_option("--inlier-distance", p.inlier_distance, "RANSAC and refinement inlier distance [m]")
-    ->capture_default_str();
-  sub.add_option("--merge-angle", p.merge_angle_deg, "Region growing: max angle between normals [deg]")
-    ->capture_default_str();
-  sub.add_option("--merge-distance", p.merge_distance, "Region growing: max centroid-to-plane distance [m]")
-    ->capture_default_str();
-  sub.add_option("--min-cells", p.min_cells, "Regions with fewer cells are removed")->capture_default_str();
-  sub.add_option("--score", o->score, "RANSAC score: msac or distance_sum (the paper's)")->capture_default_str();
-  sub.add_option("--confidence", p.ransac_confidence, "Adaptive RANSAC stop confidence (0 = run all iterations)")
-    ->capture_default_str();
-  sub.add_option("--seed", p.seed, "Random seed")->capture_default_str();
-  sub.add_option("--threads", p.threads, "Worker threads (0 = all cores)")->capture_default_str();
-  sub.add_option("--outline", o->outline, "Outline polygon: bbox, cells or hull")->capture_default_str();
+  addPlaneOptions(sub, o->plane_options);
   sub.add_flag("--classify", o->classify, "Label the planes as floor, ceiling, wall, door, table, cupboard, window");
   sub.add_option("--up", o->up, "Up direction x,y,z of the cloud for --classify (default 0,0,1)");
   sub.add_flag("--estimate-up", o->estimate_up, "Estimate up from the dominant orthogonal planes (--classify)");
-  sub.add_flag("--no-refine", o->no_refine, "Skip the refinement of border points");
-  sub.add_flag("--no-visibility-merge", o->no_visibility, "Do not merge coplanar regions across hidden gaps");
   sub.add_flag("--keep-zero", o->keep_zero, "Keep points at exactly (0, 0, 0) (by default they are invalid returns)");
   sub.add_flag("-q,--quiet", o->quiet, "Print nothing");
   return [o] { return runExtract(*o); };

@@ -21,6 +21,8 @@ const Command kCommands[] = {
   {"simulate", "Simulate sweeps of the tilting scanner in a 3D scene, with ground truth and device streams",
    addSimulate},
   {"replay", "Assemble sweeps from a recording (LMS serial capture + CAN log) and write them as PCD", addReplay},
+  {"record", "Record the LMS serial stream and the tilt unit's CAN frames (for replay)", addRecord},
+  {"grab", "Acquire sweeps live from the LMS and the tilt unit (or a recording), smooth, extract, write", addGrab},
   {"smooth", "Smooth the ranges along each scan line of an organized scan (edge-aware window average)", addSmooth},
 };
 const std::size_t kNumCommands = std::size(kCommands);

@@ -10,6 +10,7 @@
 #include <pcl/console/print.h>
 
 #include <chrono>
+#include <deque>
 #include <stdexcept>
 
 namespace roomscan {
@@ -30,6 +31,68 @@ invalidParam(const char* field, const std::string& value, const char* range)
 {
   throw std::invalid_argument(std::string("roomscan::TiltScannerGrabber::Params::") + field + " = " + value +
                               " is out of range (valid: " + range + ")");
+}
+
+/** The start-up sequence's connection to the LMS. */
+struct StartupLink
+{
+  ByteSource& in;
+  ByteSink& out;
+  Lms2xxCodec& codec;
+  const TiltScannerGrabberParams& params;
+  const std::string& device;
+};
+
+/** Sends a request and waits for ACK and the reply code. \throws DeviceError */
+LmsTelegram
+request(const StartupLink& link, const std::vector<std::uint8_t>& bytes, std::uint8_t reply_code, const char* what)
+{
+  const TiltScannerGrabberParams& params = link.params;
+  const std::string& device = link.device;
+  LmsEvent event;
+  std::uint8_t buffer[1024];
+  for (int attempt = 0; attempt < params.retries; ++attempt) {
+    if (link.out.write(bytes.data(), bytes.size(), std::chrono::milliseconds(params.ack_timeout_ms)) < bytes.size())
+      throw DeviceError("roomscan::TiltScannerGrabber::runStartupSequence: could not send " + std::string(what) +
+                        " to " + device);
+    bool acked = false, nak = false;
+    auto deadline = Clock::now() + std::chrono::milliseconds(params.ack_timeout_ms);
+    while (Clock::now() < deadline) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+      std::size_t n = 0;
+      const ReadResult r = link.in.read(buffer, sizeof(buffer), n, std::max(left, std::chrono::milliseconds(1)));
+      if (r == ReadResult::Interrupted || r == ReadResult::EndOfStream)
+        throw DeviceError("roomscan::TiltScannerGrabber::runStartupSequence: " + std::string(readResultString(r)) +
+                          " on " + device + " while waiting for the LMS to acknowledge " + what);
+      if (r != ReadResult::Ok)
+        continue;
+      link.codec.feed(buffer, n);
+      while (link.codec.next(event)) {
+        if (!acked && event.type == LmsEvent::Type::Ack) {
+          acked = true;
+          deadline = Clock::now() + std::chrono::milliseconds(params.reply_timeout_ms);
+        } else if (!acked && event.type == LmsEvent::Type::Nak) {
+          nak = true;
+        } else if (acked && event.type == LmsEvent::Type::Telegram) {
+          if (event.telegram.command == reply_code)
+            return event.telegram;
+          if (event.telegram.command == lms::kIncorrectCommandReply)
+            throw DeviceError("roomscan::TiltScannerGrabber::runStartupSequence: the LMS on " + device + " refused " +
+                              what + " (reply 92h, incorrect command)");
+        }
+      }
+      if (nak)
+        break;
+    }
+    if (acked)
+      throw DeviceError("roomscan::TiltScannerGrabber::runStartupSequence: the LMS on " + device + " acknowledged " +
+                        what + " but sent no reply within " + std::to_string(params.reply_timeout_ms) + " ms");
+    std::this_thread::sleep_for(std::chrono::milliseconds(30)); // listing: >= 30 ms before resending
+  }
+  throw DeviceError("roomscan::TiltScannerGrabber::runStartupSequence: the LMS on " + device + " did not acknowledge " +
+                    what + " within " + std::to_string(params.ack_timeout_ms) + " ms (" +
+                    std::to_string(params.retries) +
+                    " tries); check power, cable and baud rate (the LMS starts at 9600 Bd)");
 }
 
 } // namespace
@@ -98,6 +161,7 @@ TiltScannerGrabber::initialize()
   assembler_.setParams(params_.assembler);
   sweep_scan_signal_ = createSignal<sig_cb_sweep_scan>();
   sweep_xyz_signal_ = createSignal<sig_cb_sweep_xyz>();
+  scan_line_signal_ = createSignal<sig_cb_scan_line>();
 }
 
 TiltScannerGrabber::~TiltScannerGrabber() noexcept
@@ -108,6 +172,7 @@ TiltScannerGrabber::~TiltScannerGrabber() noexcept
   }
   disconnect_all_slots<sig_cb_sweep_scan>();
   disconnect_all_slots<sig_cb_sweep_xyz>();
+  disconnect_all_slots<sig_cb_scan_line>();
 }
 
 void
@@ -121,7 +186,8 @@ TiltScannerGrabber::start()
   can_->clearInterrupt();
   stop_requested_ = false;
   if (!recording_ && params_.startup && serial_out_)
-    startupSequence();
+    runStartupSequence(*serial_in_, *serial_out_, serial_port_.get(), codec_, params_,
+                       serial_port_ ? serial_port_->getPath() : name_);
   running_ = true;
   thread_ = std::thread([this] { run(); });
 }
@@ -173,99 +239,53 @@ TiltScannerGrabber::getLastError() const
   return last_error_;
 }
 
-LmsTelegram
-TiltScannerGrabber::request(const std::vector<std::uint8_t>& bytes, std::uint8_t reply_code, const char* what)
-{
-  const std::string device = serial_port_ ? serial_port_->getPath() : name_;
-  LmsEvent event;
-  std::uint8_t buffer[1024];
-  for (int attempt = 0; attempt < params_.retries; ++attempt) {
-    if (serial_out_->write(bytes.data(), bytes.size(), std::chrono::milliseconds(params_.ack_timeout_ms)) <
-        bytes.size())
-      throw DeviceError("roomscan::TiltScannerGrabber::start: could not send " + std::string(what) + " to " + device);
-    bool acked = false, nak = false;
-    auto deadline = Clock::now() + std::chrono::milliseconds(params_.ack_timeout_ms);
-    while (Clock::now() < deadline) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
-      std::size_t n = 0;
-      const ReadResult r = serial_in_->read(buffer, sizeof(buffer), n, std::max(left, std::chrono::milliseconds(1)));
-      if (r == ReadResult::Interrupted || r == ReadResult::EndOfStream)
-        throw DeviceError("roomscan::TiltScannerGrabber::start: " + std::string(readResultString(r)) + " on " + device +
-                          " while waiting for the LMS to acknowledge " + what);
-      if (r != ReadResult::Ok)
-        continue;
-      codec_.feed(buffer, n);
-      while (codec_.next(event)) {
-        if (!acked && event.type == LmsEvent::Type::Ack) {
-          acked = true;
-          deadline = Clock::now() + std::chrono::milliseconds(params_.reply_timeout_ms);
-        } else if (!acked && event.type == LmsEvent::Type::Nak) {
-          nak = true;
-        } else if (acked && event.type == LmsEvent::Type::Telegram) {
-          if (event.telegram.command == reply_code)
-            return event.telegram;
-          if (event.telegram.command == lms::kIncorrectCommandReply)
-            throw DeviceError("roomscan::TiltScannerGrabber::start: the LMS on " + device + " refused " + what +
-                              " (reply 92h, incorrect command)");
-        }
-      }
-      if (nak)
-        break;
-    }
-    if (acked)
-      throw DeviceError("roomscan::TiltScannerGrabber::start: the LMS on " + device + " acknowledged " + what +
-                        " but sent no reply within " + std::to_string(params_.reply_timeout_ms) + " ms");
-    std::this_thread::sleep_for(std::chrono::milliseconds(30)); // listing: >= 30 ms before resending
-  }
-  throw DeviceError("roomscan::TiltScannerGrabber::start: the LMS on " + device + " did not acknowledge " + what +
-                    " within " + std::to_string(params_.ack_timeout_ms) + " ms (" + std::to_string(params_.retries) +
-                    " tries); check power, cable and baud rate (the LMS starts at 9600 Bd)");
-}
-
 void
-TiltScannerGrabber::startupSequence()
+TiltScannerGrabber::runStartupSequence(ByteSource& in, ByteSink& out, SerialPort* port, Lms2xxCodec& codec,
+                                       const Params& params, const std::string& device)
 {
-  codec_.reset();
+  params.validate();
+  codec.reset();
+  const StartupLink link{in, out, codec, params, device};
   const auto check = [](bool ok, const std::string& what) {
     if (!ok)
-      throw DeviceError("roomscan::TiltScannerGrabber::start: the LMS rejected " + what);
+      throw DeviceError("roomscan::TiltScannerGrabber::runStartupSequence: the LMS rejected " + what);
   };
   LmsVariantReply variant;
-  check(parseVariantReply(
-          request(encodeVariantRequest(LmsVariant{180, 50}), lms::kVariantReply, "variant 180 deg / 0.5 deg (3Bh)"),
-          variant) == LmsError::None &&
+  check(parseVariantReply(request(link, encodeVariantRequest(LmsVariant{180, 50}), lms::kVariantReply,
+                                  "variant 180 deg / 0.5 deg (3Bh)"),
+                          variant) == LmsError::None &&
           variant.success,
         "variant 180 deg / 0.5 deg (3Bh)");
   LmsOperatingModeReply mode;
   check(parseOperatingModeReply(
-          request(encodeInstallationModeRequest(), lms::kOperatingModeReply, "installation mode (20h 00h)"), mode) ==
-            LmsError::None &&
+          request(link, encodeInstallationModeRequest(), lms::kOperatingModeReply, "installation mode (20h 00h)"),
+          mode) == LmsError::None &&
           mode.success,
         "installation mode (20h 00h)");
   LmsConfiguration config;
   std::uint8_t status = 0;
   check(parseReadConfigurationReply(
-          request(encodeReadConfigurationRequest(), lms::kReadConfigurationReply, "read configuration (74h)"), config,
-          status) == LmsError::None,
+          request(link, encodeReadConfigurationRequest(), lms::kReadConfigurationReply, "read configuration (74h)"),
+          config, status) == LmsError::None,
         "read configuration (74h)");
   config.configureForStreaming();
   LmsConfigurationReply accepted;
-  check(parseConfigurationReply(request(encodeConfigurationRequest(config), lms::kConfigurationReply,
+  check(parseConfigurationReply(request(link, encodeConfigurationRequest(config), lms::kConfigurationReply,
                                         "configuration with real-time indices and mm (77h)"),
                                 accepted) == LmsError::None &&
           accepted.accepted,
         "configuration with real-time indices and mm (77h)");
-  const int baud = params_.streaming_baud;
+  const int baud = params.streaming_baud;
   check(parseOperatingModeReply(
-          request(encodeBaudRateRequest(baud), lms::kOperatingModeReply, "baud rate change (20h 4xh)"), mode) ==
+          request(link, encodeBaudRateRequest(baud), lms::kOperatingModeReply, "baud rate change (20h 4xh)"), mode) ==
             LmsError::None &&
           mode.success,
         "baud rate change (20h 4xh)");
-  if (serial_port_)
-    serial_port_->setBaudRate(baud);
+  if (port)
+    port->setBaudRate(baud);
   check(parseOperatingModeReply(
-          request(encodeContinuousModeRequest(), lms::kOperatingModeReply, "continuous output (20h 24h)"), mode) ==
-            LmsError::None &&
+          request(link, encodeContinuousModeRequest(), lms::kOperatingModeReply, "continuous output (20h 24h)"),
+          mode) == LmsError::None &&
           mode.success,
         "continuous output (20h 24h)");
 }
@@ -294,6 +314,31 @@ TiltScannerGrabber::publish(const AssembledSweep& sweep)
 }
 
 void
+TiltScannerGrabber::publishLine(const AssembledLine& line)
+{
+  (*scan_line_signal_)(line.cloud, line.sweep, line.row);
+}
+
+void
+TiltScannerGrabber::publishReady()
+{
+  // One feed can project the last row of sweep k and the first of sweep k + 1: lines of sweep k first,
+  // then sweep k, then the later lines.
+  std::deque<AssembledLine> lines;
+  AssembledLine line;
+  while (assembler_.popLine(line))
+    lines.push_back(std::move(line));
+  AssembledSweep sweep;
+  while (assembler_.popSweep(sweep)) {
+    for (; !lines.empty() && lines.front().sweep <= sweep.cloud->header.seq; lines.pop_front())
+      publishLine(lines.front());
+    publish(sweep);
+  }
+  for (const auto& l : lines)
+    publishLine(l);
+}
+
+void
 TiltScannerGrabber::run()
 {
   try {
@@ -306,8 +351,8 @@ TiltScannerGrabber::run()
     std::int64_t first_index = 0, index = 0, first_can_ns = 0;
     TimedCanFrame held;
     const double T2 = 2.0 * params_.assembler.mirror_period;
-    AssembledSweep sweep;
     while (!stop_requested_.load()) {
+      assembler_.setLineOutput(scan_line_signal_->num_slots() > 0);
       // CAN frames: all that are available (live), or those not ahead of the serial stream (recording).
       for (int k = 0; k < 512 && !can_eof && !stop_requested_.load(); ++k) {
         if (!have_held) {
@@ -360,8 +405,7 @@ TiltScannerGrabber::run()
       }
       if (serial_eof && can_eof)
         assembler_.flush();
-      while (assembler_.popSweep(sweep))
-        publish(sweep);
+      publishReady();
       {
         std::lock_guard<std::mutex> lock(mutex_);
         decoder_stats_ = codec_.getStatistics();

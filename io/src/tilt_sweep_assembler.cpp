@@ -73,7 +73,27 @@ void
 TiltSweepAssembler::reset()
 {
   const Params p = params_;
+  const bool lines = line_output_;
   *this = TiltSweepAssembler(p);
+  line_output_ = lines;
+}
+
+void
+TiltSweepAssembler::setLineOutput(bool enabled)
+{
+  line_output_ = enabled;
+  if (!enabled)
+    lines_.clear();
+}
+
+bool
+TiltSweepAssembler::popLine(AssembledLine& line)
+{
+  if (lines_.empty())
+    return false;
+  line = std::move(lines_.front());
+  lines_.pop_front();
+  return true;
 }
 
 bool
@@ -443,6 +463,21 @@ TiltSweepAssembler::finalize(const Pending& p)
       q.y = static_cast<float>(y);
       q.z = static_cast<float>(x * sn + mo * c);
       q.range = r;
+    }
+    if (line_output_ && (sweep_started_at_turn_ || params_.keep_partial)) {
+      AssembledLine out;
+      out.cloud.reset(new Cloud);
+      out.cloud->points.assign(row.begin(), row.end());
+      out.cloud->width = static_cast<std::uint32_t>(n);
+      out.cloud->height = 1;
+      out.cloud->is_dense = false;
+      out.measurement = s;
+      out.timestamp_ns = p.timestamp_ns;
+      out.sweep = static_cast<std::uint32_t>(stats_.sweeps); // the next sweep emitted is this one
+      out.row = line;
+      out.cloud->header.seq = out.sweep;
+      out.cloud->header.stamp = static_cast<std::uint64_t>(std::max<std::int64_t>(p.timestamp_ns, 0) / 1000);
+      lines_.push_back(std::move(out));
     }
     rows_[s] = std::move(row);
   }

@@ -132,3 +132,54 @@ if(TARGET example_04_render)
   add_test(NAME example_04_render COMMAND example_04_render ${SAMPLE} ${EX_DIR}/example.png)
   set_tests_properties(example_04_render PROPERTIES PASS_REGULAR_EXPRESSION "planes -> ")
 endif()
+
+# roomscan grab / replay with --smooth --extract on a fresh two-sweep recording; record and grab on devices that
+# are not there (no SocketCAN here; a pty master stands in for a serial device that opens) fail in one line and
+# leave no files. rsnocan0 fails with or without SocketCAN in the kernel.
+set(GRAB_DIR ${CMAKE_CURRENT_BINARY_DIR}/grab)
+file(REMOVE_RECURSE ${GRAB_DIR}/record_missing_serial ${GRAB_DIR}/record_no_can ${GRAB_DIR}/grab_missing_serial
+  ${GRAB_DIR}/grab_no_can)
+file(WRITE ${GRAB_DIR}/expect_absent.cmake
+  "if(EXISTS \"\${ABSENT}\")\n  message(FATAL_ERROR \"\${ABSENT} was left behind\")\nendif()\n")
+add_test(NAME cli_grab_make_recording COMMAND ${RS} simulate --record ${GRAB_DIR}/recording --sweeps 2 -q)
+set_tests_properties(cli_grab_make_recording PROPERTIES FIXTURES_SETUP grab_recording)
+add_test(NAME cli_grab_recording_extract COMMAND ${RS} grab --recording ${GRAB_DIR}/recording -o ${GRAB_DIR}/out
+  --extract)
+set_tests_properties(cli_grab_recording_extract PROPERTIES FIXTURES_REQUIRED grab_recording FIXTURES_SETUP grab_out
+  PASS_REGULAR_EXPRESSION "\"planes_per_sweep\": \\[\n +[1-9][0-9]*,\n +[1-9][0-9]*\n +\\].*\"sweeps\": 2,")
+add_test(NAME cli_grab_sweep_files COMMAND ${RS} info ${GRAB_DIR}/out/sweep_0000.pcd ${GRAB_DIR}/out/sweep_0001.pcd)
+set_tests_properties(cli_grab_sweep_files PROPERTIES FIXTURES_REQUIRED grab_out
+  PASS_REGULAR_EXPRESSION "sweep_0000.pcd\n +points +106856 \\(361 x 296, organized\\)\n +fields .*label:i32.*sweep_0001.pcd")
+add_test(NAME cli_grab_planes_json COMMAND ${CMAKE_COMMAND} -E cat ${GRAB_DIR}/out/sweep_0000_planes.json
+  ${GRAB_DIR}/out/sweep_0001_planes.json)
+set_tests_properties(cli_grab_planes_json PROPERTIES FIXTURES_REQUIRED grab_out
+  PASS_REGULAR_EXPRESSION "\"input\": \"[^\"]*sweep_0000.pcd\".*\"planes\": \\[\n +{\n +\"area\".*\"input\": \"[^\"]*sweep_0001.pcd\"")
+add_test(NAME cli_grab_recording_one_sweep_smooth COMMAND ${RS} grab --recording ${GRAB_DIR}/recording
+  -o ${GRAB_DIR}/one --sweeps 1 --smooth)
+set_tests_properties(cli_grab_recording_one_sweep_smooth PROPERTIES FIXTURES_REQUIRED grab_recording
+  PASS_REGULAR_EXPRESSION "\"sweeps\": 1,")
+add_test(NAME cli_replay_smooth_extract COMMAND ${RS} replay --serial ${GRAB_DIR}/recording/serial.bin
+  --can ${GRAB_DIR}/recording/can.log -o ${GRAB_DIR}/replayed --smooth --extract --cell-size 0.25)
+set_tests_properties(cli_replay_smooth_extract PROPERTIES FIXTURES_REQUIRED grab_recording
+  PASS_REGULAR_EXPRESSION "\"planes_per_sweep\": \\[\n +[1-9][0-9]*,\n +[1-9][0-9]*\n +\\].*\"sweeps\": 2,")
+roomscan_expect_failure(cli_grab_bad_window 2 "window_size = 4" grab --recording ${GRAB_DIR}/recording
+  -o ${GRAB_DIR}/x --smooth --window 4)
+roomscan_expect_failure(cli_grab_needs_a_source 2 "--recording DIR" grab -o ${GRAB_DIR}/x)
+roomscan_expect_failure(cli_grab_recording_excludes_serial 2 "excludes" grab --recording ${GRAB_DIR}/recording
+  --serial /dev/ttyUSB0 -o ${GRAB_DIR}/x)
+roomscan_expect_failure(cli_grab_missing_recording 1 "serial.bin" grab --recording /nonexistent -o ${GRAB_DIR}/x)
+foreach(cmd record grab)
+  roomscan_expect_failure(cli_${cmd}_missing_serial 1 "SerialPort::open\\(/nonexistent/ttyUSB0\\)" ${cmd}
+    --serial /nonexistent/ttyUSB0 --can can0 -o ${GRAB_DIR}/${cmd}_missing_serial)
+  roomscan_expect_failure(cli_${cmd}_no_can 1 "SocketCanTransport\\(rsnocan0\\)" ${cmd} --serial /dev/ptmx
+    --can rsnocan0 -o ${GRAB_DIR}/${cmd}_no_can)
+  foreach(case missing_serial no_can)
+    set_tests_properties(cli_${cmd}_${case} PROPERTIES FIXTURES_SETUP ${cmd}_${case})
+    add_test(NAME cli_${cmd}_${case}_leaves_nothing COMMAND ${CMAKE_COMMAND} -DABSENT=${GRAB_DIR}/${cmd}_${case}
+      -P ${GRAB_DIR}/expect_absent.cmake)
+    set_tests_properties(cli_${cmd}_${case}_leaves_nothing PROPERTIES FIXTURES_REQUIRED ${cmd}_${case})
+  endforeach()
+endforeach()
+roomscan_expect_failure(cli_record_bad_duration 2 "--duration must be >= 0" record --serial /dev/ptmx --can can0
+  -o ${GRAB_DIR}/x --duration -1)
+roomscan_expect_failure(cli_record_needs_can 2 "--can" record --serial /dev/ptmx -o ${GRAB_DIR}/x)

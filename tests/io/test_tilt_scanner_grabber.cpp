@@ -266,3 +266,180 @@ TEST(TiltScannerGrabber, ParamsValidateNamesField)
   }
   EXPECT_THROW(TiltScannerGrabber::fromRecording("/nonexistent/serial.bin", "/nonexistent/can.log"), IOError);
 }
+
+namespace {
+
+/** Sweeps and scan lines of a grabber in the order it published them (written in its thread, read after it ended). */
+struct OrderedRecorder
+{
+  struct Event
+  {
+    bool line = false;
+    pcl::PointCloud<PointScan>::ConstPtr cloud;
+    std::uint32_t sweep = 0, row = 0;
+  };
+  std::vector<Event> events;
+
+  void connect(TiltScannerGrabber& g)
+  {
+    std::function<TiltScannerGrabber::sig_cb_sweep_scan> a = [this](const pcl::PointCloud<PointScan>::ConstPtr& c) {
+      events.push_back({false, c, c->header.seq, 0});
+    };
+    std::function<TiltScannerGrabber::sig_cb_scan_line> b = [this](const pcl::PointCloud<PointScan>::ConstPtr& c,
+                                                                   std::uint32_t sweep, std::uint32_t row) {
+      events.push_back({true, c, sweep, row});
+    };
+    g.registerCallback(a);
+    g.registerCallback(b);
+  }
+};
+
+bool
+sameFloat(float a, float b)
+{
+  return (std::isnan(a) && std::isnan(b)) || a == b;
+}
+
+bool
+samePoint(const PointScan& a, const PointScan& b)
+{
+  return sameFloat(a.x, b.x) && sameFloat(a.y, b.y) && sameFloat(a.z, b.z) && sameFloat(a.range, b.range) &&
+         sameFloat(a.tilt, b.tilt) && a.beam == b.beam && a.line == b.line;
+}
+
+} // namespace
+
+TEST(TiltScannerGrabber, ScanLinesConcatenateToTheRowsOfTheirSweep)
+{
+  DeviceStreamParams dp;
+  dp.sweeps = 2;
+  DeviceStreams s = makeDeviceStreams(simulator(), dp);
+  // Lose the ANGLE_TAGs of 10 consecutive measurements of the first full sweep (no angle within
+  // max_interpolation_gap: their telegrams are dropped) and one single tag (interpolated). The k-th ANGLE_TAG
+  // frame in time order is the one of measurement k.
+  const std::int64_t gap = s.first_full + 40, gap_length = 10, single = s.first_full + 120;
+  const TiltCanCodec can_codec;
+  std::int64_t tag_number = 0;
+  std::vector<TimedCanFrame> kept;
+  for (const auto& f : s.can) {
+    TiltCanMessage m;
+    ASSERT_EQ(can_codec.decode(f.frame, m), TiltCanError::None);
+    if (std::holds_alternative<AngleTag>(m)) {
+      const std::int64_t k = tag_number++;
+      if ((k >= gap && k < gap + gap_length) || k == single)
+        continue;
+    }
+    kept.push_back(f);
+  }
+  ASSERT_EQ(tag_number, s.measurements);
+  s.can = kept;
+  const std::string dir = recordingDir("replay_lines", s);
+
+  for (const bool keep_partial : {false, true}) {
+    SCOPED_TRACE(keep_partial ? "keep_partial" : "full sweeps only");
+    TiltScannerGrabber::Params p;
+    p.assembler.keep_partial = keep_partial;
+    auto g = TiltScannerGrabber::fromRecording(dir + "/serial.bin", dir + "/can.log", p);
+    EXPECT_TRUE(g->providesCallback<TiltScannerGrabber::sig_cb_scan_line>());
+    OrderedRecorder rec;
+    rec.connect(*g);
+    g->start();
+    waitUntilStopped(*g);
+    ASSERT_TRUE(g->getLastError().empty()) << g->getLastError();
+    const auto st = g->getStatistics();
+    EXPECT_EQ(st.telegrams_dropped_no_tag, static_cast<std::uint64_t>(gap_length));
+    EXPECT_GE(st.telegrams_interpolated, 1u);
+    EXPECT_GE(st.telegrams_extrapolated, 1u);
+
+    std::vector<OrderedRecorder::Event> lines; // lines since the last sweep
+    std::uint32_t sweeps = 0;
+    std::size_t total_lines = 0, missing_rows = 0;
+    for (const auto& e : rec.events) {
+      if (e.line) {
+        ASSERT_EQ(e.cloud->width, 361u);
+        ASSERT_EQ(e.cloud->height, 1u);
+        EXPECT_EQ(e.cloud->size(), 361u);
+        EXPECT_FALSE(e.cloud->is_dense);
+        EXPECT_EQ(e.cloud->header.seq, e.sweep);
+        std::size_t finite_tilts = 0;
+        for (const auto& q : *e.cloud) {
+          finite_tilts += std::isfinite(q.tilt) ? 1 : 0;
+          EXPECT_EQ(q.line, e.row);
+        }
+        EXPECT_EQ(finite_tilts, 361u) << "a line without tilt: a dropped telegram was published";
+        lines.push_back(e);
+        ++total_lines;
+        continue;
+      }
+      // A sweep: the lines since the previous sweep are exactly its rows that have a telegram, in order.
+      const auto& sweep = *e.cloud;
+      EXPECT_EQ(sweep.header.seq, sweeps);
+      std::size_t next = 0, missing = 0;
+      for (std::uint32_t r = 0; r < sweep.height; ++r) {
+        const PointScan* row = &sweep[static_cast<std::size_t>(r) * sweep.width];
+        if (std::isnan(row[0].tilt)) { // a row without a telegram: no line may stand for it
+          ++missing;
+          EXPECT_TRUE(next >= lines.size() || lines[next].row != r) << "line for missing row " << r;
+          continue;
+        }
+        ASSERT_LT(next, lines.size()) << "no line for row " << r << " of sweep " << sweeps;
+        const auto& line = lines[next++];
+        ASSERT_EQ(line.sweep, sweeps);
+        ASSERT_EQ(line.row, r);
+        for (std::uint32_t j = 0; j < sweep.width; ++j)
+          ASSERT_TRUE(samePoint((*line.cloud)[j], row[j])) << "sweep " << sweeps << " row " << r << " beam " << j;
+      }
+      EXPECT_EQ(next, lines.size()) << "lines of sweep " << sweeps << " not in it";
+      EXPECT_EQ(lines.size() + missing, sweep.height);
+      missing_rows += missing;
+      lines.clear();
+      ++sweeps;
+    }
+    EXPECT_EQ(sweeps, keep_partial ? 4u : 2u); // [lead-in,] two full sweeps[, tail]
+    EXPECT_EQ(missing_rows, static_cast<std::size_t>(gap_length));
+    EXPECT_EQ(st.rows_missing, static_cast<std::uint64_t>(gap_length));
+    if (keep_partial) {
+      EXPECT_TRUE(lines.empty()); // every line is in a published sweep
+      EXPECT_EQ(total_lines, st.telegrams_used);
+    } else {
+      // The tail after the last turn: projected and published, its sweep then dropped at the end.
+      ASSERT_EQ(lines.size(), static_cast<std::size_t>(dp.tail_measurements));
+      for (std::size_t k = 0; k < lines.size(); ++k) {
+        EXPECT_EQ(lines[k].sweep, sweeps);
+        EXPECT_EQ(lines[k].row, k);
+      }
+      // No lines for the lead-in (it becomes no sweep): all used telegrams but the lead-in's are lines.
+      EXPECT_EQ(total_lines, st.telegrams_used - static_cast<std::uint64_t>(s.first_full));
+    }
+  }
+}
+
+TEST(TiltScannerGrabber, NoScanLinesWithoutSlotsAndSameSweeps)
+{
+  DeviceStreamParams dp;
+  dp.sweeps = 1;
+  const std::string dir = recordingDir("replay_lines_slots", makeDeviceStreams(simulator(), dp));
+  std::vector<pcl::PointCloud<PointScan>::ConstPtr> with_lines, without_lines;
+  std::size_t line_count = 0;
+  for (const bool connect_lines : {true, false}) {
+    auto g = TiltScannerGrabber::fromRecording(dir + "/serial.bin", dir + "/can.log");
+    auto& out = connect_lines ? with_lines : without_lines;
+    std::function<TiltScannerGrabber::sig_cb_sweep_scan> a = [&out](const pcl::PointCloud<PointScan>::ConstPtr& c) {
+      out.push_back(c);
+    };
+    g->registerCallback(a);
+    if (connect_lines) {
+      std::function<TiltScannerGrabber::sig_cb_scan_line> b =
+        [&line_count](const pcl::PointCloud<PointScan>::ConstPtr&, std::uint32_t, std::uint32_t) { ++line_count; };
+      g->registerCallback(b);
+    }
+    g->start();
+    waitUntilStopped(*g);
+  }
+  ASSERT_EQ(with_lines.size(), 1u);
+  ASSERT_EQ(without_lines.size(), 1u);
+  EXPECT_EQ(line_count, with_lines[0]->height + static_cast<std::size_t>(dp.tail_measurements));
+  ASSERT_EQ(with_lines[0]->size(), without_lines[0]->size());
+  for (std::size_t i = 0; i < with_lines[0]->size(); ++i)
+    ASSERT_TRUE(samePoint((*with_lines[0])[i], (*without_lines[0])[i])) << i;
+}

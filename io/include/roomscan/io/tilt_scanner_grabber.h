@@ -44,14 +44,28 @@ struct TiltScannerGrabberParams
   * Signals (register with registerCallback<Sig>() or a std::function<Sig>):
   * - sig_cb_sweep_scan: `void(const pcl::PointCloud<roomscan::PointScan>::ConstPtr&)`, one per sweep
   *   (rows = measurements, columns = beams, NaN for no return, tilt and range per point);
-  * - sig_cb_sweep_xyz: `void(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr&)`, the same sweep as XYZ.
+  * - sig_cb_sweep_xyz: `void(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr&)`, the same sweep as XYZ;
+  * - sig_cb_scan_line: `void(const pcl::PointCloud<roomscan::PointScan>::ConstPtr& line, std::uint32_t sweep,
+  *   std::uint32_t row)`, one per measurement as soon as the assembler has projected it (its tags are known):
+  *   1 row x beams (width = beams, height = 1), NaN for no return, the tilt of every beam; `sweep` (also
+  *   header.seq) = the header.seq of the sweep it belongs to, `row` (also every point's `line`) = its row
+  *   there; header.stamp = host receive time of its telegram [us]. (A signature of its own: pcl::Grabber
+  *   tells signals apart by type, so it cannot be the sweep's.)
+  *   The lines of a sweep, in order, are exactly that sweep's rows except its NaN rows (telegrams lost or
+  *   dropped for want of a tilt angle give no line), and all of them are delivered before the sweep's
+  *   own signals. Unless keep_partial, the lead-in before the first turn gives no lines, while the lines of
+  *   the sweep still open when a recording ends (or stop() is called) were delivered though that sweep is
+  *   not. Lines are built only while this signal has slots (a slot connected later gets the next ones).
   *
-  * Threading contract: start() runs the live start-up sequence in the calling thread (it throws there),
-  * then one grabber thread reads both transports (interleaved, with short timeouts), decodes, assembles
-  * and calls every callback. Callbacks therefore run in the grabber thread, one at a time, and must not
-  * block for long (data waits in the transports meanwhile). Each published cloud is new and never changed
-  * afterwards, so callbacks may keep it. Inside a callback it is safe to call isRunning(), getStatistics(),
-  * getFramesPerSecond() and stop() (which then only requests the stop; the thread ends after the callback).
+  * Threading contract: start() runs the live start-up sequence in the calling thread (it throws there;
+  * runStartupSequence() is the same code for callers with transports of their own), then one grabber thread
+  * reads both transports (interleaved, with short timeouts), decodes, assembles and calls every callback.
+  * Callbacks therefore run in the grabber thread, one at a time, in data order (the lines of a sweep, then
+  * the sweep as PointScan, then as XYZ), and must not block for long: data waits in the transports
+  * meanwhile, and a line callback has one measurement time (26.6 ms) on average. Each published cloud is new
+  * and never changed afterwards, so callbacks may keep it. Inside a callback it is safe to call isRunning(),
+  * getStatistics(), getFramesPerSecond() and stop() (which then only requests the stop; the thread ends
+  * after the callback).
   * stop() and the destructor may be called from any other thread at any moment, also mid-telegram: they
   * interrupt the transports and join the thread. start/stop must not race with each other.
   * A recording ends by itself: isRunning() turns false once both files are consumed and the last sweep
@@ -62,6 +76,7 @@ class TiltScannerGrabber : public pcl::Grabber
 public:
   using sig_cb_sweep_scan = void(const pcl::PointCloud<PointScan>::ConstPtr&);
   using sig_cb_sweep_xyz = void(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr&);
+  using sig_cb_scan_line = void(const pcl::PointCloud<PointScan>::ConstPtr&, std::uint32_t, std::uint32_t);
 
   using Params = TiltScannerGrabberParams;
 
@@ -91,6 +106,22 @@ public:
   std::string getName() const override { return name_; }
   float getFramesPerSecond() const override;
 
+  /** \brief The LMS start-up sequence start() runs on a live device: variant 180 deg / 0.5 deg (3Bh),
+    * installation mode (20h 00h), read configuration (74h), configuration with real-time indices and mm
+    * (77h), baud rate params.streaming_baud (20h 4xh; then `port` follows), continuous output (20h 24h).
+    * Each request waits params.ack_timeout_ms for the ACK and params.reply_timeout_ms for the reply, and is
+    * sent up to params.retries times. Runs in the calling thread; interrupting `in` aborts it.
+    * \param[in] in the LMS's output (e.g. the SerialPort, or a wrapper that also keeps the bytes)
+    * \param[in] out where the requests go
+    * \param[in] port switched to the streaming rate after the LMS acknowledged it; null: no rate change
+    * \param[in,out] codec decodes `in`; reset first, it keeps what followed the last reply (the first telegrams)
+    * \param[in] params timeouts, retries and streaming_baud
+    * \param[in] device name of the device in messages (e.g. its path)
+    * \throws DeviceError when the LMS does not answer or refuses a request
+    */
+  static void runStartupSequence(ByteSource& in, ByteSink& out, SerialPort* port, Lms2xxCodec& codec,
+                                 const Params& params, const std::string& device);
+
   /** \brief Copies of the decoder's and the assembler's counters (thread-safe). */
   LmsDecoderStatistics getDecoderStatistics() const;
   TiltSweepStatistics getStatistics() const;
@@ -101,10 +132,10 @@ public:
 private:
   void initialize();
   void run();
+  /** Publishes the ready lines and sweeps in data order. */
+  void publishReady();
   void publish(const AssembledSweep& sweep);
-  void startupSequence();
-  /** Sends a request and waits for ACK and the reply code. \throws DeviceError */
-  LmsTelegram request(const std::vector<std::uint8_t>& bytes, std::uint8_t reply_code, const char* what);
+  void publishLine(const AssembledLine& line);
 
   std::string name_;
   Params params_;
@@ -128,6 +159,7 @@ private:
 
   boost::signals2::signal<sig_cb_sweep_scan>* sweep_scan_signal_ = nullptr;
   boost::signals2::signal<sig_cb_sweep_xyz>* sweep_xyz_signal_ = nullptr;
+  boost::signals2::signal<sig_cb_scan_line>* scan_line_signal_ = nullptr;
 };
 
 } // namespace roomscan

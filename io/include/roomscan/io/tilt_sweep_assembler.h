@@ -64,6 +64,17 @@ struct AssembledSweep
   std::size_t rows_missing = 0; ///< rows without a telegram (all NaN, tilt NaN)
 };
 
+/** \brief One measurement as the assembler projected it: the row it becomes in its sweep. */
+struct AssembledLine
+{
+  pcl::PointCloud<PointScan>::Ptr cloud; ///< 1 row x beams, NaN for no return, tilt of every beam; header.seq =
+                                         ///< sweep, header.stamp = timestamp_ns / 1000; point.line = row
+  std::int64_t measurement = 0;          ///< unwrapped telegram index (telegram index = this mod 256)
+  std::int64_t timestamp_ns = 0;         ///< timestamp passed with the telegram [ns]
+  std::uint32_t sweep = 0;               ///< header.seq of the sweep this row will be part of
+  std::uint32_t row = 0;                 ///< row of that sweep
+};
+
 /** \brief Pairs decoded B0 telegrams with ANGLE_TAG / TURN / STATUS frames of the tilt unit and assembles
   * organized sweeps (TILT_UNIT.md). Pure: no threads, no I/O; feed both streams in any interleaving.
   *
@@ -81,6 +92,13 @@ struct AssembledSweep
   * direction flag of the tags changes without a TURN frame within max_wait measurements, the turn is
   * detected, counted as lost and the sweep closed there. Rows are the measurements of the sweep in order;
   * a measurement without a telegram is a NaN row, so a sweep has as many rows as measurements.
+  *
+  * Lines (off by default, setLineOutput()): every measurement that becomes a row is also queued as a line
+  * at the moment it is projected, before later measurements are; popLine() returns them oldest first. A line
+  * carries the number its sweep will have (AssembledLine::sweep, the sweep cloud's header.seq) and its row;
+  * the lines of sweep k are queued before sweep k is closed. Rows of the lead-in before the first turn are
+  * not queued unless keep_partial (that sweep is never emitted); the sweep in progress at flush() is dropped
+  * unless keep_partial, but its lines were queued already. Dropped telegrams give no line.
   *
   * Not thread-safe; one instance per stream pair.
   */
@@ -123,6 +141,16 @@ public:
   bool popSweep(AssembledSweep& sweep);
   /** \brief Number of finished sweeps not popped yet. */
   std::size_t readySweeps() const { return ready_.size(); }
+
+  /** \brief Also queue each projected measurement as a line (costs one copy of each row). Disabling drops
+    * the lines not popped yet. Kept by reset().
+    */
+  void setLineOutput(bool enabled);
+  bool getLineOutput() const { return line_output_; }
+  /** \brief The next projected line, oldest first. \return false when none is ready */
+  bool popLine(AssembledLine& line);
+  /** \brief Number of lines not popped yet. */
+  std::size_t readyLines() const { return lines_.size(); }
 
   const TiltSweepStatistics& getStatistics() const { return stats_; }
   /** \brief Forgets everything (queue, tags, sweep in progress, statistics). */
@@ -202,6 +230,8 @@ private:
   std::map<std::int64_t, std::vector<PointScan>> rows_;
   int width_ = 0;
   std::deque<AssembledSweep> ready_;
+  bool line_output_ = false;
+  std::deque<AssembledLine> lines_;
   std::vector<Geometry> geometries_;
 };
 

@@ -1,0 +1,105 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Grid plane extraction options and the planes JSON document, shared by extract, replay and grab.
+#include "plane_options.h"
+
+#include <roomscan/cloud_io.h>
+
+#include <stdexcept>
+
+namespace roomscan::apps {
+
+namespace {
+
+nlohmann::json
+paramsJson(const GridPlaneParams& p)
+{
+  return {{"cell_size", p.cell_size},
+          {"min_points_per_cell", p.min_points_per_cell},
+          {"ransac_iterations", p.ransac_iterations},
+          {"inlier_distance", p.inlier_distance},
+          {"merge_angle_deg", p.merge_angle_deg},
+          {"merge_distance", p.merge_distance},
+          {"min_cells", p.min_cells},
+          {"score", toString(p.score)},
+          {"ransac_confidence", p.ransac_confidence},
+          {"adaptive_noise_factor", p.adaptive_noise_factor},
+          {"refine", p.refine},
+          {"visibility_merge", p.visibility_merge},
+          {"outline", toString(p.outline)},
+          {"seed", p.seed},
+          {"threads", p.threads}};
+}
+
+} // namespace
+
+GridPlaneParams
+PlaneOptions::resolved() const
+{
+  GridPlaneParams p = params;
+  p.refine = !no_refine;
+  p.visibility_merge = !no_visibility;
+  p.outline = outlineTypeFromString(outline);
+  if (score == "msac")
+    p.score = RansacScore::msac;
+  else if (score == "distance_sum")
+    p.score = RansacScore::distance_sum;
+  else
+    throw std::invalid_argument("--score must be msac or distance_sum, got '" + score + "'");
+  p.validate();
+  return p;
+}
+
+void
+addPlaneOptions(CLI::App& app, PlaneOptions& o)
+{
+  auto& p = o.params;
+  app.add_option("--cell-size", p.cell_size, "Grid cell edge [m]")->capture_default_str();
+  app.add_option("--min-points", p.min_points_per_cell, "Points a cell needs for a plane")->capture_default_str();
+  app.add_option("--iterations", p.ransac_iterations, "RANSAC hypotheses per cell (at most)")->capture_default_str();
+  app.add_option("--inlier-distance", p.inlier_distance, "RANSAC and refinement inlier distance [m]")
+    ->capture_default_str();
+  app.add_option("--merge-angle", p.merge_angle_deg, "Region growing: max angle between normals [deg]")
+    ->capture_default_str();
+  app.add_option("--merge-distance", p.merge_distance, "Region growing: max centroid-to-plane distance [m]")
+    ->capture_default_str();
+  app.add_option("--min-cells", p.min_cells, "Regions with fewer cells are removed")->capture_default_str();
+  app.add_option("--score", o.score, "RANSAC score: msac or distance_sum (the paper's)")->capture_default_str();
+  app.add_option("--adaptive-noise", p.adaptive_noise_factor,
+                 "Widen the distance thresholds to this many times the measured noise sigma (0 = off)");
+  app.add_option("--confidence", p.ransac_confidence, "Adaptive RANSAC stop confidence (0 = run all iterations)")
+    ->capture_default_str();
+  app.add_option("--seed", p.seed, "Random seed")->capture_default_str();
+  app.add_option("--threads", p.threads, "Worker threads (0 = all cores)")->capture_default_str();
+  app.add_option("--outline", o.outline, "Outline polygon: bbox, cells or hull")->capture_default_str();
+  app.add_flag("--no-refine", o.no_refine, "Skip the refinement of border points");
+  app.add_flag("--no-visibility-merge", o.no_visibility, "Do not merge coplanar regions across hidden gaps");
+}
+
+nlohmann::json
+planesDocument(const std::string& input, std::size_t points, const GridPlaneParams& params, const GridPlaneTiming& t,
+               const GridPlaneStats& s, const std::vector<Plane>& planes)
+{
+  nlohmann::json doc;
+  doc["input"] = input;
+  doc["points"] = points;
+  doc["parameters"] = paramsJson(params);
+  doc["timing_ms"] = {{"grid", t.grid},     {"ransac", t.ransac}, {"grow", t.grow},
+                      {"refine", t.refine}, {"merge", t.merge},   {"total", t.total}};
+  doc["stats"] = {{"finite_points", s.points},
+                  {"cells", s.cells},
+                  {"planar_cells", s.planar_cells},
+                  {"regions", s.regions},
+                  {"visibility_merges", s.visibility_merges},
+                  {"kept_apart", s.kept_apart},
+                  {"noise_sigma", s.noise_sigma},
+                  {"inlier_distance_used", s.inlier_distance},
+                  {"merge_distance_used", s.merge_distance},
+                  {"merge_angle_deg_used", s.merge_angle_deg}};
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& pl : planes)
+    list.push_back(toJson(pl));
+  doc["planes"] = list;
+  return doc;
+}
+
+} // namespace roomscan::apps
