@@ -49,6 +49,7 @@ paramsJson(const GridPlaneParams& p)
           {"min_cells", p.min_cells},
           {"score", toString(p.score)},
           {"ransac_confidence", p.ransac_confidence},
+          {"adaptive_noise_factor", p.adaptive_noise_factor},
           {"refine", p.refine},
           {"visibility_merge", p.visibility_merge},
           {"outline", toString(p.outline)},
@@ -130,7 +131,11 @@ extractOne(const ExtractOptions& o, const std::string& in, const std::string& ou
                     {"planar_cells", s.planar_cells},
                     {"regions", s.regions},
                     {"visibility_merges", s.visibility_merges},
-                    {"kept_apart", s.kept_apart}};
+                    {"kept_apart", s.kept_apart},
+                    {"noise_sigma", s.noise_sigma},
+                    {"inlier_distance_used", s.inlier_distance},
+                    {"merge_distance_used", s.merge_distance},
+                    {"merge_angle_deg_used", s.merge_angle_deg}};
     nlohmann::json list = nlohmann::json::array();
     for (const auto& pl : planes)
       list.push_back(toJson(pl));
@@ -210,6 +215,8 @@ addExtract(CLI::App& sub)
     ->capture_default_str();
   sub.add_option("--min-cells", p.min_cells, "Regions with fewer cells are removed")->capture_default_str();
   sub.add_option("--score", o->score, "RANSAC score: msac or distance_sum (the paper's)")->capture_default_str();
+  sub.add_option("--adaptive-noise", p.adaptive_noise_factor,
+                 "Widen the distance thresholds to this many times the measured noise sigma (0 = off)");
   sub.add_option("--confidence", p.ransac_confidence, "Adaptive RANSAC stop confidence (0 = run all iterations)")
     ->capture_default_str();
   sub.add_option("--seed", p.seed, "Random seed")->capture_default_str();

@@ -275,6 +275,34 @@ fitCell(const Eigen::Vector3f* pts, int n, const GridPlaneParams& p, std::uint64
   return r;
 }
 
+/** Range noise sigma of the sensor [m]: the median, over planar cells facing the viewpoint (incidence below
+  * 60 deg), of 1.4826 x the median absolute residual of the cell's points to its plane, divided by the cosine
+  * of the incidence angle (range noise acts along the ray). 0 when no cell qualifies. */
+float
+estimateNoise(const std::vector<CellResult>& cells, const std::vector<Eigen::Vector3f>& sorted,
+              const std::vector<int>& start, const Eigen::Vector3f& viewpoint)
+{
+  std::vector<float> sigma, r;
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const PlaneFit& f = cells[c].fit;
+    if (!f.ok)
+      continue;
+    const Eigen::Vector3f ray = f.centroid - viewpoint;
+    const float cos_incidence = std::abs(f.normal.dot(ray)) / std::max(1e-6f, ray.norm());
+    if (cos_incidence < 0.5f)
+      continue;
+    r.clear();
+    for (int k = start[c]; k < start[c + 1]; ++k)
+      r.push_back(std::abs(f.normal.dot(sorted[k]) - f.d));
+    std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
+    sigma.push_back(1.4826f * r[r.size() / 2] / cos_incidence);
+  }
+  if (sigma.empty())
+    return 0.0f;
+  std::nth_element(sigma.begin(), sigma.begin() + sigma.size() / 2, sigma.end());
+  return sigma[sigma.size() / 2];
+}
+
 // --- 2D helpers ------------------------------------------------------------------------------------------
 float
 cross2(const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b)
@@ -282,19 +310,26 @@ cross2(const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
 
-/** A counter-clockwise convex polygon with its bounding box (for a cheap first test). */
+/** A counter-clockwise convex polygon as half-planes (unit inward normal n, offset c: inside when
+  * n.q >= c), with its bounding box for a cheap first test. */
 struct ConvexPolygon
 {
-  std::vector<Eigen::Vector2f> v;
+  std::vector<Eigen::Vector3f> edges; // (n.x, n.y, c)
   Eigen::Vector2f lo = Eigen::Vector2f::Zero(), hi = Eigen::Vector2f::Zero();
-  explicit ConvexPolygon(std::vector<Eigen::Vector2f> vertices) : v(std::move(vertices))
+  explicit ConvexPolygon(const std::vector<Eigen::Vector2f>& v)
   {
-    if (v.empty())
+    if (v.size() < 3)
       return;
     lo = hi = v[0];
-    for (const auto& q : v) {
-      lo = lo.cwiseMin(q);
-      hi = hi.cwiseMax(q);
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      lo = lo.cwiseMin(v[i]);
+      hi = hi.cwiseMax(v[i]);
+      const Eigen::Vector2f e = v[(i + 1) % v.size()] - v[i];
+      const float len = e.norm();
+      if (!(len > 0))
+        continue;
+      const Eigen::Vector2f n(-e.y() / len, e.x() / len);
+      edges.emplace_back(n.x(), n.y(), n.dot(v[i]));
     }
   }
 };
@@ -303,19 +338,15 @@ struct ConvexPolygon
 bool
 insideConvex(const ConvexPolygon& poly, const Eigen::Vector2f& q, float margin)
 {
-  const std::vector<Eigen::Vector2f>& hull = poly.v;
-  if (hull.size() < 3)
+  if (poly.edges.size() < 3)
     return false;
   const float grow = std::max(0.0f, -margin);
   if (q.x() < poly.lo.x() - grow || q.y() < poly.lo.y() - grow || q.x() > poly.hi.x() + grow ||
       q.y() > poly.hi.y() + grow)
     return false;
-  for (std::size_t i = 0; i < hull.size(); ++i) {
-    const Eigen::Vector2f& a = hull[i];
-    const Eigen::Vector2f& b = hull[(i + 1) % hull.size()];
-    if (cross2(a, b, q) < margin * (b - a).norm())
+  for (const Eigen::Vector3f& e : poly.edges)
+    if (e.x() * q.x() + e.y() * q.y() - e.z() < margin)
       return false;
-  }
   return true;
 }
 
@@ -458,8 +489,12 @@ GridPlaneParams::validate() const
     invalid("ransac_confidence", ransac_confidence, "must lie in [0, 1)");
   if (!(max_merge_gap >= 0) || !std::isfinite(max_merge_gap))
     invalid("max_merge_gap", max_merge_gap, "must be >= 0 m");
+  if (!(recess_depth >= 0) || !std::isfinite(recess_depth))
+    invalid("recess_depth", recess_depth, "must be >= 0 m");
   if (!(see_through_ratio > 0 && see_through_ratio <= 1))
     invalid("see_through_ratio", see_through_ratio, "must lie in (0, 1]");
+  if (!(adaptive_noise_factor >= 0) || !std::isfinite(adaptive_noise_factor))
+    invalid("adaptive_noise_factor", adaptive_noise_factor, "must be >= 0 (0 = off)");
   if (threads < 0)
     invalid("threads", threads, "must be >= 0 (0 = all cores)");
 }
@@ -490,9 +525,11 @@ outlineTypeFromString(const std::string& s)
 
 void
 extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& viewpoint,
-                  const GridPlaneParams& p, std::vector<Plane>& planes, GridPlaneTiming* timing, GridPlaneStats* stats)
+                  const GridPlaneParams& params, std::vector<Plane>& planes, GridPlaneTiming* timing,
+                  GridPlaneStats* stats)
 {
   const auto t_start = Clock::now();
+  GridPlaneParams p = params; // the distance thresholds may be widened to the measured noise (step 2)
   GridPlaneTiming tm;
   GridPlaneStats st;
   planes.clear();
@@ -545,13 +582,32 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
   // 2. RANSAC + PCA per cell, in parallel; each cell draws from its own stream (seed, key).
   t0 = Clock::now();
   std::vector<CellResult> cells(C);
+  auto fitCells = [&]() {
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
-  for (int c = 0; c < C; ++c) {
-    const int n = start[c + 1] - start[c];
-    if (n < p.min_points_per_cell)
-      continue;
-    cells[c] = fitCell(sorted.data() + start[c], n, p, mix64(p.seed ^ mix64(cell_key[c] + 0x632BE59BD9B4E019ULL)));
+    for (int c = 0; c < C; ++c) {
+      const int n = start[c + 1] - start[c];
+      cells[c] = CellResult{};
+      if (n < p.min_points_per_cell)
+        continue;
+      cells[c] = fitCell(sorted.data() + start[c], n, p, mix64(p.seed ^ mix64(cell_key[c] + 0x632BE59BD9B4E019ULL)));
+    }
+  };
+  fitCells();
+  // Noise adaptation: the sensor's range noise, measured on the cells (robust to cells holding a second
+  // surface). When the thresholds are too tight for it, widen them and fit the cells again.
+  st.noise_sigma = estimateNoise(cells, sorted, start, viewpoint);
+  if (p.adaptive_noise_factor > 0 && p.adaptive_noise_factor * st.noise_sigma > p.inlier_distance) {
+    const float widen = std::min(p.adaptive_noise_factor * st.noise_sigma, 0.5f * p.cell_size) / p.inlier_distance;
+    if (widen > 1) {
+      p.inlier_distance *= widen;
+      p.merge_distance *= widen;
+      p.merge_angle_deg = std::min(30.0f, std::max(p.merge_angle_deg, p.merge_angle_deg * std::sqrt(widen)));
+      fitCells();
+    }
   }
+  st.inlier_distance = p.inlier_distance;
+  st.merge_distance = p.merge_distance;
+  st.merge_angle_deg = p.merge_angle_deg;
   for (const auto& c : cells)
     st.planar_cells += c.fit.ok ? 1 : 0;
   tm.ransac = msSince(t0);
@@ -779,35 +835,37 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
         // Votes of the rays towards the gap. A cell whose centroid ray lands near the gap (within a cell) has
         // each of its points cast; every cell weighs 1 in total, shared by its points.
         double see = 0, hidden = 0, on_plane = 0;
-        auto cross = [&](const Eigen::Vector3f& end, float& behind) -> std::optional<Eigen::Vector2f> {
+        // Where the ray from the viewpoint to `end` crosses the plane; s = 1 when it ends on the plane.
+        const float view_d = P.d - P.normal.dot(viewpoint);
+        auto cross = [&](const Eigen::Vector3f& end, float& s) -> std::optional<Eigen::Vector2f> {
           const Eigen::Vector3f dir = end - viewpoint;
           const float denom = P.normal.dot(dir);
           if (std::abs(denom) < 1e-6f)
             return std::nullopt;
-          const float s = (P.d - P.normal.dot(viewpoint)) / denom; // the plane is hit at `end` when s = 1
+          s = view_d / denom;
           if (s <= 0)
             return std::nullopt;
-          behind = (1.0f - s) * dir.norm(); // > 0: the ray ended behind the plane
           return to2(viewpoint + s * dir);
         };
         const float half = 0.5f * p.cell_size; // the hulls come from cell centroids: grow them by half a cell
         for (int c = 0; c < C; ++c) {
-          float behind = 0;
-          const auto xc = cross(ray_end[c], behind);
+          float s = 0;
+          const auto xc = cross(ray_end[c], s);
           if (!xc || !insideConvex(hab, *xc, -p.cell_size) || insideConvex(ha, *xc, p.cell_size) ||
               insideConvex(hb, *xc, p.cell_size))
             continue;
           const double w = 1.0 / (start[c + 1] - start[c]);
           for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
-            const auto x = cross(sorted[k2], behind);
+            const auto x = cross(sorted[k2], s);
             if (!x || !insideConvex(hab, *x, 0.0f) || insideConvex(ha, *x, -half) || insideConvex(hb, *x, -half))
               continue;
-            if (behind > p.inlier_distance)
+            const float behind = (1.0f - s) * (sorted[k2] - viewpoint).norm(); // > 0: ended behind the plane
+            if (behind > std::max(p.recess_depth, p.inlier_distance))
               see += w;
             else if (behind < -p.inlier_distance)
               hidden += w;
             else
-              on_plane += w; // the surface itself continues in the gap
+              on_plane += w; // the surface itself continues in the gap, or a shallow recess (door, niche) does
           }
         }
         const bool apart = see >= 1.0 && see >= p.see_through_ratio * (see + hidden + on_plane);

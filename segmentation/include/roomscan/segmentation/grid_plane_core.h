@@ -45,6 +45,11 @@ struct GridPlaneParams
   float max_merge_gap = 3.0f;              ///< coplanar regions farther apart than this are never merged [m]
   float see_through_ratio = 0.2f;          ///< keep coplanar regions apart when at least this share of the rays
                                            ///< crossing their gap ended behind the plane
+  float recess_depth = 0.3f;               ///< rays ending less than this behind the plane saw a recess of the
+                                           ///< same surface (a door in a wall, a niche), not through a gap [m]
+  float adaptive_noise_factor = 3.0f;      ///< widen inlier_distance to this many times the measured range
+                                           ///< noise sigma when that is larger (merge_distance in proportion, the merge
+                                           ///< angle by the square root, at most 30 deg); 0 = off
   OutlineType outline = OutlineType::bbox; ///< outline polygon stored in Plane::outline
   std::uint64_t seed = 0;                  ///< seed of the per-cell random streams
   int threads = 1;                         ///< worker threads (0 = all cores); the result does not depend on it
@@ -68,6 +73,10 @@ struct GridPlaneStats
   std::size_t regions = 0;           ///< regions after growing (before removal of small ones)
   std::size_t visibility_merges = 0; ///< coplanar region pairs merged because their gap was hidden
   std::size_t kept_apart = 0;        ///< coplanar region pairs kept apart because the sensor saw through the gap
+  float noise_sigma = 0;             ///< measured range noise sigma of the sensor (along the rays) [m]
+  float inlier_distance = 0;         ///< inlier distance used (widened to the noise, see adaptive_noise_factor) [m]
+  float merge_distance = 0;          ///< merge distance used [m]
+  float merge_angle_deg = 0;         ///< merge angle used [deg]
 };
 
 /** \brief Extracts planes from points given relative to a reference point (centre large coordinates first).

@@ -74,6 +74,9 @@ public:
   OutlineType getOutline() const { return params_.outline; }
   void setScore(RansacScore v) { set(&Params::score, v); }
   RansacScore getScore() const { return params_.score; }
+  /** \brief Widen the distance thresholds to this many times the measured noise sigma (0 = off). */
+  void setAdaptiveNoiseFactor(float v) { set(&Params::adaptive_noise_factor, v); }
+  float getAdaptiveNoiseFactor() const { return params_.adaptive_noise_factor; }
   /** \brief Seed of the per-cell random streams: same seed, same planes. */
   void setSeed(std::uint64_t v) { set(&Params::seed, v); }
   std::uint64_t getSeed() const { return params_.seed; }
