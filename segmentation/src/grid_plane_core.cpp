@@ -292,7 +292,8 @@ estimateNoise(const std::vector<CellResult>& cells, const std::vector<Eigen::Vec
     if (cos_incidence < 0.5f)
       continue;
     r.clear();
-    for (int k = start[c]; k < start[c + 1]; ++k)
+    const int stride = (start[c + 1] - start[c] + 63) / 64; // 64 evenly spaced points are enough for a median
+    for (int k = start[c]; k < start[c + 1]; k += stride)
       r.push_back(std::abs(f.normal.dot(sorted[k]) - f.d));
     std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
     sigma.push_back(1.4826f * r[r.size() / 2] / cos_incidence);
@@ -302,6 +303,8 @@ estimateNoise(const std::vector<CellResult>& cells, const std::vector<Eigen::Vec
   std::nth_element(sigma.begin(), sigma.begin() + sigma.size() / 2, sigma.end());
   return sigma[sigma.size() / 2];
 }
+
+constexpr int kVoteSamples = 8; // visibility merge: points cast per cell near a gap
 
 // --- 2D helpers ------------------------------------------------------------------------------------------
 float
@@ -854,8 +857,11 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
           if (!xc || !insideConvex(hab, *xc, -p.cell_size) || insideConvex(ha, *xc, p.cell_size) ||
               insideConvex(hb, *xc, p.cell_size))
             continue;
-          const double w = 1.0 / (start[c + 1] - start[c]);
-          for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
+          // At most kVoteSamples evenly spaced points per cell are cast (the cell's vote is shared by them).
+          const int n_cell = start[c + 1] - start[c];
+          const int stride = (n_cell + kVoteSamples - 1) / kVoteSamples;
+          const double w = 1.0 / ((n_cell + stride - 1) / stride);
+          for (int k2 = start[c]; k2 < start[c + 1]; k2 += stride) {
             const auto x = cross(sorted[k2], s);
             if (!x || !insideConvex(hab, *x, 0.0f) || insideConvex(ha, *x, -half) || insideConvex(hb, *x, -half))
               continue;
@@ -952,7 +958,10 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
     std::vector<float> r(pl.inliers.size());
     for (std::size_t k = 0; k < r.size(); ++k)
       r[k] = pl.distance(points[pl.inliers[k]]);
-    std::vector<float> sorted_r = r;
+    std::vector<float> sorted_r; // the median from at most 4096 evenly spaced residuals
+    const std::size_t stride = (r.size() + 4095) / 4096;
+    for (std::size_t k = 0; k < r.size(); k += stride)
+      sorted_r.push_back(r[k]);
     std::nth_element(sorted_r.begin(), sorted_r.begin() + sorted_r.size() / 2, sorted_r.end());
     const float sigma = 1.4826f * sorted_r[sorted_r.size() / 2];
     const float thr = std::max(3.0f * sigma, 0.25f * p.inlier_distance);
