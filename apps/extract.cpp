@@ -124,7 +124,8 @@ extractOne(const ExtractOptions& o, const std::string& in, const std::string& ou
     doc["parameters"] = paramsJson(o.params);
     const auto& t = seg.getTiming();
     doc["timing_ms"] = {{"grid", t.grid},     {"ransac", t.ransac}, {"grow", t.grow},
-                        {"refine", t.refine}, {"merge", t.merge},   {"total", t.total}};
+                        {"refine", t.refine}, {"merge", t.merge},   {"planes", t.planes},
+                        {"total", t.total}};
     const auto& s = seg.getStats();
     doc["stats"] = {{"finite_points", s.points},
                     {"cells", s.cells},

@@ -169,6 +169,7 @@ struct PeerParams
 };
 PeerParams g_peer;
 bool g_verbose = false;
+std::vector<roomscan::GridPlaneTiming> g_stage_times; // roomscan, 1 thread: per run, printed with --verbose
 
 double
 msSince(Clock::time_point t0)
@@ -274,6 +275,8 @@ runRoomscan(const Sample& s, std::vector<int>& labels, int threads)
   std::vector<pcl::PointIndices> inliers;
   seg.segment(coefficients, inliers);
   const double ms = msSince(t0);
+  if (threads == 1)
+    g_stage_times.push_back(seg.getTiming());
   labels.assign(s.organized->size(), -1);
   for (std::size_t k = 0; k < inliers.size(); ++k)
     for (auto i : inliers[k].indices)
@@ -459,6 +462,23 @@ compare(const std::vector<Sample>& samples, const std::vector<Row>& rows)
                 *std::min_element(times.begin(), times.end()), med / reference, f1 / static_cast<double>(f1s.size()),
                 *std::min_element(f1s.begin(), f1s.end()), planes / static_cast<double>(samples.size()),
                 angles.empty() ? std::nan("") : angle / static_cast<double>(angles.size()));
+    if (g_verbose && !g_stage_times.empty()) {
+      std::printf("    stages, median ms:");
+      for (auto [name, field] : {std::pair{"grid", &roomscan::GridPlaneTiming::grid},
+                                 {"ransac", &roomscan::GridPlaneTiming::ransac},
+                                 {"grow", &roomscan::GridPlaneTiming::grow},
+                                 {"refine", &roomscan::GridPlaneTiming::refine},
+                                 {"merge", &roomscan::GridPlaneTiming::merge},
+                                 {"planes", &roomscan::GridPlaneTiming::planes},
+                                 {"total", &roomscan::GridPlaneTiming::total}}) {
+        std::vector<double> v;
+        for (const auto& t : g_stage_times)
+          v.push_back(t.*field);
+        std::printf(" %s %.2f", name, median(v));
+      }
+      std::printf("\n");
+      g_stage_times.clear();
+    }
     std::fflush(stdout);
   }
 }

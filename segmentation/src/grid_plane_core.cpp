@@ -901,6 +901,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
     }
   }
   tm.merge = msSince(t0);
+  t0 = Clock::now();
 
   // 7. Planes: merged groups with at least min_cells cells, PCA over their points, oriented to the sensor.
   std::vector<int> group(R, -1);
@@ -1031,6 +1032,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
                planes.end());
   for (int g = 0; g < static_cast<int>(planes.size()); ++g)
     planes[g].id = g;
+  tm.planes = msSince(t0);
   tm.total = msSince(t_start);
   if (timing)
     *timing = tm;

@@ -61,7 +61,7 @@ struct GridPlaneParams
 /** \brief Wall time per stage [ms]. */
 struct GridPlaneTiming
 {
-  double grid = 0, ransac = 0, grow = 0, refine = 0, merge = 0, total = 0;
+  double grid = 0, ransac = 0, grow = 0, refine = 0, merge = 0, planes = 0, total = 0;
 };
 
 /** \brief Statistics of one extraction. */

@@ -78,12 +78,12 @@ GridPlaneSegmentation<PointT>::segment(std::vector<pcl::ModelCoefficients>& coef
   extract(planes);
   coefficients.clear();
   inliers.clear();
-  for (const auto& pl : planes) {
+  for (auto& pl : planes) {
     coefficients.push_back(pl.toCoefficients());
     coefficients.back().header = input_ ? input_->header : pcl::PCLHeader{};
     pcl::PointIndices idx;
     idx.header = coefficients.back().header;
-    idx.indices = pl.inliers;
+    idx.indices = std::move(pl.inliers);
     inliers.push_back(std::move(idx));
   }
 }
