@@ -33,6 +33,7 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <new>
 #include <random>
 #include <string>
@@ -265,10 +266,14 @@ makeSample(const roomscan::Scene& scene, double noise, int pose, std::uint64_t s
 using Method = std::function<double(const Sample&, std::vector<int>&)>;
 
 double
-runRoomscan(const Sample& s, std::vector<int>& labels, int threads)
+runRoomscan(const Sample& s, std::vector<int>& labels, int threads, bool fresh = false)
 {
+  // One segmenter per thread count, reused from sweep to sweep as a robot would (its buffers stay allocated);
+  // `fresh` makes a new one per sweep.
+  static std::map<int, roomscan::GridPlaneSegmentation<pcl::PointXYZ>> kept;
+  roomscan::GridPlaneSegmentation<pcl::PointXYZ> new_one;
   const auto t0 = Clock::now();
-  roomscan::GridPlaneSegmentation<pcl::PointXYZ> seg;
+  roomscan::GridPlaneSegmentation<pcl::PointXYZ>& seg = fresh ? new_one : kept[threads];
   seg.setNumberOfThreads(threads);
   seg.setInputCloud(s.organized);
   std::vector<pcl::ModelCoefficients> coefficients;
@@ -489,8 +494,8 @@ scaleRows(const std::vector<roomscan::Scene>& scenes, const std::vector<std::siz
 {
   std::printf("\nscale (roomscan, default params, 1 cm noise; copies of different sweeps 25 m apart, one sensor "
               "origin):\n");
-  std::printf("  %-10s %12s %8s %10s %10s %12s %12s %12s %10s\n", "threads", "points", "sweeps", "median ms", "min ms",
-              "cloud MB", "heap+ MB", "RSS+ MB", "RSS+/cloud");
+  std::printf("  %-10s %12s %8s %10s %10s %10s %12s %12s %12s %10s\n", "threads", "points", "sweeps", "median ms",
+              "min ms", "first ms", "cloud MB", "heap+ MB", "RSS+ MB", "RSS+/cloud");
   std::vector<Cloud> sweeps;
   for (std::size_t k = 0; k < 6; ++k) {
     roomscan::VirtualTiltScanner::Params p;
@@ -520,36 +525,44 @@ scaleRows(const std::vector<roomscan::Scene>& scenes, const std::vector<std::siz
     const double cloud_mb = static_cast<double>(cloud->size() * sizeof(pcl::PointXYZ)) / 1048576.0;
     for (int threads : {1, 2}) {
       std::vector<double> times;
-      double heap_mb = 0, rss_mb = 0;
-      for (int r = 0; r < runs; ++r) {
+      double heap_mb = 0, rss_mb = 0, cold_ms = 0;
+      roomscan::GridPlaneSegmentation<pcl::PointXYZ> kept; // runs after the first reuse its buffers
+      for (int r = 0; r <= runs + 1; ++r) { // 0: a new segmenter; 1: warms `kept` up, untimed; then the runs
         const long rss0 = resetPeakRss();
         const std::size_t live0 = g_live.load();
         g_peak.store(live0);
         std::vector<int> labels;
         const auto t0 = Clock::now();
-        roomscan::GridPlaneSegmentation<pcl::PointXYZ> seg;
+        roomscan::GridPlaneSegmentation<pcl::PointXYZ> fresh;
+        roomscan::GridPlaneSegmentation<pcl::PointXYZ>& seg = r == 0 ? fresh : kept;
         seg.setNumberOfThreads(threads);
         seg.setInputCloud(cloud);
         std::vector<pcl::ModelCoefficients> coefficients;
         std::vector<pcl::PointIndices> inliers;
         seg.segment(coefficients, inliers);
-        times.push_back(msSince(t0));
+        if (r == 0)
+          cold_ms = msSince(t0);
+        else if (r > 1)
+          times.push_back(msSince(t0));
         if (g_verbose) {
           const auto& t = seg.getTiming();
           std::printf("    stages ms: grid %.1f ransac %.1f grow %.1f refine %.1f merge %.1f total %.1f; planes %zu\n",
                       t.grid, t.ransac, t.grow, t.refine, t.merge, t.total, coefficients.size());
         }
+        if (r > 0)
+          continue; // memory: measured on the fresh segmenter, which allocates everything it needs
         const long hwm = readStatusKb("VmHWM:");
-        heap_mb = std::max(heap_mb, static_cast<double>(g_peak.load() - live0) / 1048576.0);
+        heap_mb = static_cast<double>(g_peak.load() - live0) / 1048576.0;
         if (rss0 > 0 && hwm > 0)
-          rss_mb = std::max(rss_mb, static_cast<double>(hwm - rss0) / 1024.0);
+          rss_mb = static_cast<double>(hwm - rss0) / 1024.0;
       }
-      std::printf("  %-10d %12zu %8d %10.1f %10.1f %12.1f %12.1f %12.1f %10.2f\n", threads, cloud->size(), copies,
-                  median(times), *std::min_element(times.begin(), times.end()), cloud_mb, heap_mb, rss_mb,
-                  rss_mb / cloud_mb);
+      std::printf("  %-10d %12zu %8d %10.1f %10.1f %10.1f %12.1f %12.1f %12.1f %10.2f\n", threads, cloud->size(),
+                  copies, median(times), *std::min_element(times.begin(), times.end()), cold_ms, cloud_mb, heap_mb,
+                  rss_mb, rss_mb / cloud_mb);
       std::fflush(stdout);
     }
   }
+  std::printf("  median/min: the same segmenter object reused (as from sweep to sweep); first ms and memory: a new one\n");
   std::printf("  heap+ = peak of operator-new bytes live during segment() minus before (includes the output\n"
               "  PointIndices); RSS+ = VmHWM after segment() minus VmRSS before (malloc_trim + clear_refs reset);\n"
               "  cloud MB = points x sizeof(pcl::PointXYZ) (16 B).\n");
@@ -596,6 +609,8 @@ main(int argc, char** argv)
   std::vector<Row> rows = {
     {"roomscan GridPlaneSegmentation, 1 thread",
      [](const Sample& s, std::vector<int>& l) { return runRoomscan(s, l, 1); }, fast_runs},
+    {"roomscan GridPlaneSegmentation, 1 thread, new object per sweep",
+     [](const Sample& s, std::vector<int>& l) { return runRoomscan(s, l, 1, true); }, fast_runs},
     {"roomscan GridPlaneSegmentation, 2 threads",
      [](const Sample& s, std::vector<int>& l) { return runRoomscan(s, l, 2); }, fast_runs},
     {"pcl::SACSegmentation loop (RANSAC 0.05 m)", runSac, slow_runs},

@@ -52,6 +52,16 @@ packKey(std::int64_t x, std::int64_t y, std::int64_t z)
          (static_cast<std::uint64_t>(y + kKeyBias) << kKeyBits) | static_cast<std::uint64_t>(z + kKeyBias);
 }
 
+constexpr float kKeyLimit = static_cast<float>(kKeyBias - 1); // |cell coordinate| must stay below
+
+/** floor() for |v| < 2^24, without a library call. */
+inline std::int64_t
+floorToInt(float v)
+{
+  const auto i = static_cast<std::int64_t>(v); // truncates towards zero
+  return i - (v < static_cast<float>(i));
+}
+
 inline Eigen::Vector3i
 unpackKey(std::uint64_t k)
 {
@@ -306,6 +316,57 @@ estimateNoise(const std::vector<CellResult>& cells, const std::vector<Eigen::Vec
 
 constexpr int kVoteSamples = 8; // visibility merge: points cast per cell near a gap
 
+/** Cells binned by the direction of their ray (viewpoint to cell centroid) in 2-degree steps of azimuth and
+  * elevation, so that the visibility test of a gap visits only the cells whose rays can cross it. */
+class DirectionBins
+{
+public:
+  static constexpr int kAz = 180, kEl = 90;
+  static constexpr float kBin = static_cast<float>(M_PI) / kEl; // 2 deg
+
+  DirectionBins(const std::vector<Eigen::Vector3f>& ends, const Eigen::Vector3f& viewpoint)
+  {
+    std::vector<int> bin(ends.size());
+    start_.assign(kAz * kEl + 1, 0);
+    for (std::size_t c = 0; c < ends.size(); ++c) {
+      const Eigen::Vector3f d = ends[c] - viewpoint;
+      bin[c] = azBin(std::atan2(d.y(), d.x())) * kEl + elBin(std::atan2(d.z(), std::hypot(d.x(), d.y())));
+      ++start_[bin[c] + 1];
+    }
+    std::partial_sum(start_.begin(), start_.end(), start_.begin());
+    cells_.resize(ends.size());
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t c = 0; c < ends.size(); ++c)
+      cells_[fill[bin[c]]++] = static_cast<int>(c);
+  }
+
+  /** Appends the cells whose ray direction lies in the azimuth interval [az0, az1] (az1 - az0 < pi; any
+    * multiple of 2 pi) and the elevation interval [el0, el1], padded by two bins, in ascending order. */
+  void collect(float az0, float az1, float el0, float el1, std::vector<int>& out) const
+  {
+    out.clear();
+    const int a0 = static_cast<int>(std::floor(az0 / kBin)) - 2, a1 = static_cast<int>(std::floor(az1 / kBin)) + 2;
+    const int e0 = std::max(0, elBin(el0) - 2), e1 = std::min(kEl - 1, elBin(el1) + 2);
+    for (int a = a0; a <= a1; ++a) {
+      const int az = ((a % kAz) + kAz) % kAz;
+      out.insert(out.end(), cells_.begin() + start_[az * kEl + e0], cells_.begin() + start_[az * kEl + e1 + 1]);
+    }
+    std::sort(out.begin(), out.end());
+  }
+
+private:
+  static int azBin(float az) // az in [-pi, pi]
+  {
+    const int a = static_cast<int>(std::floor(az / kBin));
+    return ((a % kAz) + kAz) % kAz;
+  }
+  static int elBin(float el) // el in [-pi/2, pi/2]
+  {
+    return std::clamp(static_cast<int>(std::floor((el + 0.5f * static_cast<float>(M_PI)) / kBin)), 0, kEl - 1);
+  }
+  std::vector<int> start_, cells_;
+};
+
 // --- 2D helpers ------------------------------------------------------------------------------------------
 float
 cross2(const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b)
@@ -529,7 +590,7 @@ outlineTypeFromString(const std::string& s)
 void
 extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& viewpoint,
                   const GridPlaneParams& params, std::vector<Plane>& planes, GridPlaneTiming* timing,
-                  GridPlaneStats* stats)
+                  GridPlaneStats* stats, GridPlaneWorkspace* workspace)
 {
   const auto t_start = Clock::now();
   GridPlaneParams p = params; // the distance thresholds may be widened to the measured noise (step 2)
@@ -545,23 +606,29 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
   // 1. Grid: cell of every point, points grouped by cell (counting sort).
   auto t0 = Clock::now();
   const float inv = 1.0f / p.cell_size;
-  CellMap map(static_cast<std::size_t>(N / 4 + 16));
-  std::vector<int> cell_of(N);
+  CellMap map(static_cast<std::size_t>(N / 32 + 16)); // grows as needed; small enough to stay in cache
+  GridPlaneWorkspace local_ws;
+  GridPlaneWorkspace& ws = workspace ? *workspace : local_ws;
+  std::vector<int>& cell_of = ws.cell_of;
+  cell_of.resize(N);
   std::vector<std::uint64_t> cell_key;
+  std::uint64_t last_key = ~std::uint64_t(0);
+  int last_cell = -1;
   for (int i = 0; i < N; ++i) {
-    const Eigen::Vector3f& q = points[i];
-    const std::int64_t x = static_cast<std::int64_t>(std::floor(q.x() * inv));
-    const std::int64_t y = static_cast<std::int64_t>(std::floor(q.y() * inv));
-    const std::int64_t z = static_cast<std::int64_t>(std::floor(q.z() * inv));
-    if (std::abs(x) >= kKeyBias || std::abs(y) >= kKeyBias || std::abs(z) >= kKeyBias) {
+    const Eigen::Vector3f g = points[i] * inv;
+    if (!(std::abs(g.x()) < kKeyLimit && std::abs(g.y()) < kKeyLimit && std::abs(g.z()) < kKeyLimit)) {
       cell_of[i] = -1; // farther than 2^20 cells from the reference point: ignored
       continue;
     }
+    const std::int64_t x = floorToInt(g.x()), y = floorToInt(g.y()), z = floorToInt(g.z());
     const std::uint64_t key = packKey(x, y, z);
-    const int c = map.findOrInsert(key, static_cast<int>(cell_key.size()));
-    if (c == static_cast<int>(cell_key.size()))
-      cell_key.push_back(key);
-    cell_of[i] = c;
+    if (key != last_key) { // consecutive points of a scan line mostly share a cell
+      last_cell = map.findOrInsert(key, static_cast<int>(cell_key.size()));
+      if (last_cell == static_cast<int>(cell_key.size()))
+        cell_key.push_back(key);
+      last_key = key;
+    }
+    cell_of[i] = last_cell;
   }
   const int C = static_cast<int>(cell_key.size());
   st.cells = C;
@@ -570,14 +637,16 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
     if (cell_of[i] >= 0)
       ++start[cell_of[i] + 1];
   std::partial_sum(start.begin(), start.end(), start.begin());
-  std::vector<int> order(start[C]);
+  std::vector<int>& order = ws.order;
+  order.resize(start[C]);
   {
     std::vector<int> fill(start.begin(), start.end() - 1);
     for (int i = 0; i < N; ++i)
       if (cell_of[i] >= 0)
         order[fill[cell_of[i]]++] = i;
   }
-  std::vector<Eigen::Vector3f> sorted(order.size()); // points in cell order, for locality
+  std::vector<Eigen::Vector3f>& sorted = ws.sorted; // points in cell order, for locality
+  sorted.resize(order.size());
   for (std::size_t k = 0; k < order.size(); ++k)
     sorted[k] = points[order[k]];
   tm.grid = msSince(t0);
@@ -703,7 +772,8 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
   // 5. Refinement: each point of a region cell or of a cell bordering a region goes to the nearest plane
   //    among the regions of its cell and its neighbours, when within inlier_distance. Without refinement a
   //    point belongs to its cell's region when it is an inlier of the cell's plane.
-  std::vector<int> label(N, -1);
+  std::vector<int>& label = ws.cell_of; // cell_of is no longer needed: its memory holds the labels
+  label.assign(N, -1);
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
   for (int c = 0; c < C; ++c) {
     int cand[27];
@@ -795,6 +865,8 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
         s += sorted[k2].cast<double>();
       ray_end[c] = (s / std::max(1, start[c + 1] - start[c])).cast<float>();
     }
+    const DirectionBins bins(ray_end, viewpoint);
+    std::vector<int> candidates;
     std::vector<Eigen::AlignedBox3f> rbox(R);
     for (int r = 0; r < R; ++r)
       for (const auto& x : rsamples[r])
@@ -851,7 +923,46 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
           return to2(viewpoint + s * dir);
         };
         const float half = 0.5f * p.cell_size; // the hulls come from cell centroids: grow them by half a cell
-        for (int c = 0; c < C; ++c) {
+        // The cells to test: those whose centroid ray crosses the plane within hab grown by a cell (inside its
+        // bounding rectangle R). Their directions lie in the cone over R, bounded in azimuth and elevation by
+        // samples of R's boundary; when the cone holds a pole (or is wider than pi) every cell is tested.
+        candidates.clear();
+        {
+          const Eigen::Vector2f lo = hab.lo - Eigen::Vector2f::Constant(p.cell_size),
+                                hi = hab.hi + Eigen::Vector2f::Constant(p.cell_size);
+          bool all = hab.edges.size() < 3;
+          for (float sign : {-1.0f, 1.0f}) { // does the ray straight up or down cross R?
+            float t = 0;
+            const auto x = cross(viewpoint + Eigen::Vector3f(0, 0, sign), t);
+            all = all || (x && x->x() >= lo.x() && x->y() >= lo.y() && x->x() <= hi.x() && x->y() <= hi.y());
+          }
+          const Eigen::Vector3f mid = P.centroid + 0.5f * (lo.x() + hi.x()) * u + 0.5f * (lo.y() + hi.y()) * v;
+          const float az_ref = std::atan2(mid.y() - viewpoint.y(), mid.x() - viewpoint.x());
+          float az0 = 0, az1 = 0, el0 = 10, el1 = -10;
+          constexpr int kSteps = 16;
+          for (int e = 0; e < 4 && !all; ++e)
+            for (int k = 0; k < kSteps; ++k) {
+              const float f = static_cast<float>(k) / kSteps;
+              const Eigen::Vector2f q = e == 0   ? Eigen::Vector2f(lo.x() + f * (hi.x() - lo.x()), lo.y())
+                                        : e == 1 ? Eigen::Vector2f(hi.x(), lo.y() + f * (hi.y() - lo.y()))
+                                        : e == 2 ? Eigen::Vector2f(hi.x() - f * (hi.x() - lo.x()), hi.y())
+                                                 : Eigen::Vector2f(lo.x(), hi.y() - f * (hi.y() - lo.y()));
+              const Eigen::Vector3f d = P.centroid + q.x() * u + q.y() * v - viewpoint;
+              const float daz = std::remainder(std::atan2(d.y(), d.x()) - az_ref, 2.0f * static_cast<float>(M_PI));
+              const float el = std::atan2(d.z(), std::hypot(d.x(), d.y()));
+              az0 = std::min(az0, daz);
+              az1 = std::max(az1, daz);
+              el0 = std::min(el0, el);
+              el1 = std::max(el1, el);
+            }
+          if (all || az1 - az0 > 0.9f * static_cast<float>(M_PI)) {
+            candidates.resize(C);
+            std::iota(candidates.begin(), candidates.end(), 0);
+          } else {
+            bins.collect(az_ref + az0, az_ref + az1, el0, el1, candidates);
+          }
+        }
+        for (int c : candidates) {
           float s = 0;
           const auto xc = cross(ray_end[c], s);
           if (!xc || !insideConvex(hab, *xc, -p.cell_size) || insideConvex(ha, *xc, p.cell_size) ||

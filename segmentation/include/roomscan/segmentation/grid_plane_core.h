@@ -79,15 +79,25 @@ struct GridPlaneStats
   float merge_angle_deg = 0;         ///< merge angle used [deg]
 };
 
+/** \brief Buffers of extractGridPlanes that can be kept between calls. Fresh memory costs a page fault per 4 KiB
+  * on first touch (on a VM that is most of the time of one sweep); a workspace reused for the next sweep keeps
+  * its capacity. Not to be shared by concurrent calls. */
+struct GridPlaneWorkspace
+{
+  std::vector<int> cell_of, order; ///< cell of every point, then its label; points in cell order
+  std::vector<Eigen::Vector3f> sorted;
+};
+
 /** \brief Extracts planes from points given relative to a reference point (centre large coordinates first).
   * \param[in] points finite points, relative coordinates [m]
   * \param[in] viewpoint the sensor origin in the same relative coordinates (normals are oriented towards it)
   * \param[in] params validated parameters
   * \param[out] planes planes in the relative frame; inliers index into points; sorted by inlier count, descending
+  * \param[in,out] workspace buffers reused between calls (null: allocated for this call)
   */
 void extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& viewpoint,
                        const GridPlaneParams& params, std::vector<Plane>& planes, GridPlaneTiming* timing = nullptr,
-                       GridPlaneStats* stats = nullptr);
+                       GridPlaneStats* stats = nullptr, GridPlaneWorkspace* workspace = nullptr);
 
 /** \brief Names for the enums as used on the command line and in JSON. */
 std::string toString(RansacScore s);

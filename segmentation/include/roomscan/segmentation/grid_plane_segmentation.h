@@ -115,6 +115,10 @@ private:
   Params params_;
   GridPlaneTiming timing_;
   GridPlaneStats stats_;
+  // Buffers kept from one call to the next (a robot segments sweep after sweep): no fresh memory per sweep.
+  GridPlaneWorkspace workspace_;
+  std::vector<Eigen::Vector3f> points_;
+  std::vector<pcl::index_t> source_;
 };
 
 } // namespace roomscan

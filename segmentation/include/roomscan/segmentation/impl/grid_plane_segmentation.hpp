@@ -38,8 +38,10 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
     return;
   }
   mean /= static_cast<double>(n);
-  std::vector<Eigen::Vector3f> points;
-  std::vector<pcl::index_t> source;
+  std::vector<Eigen::Vector3f>& points = points_;
+  std::vector<pcl::index_t>& source = source_;
+  points.clear();
+  source.clear();
   points.reserve(n);
   source.reserve(n);
   for (const auto i : *indices_) {
@@ -51,7 +53,7 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   }
   const Eigen::Vector3f viewpoint =
     (input_->sensor_origin_.template head<3>().template cast<double>() - mean).template cast<float>();
-  extractGridPlanes(points, viewpoint, params_, planes, &timing_, &stats_);
+  extractGridPlanes(points, viewpoint, params_, planes, &timing_, &stats_, &workspace_);
   // Back to the cloud's frame and indices.
   const Eigen::Vector3f m = mean.cast<float>();
   for (auto& pl : planes) {
