@@ -50,6 +50,7 @@ paramsJson(const GridPlaneParams& p)
           {"score", toString(p.score)},
           {"ransac_confidence", p.ransac_confidence},
           {"adaptive_noise_factor", p.adaptive_noise_factor},
+          {"recess_depth", p.recess_depth},
           {"refine", p.refine},
           {"visibility_merge", p.visibility_merge},
           {"outline", toString(p.outline)},
@@ -123,9 +124,8 @@ extractOne(const ExtractOptions& o, const std::string& in, const std::string& ou
     doc["points"] = cloud->size();
     doc["parameters"] = paramsJson(o.params);
     const auto& t = seg.getTiming();
-    doc["timing_ms"] = {{"grid", t.grid},     {"ransac", t.ransac}, {"grow", t.grow},
-                        {"refine", t.refine}, {"merge", t.merge},   {"planes", t.planes},
-                        {"total", t.total}};
+    doc["timing_ms"] = {{"grid", t.grid},   {"ransac", t.ransac}, {"grow", t.grow},  {"refine", t.refine},
+                        {"merge", t.merge}, {"planes", t.planes}, {"total", t.total}};
     const auto& s = seg.getStats();
     doc["stats"] = {{"finite_points", s.points},
                     {"cells", s.cells},
@@ -216,8 +216,14 @@ addExtract(CLI::App& sub)
     ->capture_default_str();
   sub.add_option("--min-cells", p.min_cells, "Regions with fewer cells are removed")->capture_default_str();
   sub.add_option("--score", o->score, "RANSAC score: msac or distance_sum (the paper's)")->capture_default_str();
-  sub.add_option("--adaptive-noise", p.adaptive_noise_factor,
-                 "Widen the distance thresholds to this many times the measured noise sigma (0 = off)");
+  sub
+    .add_option("--adaptive-noise", p.adaptive_noise_factor,
+                "Widen the distance thresholds to this many times the measured noise sigma (0 = off)")
+    ->capture_default_str();
+  sub
+    .add_option("--recess-depth", p.recess_depth,
+                "Visibility merge: a gap seen into less deep than this is a recess of the surface [m]")
+    ->capture_default_str();
   sub.add_option("--confidence", p.ransac_confidence, "Adaptive RANSAC stop confidence (0 = run all iterations)")
     ->capture_default_str();
   sub.add_option("--seed", p.seed, "Random seed")->capture_default_str();

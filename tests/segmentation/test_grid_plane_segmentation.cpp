@@ -349,6 +349,8 @@ TEST(GridPlaneSegmentation, InvalidParametersNameTheField)
   expectInvalid([](auto& p) { p.merge_angle_deg = 0; }, "merge_angle_deg");
   expectInvalid([](auto& p) { p.merge_distance = 0; }, "merge_distance");
   expectInvalid([](auto& p) { p.min_cells = 0; }, "min_cells");
+  expectInvalid([](auto& p) { p.adaptive_noise_factor = -1; }, "adaptive_noise_factor");
+  expectInvalid([](auto& p) { p.recess_depth = -0.1f; }, "recess_depth");
   GridPlaneSegmentation<pcl::PointXYZ> seg;
   EXPECT_THROW(seg.setCellSize(-0.2f), std::invalid_argument);
   EXPECT_FLOAT_EQ(seg.getCellSize(), 0.2f); // unchanged after the refused value
@@ -407,4 +409,133 @@ TEST(GridPlaneSegmentation, OutlinesAreOnThePlaneAndBoundTheInliers)
       }
     }
   }
+}
+
+TEST(GridPlaneSegmentation, MeasuresTheRangeNoiseAndWidensTheThresholdsOnlyWhenNeeded)
+{
+  // A rotated room: planes that lie exactly on cell boundaries (the axis-aligned case) have their noise cut in
+  // half by the grid, and their cells underestimate it.
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(kRoom), "known");
+  std::mt19937 rng(17);
+  const Eigen::Isometry3f pose = randomPose(rng, 3.0f);
+  auto run = [](const Sweep& s, float factor, roomscan::GridPlaneStats& st) {
+    GridPlaneSegmentation<roomscan::PointScan> seg;
+    seg.setAdaptiveNoiseFactor(factor);
+    seg.setInputCloud(std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud));
+    std::vector<Plane> planes;
+    seg.extract(planes);
+    st = seg.getStats();
+    std::vector<int> labels(s.sweep.cloud.size(), -1);
+    for (const auto& pl : planes)
+      for (auto i : pl.inliers)
+        labels[i] = pl.id;
+    return roomscan::SegComp().compare(labels, s.labels).f1;
+  };
+  for (double noise : {0.01, 0.02, 0.03}) {
+    SCOPED_TRACE("noise " + std::to_string(noise));
+    const Sweep s = simulate(scene, noise, pose, 3);
+    roomscan::GridPlaneStats st, off;
+    const double f1 = run(s, 3.0f, st), f1_off = run(s, 0.0f, off);
+    EXPECT_NEAR(st.noise_sigma, noise, 0.15 * noise); // the simulator's range noise, measured on the cells
+    EXPECT_FLOAT_EQ(off.inlier_distance, 0.05f);      // switched off: the thresholds stay as given
+    const float widened = 3.0f * st.noise_sigma;
+    if (widened <= 0.05f) {
+      EXPECT_FLOAT_EQ(st.inlier_distance, 0.05f); // the paper's values stand while they cover 3 sigma
+      EXPECT_FLOAT_EQ(st.merge_angle_deg, 15.0f);
+      EXPECT_EQ(f1, f1_off);
+    } else {
+      EXPECT_NEAR(st.inlier_distance, widened, 1e-6f);
+      EXPECT_NEAR(st.merge_distance, widened, 1e-6f);
+      EXPECT_GT(st.merge_angle_deg, 15.0f);
+      EXPECT_LE(st.merge_angle_deg, 30.0f);
+    }
+    std::printf("noise %.2f m: sigma measured %.4f m, F1 %.3f (thresholds fixed: %.3f)\n", noise, st.noise_sigma, f1,
+                f1_off);
+  }
+  // In the built-in office at 3 cm noise (far walls, many small faces) the widened thresholds pay off clearly.
+  const Sweep office = simulate(roomscan::Scene::load("office"), 0.03, Eigen::Isometry3f::Identity(), 8);
+  roomscan::GridPlaneStats st, off;
+  const double f1 = run(office, 3.0f, st), f1_off = run(office, 0.0f, off);
+  std::printf("office, noise 0.03 m: sigma measured %.4f m, F1 %.3f (thresholds fixed: %.3f)\n", st.noise_sigma, f1,
+              f1_off);
+  EXPECT_NEAR(st.noise_sigma, 0.03, 0.15 * 0.03);
+  EXPECT_GT(f1, f1_off + 0.1);
+}
+
+TEST(GridPlaneSegmentation, AWallBrokenByARecessedDoorIsOnePlane)
+{
+  // A floor-to-ceiling door, 15 cm deep in its recess, cuts the wall in two; the sensor sees into the recess
+  // (not through the wall), so the two wall pieces are one plane, and the door leaf is its own.
+  const char* kDoorRoom = R"({
+    "name": "door",
+    "scanner": {"position": [0.0, 0.0, 1.4], "yaw_deg": 90},
+    "primitives": [
+      {"type": "room", "id": "room", "center": [0, 0, 1.4], "size": [7, 5, 2.8],
+       "holes": [{"face": "+y", "rect": [3.0, 0.0, 4.0, 2.8]}]},
+      {"type": "rectangle", "id": "jamb_l", "class": "other", "corner": [-0.5, 2.5, 0.0], "edge_u": [0, 0.15, 0],
+       "edge_v": [0, 0, 2.8]},
+      {"type": "rectangle", "id": "jamb_r", "class": "other", "corner": [0.5, 2.5, 0.0], "edge_u": [0, 0.15, 0],
+       "edge_v": [0, 0, 2.8]},
+      {"type": "rectangle", "id": "door", "class": "door", "corner": [-0.5, 2.65, 0.0], "edge_u": [1, 0, 0],
+       "edge_v": [0, 0, 2.8]}
+    ]})";
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(kDoorRoom), "door");
+  const Sweep s = simulate(scene, 0.01, Eigen::Isometry3f::Identity());
+  const auto planes = extract(std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud));
+  int wall_planes = 0, door_planes = 0;
+  for (const auto& pl : planes) {
+    std::map<std::string, int> votes;
+    for (auto i : pl.inliers) {
+      const auto g =
+        std::find_if(s.planes.begin(), s.planes.end(), [&](const auto& q) { return q.id == s.sweep.faces[i]; });
+      ++votes[g == s.planes.end() ? "" : g->name];
+    }
+    wall_planes += votes["room/wall+y"] > static_cast<int>(pl.inliers.size()) / 2;
+    door_planes += votes["door"] > static_cast<int>(pl.inliers.size()) / 2;
+  }
+  EXPECT_EQ(wall_planes, 1);
+  EXPECT_EQ(door_planes, 1);
+  // With recesses counted as seeing through, the wall falls apart at the door.
+  roomscan::GridPlaneParams strict;
+  strict.recess_depth = 0.0f;
+  int strict_wall_planes = 0;
+  for (const auto& pl : extract(std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud), strict)) {
+    int on_wall = 0;
+    for (auto i : pl.inliers) {
+      const auto g =
+        std::find_if(s.planes.begin(), s.planes.end(), [&](const auto& q) { return q.id == s.sweep.faces[i]; });
+      on_wall += g != s.planes.end() && g->name == "room/wall+y";
+    }
+    strict_wall_planes += on_wall > static_cast<int>(pl.inliers.size()) / 2;
+  }
+  EXPECT_EQ(strict_wall_planes, 2);
+}
+
+TEST(GridPlaneSegmentation, AReusedSegmenterGivesWhatANewOneGives)
+{
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(kRoom), "known");
+  std::mt19937 rng(9);
+  const Sweep a = simulate(scene, 0.01, randomPose(rng, 3.0f), 21);
+  const Sweep b = simulate(scene, 0.01, randomPose(rng, 3.0f), 22);
+  auto ca = std::make_shared<pcl::PointCloud<roomscan::PointScan>>(a.sweep.cloud);
+  auto cb = std::make_shared<pcl::PointCloud<roomscan::PointScan>>(b.sweep.cloud);
+  GridPlaneSegmentation<roomscan::PointScan> kept;
+  std::vector<Plane> first, other, again;
+  kept.setInputCloud(ca);
+  kept.extract(first);
+  kept.setInputCloud(cb);
+  kept.extract(other);
+  kept.setInputCloud(ca);
+  kept.extract(again);
+  const auto fresh_a = extract(ca), fresh_b = extract(cb);
+  ASSERT_EQ(first.size(), fresh_a.size());
+  ASSERT_EQ(again.size(), fresh_a.size());
+  ASSERT_EQ(other.size(), fresh_b.size());
+  for (std::size_t k = 0; k < fresh_a.size(); ++k) {
+    EXPECT_EQ(again[k].inliers, fresh_a[k].inliers);
+    EXPECT_EQ(again[k].normal, fresh_a[k].normal);
+    EXPECT_EQ(first[k].inliers, fresh_a[k].inliers);
+  }
+  for (std::size_t k = 0; k < fresh_b.size(); ++k)
+    EXPECT_EQ(other[k].inliers, fresh_b[k].inliers);
 }
