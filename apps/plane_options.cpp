@@ -23,6 +23,9 @@ paramsJson(const GridPlaneParams& p)
           {"score", toString(p.score)},
           {"ransac_confidence", p.ransac_confidence},
           {"adaptive_noise_factor", p.adaptive_noise_factor},
+          {"recess_depth", p.recess_depth},
+          {"max_merge_gap", p.max_merge_gap},
+          {"see_through_ratio", p.see_through_ratio},
           {"refine", p.refine},
           {"visibility_merge", p.visibility_merge},
           {"outline", toString(p.outline)},
@@ -64,8 +67,14 @@ addPlaneOptions(CLI::App& app, PlaneOptions& o)
     ->capture_default_str();
   app.add_option("--min-cells", p.min_cells, "Regions with fewer cells are removed")->capture_default_str();
   app.add_option("--score", o.score, "RANSAC score: msac or distance_sum (the paper's)")->capture_default_str();
-  app.add_option("--adaptive-noise", p.adaptive_noise_factor,
-                 "Widen the distance thresholds to this many times the measured noise sigma (0 = off)");
+  app
+    .add_option("--adaptive-noise", p.adaptive_noise_factor,
+                "Widen the distance thresholds to this many times the measured range noise sigma (0 = off)")
+    ->capture_default_str();
+  app
+    .add_option("--recess-depth", p.recess_depth,
+                "Visibility merge: a gap seen into less deep than this is a recess of the surface [m]")
+    ->capture_default_str();
   app.add_option("--confidence", p.ransac_confidence, "Adaptive RANSAC stop confidence (0 = run all iterations)")
     ->capture_default_str();
   app.add_option("--seed", p.seed, "Random seed")->capture_default_str();
@@ -83,8 +92,8 @@ planesDocument(const std::string& input, std::size_t points, const GridPlanePara
   doc["input"] = input;
   doc["points"] = points;
   doc["parameters"] = paramsJson(params);
-  doc["timing_ms"] = {{"grid", t.grid},     {"ransac", t.ransac}, {"grow", t.grow},
-                      {"refine", t.refine}, {"merge", t.merge},   {"total", t.total}};
+  doc["timing_ms"] = {{"grid", t.grid},   {"ransac", t.ransac}, {"grow", t.grow},  {"refine", t.refine},
+                      {"merge", t.merge}, {"planes", t.planes}, {"total", t.total}};
   doc["stats"] = {{"finite_points", s.points},
                   {"cells", s.cells},
                   {"planar_cells", s.planar_cells},
