@@ -588,9 +588,9 @@ outlineTypeFromString(const std::string& s)
 }
 
 void
-extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& viewpoint,
-                  const GridPlaneParams& params, std::vector<Plane>& planes, GridPlaneTiming* timing,
-                  GridPlaneStats* stats, GridPlaneWorkspace* workspace)
+extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& viewpoint, const GridPlaneParams& params,
+                  std::vector<Plane>& planes, GridPlaneTiming* timing, GridPlaneStats* stats,
+                  GridPlaneWorkspace* workspace)
 {
   const auto t_start = Clock::now();
   GridPlaneParams p = params; // the distance thresholds may be widened to the measured noise (step 2)
@@ -637,18 +637,26 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
     if (cell_of[i] >= 0)
       ++start[cell_of[i] + 1];
   std::partial_sum(start.begin(), start.end(), start.begin());
+  // order: original index of every position in cell order (points outside the key range at the end); the
+  // points are then permuted in place into that order, for locality, without a second copy of the cloud.
   std::vector<int>& order = ws.order;
-  order.resize(start[C]);
+  order.resize(N);
   {
     std::vector<int> fill(start.begin(), start.end() - 1);
+    int tail = start[C];
     for (int i = 0; i < N; ++i)
-      if (cell_of[i] >= 0)
-        order[fill[cell_of[i]]++] = i;
+      order[cell_of[i] >= 0 ? fill[cell_of[i]]++ : tail++] = i;
   }
-  std::vector<Eigen::Vector3f>& sorted = ws.sorted; // points in cell order, for locality
-  sorted.resize(order.size());
-  for (std::size_t k = 0; k < order.size(); ++k)
-    sorted[k] = points[order[k]];
+  std::vector<int>& pos = cell_of; // cell_of is used up: its memory holds the position of every point
+  for (int k = 0; k < N; ++k)
+    pos[order[k]] = k;
+  for (int i = 0; i < N; ++i)
+    while (pos[i] != i) {
+      const int j = pos[i];
+      std::swap(points[i], points[j]);
+      std::swap(pos[i], pos[j]);
+    }
+  const std::vector<Eigen::Vector3f>& sorted = points; // points in cell order from here on
   tm.grid = msSince(t0);
 
   // 2. RANSAC + PCA per cell, in parallel; each cell draws from its own stream (seed, key).
@@ -772,7 +780,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
   // 5. Refinement: each point of a region cell or of a cell bordering a region goes to the nearest plane
   //    among the regions of its cell and its neighbours, when within inlier_distance. Without refinement a
   //    point belongs to its cell's region when it is an inlier of the cell's plane.
-  std::vector<int>& label = ws.cell_of; // cell_of is no longer needed: its memory holds the labels
+  std::vector<int>& label = ws.cell_of; // label of every point by its original index (in the memory of pos)
   label.assign(N, -1);
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
   for (int c = 0; c < C; ++c) {
@@ -1015,6 +1023,10 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
   t0 = Clock::now();
 
   // 7. Planes: merged groups with at least min_cells cells, PCA over their points, oriented to the sensor.
+  //    The per-cell and per-region intermediates are released first: the inlier lists take their place.
+  std::vector<CellResult>().swap(cells);
+  std::vector<std::vector<Eigen::Vector3f>>().swap(rsamples);
+  std::vector<std::vector<int>>().swap(region_cells);
   std::vector<int> group(R, -1);
   std::vector<Moments> gm;
   std::vector<std::vector<int>> gcells;
@@ -1058,37 +1070,50 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
     for (int c : gcells[g])
       pl.support_cells.push_back(unpackKey(cell_key[c]));
   }
+  {
+    std::vector<std::size_t> count(kept, 0);
+    for (int i = 0; i < N; ++i)
+      if (label[i] >= 0 && group[label[i]] >= 0)
+        ++count[group[label[i]]];
+    for (int g = 0; g < kept; ++g)
+      planes[g].inliers.reserve(count[g]);
+  }
   for (int i = 0; i < N; ++i)
     if (label[i] >= 0 && group[label[i]] >= 0)
       planes[group[label[i]]].inliers.push_back(i);
-      // Trimmed refit: drop the points farther than max(3 sigma, inlier_distance / 4) from the plane (sigma from
-      // the median absolute residual) and fit again, so that the rims of thin slabs (the edges of a desk top lie
-      // within inlier_distance of it) and stray border points do not tilt or shift the plane.
+  // The labels are used up: their memory holds the position of every point again (points[at[i]] is point i).
+  std::vector<int>& at = ws.cell_of;
+  for (int k = 0; k < N; ++k)
+    at[order[k]] = k;
+    // Trimmed refit: drop the points farther than max(3 sigma, inlier_distance / 4) from the plane (sigma from
+    // the median absolute residual) and fit again, so that the rims of thin slabs (the edges of a desk top lie
+    // within inlier_distance of it) and stray border points do not tilt or shift the plane.
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int g = 0; g < kept; ++g) {
     Plane& pl = planes[g];
-    std::vector<float> r(pl.inliers.size());
-    for (std::size_t k = 0; k < r.size(); ++k)
-      r[k] = pl.distance(points[pl.inliers[k]]);
-    std::vector<float> sorted_r; // the median from at most 4096 evenly spaced residuals
-    const std::size_t stride = (r.size() + 4095) / 4096;
-    for (std::size_t k = 0; k < r.size(); k += stride)
-      sorted_r.push_back(r[k]);
-    std::nth_element(sorted_r.begin(), sorted_r.begin() + sorted_r.size() / 2, sorted_r.end());
-    const float sigma = 1.4826f * sorted_r[sorted_r.size() / 2];
+    if (pl.inliers.empty())
+      continue;
+    auto residual = [&](std::size_t k) { return pl.distance(points[at[pl.inliers[k]]]); };
+    std::vector<float> sample; // the median from at most 4096 evenly spaced residuals
+    const std::size_t stride = (pl.inliers.size() + 4095) / 4096;
+    for (std::size_t k = 0; k < pl.inliers.size(); k += stride)
+      sample.push_back(residual(k));
+    std::nth_element(sample.begin(), sample.begin() + sample.size() / 2, sample.end());
+    const float sigma = 1.4826f * sample[sample.size() / 2];
     const float thr = std::max(3.0f * sigma, 0.25f * p.inlier_distance);
     if (thr >= p.inlier_distance)
       continue;
     Moments m;
-    std::size_t n_kept = 0;
-    for (std::size_t k = 0; k < r.size(); ++k)
-      if (r[k] <= thr) {
-        m.add(points[pl.inliers[k]]);
-        pl.inliers[n_kept++] = pl.inliers[k];
-      }
+    for (std::size_t k = 0; k < pl.inliers.size(); ++k)
+      if (residual(k) <= thr)
+        m.add(points[at[pl.inliers[k]]]);
     const PlaneFit f = fitPca(m);
     if (!f.ok)
       continue;
+    std::size_t n_kept = 0; // the residuals to the old plane decide, as for the moments
+    for (std::size_t k = 0; k < pl.inliers.size(); ++k)
+      if (residual(k) <= thr)
+        pl.inliers[n_kept++] = pl.inliers[k];
     pl.inliers.resize(n_kept);
     pl.normal = f.normal;
     pl.d = f.d;
@@ -1105,7 +1130,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vecto
     std::vector<Eigen::Vector2f> uv;
     uv.reserve(pl.inliers.size());
     for (int i : pl.inliers) {
-      const Eigen::Vector3f& x = points[i];
+      const Eigen::Vector3f& x = points[at[i]];
       const float e = pl.signedDistance(x);
       sq += e * e;
       const Eigen::Vector2f q = pl.toPlane(x);

@@ -84,18 +84,18 @@ struct GridPlaneStats
   * its capacity. Not to be shared by concurrent calls. */
 struct GridPlaneWorkspace
 {
-  std::vector<int> cell_of, order; ///< cell of every point, then its label; points in cell order
-  std::vector<Eigen::Vector3f> sorted;
+  std::vector<int> cell_of, order; ///< cell, position, label of every point; original index in cell order
 };
 
 /** \brief Extracts planes from points given relative to a reference point (centre large coordinates first).
-  * \param[in] points finite points, relative coordinates [m]
+  * \param[in,out] points finite points, relative coordinates [m]; returned in a different order (grouped by cell,
+  *   so that no second copy is needed), Plane::inliers index the order given
   * \param[in] viewpoint the sensor origin in the same relative coordinates (normals are oriented towards it)
   * \param[in] params validated parameters
   * \param[out] planes planes in the relative frame; inliers index into points; sorted by inlier count, descending
   * \param[in,out] workspace buffers reused between calls (null: allocated for this call)
   */
-void extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& viewpoint,
+void extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& viewpoint,
                        const GridPlaneParams& params, std::vector<Plane>& planes, GridPlaneTiming* timing = nullptr,
                        GridPlaneStats* stats = nullptr, GridPlaneWorkspace* workspace = nullptr);
 

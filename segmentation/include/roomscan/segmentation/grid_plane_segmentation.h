@@ -102,6 +102,7 @@ protected:
   using pcl::PCLBase<PointT>::indices_;
   using pcl::PCLBase<PointT>::initCompute;
   using pcl::PCLBase<PointT>::deinitCompute;
+  using pcl::PCLBase<PointT>::fake_indices_;
 
 private:
   template<typename T>

@@ -38,17 +38,22 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
     return;
   }
   mean /= static_cast<double>(n);
+  // Point k of the core is cloud point source[k]; when every point of the whole cloud is finite that is k
+  // itself and no table is needed.
+  const bool identity = fake_indices_ && n == input_->size();
   std::vector<Eigen::Vector3f>& points = points_;
   std::vector<pcl::index_t>& source = source_;
   points.clear();
   source.clear();
   points.reserve(n);
-  source.reserve(n);
+  if (!identity)
+    source.reserve(n);
   for (const auto i : *indices_) {
     const PointT& p = (*input_)[i];
     if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
       points.emplace_back((Eigen::Vector3d(p.x, p.y, p.z) - mean).template cast<float>());
-      source.push_back(i);
+      if (!identity)
+        source.push_back(i);
     }
   }
   const Eigen::Vector3f viewpoint =
@@ -63,8 +68,9 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
     pl.box_max += m;
     for (auto& v : pl.outline)
       v += m;
-    for (auto& i : pl.inliers)
-      i = source[i];
+    if (!identity)
+      for (auto& i : pl.inliers)
+        i = source[i];
   }
   if (planes.empty())
     PCL_WARN("[roomscan::GridPlaneSegmentation::extract] No plane found in %zu points.\n", n);
