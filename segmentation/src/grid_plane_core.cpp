@@ -920,6 +920,7 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
         double see = 0, hidden = 0, on_plane = 0;
         // Where the ray from the viewpoint to `end` crosses the plane; s = 1 when it ends on the plane.
         const float view_d = P.d - P.normal.dot(viewpoint);
+        const float view_side = view_d < 0 ? 1.0f : -1.0f; // makes `behind` positive on the far side
         auto cross = [&](const Eigen::Vector3f& end, float& s) -> std::optional<Eigen::Vector2f> {
           const Eigen::Vector3f dir = end - viewpoint;
           const float denom = P.normal.dot(dir);
@@ -984,8 +985,14 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
             const auto x = cross(sorted[k2], s);
             if (!x || !insideConvex(hab, *x, 0.0f) || insideConvex(ha, *x, -half) || insideConvex(hb, *x, -half))
               continue;
-            const float behind = (1.0f - s) * (sorted[k2] - viewpoint).norm(); // > 0: ended behind the plane
-            if (behind > std::max(p.recess_depth, p.inlier_distance))
+            // Depth of the ray's end behind the plane along the normal (along the ray a far wall's own noise
+            // would look deep for grazing rays), and along the ray (a recess is entered at a moderate angle,
+            // while a surface seen through a gap and lying a little lower, such as a wall behind two desks, is
+            // reached far beyond it).
+            const float behind = view_side * (P.d - P.normal.dot(sorted[k2]));
+            const float behind_ray = (1.0f - s) * (sorted[k2] - viewpoint).norm();
+            if (behind > std::max(p.recess_depth, p.inlier_distance) ||
+                (behind > p.inlier_distance && behind_ray > 2.0f * p.recess_depth))
               see += w;
             else if (behind < -p.inlier_distance)
               hidden += w;

@@ -45,8 +45,9 @@ struct GridPlaneParams
   float max_merge_gap = 3.0f;              ///< coplanar regions farther apart than this are never merged [m]
   float see_through_ratio = 0.2f;          ///< keep coplanar regions apart when at least this share of the rays
                                            ///< crossing their gap ended behind the plane
-  float recess_depth = 0.3f;               ///< rays ending less than this behind the plane saw a recess of the
-                                           ///< same surface (a door in a wall, a niche), not through a gap [m]
+  float recess_depth = 0.3f;               ///< rays ending less than this behind the plane (along its normal, and
+                                           ///< less than twice this along the ray) saw a recess of the same
+                                           ///< surface (a door in a wall, a niche), not through a gap [m]
   float adaptive_noise_factor = 3.0f;      ///< widen inlier_distance to this many times the measured range
                                            ///< noise sigma when that is larger (merge_distance in proportion, the merge
                                            ///< angle by the square root, at most 30 deg); 0 = off
