@@ -874,11 +874,11 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       ray_end[c] = (s / std::max(1, start[c + 1] - start[c])).cast<float>();
     }
     const DirectionBins bins(ray_end, viewpoint);
-    std::vector<int> candidates;
     std::vector<Eigen::AlignedBox3f> rbox(R);
     for (int r = 0; r < R; ++r)
       for (const auto& x : rsamples[r])
         rbox[r].extend(x);
+    std::vector<std::pair<int, int>> pairs; // coplanar region pairs near each other
     for (int a = 0; a < R; ++a)
       for (int b = a + 1; b < R; ++b) {
         if (static_cast<int>(rsupport[a].size() + rsupport[b].size()) < p.min_cells)
@@ -898,119 +898,139 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
                       std::abs(A.normal.dot(B.centroid) - A.d));
           continue;
         }
-        Moments both = rm[a];
-        both.add(rm[b]);
-        const PlaneFit P = fitPca(both);
-        if (!P.ok)
-          continue;
-        const Eigen::Vector3f u = P.major, v = P.normal.cross(P.major);
-        auto to2 = [&](const Eigen::Vector3f& x) {
-          return Eigen::Vector2f((x - P.centroid).dot(u), (x - P.centroid).dot(v));
-        };
-        std::vector<Eigen::Vector2f> sa, sb;
-        for (const auto& x : rsamples[a])
-          sa.push_back(to2(x));
-        for (const auto& x : rsamples[b])
-          sb.push_back(to2(x));
-        std::vector<Eigen::Vector2f> sab = sa;
-        sab.insert(sab.end(), sb.begin(), sb.end());
-        const ConvexPolygon ha(convexHull2D(sa)), hb(convexHull2D(sb)), hab(convexHull2D(sab));
-        // Votes of the rays towards the gap. A cell whose centroid ray lands near the gap (within a cell) has
-        // each of its points cast; every cell weighs 1 in total, shared by its points.
-        double see = 0, hidden = 0, on_plane = 0;
-        // Where the ray from the viewpoint to `end` crosses the plane; s = 1 when it ends on the plane.
-        const float view_d = P.d - P.normal.dot(viewpoint);
-        const float view_side = view_d < 0 ? 1.0f : -1.0f; // makes `behind` positive on the far side
-        auto cross = [&](const Eigen::Vector3f& end, float& s) -> std::optional<Eigen::Vector2f> {
-          const Eigen::Vector3f dir = end - viewpoint;
-          const float denom = P.normal.dot(dir);
-          if (std::abs(denom) < 1e-6f)
-            return std::nullopt;
-          s = view_d / denom;
-          if (s <= 0)
-            return std::nullopt;
-          return to2(viewpoint + s * dir);
-        };
-        const float half = 0.5f * p.cell_size; // the hulls come from cell centroids: grow them by half a cell
-        // The cells to test: those whose centroid ray crosses the plane within hab grown by a cell (inside its
-        // bounding rectangle R). Their directions lie in the cone over R, bounded in azimuth and elevation by
-        // samples of R's boundary; when the cone holds a pole (or is wider than pi) every cell is tested.
-        candidates.clear();
-        {
-          const Eigen::Vector2f lo = hab.lo - Eigen::Vector2f::Constant(p.cell_size),
-                                hi = hab.hi + Eigen::Vector2f::Constant(p.cell_size);
-          bool all = hab.edges.size() < 3;
-          for (float sign : {-1.0f, 1.0f}) { // does the ray straight up or down cross R?
-            float t = 0;
-            const auto x = cross(viewpoint + Eigen::Vector3f(0, 0, sign), t);
-            all = all || (x && x->x() >= lo.x() && x->y() >= lo.y() && x->x() <= hi.x() && x->y() <= hi.y());
-          }
-          const Eigen::Vector3f mid = P.centroid + 0.5f * (lo.x() + hi.x()) * u + 0.5f * (lo.y() + hi.y()) * v;
-          const float az_ref = std::atan2(mid.y() - viewpoint.y(), mid.x() - viewpoint.x());
-          float az0 = 0, az1 = 0, el0 = 10, el1 = -10;
-          constexpr int kSteps = 16;
-          for (int e = 0; e < 4 && !all; ++e)
-            for (int k = 0; k < kSteps; ++k) {
-              const float f = static_cast<float>(k) / kSteps;
-              const Eigen::Vector2f q = e == 0   ? Eigen::Vector2f(lo.x() + f * (hi.x() - lo.x()), lo.y())
-                                        : e == 1 ? Eigen::Vector2f(hi.x(), lo.y() + f * (hi.y() - lo.y()))
-                                        : e == 2 ? Eigen::Vector2f(hi.x() - f * (hi.x() - lo.x()), hi.y())
-                                                 : Eigen::Vector2f(lo.x(), hi.y() - f * (hi.y() - lo.y()));
-              const Eigen::Vector3f d = P.centroid + q.x() * u + q.y() * v - viewpoint;
-              const float daz = std::remainder(std::atan2(d.y(), d.x()) - az_ref, 2.0f * static_cast<float>(M_PI));
-              const float el = std::atan2(d.z(), std::hypot(d.x(), d.y()));
-              az0 = std::min(az0, daz);
-              az1 = std::max(az1, daz);
-              el0 = std::min(el0, el);
-              el1 = std::max(el1, el);
-            }
-          if (all || az1 - az0 > 0.9f * static_cast<float>(M_PI)) {
-            candidates.resize(C);
-            std::iota(candidates.begin(), candidates.end(), 0);
-          } else {
-            bins.collect(az_ref + az0, az_ref + az1, el0, el1, candidates);
-          }
-        }
-        for (int c : candidates) {
-          float s = 0;
-          const auto xc = cross(ray_end[c], s);
-          if (!xc || !insideConvex(hab, *xc, -p.cell_size) || insideConvex(ha, *xc, p.cell_size) ||
-              insideConvex(hb, *xc, p.cell_size))
-            continue;
-          // At most kVoteSamples evenly spaced points per cell are cast (the cell's vote is shared by them).
-          const int n_cell = start[c + 1] - start[c];
-          const int stride = (n_cell + kVoteSamples - 1) / kVoteSamples;
-          const double w = 1.0 / ((n_cell + stride - 1) / stride);
-          for (int k2 = start[c]; k2 < start[c + 1]; k2 += stride) {
-            const auto x = cross(sorted[k2], s);
-            if (!x || !insideConvex(hab, *x, 0.0f) || insideConvex(ha, *x, -half) || insideConvex(hb, *x, -half))
-              continue;
-            // Depth of the ray's end behind the plane along the normal (along the ray a far wall's own noise
-            // would look deep for grazing rays), and along the ray (a recess is entered at a moderate angle,
-            // while a surface seen through a gap and lying a little lower, such as a wall behind two desks, is
-            // reached far beyond it).
-            const float behind = view_side * (P.d - P.normal.dot(sorted[k2]));
-            const float behind_ray = (1.0f - s) * (sorted[k2] - viewpoint).norm();
-            if (behind > std::max(p.recess_depth, p.inlier_distance) ||
-                (behind > p.inlier_distance && behind_ray > 2.0f * p.recess_depth))
-              see += w;
-            else if (behind < -p.inlier_distance)
-              hidden += w;
-            else
-              on_plane += w; // the surface itself continues in the gap, or a shallow recess (door, niche) does
-          }
-        }
-        const bool apart = see >= 1.0 && see >= p.see_through_ratio * (see + hidden + on_plane);
-        PCL_DEBUG("[roomscan::GridPlaneSegmentation] coplanar regions %d (%zu cells) and %d (%zu cells): gap seen "
-                  "through by %.1f cells, hidden by %.1f, on the plane %.1f: %s\n",
-                  a, rsupport[a].size(), b, rsupport[b].size(), see, hidden, on_plane, apart ? "kept apart" : "merged");
-        if (apart) {
-          ++st.kept_apart;
-          apart_pairs.emplace_back(a, b);
-          continue;
-        }
-        merge_pairs.emplace_back(a, b);
+        pairs.emplace_back(a, b);
       }
+    // The votes of every coplanar pair, in parallel (each pair on its own; the verdicts are taken in pair order).
+    struct Votes
+    {
+      bool ok = false;
+      double see = 0, hidden = 0, on_plane = 0;
+    };
+    std::vector<Votes> votes(pairs.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (std::size_t pi = 0; pi < pairs.size(); ++pi) {
+      const int a = pairs[pi].first, b = pairs[pi].second;
+      std::vector<int> candidates;
+      Moments both = rm[a];
+      both.add(rm[b]);
+      const PlaneFit P = fitPca(both);
+      if (!P.ok)
+        continue;
+      const Eigen::Vector3f u = P.major, v = P.normal.cross(P.major);
+      auto to2 = [&](const Eigen::Vector3f& x) {
+        return Eigen::Vector2f((x - P.centroid).dot(u), (x - P.centroid).dot(v));
+      };
+      std::vector<Eigen::Vector2f> sa, sb;
+      for (const auto& x : rsamples[a])
+        sa.push_back(to2(x));
+      for (const auto& x : rsamples[b])
+        sb.push_back(to2(x));
+      std::vector<Eigen::Vector2f> sab = sa;
+      sab.insert(sab.end(), sb.begin(), sb.end());
+      const ConvexPolygon ha(convexHull2D(sa)), hb(convexHull2D(sb)), hab(convexHull2D(sab));
+      // Votes of the rays towards the gap. A cell whose centroid ray lands near the gap (within a cell) has
+      // each of its points cast; every cell weighs 1 in total, shared by its points.
+      double see = 0, hidden = 0, on_plane = 0;
+      // Where the ray from the viewpoint to `end` crosses the plane; s = 1 when it ends on the plane.
+      const float view_d = P.d - P.normal.dot(viewpoint);
+      const float view_side = view_d < 0 ? 1.0f : -1.0f; // makes `behind` positive on the far side
+      auto cross = [&](const Eigen::Vector3f& end, float& s) -> std::optional<Eigen::Vector2f> {
+        const Eigen::Vector3f dir = end - viewpoint;
+        const float denom = P.normal.dot(dir);
+        if (std::abs(denom) < 1e-6f)
+          return std::nullopt;
+        s = view_d / denom;
+        if (s <= 0)
+          return std::nullopt;
+        return to2(viewpoint + s * dir);
+      };
+      const float half = 0.5f * p.cell_size; // the hulls come from cell centroids: grow them by half a cell
+      // The cells to test: those whose centroid ray crosses the plane within hab grown by a cell (inside its
+      // bounding rectangle R). Their directions lie in the cone over R, bounded in azimuth and elevation by
+      // samples of R's boundary; when the cone holds a pole (or is wider than pi) every cell is tested.
+      candidates.clear();
+      {
+        const Eigen::Vector2f lo = hab.lo - Eigen::Vector2f::Constant(p.cell_size),
+                              hi = hab.hi + Eigen::Vector2f::Constant(p.cell_size);
+        bool all = hab.edges.size() < 3;
+        for (float sign : {-1.0f, 1.0f}) { // does the ray straight up or down cross R?
+          float t = 0;
+          const auto x = cross(viewpoint + Eigen::Vector3f(0, 0, sign), t);
+          all = all || (x && x->x() >= lo.x() && x->y() >= lo.y() && x->x() <= hi.x() && x->y() <= hi.y());
+        }
+        const Eigen::Vector3f mid = P.centroid + 0.5f * (lo.x() + hi.x()) * u + 0.5f * (lo.y() + hi.y()) * v;
+        const float az_ref = std::atan2(mid.y() - viewpoint.y(), mid.x() - viewpoint.x());
+        float az0 = 0, az1 = 0, el0 = 10, el1 = -10;
+        constexpr int kSteps = 16;
+        for (int e = 0; e < 4 && !all; ++e)
+          for (int k = 0; k < kSteps; ++k) {
+            const float f = static_cast<float>(k) / kSteps;
+            const Eigen::Vector2f q = e == 0   ? Eigen::Vector2f(lo.x() + f * (hi.x() - lo.x()), lo.y())
+                                      : e == 1 ? Eigen::Vector2f(hi.x(), lo.y() + f * (hi.y() - lo.y()))
+                                      : e == 2 ? Eigen::Vector2f(hi.x() - f * (hi.x() - lo.x()), hi.y())
+                                               : Eigen::Vector2f(lo.x(), hi.y() - f * (hi.y() - lo.y()));
+            const Eigen::Vector3f d = P.centroid + q.x() * u + q.y() * v - viewpoint;
+            const float daz = std::remainder(std::atan2(d.y(), d.x()) - az_ref, 2.0f * static_cast<float>(M_PI));
+            const float el = std::atan2(d.z(), std::hypot(d.x(), d.y()));
+            az0 = std::min(az0, daz);
+            az1 = std::max(az1, daz);
+            el0 = std::min(el0, el);
+            el1 = std::max(el1, el);
+          }
+        if (all || az1 - az0 > 0.9f * static_cast<float>(M_PI)) {
+          candidates.resize(C);
+          std::iota(candidates.begin(), candidates.end(), 0);
+        } else {
+          bins.collect(az_ref + az0, az_ref + az1, el0, el1, candidates);
+        }
+      }
+      for (int c : candidates) {
+        float s = 0;
+        const auto xc = cross(ray_end[c], s);
+        if (!xc || !insideConvex(hab, *xc, -p.cell_size) || insideConvex(ha, *xc, p.cell_size) ||
+            insideConvex(hb, *xc, p.cell_size))
+          continue;
+        // At most kVoteSamples evenly spaced points per cell are cast (the cell's vote is shared by them).
+        const int n_cell = start[c + 1] - start[c];
+        const int stride = (n_cell + kVoteSamples - 1) / kVoteSamples;
+        const double w = 1.0 / ((n_cell + stride - 1) / stride);
+        for (int k2 = start[c]; k2 < start[c + 1]; k2 += stride) {
+          const auto x = cross(sorted[k2], s);
+          if (!x || !insideConvex(hab, *x, 0.0f) || insideConvex(ha, *x, -half) || insideConvex(hb, *x, -half))
+            continue;
+          // Depth of the ray's end behind the plane along the normal (along the ray a far wall's own noise
+          // would look deep for grazing rays), and along the ray (a recess is entered at a moderate angle,
+          // while a surface seen through a gap and lying a little lower, such as a wall behind two desks, is
+          // reached far beyond it).
+          const float behind = view_side * (P.d - P.normal.dot(sorted[k2]));
+          const float behind_ray = (1.0f - s) * (sorted[k2] - viewpoint).norm();
+          if (behind > std::max(p.recess_depth, p.inlier_distance) ||
+              (behind > p.inlier_distance && behind_ray > 2.0f * p.recess_depth))
+            see += w;
+          else if (behind < -p.inlier_distance)
+            hidden += w;
+          else
+            on_plane += w; // the surface itself continues in the gap, or a shallow recess (door, niche) does
+        }
+      }
+      votes[pi] = Votes{true, see, hidden, on_plane};
+    }
+    for (std::size_t pi = 0; pi < pairs.size(); ++pi) {
+      const int a = pairs[pi].first, b = pairs[pi].second;
+      const auto [ok, see, hidden, on_plane] = votes[pi];
+      if (!ok)
+        continue;
+      const bool apart = see >= 1.0 && see >= p.see_through_ratio * (see + hidden + on_plane);
+      PCL_DEBUG("[roomscan::GridPlaneSegmentation] coplanar regions %d (%zu cells) and %d (%zu cells): gap seen "
+                "through by %.1f cells, hidden by %.1f, on the plane %.1f: %s\n",
+                a, rsupport[a].size(), b, rsupport[b].size(), see, hidden, on_plane, apart ? "kept apart" : "merged");
+      if (apart) {
+        ++st.kept_apart;
+        apart_pairs.emplace_back(a, b);
+        continue;
+      }
+      merge_pairs.emplace_back(a, b);
+    }
     // Merge, but never join two groups that contain a pair the sensor saw apart (merging is not transitive).
     for (const auto& [a, b] : merge_pairs) {
       const int ra = root(a), rb = root(b);
