@@ -155,9 +155,23 @@ BM_MeshRays(benchmark::State& state)
     benchmark::DoNotOptimize(hit);
   }
   state.counters["triangles"] = static_cast<double>(caster.size());
+  state.counters["nodes"] = static_cast<double>(caster.nodeCount());
   state.counters["hit_rate"] = static_cast<double>(hits) / static_cast<double>(state.iterations());
   state.counters["rays_per_s"] =
     benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+/** Building the hierarchies over a 100k-triangle mesh (binned SAH, collapse to 4-wide nodes). */
+void
+BM_BuildMesh(benchmark::State& state)
+{
+  const auto shapes = sphereMesh();
+  for (auto _ : state) {
+    roomscan::RayCaster caster;
+    caster.build(shapes);
+    benchmark::DoNotOptimize(caster.nodeCount());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * shapes.size()));
 }
 
 } // namespace
@@ -168,3 +182,4 @@ BENCHMARK_CAPTURE(BM_SimulateSweep, hall, std::string("hall"))->Unit(benchmark::
 BENCHMARK(BM_SimulateRangeOneSweep)->Unit(benchmark::kMillisecond);
 // Arg: 0 = sphere from inside, 1 = sphere from outside, 2 = terrain from above
 BENCHMARK(BM_MeshRays)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_BuildMesh)->Unit(benchmark::kMillisecond);

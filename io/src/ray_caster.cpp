@@ -2,14 +2,104 @@
 #include <roomscan/io/ray_caster.h>
 
 #include <algorithm>
+#include <climits>
+#include <cstring>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
+#include <type_traits>
+
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
 
 namespace roomscan {
 
 namespace {
 
 constexpr double kEps = 1e-9;
+
+/** Items per leaf and traversal cost (in shape tests) of the two hierarchies, from bench_simulator (which hardly
+  * changes for leaves of 1 to 8 and costs of 0.15 to 4). */
+constexpr int kPrimMaxLeaf = 2;
+constexpr double kPrimTraversalCost = 0.3;
+constexpr int kTriMaxLeaf = 4;
+constexpr double kTriTraversalCost = 1.0;
+constexpr int kBins = 16;
+/** Below this depth the build splits by SAH, deeper at the median, so the depth stays <= kSahDepth + 32. */
+constexpr int kSahDepth = 64;
+constexpr int kMaxDepth = kSahDepth + 33;
+/** A 4-wide node pushes at most 3 children, and there are at most kMaxDepth levels. */
+constexpr int kStackSize = 3 * kMaxDepth + 1;
+/** Float slab distances carry at most 3 roundings (inverse, difference, product; the origin's rounding is covered
+  * by moving it one ulp): the far distance is widened by more than (1 + gamma_3) / (1 - gamma_3) so that a box
+  * the exact ray touches is never rejected. */
+constexpr float kWiden = 1.0f + 0x1.0p-19f;
+constexpr int kNoTieBreak = INT_MAX;
+
+/** 4 floats in one SIMD register (GCC/Clang vector extension: SSE on x86-64, NEON on ARM). */
+typedef float Float4 __attribute__((vector_size(16), __may_alias__));
+typedef std::int32_t Int4 __attribute__((vector_size(16), __may_alias__));
+
+/** Bit k set when lane k of a comparison result is true. */
+inline int
+laneMask(Int4 m)
+{
+#if defined(__SSE__)
+  return _mm_movemask_ps(reinterpret_cast<__m128>(m));
+#else
+  return (m[0] & 1) | (m[1] & 2) | (m[2] & 4) | (m[3] & 8);
+#endif
+}
+
+/** The next float above f (f itself for +infinity and NaN); std::nextafter is a library call. */
+inline float
+nextUp(float f)
+{
+  if (!(f < std::numeric_limits<float>::infinity()))
+    return f;
+  if (f == 0.0f)
+    return std::numeric_limits<float>::denorm_min();
+  std::uint32_t bits;
+  std::memcpy(&bits, &f, sizeof bits);
+  bits = f > 0.0f ? bits + 1 : bits - 1;
+  std::memcpy(&f, &bits, sizeof bits);
+  return f;
+}
+
+inline float
+nextDown(float f)
+{
+  return -nextUp(-f);
+}
+
+/** The float nearest to v, saturating to +-FLT_MAX (no data-dependent branch: this is per ray). */
+inline float
+nearestFloat(double v)
+{
+  constexpr double kMax = std::numeric_limits<float>::max();
+  return static_cast<float>(std::clamp(v, -kMax, kMax));
+}
+
+/** A float >= t for a distance t >= 0 (one ulp above the nearest: no data-dependent branch). */
+inline float
+floatAbove(double t)
+{
+  return nextUp(nearestFloat(t));
+}
+
+/** Nearest float <= v (or >= v for up = true), saturating to +-infinity (for the node bounds). */
+inline float
+toFloat(double v, bool up)
+{
+  constexpr double kMax = std::numeric_limits<float>::max();
+  if (!(std::abs(v) <= kMax)) // also NaN: returned as is
+    return static_cast<float>(v > 0 ? HUGE_VAL : v < 0 ? -HUGE_VAL : v);
+  const float f = static_cast<float>(v);
+  if (up)
+    return static_cast<double>(f) < v ? nextUp(f) : f;
+  return static_cast<double>(f) > v ? nextDown(f) : f;
+}
 
 void
 shapeBounds(const Shape& s, Eigen::Vector3d& lo, Eigen::Vector3d& hi)
@@ -45,30 +135,221 @@ shapeBounds(const Shape& s, Eigen::Vector3d& lo, Eigen::Vector3d& hi)
       hi = s.o.cwiseMax(s.o + s.e1).cwiseMax(s.o + s.e2);
       break;
   }
-  lo.array() -= 1e-9;
-  hi.array() += 1e-9;
+  // A margin for the rounding of the shape tests (flat shapes get a thickness too).
+  const Eigen::Vector3d pad = (lo.cwiseAbs().cwiseMax(hi.cwiseAbs()) * 0x1.0p-40).array() + 1e-9;
+  lo -= pad;
+  hi += pad;
 }
 
-bool
-hitAabb(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& o, const Eigen::Vector3d& inv,
-        double max_t, double& t_enter)
+/** SAH bin of a centroid at offset x from the low end of the centroid bounds (NaN-safe: no UB on odd input). */
+inline int
+binOf(double x, double scale)
 {
-  double t0 = 0.0, t1 = max_t;
-  for (int k = 0; k < 3; ++k) {
-    double a = (lo[k] - o[k]) * inv[k];
-    double b = (hi[k] - o[k]) * inv[k];
-    if (a > b)
-      std::swap(a, b);
-    t0 = a > t0 ? a : t0;
-    t1 = b < t1 ? b : t1;
-    if (t0 > t1)
+  const double f = x * scale;
+  return f >= 0.0 ? (f < kBins ? static_cast<int>(f) : kBins - 1) : 0;
+}
+
+double
+area(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi)
+{
+  const Eigen::Vector3d e = (hi - lo).cwiseMax(0.0);
+  return e.x() * e.y() + e.y() * e.z() + e.z() * e.x();
+}
+
+/** True when a hit at t on shape index beats hit: closer, or as close and a lower index (deterministic ties). */
+inline bool
+better(double t, int index, const RayHit& hit)
+{
+  return t < hit.t || (t == hit.t && index < hit.shape);
+}
+
+inline void
+accept(double t, int face, int index, RayHit& hit)
+{
+  hit.t = t;
+  hit.face = face;
+  hit.shape = index;
+}
+
+// The shape tests. Each computes t exactly as it always has (the same double expressions), so that the
+// distances do not change with the hierarchy; only the comparison against the best hit admits ties.
+
+inline bool
+hitParallelogram(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit& hit, int index)
+{
+  const Eigen::Vector3d& n = s.aux[0]; // e1 x e2 (prepare())
+  const double denom = n.dot(d);
+  if (std::abs(denom) < kEps)
+    return false;
+  const double t = n.dot(s.o - o) / denom;
+  if (t <= kEps || !better(t, index, hit))
+    return false;
+  const Eigen::Vector3d p = o + t * d - s.o;
+  const double a = p.dot(s.aux[1]);
+  const double b = p.dot(s.aux[2]);
+  if (a < 0.0 || a > 1.0 || b < 0.0 || b > 1.0)
+    return false;
+  for (const auto& hole : s.holes)
+    if (a > hole[0] && a < hole[2] && b > hole[1] && b < hole[3])
       return false;
-  }
-  t_enter = t0;
+  accept(t, s.face, index, hit);
   return true;
 }
 
+inline bool
+hitBox(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit& hit, int index)
+{
+  const Eigen::Vector3d q = o - s.o;
+  double t0 = -std::numeric_limits<double>::infinity(), t1 = hit.t;
+  int enter = -1;
+  for (int k = 0; k < 3; ++k) {
+    const double half = s.half[k]; // unit axes and half sizes from prepare()
+    const double ql = q.dot(s.aux[k]), dl = d.dot(s.aux[k]);
+    if (std::abs(dl) < kEps) {
+      if (std::abs(ql) > half)
+        return false;
+      continue;
+    }
+    double a = (-half - ql) / dl, b = (half - ql) / dl;
+    const int face_a = 2 * k + 1; // entering at -half: the "-" face
+    int face_enter = face_a;
+    if (a > b) {
+      std::swap(a, b);
+      face_enter = 2 * k; // entering at +half
+    }
+    if (a > t0) {
+      t0 = a;
+      enter = face_enter;
+    }
+    t1 = std::min(t1, b);
+    if (t0 > t1)
+      return false;
+  }
+  if (enter < 0 || t0 <= kEps || !better(t0, index, hit)) // origin inside the box: boxes are seen from outside
+    return false;
+  accept(t0, s.face + enter, index, hit);
+  return true;
+}
+
+inline bool
+hitCylinder(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit& hit, int index)
+{
+  const Eigen::Vector3d q = o - s.o;
+  const Eigen::Vector3d qp = q - q.dot(s.e1) * s.e1;
+  const Eigen::Vector3d dp = d - d.dot(s.e1) * s.e1;
+  const double A = dp.squaredNorm();
+  if (A < kEps)
+    return false;
+  const double B = 2.0 * qp.dot(dp), C = qp.squaredNorm() - s.r * s.r;
+  const double disc = B * B - 4.0 * A * C;
+  if (disc < 0.0)
+    return false;
+  const double sq = std::sqrt(disc);
+  for (double t : {(-B - sq) / (2.0 * A), (-B + sq) / (2.0 * A)}) {
+    if (t <= kEps || !better(t, index, hit))
+      continue;
+    const double axial = (q + t * d).dot(s.e1);
+    if (axial >= 0.0 && axial <= s.h) {
+      accept(t, s.face, index, hit);
+      return true;
+    }
+  }
+  return false;
+}
+
+inline bool
+hitDisc(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit& hit, int index)
+{
+  const double denom = s.e3.dot(d);
+  if (std::abs(denom) < kEps)
+    return false;
+  const double t = s.e3.dot(s.o - o) / denom;
+  if (t <= kEps || !better(t, index, hit) || (o + t * d - s.o).squaredNorm() > s.r * s.r)
+    return false;
+  accept(t, s.face, index, hit);
+  return true;
+}
+
+/** Moeller-Trumbore on v0 = so, edges e1, e2. */
+inline bool
+hitTriangle(const Eigen::Vector3d& so, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2, int face,
+            const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit& hit, int index)
+{
+  const Eigen::Vector3d pv = d.cross(e2);
+  const double det = e1.dot(pv);
+  if (std::abs(det) < 1e-14)
+    return false;
+  const double inv = 1.0 / det;
+  const Eigen::Vector3d tv = o - so;
+  const double a = tv.dot(pv) * inv;
+  if (a < 0.0 || a > 1.0)
+    return false;
+  const Eigen::Vector3d qv = tv.cross(e1);
+  const double b = d.dot(qv) * inv;
+  if (b < 0.0 || a + b > 1.0)
+    return false;
+  const double t = e2.dot(qv) * inv;
+  if (t <= kEps || !better(t, index, hit))
+    return false;
+  accept(t, face, index, hit);
+  return true;
+}
+
+inline bool
+hitShape(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit& hit, int index)
+{
+  switch (s.type) {
+    case Shape::Type::parallelogram:
+      return hitParallelogram(s, o, d, hit, index);
+    case Shape::Type::box:
+      return hitBox(s, o, d, hit, index);
+    case Shape::Type::cylinder:
+      return hitCylinder(s, o, d, hit, index);
+    case Shape::Type::disc:
+      return hitDisc(s, o, d, hit, index);
+    case Shape::Type::triangle:
+      return hitTriangle(s.o, s.e1, s.e2, s.face, o, d, hit, index);
+  }
+  return false;
+}
+
 } // namespace
+
+/** The ray as the float node test needs it: per axis the inverse direction, which row of Node::bounds holds the
+  * near and which the far plane, and the origin rounded to float and moved by one ulp, forwards for the near
+  * plane and backwards for the far one, so that the float slab distances bracket those of the exact origin.
+  * An axis of direction 0 has an infinite inverse: the slab test then rejects an origin outside the slab
+  * (+-inf) and ignores the axis when the origin lies on a bound (0 * inf = NaN). A direction component too small
+  * for a float inverse (|d| < 1 / FLT_MAX, but not 0) is ignored on purpose: origin moved to +-inf.
+  */
+struct RayCaster::RayData
+{
+  float inv[3];
+  float o_near[3], o_far[3];
+  int near[3], far[3];
+
+  RayData(const Eigen::Vector3d& o, const Eigen::Vector3d& d)
+  {
+    constexpr double kMax = std::numeric_limits<float>::max();
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    for (int k = 0; k < 3; ++k) {
+      const bool negative = std::signbit(d[k]);
+      const double inv_d = 1.0 / d[k];
+      const float of = nearestFloat(o[k]); // o lies between the floats either side of it
+      near[k] = negative ? k + 3 : k;
+      far[k] = negative ? k : k + 3;
+      if (std::abs(inv_d) <= kMax || d[k] == 0.0) {
+        inv[k] = std::abs(inv_d) <= kMax ? static_cast<float>(inv_d) : (negative ? -kInf : kInf);
+        o_near[k] = negative ? nextDown(of) : nextUp(of);
+        o_far[k] = negative ? nextUp(of) : nextDown(of);
+      } else { // near = -inf, far = +inf on this axis
+        inv[k] = negative ? -kInf : kInf;
+        o_near[k] = negative ? -kInf : kInf;
+        o_far[k] = negative ? kInf : -kInf;
+      }
+    }
+  }
+};
 
 void
 Shape::prepare()
@@ -91,217 +372,362 @@ Shape::prepare()
 bool
 intersectShape(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit& hit)
 {
-  switch (s.type) {
-    case Shape::Type::parallelogram: {
-      const Eigen::Vector3d& n = s.aux[0]; // e1 x e2 (prepare())
-      const double denom = n.dot(d);
-      if (std::abs(denom) < kEps)
-        return false;
-      const double t = n.dot(s.o - o) / denom;
-      if (t <= kEps || t >= hit.t)
-        return false;
-      const Eigen::Vector3d p = o + t * d - s.o;
-      const double a = p.dot(s.aux[1]);
-      const double b = p.dot(s.aux[2]);
-      if (a < 0.0 || a > 1.0 || b < 0.0 || b > 1.0)
-        return false;
-      for (const auto& hole : s.holes)
-        if (a > hole[0] && a < hole[2] && b > hole[1] && b < hole[3])
-          return false;
-      hit.t = t;
-      hit.face = s.face;
-      return true;
+  const int shape = hit.shape;
+  const bool found = hitShape(s, o, d, hit, kNoTieBreak);
+  hit.shape = shape;
+  return found;
+}
+
+void
+RayCaster::buildBvh(Bvh& bvh, std::vector<int>& order, const std::vector<Eigen::Vector3d>& lo,
+                    const std::vector<Eigen::Vector3d>& hi, int max_leaf, double traversal_cost)
+{
+  const int n = static_cast<int>(lo.size());
+  order.resize(n);
+  std::iota(order.begin(), order.end(), 0);
+  bvh.nodes.clear();
+  bvh.depth = 0;
+  if (n == 0)
+    return;
+  std::vector<Eigen::Vector3d> centre(n);
+  for (int i = 0; i < n; ++i)
+    centre[i] = (lo[i] + hi[i]) / 2;
+
+  // 1. A binary hierarchy by binned SAH.
+  struct Binary
+  {
+    Eigen::Vector3d lo, hi;
+    int left = -1, right = -1; ///< children (inner nodes)
+    int first = 0, count = 0;  ///< items (leaves)
+  };
+  std::vector<Binary> bin(1);
+  bin.reserve(2 * static_cast<std::size_t>(n));
+  struct Task
+  {
+    int node, first, count, depth;
+  };
+  std::vector<Task> tasks{{0, 0, n, 1}};
+  struct Bin
+  {
+    Eigen::Vector3d lo, hi;
+    int count;
+  };
+  while (!tasks.empty()) {
+    const Task task = tasks.back();
+    tasks.pop_back();
+    if (task.depth > kMaxDepth)
+      throw std::logic_error("roomscan::RayCaster::build: hierarchy too deep");
+    const int* items = order.data() + task.first;
+    Eigen::Vector3d blo = lo[items[0]], bhi = hi[items[0]], clo = centre[items[0]], chi = clo;
+    for (int i = 0; i < task.count; ++i) {
+      blo = blo.cwiseMin(lo[items[i]]);
+      bhi = bhi.cwiseMax(hi[items[i]]);
+      clo = clo.cwiseMin(centre[items[i]]);
+      chi = chi.cwiseMax(centre[items[i]]);
     }
-    case Shape::Type::box: {
-      const Eigen::Vector3d q = o - s.o;
-      double t0 = -std::numeric_limits<double>::infinity(), t1 = hit.t;
-      int enter = -1;
-      for (int k = 0; k < 3; ++k) {
-        const double half = s.half[k]; // unit axes and half sizes from prepare()
-        const double ql = q.dot(s.aux[k]), dl = d.dot(s.aux[k]);
-        if (std::abs(dl) < kEps) {
-          if (std::abs(ql) > half)
-            return false;
+    bin[task.node].lo = blo;
+    bin[task.node].hi = bhi;
+    bin[task.node].first = task.first;
+    bin[task.node].count = task.count;
+    bool leaf = task.count <= 1;
+    int mid = task.first + task.count / 2; // split position in order (median unless SAH finds better)
+    if (!leaf && task.depth < kSahDepth) {
+      // kBins bins along each axis of the centroid bounds, the cheapest plane between two of them.
+      double best = std::numeric_limits<double>::infinity();
+      int best_axis = -1, best_split = 0;
+      for (int axis = 0; axis < 3; ++axis) {
+        const double extent = chi[axis] - clo[axis];
+        if (!(extent > 0.0))
           continue;
+        const double scale = kBins / extent;
+        Bin bins[kBins];
+        for (auto& b : bins) {
+          b.lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+          b.hi = -b.lo;
+          b.count = 0;
         }
-        double a = (-half - ql) / dl, b = (half - ql) / dl;
-        const int face_a = 2 * k + 1; // entering at -half: the "-" face
-        int face_enter = face_a;
-        if (a > b) {
-          std::swap(a, b);
-          face_enter = 2 * k; // entering at +half
+        for (int i = 0; i < task.count; ++i) {
+          const int b = binOf(centre[items[i]][axis] - clo[axis], scale);
+          bins[b].lo = bins[b].lo.cwiseMin(lo[items[i]]);
+          bins[b].hi = bins[b].hi.cwiseMax(hi[items[i]]);
+          ++bins[b].count;
         }
-        if (a > t0) {
-          t0 = a;
-          enter = face_enter;
+        double right_cost[kBins];
+        Eigen::Vector3d rlo = bins[kBins - 1].lo, rhi = bins[kBins - 1].hi;
+        int rcount = 0;
+        for (int b = kBins - 1; b > 0; --b) {
+          rlo = rlo.cwiseMin(bins[b].lo);
+          rhi = rhi.cwiseMax(bins[b].hi);
+          rcount += bins[b].count;
+          right_cost[b] = rcount > 0 ? area(rlo, rhi) * rcount : 0.0;
         }
-        t1 = std::min(t1, b);
-        if (t0 > t1)
-          return false;
-      }
-      if (enter < 0 || t0 <= kEps || t0 >= hit.t) // origin inside the box: boxes are seen from outside
-        return false;
-      hit.t = t0;
-      hit.face = s.face + enter;
-      return true;
-    }
-    case Shape::Type::cylinder: {
-      const Eigen::Vector3d q = o - s.o;
-      const Eigen::Vector3d qp = q - q.dot(s.e1) * s.e1;
-      const Eigen::Vector3d dp = d - d.dot(s.e1) * s.e1;
-      const double A = dp.squaredNorm();
-      if (A < kEps)
-        return false;
-      const double B = 2.0 * qp.dot(dp), C = qp.squaredNorm() - s.r * s.r;
-      const double disc = B * B - 4.0 * A * C;
-      if (disc < 0.0)
-        return false;
-      const double sq = std::sqrt(disc);
-      for (double t : {(-B - sq) / (2.0 * A), (-B + sq) / (2.0 * A)}) {
-        if (t <= kEps || t >= hit.t)
-          continue;
-        const double axial = (q + t * d).dot(s.e1);
-        if (axial >= 0.0 && axial <= s.h) {
-          hit.t = t;
-          hit.face = s.face;
-          return true;
+        Eigen::Vector3d llo = bins[0].lo, lhi = bins[0].hi;
+        int lcount = 0;
+        for (int b = 1; b < kBins; ++b) { // split between bin b - 1 and bin b
+          llo = llo.cwiseMin(bins[b - 1].lo);
+          lhi = lhi.cwiseMax(bins[b - 1].hi);
+          lcount += bins[b - 1].count;
+          if (lcount == 0 || lcount == task.count)
+            continue;
+          const double cost = area(llo, lhi) * lcount + right_cost[b];
+          if (cost < best) {
+            best = cost;
+            best_axis = axis;
+            best_split = b;
+          }
         }
       }
-      return false;
+      const double parent_area = area(blo, bhi);
+      const double split_cost = traversal_cost + (parent_area > 0.0 ? best / parent_area : 0.0);
+      if (best_axis < 0) {
+        leaf = task.count <= max_leaf; // all centroids coincide: split by position
+      } else if (task.count <= max_leaf && task.count <= split_cost) {
+        leaf = true;
+      } else {
+        const double scale = kBins / (chi[best_axis] - clo[best_axis]);
+        const auto right =
+          std::partition(order.begin() + task.first, order.begin() + task.first + task.count,
+                         [&](int i) { return binOf(centre[i][best_axis] - clo[best_axis], scale) < best_split; });
+        mid = static_cast<int>(right - order.begin());
+      }
+    } else if (!leaf) {
+      // Deep: median split on the longest centroid axis (ties by index), which bounds the depth.
+      int axis = 0;
+      (chi - clo).maxCoeff(&axis);
+      std::nth_element(order.begin() + task.first, order.begin() + mid, order.begin() + task.first + task.count,
+                       [&](int a, int b) {
+                         return centre[a][axis] < centre[b][axis] || (centre[a][axis] == centre[b][axis] && a < b);
+                       });
     }
-    case Shape::Type::disc: {
-      const double denom = s.e3.dot(d);
-      if (std::abs(denom) < kEps)
-        return false;
-      const double t = s.e3.dot(s.o - o) / denom;
-      if (t <= kEps || t >= hit.t || (o + t * d - s.o).squaredNorm() > s.r * s.r)
-        return false;
-      hit.t = t;
-      hit.face = s.face;
-      return true;
-    }
-    case Shape::Type::triangle: {
-      const Eigen::Vector3d pv = d.cross(s.e2);
-      const double det = s.e1.dot(pv);
-      if (std::abs(det) < 1e-14)
-        return false;
-      const double inv = 1.0 / det;
-      const Eigen::Vector3d tv = o - s.o;
-      const double a = tv.dot(pv) * inv;
-      if (a < 0.0 || a > 1.0)
-        return false;
-      const Eigen::Vector3d qv = tv.cross(s.e1);
-      const double b = d.dot(qv) * inv;
-      if (b < 0.0 || a + b > 1.0)
-        return false;
-      const double t = s.e2.dot(qv) * inv;
-      if (t <= kEps || t >= hit.t)
-        return false;
-      hit.t = t;
-      hit.face = s.face;
-      return true;
+    if (!leaf) {
+      const int left = static_cast<int>(bin.size());
+      bin[task.node].left = left;
+      bin[task.node].right = left + 1;
+      bin.emplace_back();
+      bin.emplace_back();
+      tasks.push_back({left + 1, mid, task.first + task.count - mid, task.depth + 1});
+      tasks.push_back({left, task.first, mid - task.first, task.depth + 1});
     }
   }
-  return false;
+
+  // 2. Collapsed to 4-wide nodes: the inner child of largest area is replaced by its children while < 4.
+  bvh.nodes.reserve(bin.size() / 2 + 1);
+  auto collapse = [&](auto& self, int b, int depth) -> std::uint32_t {
+    bvh.depth = std::max(bvh.depth, depth);
+    const auto index = static_cast<std::uint32_t>(bvh.nodes.size());
+    bvh.nodes.emplace_back();
+    int kids[4] = {b, -1, -1, -1};
+    int m = 1;
+    if (bin[b].left >= 0) {
+      kids[0] = bin[b].left;
+      kids[1] = bin[b].right;
+      m = 2;
+    }
+    while (m < 4) {
+      int widest = -1;
+      for (int i = 0; i < m; ++i)
+        if (bin[kids[i]].left >= 0 &&
+            (widest < 0 || area(bin[kids[i]].lo, bin[kids[i]].hi) > area(bin[kids[widest]].lo, bin[kids[widest]].hi)))
+          widest = i;
+      if (widest < 0)
+        break;
+      const int k = kids[widest];
+      kids[widest] = bin[k].left;
+      kids[m++] = bin[k].right;
+    }
+    Node node;
+    for (int i = 0; i < 4; ++i) {
+      for (int axis = 0; axis < 3; ++axis) {
+        constexpr float kInf = std::numeric_limits<float>::infinity(); // empty: inverted, entered at +inf
+        node.bounds[axis][i] = i < m ? toFloat(bin[kids[i]].lo[axis], false) : kInf;
+        node.bounds[axis + 3][i] = i < m ? toFloat(bin[kids[i]].hi[axis], true) : -kInf;
+      }
+      node.child[i] = 0;
+      node.count[i] = 0;
+      if (i >= m)
+        continue;
+      if (bin[kids[i]].left >= 0) {
+        node.child[i] = self(self, kids[i], depth + 1);
+      } else {
+        node.child[i] = static_cast<std::uint32_t>(bin[kids[i]].first);
+        node.count[i] = static_cast<std::uint32_t>(bin[kids[i]].count);
+      }
+    }
+    bvh.nodes[index] = node;
+    return index;
+  };
+  collapse(collapse, 0, 1);
 }
 
 void
 RayCaster::build(std::vector<Shape> shapes)
 {
   shapes_ = std::move(shapes);
-  for (auto& shape : shapes_)
-    shape.prepare();
-  nodes_.clear();
-  if (shapes_.empty())
-    return;
-  std::vector<Eigen::Vector3d> lo(shapes_.size()), hi(shapes_.size());
-  for (std::size_t i = 0; i < shapes_.size(); ++i)
-    shapeBounds(shapes_[i], lo[i], hi[i]);
-  nodes_.reserve(2 * shapes_.size());
-  buildNode(0, static_cast<int>(shapes_.size()), lo, hi);
+  std::vector<Eigen::Vector3d> plo, phi, tlo, thi;
+  std::vector<int> pid, tid;
+  for (std::size_t i = 0; i < shapes_.size(); ++i) {
+    Shape& s = shapes_[i];
+    s.prepare();
+    Eigen::Vector3d lo = s.o, hi = s.o;
+    shapeBounds(s, lo, hi);
+    const bool tri = s.type == Shape::Type::triangle;
+    (tri ? tlo : plo).push_back(lo);
+    (tri ? thi : phi).push_back(hi);
+    (tri ? tid : pid).push_back(static_cast<int>(i));
+  }
+  std::vector<int> order;
+  buildBvh(prim_bvh_, order, plo, phi, kPrimMaxLeaf, kPrimTraversalCost);
+  prims_.clear();
+  prim_index_.clear();
+  for (const int k : order) {
+    prims_.push_back(shapes_[pid[k]]);
+    prim_index_.push_back(pid[k]);
+  }
+  buildBvh(tri_bvh_, order, tlo, thi, kTriMaxLeaf, kTriTraversalCost);
+  tris_.clear();
+  tris_.reserve(order.size());
+  for (const int k : order) {
+    const Shape& s = shapes_[tid[k]];
+    tris_.push_back({s.o, s.e1, s.e2, s.face, tid[k]});
+  }
 }
 
-int
-RayCaster::buildNode(int first, int count, std::vector<Eigen::Vector3d>& lo, std::vector<Eigen::Vector3d>& hi)
+template<class LeafTest, class LeafPrefetch>
+void
+RayCaster::traverse(const Bvh& bvh, const RayData& ray, RayHit& hit, LeafTest&& leaf, LeafPrefetch&& prefetch)
 {
-  const int index = static_cast<int>(nodes_.size());
-  nodes_.emplace_back();
-  Eigen::Vector3d blo = lo[first], bhi = hi[first], clo = (lo[first] + hi[first]) / 2, chi = clo;
-  for (int i = first; i < first + count; ++i) {
-    blo = blo.cwiseMin(lo[i]);
-    bhi = bhi.cwiseMax(hi[i]);
-    const Eigen::Vector3d c = (lo[i] + hi[i]) / 2;
-    clo = clo.cwiseMin(c);
-    chi = chi.cwiseMax(c);
+  if (bvh.nodes.empty())
+    return;
+  const Node* nodes = bvh.nodes.data();
+  Float4 o_near[3], o_far[3], inv[3];
+  for (int k = 0; k < 3; ++k) {
+    o_near[k] = Float4{} + ray.o_near[k];
+    o_far[k] = Float4{} + ray.o_far[k];
+    inv[k] = Float4{} + ray.inv[k];
   }
-  nodes_[index].lo = blo;
-  nodes_[index].hi = bhi;
-  if (count <= 4) {
-    nodes_[index].first = first;
-    nodes_[index].count = count;
-    return index;
+  float t_max = floatAbove(hit.t);
+  struct Entry
+  {
+    std::uint32_t child, count;
+    float t;
+  };
+  Entry stack[kStackSize];
+  int top = 0;
+  std::uint32_t child = 0, count = 0; // the root
+  for (;;) {
+    if (count == 0) {
+      // Inner node: the 4 children's slabs at once.
+      const Node& node = nodes[child];
+      const auto* rows = reinterpret_cast<const Float4*>(node.bounds);
+      Float4 t0 = Float4{}, t1 = Float4{} + t_max;
+      for (int k = 0; k < 3; ++k) {
+        const Float4 enter = (rows[ray.near[k]] - o_near[k]) * inv[k];
+        const Float4 leave = (rows[ray.far[k]] - o_far[k]) * inv[k];
+        t0 = enter > t0 ? enter : t0; // in this order a NaN (see RayData) is ignored
+        t1 = leave < t1 ? leave : t1;
+      }
+      const Int4 hit_lanes = t0 <= t1 * kWiden;
+      const int mask = laneMask(hit_lanes);
+      if (mask != 0) {
+        // Fetch all children hit at once, so that the cache misses overlap (the ones visited later hit).
+        if constexpr (!std::is_null_pointer_v<std::decay_t<LeafPrefetch>>) {
+          for (int m = mask; m != 0; m &= m - 1) {
+            const int k = __builtin_ctz(static_cast<unsigned>(m));
+            if (node.count[k] == 0) {
+              const char* next = reinterpret_cast<const char*>(nodes + node.child[k]);
+              __builtin_prefetch(next);
+              __builtin_prefetch(next + 64);
+            } else {
+              prefetch(node.child[k], node.count[k]);
+            }
+          }
+        }
+        if ((mask & (mask - 1)) == 0) { // one child
+          const int k = __builtin_ctz(static_cast<unsigned>(mask));
+          child = node.child[k];
+          count = node.count[k];
+          continue;
+        }
+        // Several: sort by entry distance (t0 >= 0 orders like its bits; the lane in the low 2 bits, misses
+        // last), the farther ones onto the stack, farthest first, and continue with the nearest.
+        const Int4 keys = hit_lanes ? ((reinterpret_cast<Int4>(t0) & ~3) | Int4{0, 1, 2, 3}) : Int4{} - 1;
+        std::uint32_t key[4];
+        float t[4];
+        std::memcpy(key, &keys, sizeof key);
+        std::memcpy(t, &t0, sizeof t);
+        auto order = [&](int i, int j) {
+          const std::uint32_t lo = std::min(key[i], key[j]), hi = std::max(key[i], key[j]);
+          key[i] = lo;
+          key[j] = hi;
+        };
+        order(0, 1);
+        order(2, 3);
+        order(0, 2);
+        order(1, 3);
+        order(1, 2);
+        for (int i = ((0x4332322132212110ULL >> (4 * mask)) & 0xF) - 1; i > 0; --i) { // popcount of 4 bits
+          const std::uint32_t k = key[i] & 3;
+          stack[top++] = {node.child[k], node.count[k], t[k]};
+        }
+        child = node.child[key[0] & 3];
+        count = node.count[key[0] & 3];
+        continue;
+      }
+    } else if (leaf(child, count)) {
+      t_max = floatAbove(hit.t);
+    }
+    // Next from the stack, skipping children entered beyond the closest hit so far.
+    const float limit = t_max * kWiden;
+    do {
+      if (top == 0)
+        return;
+      --top;
+    } while (!(stack[top].t <= limit));
+    child = stack[top].child;
+    count = stack[top].count;
   }
-  int axis = 0;
-  (chi - clo).maxCoeff(&axis);
-  // Median split on the longest axis of the centroids: sort a permutation, then apply it to all arrays.
-  std::vector<int> order(count);
-  std::iota(order.begin(), order.end(), first);
-  const int half = count / 2;
-  std::nth_element(order.begin(), order.begin() + half, order.end(),
-                   [&](int a, int b) { return lo[a][axis] + hi[a][axis] < lo[b][axis] + hi[b][axis]; });
-  std::vector<Shape> s(count);
-  std::vector<Eigen::Vector3d> l(count), h(count);
-  for (int i = 0; i < count; ++i) {
-    s[i] = std::move(shapes_[order[i]]);
-    l[i] = lo[order[i]];
-    h[i] = hi[order[i]];
-  }
-  for (int i = 0; i < count; ++i) {
-    shapes_[first + i] = std::move(s[i]);
-    lo[first + i] = l[i];
-    hi[first + i] = h[i];
-  }
-  buildNode(first, half, lo, hi);
-  const int right = buildNode(first + half, count - half, lo, hi);
-  nodes_[index].first = right;
-  nodes_[index].count = 0;
-  return index;
 }
 
 RayHit
-RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_t) const
+RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_t, int hint) const
 {
+  if (shapes_.empty())
+    return RayHit{};
+  // The node test needs a finite origin and some direction component with a float inverse (RayData).
+  if (!o.allFinite() || !(d.cwiseAbs().maxCoeff() >= 1e-30))
+    return castBruteForce(o, d, max_t);
   RayHit hit;
   hit.t = max_t;
-  if (nodes_.empty())
-    return RayHit{};
-  const Eigen::Vector3d inv(1.0 / d.x(), 1.0 / d.y(), 1.0 / d.z());
-  int stack[64];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& node = nodes_[stack[--top]];
-    double t_enter;
-    if (!hitAabb(node.lo, node.hi, o, inv, hit.t, t_enter))
-      continue;
-    if (node.count > 0) {
-      for (int i = node.first; i < node.first + node.count; ++i)
-        intersectShape(shapes_[i], o, d, hit);
-      continue;
-    }
-    const int left = static_cast<int>(&node - nodes_.data()) + 1, right = node.first;
-    double tl, tr;
-    const bool hl = hitAabb(nodes_[left].lo, nodes_[left].hi, o, inv, hit.t, tl);
-    const bool hr = hitAabb(nodes_[right].lo, nodes_[right].hi, o, inv, hit.t, tr);
-    if (hl && hr) { // push the farther child first so the nearer one is visited first
-      stack[top++] = tl < tr ? right : left;
-      stack[top++] = tl < tr ? left : right;
-    } else if (hl) {
-      stack[top++] = left;
-    } else if (hr) {
-      stack[top++] = right;
-    }
-  }
+  if (hint >= 0 && hint < static_cast<int>(shapes_.size()))
+    hitShape(shapes_[hint], o, d, hit, hint);
+  const RayData ray(o, d);
+  traverse(
+    prim_bvh_, ray, hit,
+    [&](std::uint32_t first, std::uint32_t count) {
+      bool found = false;
+      for (std::uint32_t i = first; i < first + count; ++i)
+        if (prim_index_[i] != hint) // tested already, with the same result
+          found |= hitShape(prims_[i], o, d, hit, prim_index_[i]);
+      return found;
+    },
+    nullptr); // few shapes, in cache: no prefetching
+  traverse(
+    tri_bvh_, ray, hit,
+    [&](std::uint32_t first, std::uint32_t count) {
+      bool found = false;
+      for (std::uint32_t i = first; i < first + count; ++i) {
+        const Triangle& tri = tris_[i];
+        if (tri.index != hint)
+          found |= hitTriangle(tri.o, tri.e1, tri.e2, tri.face, o, d, hit, tri.index);
+      }
+      return found;
+    },
+    [&](std::uint32_t first, std::uint32_t count) {
+      const auto* end = reinterpret_cast<const char*>(tris_.data() + first + count);
+      for (const auto* p = reinterpret_cast<const char*>(tris_.data() + first); p < end; p += 64)
+        __builtin_prefetch(p);
+      __builtin_prefetch(end - 1); // the last line when the first record starts late in its line
+    });
   if (hit.face < 0)
     return RayHit{};
   return hit;
@@ -312,8 +738,8 @@ RayCaster::castBruteForce(const Eigen::Vector3d& o, const Eigen::Vector3d& d, do
 {
   RayHit hit;
   hit.t = max_t;
-  for (const auto& s : shapes_)
-    intersectShape(s, o, d, hit);
+  for (std::size_t i = 0; i < shapes_.size(); ++i)
+    hitShape(shapes_[i], o, d, hit, static_cast<int>(i));
   if (hit.face < 0)
     return RayHit{};
   return hit;

@@ -42,6 +42,18 @@ gaussian(std::uint64_t seed, std::int64_t m, int j)
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
+/** std::round (halves away from zero) without the library call for the magnitudes of quantized ranges. */
+inline double
+roundHalfAway(double x)
+{
+  if (!(std::abs(x) < 0x1.0p52))
+    return std::round(x);
+  const double t = static_cast<double>(static_cast<std::int64_t>(x)); // trunc; x - t is exact
+  const double rest = x - t;
+  // No branch: the fraction is random, a branch on it would mispredict every other time.
+  return std::copysign(t + static_cast<double>(rest >= 0.5) - static_cast<double>(rest <= -0.5), x);
+}
+
 /** R(theta) of TILT_UNIT.md: rotation about y, positive = nose up. */
 Eigen::Vector3d
 tiltRotate(double theta, const Eigen::Vector3d& p)
@@ -275,11 +287,13 @@ VirtualTiltScanner::simulateRange(std::int64_t first, std::int64_t count) const
     sweep.start_time[i] = m * dur;
     const double th0 = ticksAtMeasurement(m) * kTickDeg * kDeg;
     const double th1 = ticksAtMeasurement(m + 1) * kTickDeg * kDeg;
+    int hint = -1; // neighbouring beams mostly hit the same shape: test it first (same result, faster)
     for (int j = 0; j < W; ++j) {
       const double theta = th0 + (th1 - th0) * frac[j];
       const Eigen::Vector3d o_s = tiltRotate(theta, mirror);
       const Eigen::Vector3d d_s = tiltRotate(theta, dirs[j]);
-      const RayHit hit = caster.cast(Rw * o_s + tw, Rw * d_s, sc.max_range + 1.0);
+      const RayHit hit = caster.cast(Rw * o_s + tw, Rw * d_s, sc.max_range + 1.0, hint);
+      hint = hit.shape;
       PointScan& p = sweep.cloud[static_cast<std::size_t>(i) * W + j];
       p.tilt = static_cast<float>(theta);
       p.beam = static_cast<std::uint16_t>(j);
@@ -287,7 +301,7 @@ VirtualTiltScanner::simulateRange(std::int64_t first, std::int64_t count) const
       double r = std::numeric_limits<double>::infinity();
       if (hit.face >= 0) {
         r = hit.t + (params_.noise_sigma > 0.0 ? params_.noise_sigma * gaussian(params_.seed, m, j) : 0.0);
-        r = std::round(r / sc.range_resolution) * sc.range_resolution;
+        r = roundHalfAway(r / sc.range_resolution) * sc.range_resolution;
       }
       if (hit.face >= 0 && r <= sc.max_range && r >= sc.min_range && r > 0.0) {
         const Eigen::Vector3d q = o_s + r * d_s;

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -47,21 +48,37 @@ struct RayHit
 {
   double t = std::numeric_limits<double>::infinity(); ///< distance along the unit direction [m]
   int face = -1;                                      ///< face id, -1 for no hit
+  int shape = -1; ///< index of the hit shape in RayCaster::shapes() (build order), -1 for no hit
 };
 
-/** \brief Closest-hit ray caster over a static set of shapes (a BVH with median splits).
+/** \brief Closest-hit ray caster over a static set of shapes.
+  *
+  * Two bounding volume hierarchies, one over the analytic shapes and one over the triangles, built with the
+  * binned surface area heuristic (Wald 2007, "On fast construction of SAH-based bounding volume hierarchies")
+  * and collapsed to 4-wide nodes whose children are tested together in SIMD (float bounds rounded outwards, one
+  * node = two cache lines). Traversal visits the children nearest first and skips everything beyond the closest
+  * hit so far. The node test is conservative (the ray origin is widened by one float ulp and the far distance by
+  * a bound on the float rounding, after Ize 2013, "Robust BVH ray traversal"), so the hierarchy never loses a
+  * hit; every shape test and the returned distance are computed in double exactly as intersectShape() does.
+  * (A ray with a non-finite origin or a direction without a component of at least 1e-30 is cast by brute force.)
+  *
+  * The result does not depend on the hierarchy: of several shapes hit at exactly the same distance the one with
+  * the lowest index in shapes() wins, as in castBruteForce().
   *
   * Thread safety: after build(), cast() is const and may be called from any number of threads.
   */
 class RayCaster
 {
 public:
-  /** \brief Builds the hierarchy over shapes (copied). */
+  /** \brief Builds the hierarchies over shapes (copied; shapes() keeps their order). */
   void build(std::vector<Shape> shapes);
 
-  /** \brief Closest hit of the ray o + t d, 0 < t <= max_t (d must be unit length). */
+  /** \brief Closest hit of the ray o + t d, 0 < t < max_t (d must be unit length).
+    * \param[in] hint index of a shape the ray probably hits (e.g. the previous ray's RayHit::shape), tested first
+    * so that the traversal can skip more nodes; -1 for none. The result is the same with or without it.
+    */
   RayHit cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-              double max_t = std::numeric_limits<double>::infinity()) const;
+              double max_t = std::numeric_limits<double>::infinity(), int hint = -1) const;
 
   /** \brief Closest hit by testing every shape (reference for tests). */
   RayHit castBruteForce(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
@@ -71,21 +88,55 @@ public:
 
   const std::vector<Shape>& shapes() const { return shapes_; }
 
+  /** \brief Nodes (4-wide) of both hierarchies (for tests and benchmarks). */
+  std::size_t nodeCount() const { return prim_bvh_.nodes.size() + tri_bvh_.nodes.size(); }
+
+  /** \brief Levels of the deeper hierarchy (0 when empty). */
+  int depth() const { return std::max(prim_bvh_.depth, tri_bvh_.depth); }
+
 private:
-  struct Node
+  /** \brief A 4-wide node, 128 bytes (two cache lines): the bounds of its children as rows lo x, lo y, lo z, hi x,
+    * hi y, hi z of 4 floats each (rounded outwards; empty slots inverted: lo = +inf, hi = -inf), per child the
+    * node index (count 0) or the first item of a leaf of count items.
+    */
+  struct alignas(64) Node
   {
-    Eigen::Vector3d lo, hi; ///< bounds
-    int first = 0;          ///< first shape (leaf) or right child index (inner)
-    int count = 0;          ///< shapes in a leaf, 0 for inner nodes
+    float bounds[6][4];
+    std::uint32_t child[4];
+    std::uint32_t count[4];
   };
-  int buildNode(int first, int count, std::vector<Eigen::Vector3d>& lo, std::vector<Eigen::Vector3d>& hi);
+  /** \brief nodes[0] is the root; empty when there are no items. */
+  struct Bvh
+  {
+    std::vector<Node> nodes;
+    int depth = 0;
+  };
+  /** \brief A triangle in hierarchy order: vertex, edges, face id and index in shapes_. */
+  struct Triangle
+  {
+    Eigen::Vector3d o, e1, e2;
+    int face;
+    int index;
+  };
+  struct RayData;
+
+  static void buildBvh(Bvh& bvh, std::vector<int>& order, const std::vector<Eigen::Vector3d>& lo,
+                       const std::vector<Eigen::Vector3d>& hi, int max_leaf, double traversal_cost);
+  /** \brief Closest hit in one hierarchy: leaf(first, count) tests a leaf and returns whether hit changed;
+    * prefetch(first, count) fetches a leaf's items into the cache (nullptr: no prefetching at all).
+    */
+  template<class LeafTest, class LeafPrefetch>
+  static void traverse(const Bvh& bvh, const RayData& ray, RayHit& hit, LeafTest&& leaf, LeafPrefetch&& prefetch);
 
   std::vector<Shape> shapes_;
-  std::vector<Node> nodes_;
+  std::vector<Shape> prims_;    ///< analytic shapes in hierarchy order
+  std::vector<int> prim_index_; ///< their index in shapes_
+  std::vector<Triangle> tris_;  ///< triangles in hierarchy order
+  Bvh prim_bvh_, tri_bvh_;
 };
 
-/** \brief Intersects one shape (prepared: Shape::prepare(), which RayCaster::build() calls); updates hit when
-  * closer than hit.t.
+/** \brief Intersects one shape (prepared: Shape::prepare(), which RayCaster::build() calls); updates hit.t and
+  * hit.face when closer than hit.t (hit.shape is left alone).
   */
 bool intersectShape(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit& hit);
 
