@@ -562,7 +562,8 @@ scaleRows(const std::vector<roomscan::Scene>& scenes, const std::vector<std::siz
       std::fflush(stdout);
     }
   }
-  std::printf("  median/min: the same segmenter object reused (as from sweep to sweep); first ms and memory: a new one\n");
+  std::printf(
+    "  median/min: the same segmenter object reused (as from sweep to sweep); first ms and memory: a new one\n");
   std::printf("  heap+ = peak of operator-new bytes live during segment() minus before (includes the output\n"
               "  PointIndices); RSS+ = VmHWM after segment() minus VmRSS before (malloc_trim + clear_refs reset);\n"
               "  cloud MB = points x sizeof(pcl::PointXYZ) (16 B).\n");
