@@ -9,10 +9,23 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace roomscan {
 
 namespace {
+
+/** Moves the oldest element of a queue into out; false when the queue is empty. */
+template<typename Queue, typename T>
+bool
+popFront(Queue& queue, T& out)
+{
+  if (queue.empty())
+    return false;
+  out = std::move(queue.front());
+  queue.pop_front();
+  return true;
+}
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTickRadians = kTiltTickDegrees * kPi / 180.0;
@@ -89,11 +102,7 @@ TiltSweepAssembler::setLineOutput(bool enabled)
 bool
 TiltSweepAssembler::popLine(AssembledLine& line)
 {
-  if (lines_.empty())
-    return false;
-  line = std::move(lines_.front());
-  lines_.pop_front();
-  return true;
+  return popFront(lines_, line);
 }
 
 bool
@@ -239,11 +248,7 @@ TiltSweepAssembler::flush()
 bool
 TiltSweepAssembler::popSweep(AssembledSweep& sweep)
 {
-  if (ready_.empty())
-    return false;
-  sweep = std::move(ready_.front());
-  ready_.pop_front();
-  return true;
+  return popFront(ready_, sweep);
 }
 
 bool
