@@ -681,7 +681,7 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     if (widen > 1) {
       p.inlier_distance *= widen;
       p.merge_distance *= widen;
-      p.merge_angle_deg = std::min(30.0f, std::max(p.merge_angle_deg, p.merge_angle_deg * std::sqrt(widen)));
+      p.merge_angle_deg = std::max(p.merge_angle_deg, std::min(30.0f, p.merge_angle_deg * std::sqrt(widen)));
       fitCells();
     }
   }
@@ -929,7 +929,7 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       sab.insert(sab.end(), sb.begin(), sb.end());
       const ConvexPolygon ha(convexHull2D(sa)), hb(convexHull2D(sb)), hab(convexHull2D(sab));
       // Votes of the rays towards the gap. A cell whose centroid ray lands near the gap (within a cell) has
-      // each of its points cast; every cell weighs 1 in total, shared by its points.
+      // up to kVoteSamples of its points cast; every cell weighs 1 in total, shared by them.
       double see = 0, hidden = 0, on_plane = 0;
       // Where the ray from the viewpoint to `end` crosses the plane; s = 1 when it ends on the plane.
       const float view_d = P.d - P.normal.dot(viewpoint);
@@ -948,7 +948,6 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       // The cells to test: those whose centroid ray crosses the plane within hab grown by a cell (inside its
       // bounding rectangle R). Their directions lie in the cone over R, bounded in azimuth and elevation by
       // samples of R's boundary; when the cone holds a pole (or is wider than pi) every cell is tested.
-      candidates.clear();
       {
         const Eigen::Vector2f lo = hab.lo - Eigen::Vector2f::Constant(p.cell_size),
                               hi = hab.hi + Eigen::Vector2f::Constant(p.cell_size);
@@ -1112,11 +1111,11 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   std::vector<int>& at = ws.cell_of;
   for (int k = 0; k < N; ++k)
     at[order[k]] = k;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int g = 0; g < kept; ++g) {
     // Trimmed refit: drop the points farther than max(3 sigma, inlier_distance / 4) from the plane (sigma from
     // the median absolute residual) and fit again, so that the rims of thin slabs (the edges of a desk top lie
     // within inlier_distance of it) and stray border points do not tilt or shift the plane.
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (int g = 0; g < kept; ++g) {
     Plane& pl = planes[g];
     if (pl.inliers.empty())
       continue;
@@ -1130,17 +1129,20 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     const float thr = std::max(3.0f * sigma, 0.25f * p.inlier_distance);
     if (thr >= p.inlier_distance)
       continue;
+    // One pass: the kept points move to the front in their order (swapped, so that none is lost) and make the
+    // moments; if the refit fails, sorting restores the inliers as they were.
     Moments m;
+    std::size_t n_kept = 0;
     for (std::size_t k = 0; k < pl.inliers.size(); ++k)
-      if (residual(k) <= thr)
+      if (residual(k) <= thr) {
         m.add(points[at[pl.inliers[k]]]);
+        std::swap(pl.inliers[n_kept++], pl.inliers[k]);
+      }
     const PlaneFit f = fitPca(m);
-    if (!f.ok)
+    if (!f.ok) {
+      std::sort(pl.inliers.begin(), pl.inliers.end());
       continue;
-    std::size_t n_kept = 0; // the residuals to the old plane decide, as for the moments
-    for (std::size_t k = 0; k < pl.inliers.size(); ++k)
-      if (residual(k) <= thr)
-        pl.inliers[n_kept++] = pl.inliers[k];
+    }
     pl.inliers.resize(n_kept);
     pl.normal = f.normal;
     pl.d = f.d;

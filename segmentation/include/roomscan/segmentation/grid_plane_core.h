@@ -50,7 +50,7 @@ struct GridPlaneParams
                                            ///< surface (a door in a wall, a niche), not through a gap [m]
   float adaptive_noise_factor = 3.0f;      ///< widen inlier_distance to this many times the measured range
                                            ///< noise sigma when that is larger (merge_distance in proportion, the merge
-                                           ///< angle by the square root, at most 30 deg); 0 = off
+                                           ///< angle by the square root up to 30 deg, never below its value); 0 = off
   OutlineType outline = OutlineType::bbox; ///< outline polygon stored in Plane::outline
   std::uint64_t seed = 0;                  ///< seed of the per-cell random streams
   int threads = 1;                         ///< worker threads (0 = all cores); the result does not depend on it
