@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Stop on signals, grabber options, per-sweep output and the grabber pipeline shared by record, replay and grab.
 #include "acquisition.h"
+#include "smoothing_options.h"
 
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
@@ -120,20 +121,7 @@ addSweepOutputOptions(CLI::App& app, SweepOutputOptions& o)
   app.add_option("-o,--out-dir", o.out_dir, "Directory for sweep_0000.pcd, ...")->required();
   CLI::App* smoothing = app.add_option_group("Smoothing", "--smooth: edge-aware window average along each scan line");
   smoothing->add_flag("--smooth", o.smooth, "Smooth each sweep (roomscan smooth) before writing it");
-  auto& s = o.smoothing;
-  smoothing->add_option("--window", s.window_size, "Beams in the window centred on each point (odd)")
-    ->capture_default_str();
-  smoothing
-    ->add_option("--max-jump", s.max_range_jump,
-                 "[m] Neighbours whose range differs more are left out; inf = plain window average")
-    ->capture_default_str();
-  smoothing
-    ->add_option("--relative-jump", s.relative_range_jump, "[m per m] Added to --max-jump for each metre of range")
-    ->capture_default_str();
-  smoothing
-    ->add_option("--symmetric", s.symmetric_window,
-                 "Use neighbours in pairs (-k, +k) so surfaces seen at an angle are not shifted (true/false)")
-    ->capture_default_str();
+  addSmoothingOptions(*smoothing, o.smoothing);
   CLI::App* extraction = app.add_option_group("Plane extraction", "--extract: grid-based plane extraction");
   extraction->add_flag("--extract", o.extract,
                        "Extract planes: label and rgb fields in the sweep, DIR/sweep_0000_planes.json (roomscan "

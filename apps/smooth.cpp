@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // roomscan smooth: edge-aware window average of the ranges along each scan line of an organized PCD.
 #include "command.h"
+#include "smoothing_options.h"
 
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
@@ -125,20 +126,7 @@ addSmooth(CLI::App& sub)
   auto o = std::make_shared<SmoothOptions>();
   sub.add_option("input", o->input, "Organized PCD file (row = scan line, column = beam)")->required();
   sub.add_option("-o,--output", o->output, "Smoothed PCD file (binary, written atomically)")->required();
-  sub.add_option("--window", o->params.window_size, "Beams in the window centred on each point (odd)")
-    ->capture_default_str();
-  sub
-    .add_option("--max-jump", o->params.max_range_jump,
-                "[m] Neighbours whose range differs more are left out; inf = plain window average")
-    ->capture_default_str();
-  sub
-    .add_option("--relative-jump", o->params.relative_range_jump,
-                "[m per m] Added to --max-jump for each metre of range")
-    ->capture_default_str();
-  sub
-    .add_option("--symmetric", o->params.symmetric_window,
-                "Use neighbours in pairs (-k, +k) so surfaces seen at an angle are not shifted (true/false)")
-    ->capture_default_str();
+  addSmoothingOptions(sub, o->params);
   sub
     .add_option("--mirror-offset", o->params.mirror_offset,
                 "[m] Mirror centre above the tilt axis (files with range and tilt fields only)")
