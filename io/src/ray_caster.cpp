@@ -9,7 +9,9 @@
 #include <stdexcept>
 #include <type_traits>
 
-#if defined(__SSE__)
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#elif defined(__SSE__)
 #include <xmmintrin.h>
 #endif
 
@@ -19,12 +21,14 @@ namespace {
 
 constexpr double kEps = 1e-9;
 
-/** Items per leaf and traversal cost (in shape tests) of the two hierarchies, from bench_simulator (which hardly
-  * changes for leaves of 1 to 8 and costs of 0.15 to 4). */
+/** Items per leaf and traversal cost (in shape tests) of the two hierarchies, from bench_simulator. Analytic
+  * shapes: hardly changes for leaves of 1 to 8 and costs of 0.15 to 4. Triangles are tested 4 at once (a leaf is
+  * one or two TriangleGroups): leaves of up to 8 and a node costing 4 triangle tests give a third of the nodes of
+  * 4 and 1 (8.6k instead of 25k over 100k triangles: the nodes then nearly fit in L2), BM_MeshRays ~ +30 %. */
 constexpr int kPrimMaxLeaf = 2;
 constexpr double kPrimTraversalCost = 0.3;
-constexpr int kTriMaxLeaf = 4;
-constexpr double kTriTraversalCost = 1.0;
+constexpr int kTriMaxLeaf = 8;
+constexpr double kTriTraversalCost = 4.0;
 constexpr int kBins = 16;
 /** Below this depth the build splits by SAH, deeper at the median, so the depth stays <= kSahDepth + 32. */
 constexpr int kSahDepth = 64;
@@ -40,6 +44,8 @@ constexpr int kNoTieBreak = INT_MAX;
 /** 4 floats in one SIMD register (GCC/Clang vector extension: SSE on x86-64, NEON on ARM). */
 typedef float Float4 __attribute__((vector_size(16), __may_alias__));
 typedef std::int32_t Int4 __attribute__((vector_size(16), __may_alias__));
+typedef double Double2 __attribute__((vector_size(16), __may_alias__));
+typedef std::int64_t Long2 __attribute__((vector_size(16), __may_alias__));
 
 /** Bit k set when lane k of a comparison result is true. */
 inline int
@@ -49,6 +55,17 @@ laneMask(Int4 m)
   return _mm_movemask_ps(reinterpret_cast<__m128>(m));
 #else
   return (m[0] & 1) | (m[1] & 2) | (m[2] & 4) | (m[3] & 8);
+#endif
+}
+
+/** Bit k set when lane k of a comparison result is true. */
+inline int
+laneMask2(Long2 m)
+{
+#if defined(__SSE2__)
+  return _mm_movemask_pd(reinterpret_cast<__m128d>(m));
+#else
+  return static_cast<int>((m[0] & 1) | (m[1] & 2));
 #endif
 }
 
@@ -584,12 +601,75 @@ RayCaster::build(std::vector<Shape> shapes)
     prim_index_.push_back(pid[k]);
   }
   buildBvh(tri_bvh_, order, tlo, thi, kTriMaxLeaf, kTriTraversalCost);
-  tris_.clear();
-  tris_.reserve(order.size());
-  for (const int k : order) {
-    const Shape& s = shapes_[tid[k]];
-    tris_.push_back({s.o, s.e1, s.e2, s.face, tid[k]});
+  // Each leaf's triangles into consecutive groups of 4 (in node order, so that a subtree's groups are close).
+  tri_groups_.clear();
+  tri_groups_.reserve(order.size() / 2 + 1);
+  for (Node& node : tri_bvh_.nodes)
+    for (int c = 0; c < 4; ++c) {
+      if (node.count[c] == 0)
+        continue;
+      const auto first = static_cast<std::uint32_t>(tri_groups_.size());
+      for (std::uint32_t i = 0; i < node.count[c]; i += 4) {
+        TriangleGroup g;
+        std::memset(&g, 0, sizeof g);
+        for (std::uint32_t lane = 0; lane < 4; ++lane) {
+          g.face[lane] = -1;
+          g.index[lane] = -1;
+          if (i + lane >= node.count[c])
+            continue;
+          const int id = tid[order[node.child[c] + i + lane]];
+          const Shape& s = shapes_[id];
+          for (int k = 0; k < 3; ++k) {
+            g.o[k][lane] = s.o[k];
+            g.e1[k][lane] = s.e1[k];
+            g.e2[k][lane] = s.e2[k];
+          }
+          g.face[lane] = s.face;
+          g.index[lane] = id;
+        }
+        tri_groups_.push_back(g);
+      }
+      node.child[c] = first;
+      node.count[c] = static_cast<std::uint32_t>(tri_groups_.size()) - first;
+    }
+}
+
+bool
+RayCaster::hitGroup(const TriangleGroup& g, const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit& hit)
+{
+  // Two lanes at a time (SSE2), each lane exactly hitTriangle()'s expressions: the cross products component by
+  // component as Eigen writes them, the dot products summed left to right, no contraction into fused operations.
+  bool found = false;
+  const double dx = d.x(), dy = d.y(), dz = d.z();
+  for (int h = 0; h < 4; h += 2) {
+    auto load = [&](const double(&row)[4]) {
+      Double2 v;
+      std::memcpy(&v, row + h, sizeof v);
+      return v;
+    };
+    const Double2 e1x = load(g.e1[0]), e1y = load(g.e1[1]), e1z = load(g.e1[2]);
+    const Double2 e2x = load(g.e2[0]), e2y = load(g.e2[1]), e2z = load(g.e2[2]);
+    const Double2 pvx = dy * e2z - dz * e2y, pvy = dz * e2x - dx * e2z, pvz = dx * e2y - dy * e2x;
+    const Double2 det = (e1x * pvx + e1y * pvy) + e1z * pvz;
+    const Double2 inv = 1.0 / det;
+    const Double2 tvx = o.x() - load(g.o[0]), tvy = o.y() - load(g.o[1]), tvz = o.z() - load(g.o[2]);
+    const Double2 a = ((tvx * pvx + tvy * pvy) + tvz * pvz) * inv;
+    const Double2 qvx = tvy * e1z - tvz * e1y, qvy = tvz * e1x - tvx * e1z, qvz = tvx * e1y - tvy * e1x;
+    const Double2 b = ((dx * qvx + dy * qvy) + dz * qvz) * inv;
+    const Double2 t = ((e2x * qvx + e2y * qvy) + e2z * qvz) * inv;
+    // hitTriangle()'s rejections (a NaN passes the same ones there: compared the same way here).
+    const Long2 reject =
+      ((det < 1e-14) & (det > -1e-14)) | (a < 0.0) | (a > 1.0) | (b < 0.0) | (a + b > 1.0) | (t <= kEps);
+    for (int m = laneMask2(~reject); m != 0; m &= m - 1) {
+      const int lane = h + __builtin_ctz(static_cast<unsigned>(m));
+      const double tl = t[lane - h];
+      if (better(tl, g.index[lane], hit)) {
+        accept(tl, g.face[lane], g.index[lane], hit);
+        found = true;
+      }
+    }
   }
+  return found;
 }
 
 template<class LeafTest, class LeafPrefetch>
@@ -715,18 +795,15 @@ RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_t
     tri_bvh_, ray, hit,
     [&](std::uint32_t first, std::uint32_t count) {
       bool found = false;
-      for (std::uint32_t i = first; i < first + count; ++i) {
-        const Triangle& tri = tris_[i];
-        if (tri.index != hint)
-          found |= hitTriangle(tri.o, tri.e1, tri.e2, tri.face, o, d, hit, tri.index);
-      }
+      for (std::uint32_t i = first; i < first + count; ++i) // the hint again: same result, not better
+        found |= hitGroup(tri_groups_[i], o, d, hit);
       return found;
     },
     [&](std::uint32_t first, std::uint32_t count) {
-      const auto* end = reinterpret_cast<const char*>(tris_.data() + first + count);
-      for (const auto* p = reinterpret_cast<const char*>(tris_.data() + first); p < end; p += 64)
+      const auto* p = reinterpret_cast<const char*>(tri_groups_.data() + first);
+      const auto* end = reinterpret_cast<const char*>(tri_groups_.data() + first + count);
+      for (; p < end; p += 64)
         __builtin_prefetch(p);
-      __builtin_prefetch(end - 1); // the last line when the first record starts late in its line
     });
   if (hit.face < 0)
     return RayHit{};

@@ -97,7 +97,8 @@ public:
 private:
   /** \brief A 4-wide node, 128 bytes (two cache lines): the bounds of its children as rows lo x, lo y, lo z, hi x,
     * hi y, hi z of 4 floats each (rounded outwards; empty slots inverted: lo = +inf, hi = -inf), per child the
-    * node index (count 0) or the first item of a leaf of count items.
+    * node index (count 0) or the first item of a leaf of count items (in the triangle hierarchy: the first
+    * TriangleGroup of a leaf of count groups).
     */
   struct alignas(64) Node
   {
@@ -111,14 +112,20 @@ private:
     std::vector<Node> nodes;
     int depth = 0;
   };
-  /** \brief A triangle in hierarchy order: vertex, edges, face id and index in shapes_. */
-  struct Triangle
+  /** \brief Up to 4 triangles of one leaf, tested together: per coordinate (x, y, z) the 4 lanes of vertex,
+    * edge 1 and edge 2, then face ids and indices in shapes_; 320 bytes (five cache lines). Unused lanes are
+    * zero triangles (determinant 0: never hit).
+    */
+  struct alignas(64) TriangleGroup
   {
-    Eigen::Vector3d o, e1, e2;
-    int face;
-    int index;
+    double o[3][4], e1[3][4], e2[3][4];
+    int face[4];
+    int index[4];
   };
   struct RayData;
+
+  /** \brief hitTriangle() on the lanes of a group at once (the same double operations per lane). */
+  static bool hitGroup(const TriangleGroup& g, const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit& hit);
 
   static void buildBvh(Bvh& bvh, std::vector<int>& order, const std::vector<Eigen::Vector3d>& lo,
                        const std::vector<Eigen::Vector3d>& hi, int max_leaf, double traversal_cost);
@@ -129,9 +136,9 @@ private:
   static void traverse(const Bvh& bvh, const RayData& ray, RayHit& hit, LeafTest&& leaf, LeafPrefetch&& prefetch);
 
   std::vector<Shape> shapes_;
-  std::vector<Shape> prims_;    ///< analytic shapes in hierarchy order
-  std::vector<int> prim_index_; ///< their index in shapes_
-  std::vector<Triangle> tris_;  ///< triangles in hierarchy order
+  std::vector<Shape> prims_;              ///< analytic shapes in hierarchy order
+  std::vector<int> prim_index_;           ///< their index in shapes_
+  std::vector<TriangleGroup> tri_groups_; ///< triangles in hierarchy order, a leaf = consecutive groups
   Bvh prim_bvh_, tri_bvh_;
 };
 
