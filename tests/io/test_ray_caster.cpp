@@ -442,6 +442,51 @@ TEST(RayCaster, DegenerateHierarchiesStayCorrect)
   }
 }
 
+TEST(RayCaster, GroupedTriangleTestsMatchTheScalarOneOnSharedEdgesAndOddTriangles)
+{
+  // A bumpy grid mesh (every ray aimed at a vertex or an edge midpoint hits where two to six triangles meet)
+  // mixed with degenerate triangles (a point, collinear, huge: products overflow to inf and NaN) so that the
+  // groups of 4 triangles tested together hold all of these in neighbouring lanes. cast() must agree bit for
+  // bit with castBruteForce(), which tests one triangle at a time.
+  constexpr int kN = 24;
+  auto vertex = [](int i, int j) {
+    const double x = 0.1 * i - 1.2, y = 0.1 * j - 1.2;
+    return Eigen::Vector3d(x, y, 0.2 * std::sin(3.0 * x) * std::cos(2.0 * y));
+  };
+  std::vector<Shape> shapes;
+  for (int j = 0; j < kN; ++j)
+    for (int i = 0; i < kN; ++i) {
+      const int face = static_cast<int>(shapes.size());
+      shapes.push_back(triangle(vertex(i, j), vertex(i + 1, j), vertex(i + 1, j + 1), face));
+      shapes.push_back(triangle(vertex(i, j), vertex(i + 1, j + 1), vertex(i, j + 1), face + 1));
+      if ((i + j) % 5 == 0) {
+        const Eigen::Vector3d c = vertex(i, j) + Eigen::Vector3d(0.03, 0.04, 0.0);
+        shapes.push_back(triangle(c, c, c, face + 2)); // a point
+        shapes.push_back(triangle(c, c + Eigen::Vector3d(0.05, 0.05, 0), c + Eigen::Vector3d(0.1, 0.1, 0),
+                                  face + 3)); // collinear
+        shapes.push_back(triangle(c, c + Eigen::Vector3d(1e200, 0, 0), c + Eigen::Vector3d(0, 1e200, 1e200),
+                                  face + 4)); // huge
+      }
+    }
+  RayCaster rc;
+  rc.build(shapes);
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int hits = 0;
+  for (int k = 0; k < 4000; ++k) {
+    const int i = 1 + static_cast<int>(rng() % (kN - 1)), j = 1 + static_cast<int>(rng() % (kN - 1));
+    const Eigen::Vector3d target = k % 3 == 0   ? vertex(i, j)
+                                   : k % 3 == 1 ? Eigen::Vector3d((vertex(i, j) + vertex(i + 1, j)) / 2)
+                                                : Eigen::Vector3d((vertex(i, j) + vertex(i + 1, j + 1)) / 2);
+    const Eigen::Vector3d o(u(rng), u(rng), k % 2 == 0 ? 1.5 : -1.5); // from above and from below
+    RayHit hit;
+    ASSERT_TRUE(sameHit(rc, o, towards(o, target), std::numeric_limits<double>::infinity(), &hit)) << k;
+    hits += hit.face >= 0 ? 1 : 0;
+  }
+  // Moeller-Trumbore is not watertight: ~8 % of these rays aimed exactly at edges slip through, in both paths.
+  EXPECT_GT(hits, 3400);
+}
+
 TEST(RayCaster, FarFromTheOriginStaysExact)
 {
   // Float node bounds and a float ray origin 10^5 m out: the node test must still never lose a hit.
