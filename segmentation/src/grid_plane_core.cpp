@@ -58,7 +58,7 @@ constexpr float kKeyLimit = static_cast<float>(kKeyBias - 1); // |cell coordinat
 inline std::int64_t
 floorToInt(float v)
 {
-  const auto i = static_cast<std::int64_t>(v); // truncates towards zero
+  const auto i = static_cast<std::int32_t>(v); // truncates towards zero
   return i - (v < static_cast<float>(i));
 }
 
@@ -147,19 +147,37 @@ struct Moments
 {
   double n = 0;
   Eigen::Vector3d s = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d ss = Eigen::Matrix3d::Zero();
-  void add(const Eigen::Vector3f& p)
+  double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0; // the second moments (symmetric)
+  void add(const Eigen::Vector3f& p) { add(p.cast<double>(), 1.0); }
+  /** Adds point q with weight w. */
+  void add(const Eigen::Vector3d& q, double w)
   {
-    const Eigen::Vector3d q = p.cast<double>();
-    n += 1;
-    s += q;
-    ss.noalias() += q * q.transpose();
+    n += w;
+    s += w * q;
+    const Eigen::Vector3d wq = w * q;
+    xx += wq.x() * q.x();
+    xy += wq.x() * q.y();
+    xz += wq.x() * q.z();
+    yy += wq.y() * q.y();
+    yz += wq.y() * q.z();
+    zz += wq.z() * q.z();
   }
   void add(const Moments& o)
   {
     n += o.n;
     s += o.s;
-    ss += o.ss;
+    xx += o.xx;
+    xy += o.xy;
+    xz += o.xz;
+    yy += o.yy;
+    yz += o.yz;
+    zz += o.zz;
+  }
+  Eigen::Matrix3d secondMoments() const
+  {
+    Eigen::Matrix3d m;
+    m << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    return m;
   }
 };
 
@@ -180,7 +198,7 @@ fitPca(const Moments& m)
   if (m.n < 3)
     return f;
   const Eigen::Vector3d mean = m.s / m.n;
-  const Eigen::Matrix3d cov = m.ss / m.n - mean * mean.transpose();
+  const Eigen::Matrix3d cov = m.secondMoments() / m.n - mean * mean.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(cov);
   const Eigen::Vector3d ev = es.eigenvalues().cwiseMax(0.0);
@@ -203,6 +221,30 @@ struct CellResult
   int inliers = 0;
 };
 
+/** The moments of a cell's inliers, rebuilt from its fit: n (mean mean^T + sum_i lambda_i e_i e_i^T). */
+Moments
+cellMoments(const CellResult& c)
+{
+  Moments m;
+  const PlaneFit& f = c.fit;
+  m.n = c.inliers;
+  const Eigen::Vector3d mean = f.centroid.cast<double>(), e0 = f.normal.cast<double>(), e2 = f.major.cast<double>();
+  const Eigen::Vector3d e1 = e0.cross(e2);
+  const Eigen::Vector3d ev = f.eigenvalues.cast<double>();
+  m.s = m.n * mean;
+  const Eigen::Matrix3d ss = m.n * (mean * mean.transpose() + ev[0] * e0 * e0.transpose() +
+                                    ev[1] * e1 * e1.transpose() + ev[2] * e2 * e2.transpose());
+  m.xx = ss(0, 0);
+  m.xy = ss(0, 1);
+  m.xz = ss(0, 2);
+  m.yy = ss(1, 1);
+  m.yz = ss(1, 2);
+  m.zz = ss(2, 2);
+  return m;
+}
+
+constexpr int kScorePoints = 64; // RANSAC: points a hypothesis is scored on
+
 CellResult
 fitCell(const Eigen::Vector3f* pts, int n, const GridPlaneParams& p, std::uint64_t stream)
 {
@@ -213,6 +255,16 @@ fitCell(const Eigen::Vector3f* pts, int n, const GridPlaneParams& p, std::uint64
     return mix64(state);
   };
   const float t = p.inlier_distance, t2 = t * t;
+  // Hypotheses are scored on an evenly spaced subset of a large cell (the samples come from all its points).
+  Eigen::Vector3f subset[kScorePoints];
+  const Eigen::Vector3f* score_pts = pts;
+  int n_score = n;
+  if (n > kScorePoints) {
+    for (int k = 0; k < kScorePoints; ++k)
+      subset[k] = pts[static_cast<std::int64_t>(k) * n / kScorePoints];
+    score_pts = subset;
+    n_score = kScorePoints;
+  }
   double best = std::numeric_limits<double>::infinity();
   Eigen::Vector3f best_n = Eigen::Vector3f::Zero();
   float best_d = 0;
@@ -233,28 +285,31 @@ fitCell(const Eigen::Vector3f* pts, int n, const GridPlaneParams& p, std::uint64
     ++done;
     nrm /= len;
     const float dd = nrm.dot(pts[i0]);
-    double score = 0;
+    // Scored on at most kScorePoints evenly spaced points of the cell, in four partial sums in float (a cell's
+    // score needs no more), so that the additions do not wait on each other.
+    float part[4] = {0, 0, 0, 0};
     int inl = 0;
     if (p.score == RansacScore::msac) {
-      for (int i = 0; i < n; ++i) {
-        const float e = nrm.dot(pts[i]) - dd;
+      for (int i = 0; i < n_score; ++i) {
+        const float e = nrm.dot(score_pts[i]) - dd;
         const float e2s = e * e;
-        score += e2s < t2 ? e2s : t2;
+        part[i & 3] += e2s < t2 ? e2s : t2;
         inl += e2s < t2;
       }
     } else {
-      for (int i = 0; i < n; ++i) {
-        const float e = std::abs(nrm.dot(pts[i]) - dd);
-        score += e;
+      for (int i = 0; i < n_score; ++i) {
+        const float e = std::abs(nrm.dot(score_pts[i]) - dd);
+        part[i & 3] += e;
         inl += e < t;
       }
     }
+    const double score = (part[0] + part[1]) + (part[2] + part[3]);
     if (score < best) {
       best = score;
       best_n = nrm;
       best_d = dd;
       if (p.ransac_confidence > 0) {
-        const double w = static_cast<double>(inl) / n;
+        const double w = static_cast<double>(inl) / n_score;
         const double w3 = w * w * w;
         if (w3 >= 1.0 - 1e-12) {
           iterations = done;
@@ -340,8 +395,8 @@ public:
       cells_[fill[bin[c]]++] = static_cast<int>(c);
   }
 
-  /** Appends the cells whose ray direction lies in the azimuth interval [az0, az1] (az1 - az0 < pi; any
-    * multiple of 2 pi) and the elevation interval [el0, el1], padded by two bins, in ascending order. */
+  /** The cells whose ray direction lies in the azimuth interval [az0, az1] (az1 - az0 < pi; any multiple of
+    * 2 pi) and the elevation interval [el0, el1], padded by two bins, in bin order. */
   void collect(float az0, float az1, float el0, float el1, std::vector<int>& out) const
   {
     out.clear();
@@ -351,7 +406,6 @@ public:
       const int az = ((a % kAz) + kAz) % kAz;
       out.insert(out.end(), cells_.begin() + start_[az * kEl + e0], cells_.begin() + start_[az * kEl + e1 + 1]);
     }
-    std::sort(out.begin(), out.end());
   }
 
 private:
@@ -612,30 +666,34 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   std::vector<int>& cell_of = ws.cell_of;
   cell_of.resize(N);
   std::vector<std::uint64_t> cell_key;
+  std::vector<int> start(1, 0); // points per cell (counted in runs of one cell), then where each cell starts
   std::uint64_t last_key = ~std::uint64_t(0);
-  int last_cell = -1;
+  int last_cell = -1, run = 0;
   for (int i = 0; i < N; ++i) {
-    const Eigen::Vector3f g = points[i] * inv;
-    if (!(std::abs(g.x()) < kKeyLimit && std::abs(g.y()) < kKeyLimit && std::abs(g.z()) < kKeyLimit)) {
+    const float gx = points[i].x() * inv, gy = points[i].y() * inv, gz = points[i].z() * inv;
+    if (!(std::abs(gx) < kKeyLimit && std::abs(gy) < kKeyLimit && std::abs(gz) < kKeyLimit)) {
       cell_of[i] = -1; // farther than 2^20 cells from the reference point: ignored
       continue;
     }
-    const std::int64_t x = floorToInt(g.x()), y = floorToInt(g.y()), z = floorToInt(g.z());
-    const std::uint64_t key = packKey(x, y, z);
+    const std::uint64_t key = packKey(floorToInt(gx), floorToInt(gy), floorToInt(gz));
     if (key != last_key) { // consecutive points of a scan line mostly share a cell
+      if (last_cell >= 0)
+        start[last_cell + 1] += run;
+      run = 0;
       last_cell = map.findOrInsert(key, static_cast<int>(cell_key.size()));
-      if (last_cell == static_cast<int>(cell_key.size()))
+      if (last_cell == static_cast<int>(cell_key.size())) {
         cell_key.push_back(key);
+        start.push_back(0);
+      }
       last_key = key;
     }
+    ++run;
     cell_of[i] = last_cell;
   }
+  if (last_cell >= 0)
+    start[last_cell + 1] += run;
   const int C = static_cast<int>(cell_key.size());
   st.cells = C;
-  std::vector<int> start(C + 1, 0);
-  for (int i = 0; i < N; ++i)
-    if (cell_of[i] >= 0)
-      ++start[cell_of[i] + 1];
   std::partial_sum(start.begin(), start.end(), start.begin());
   // order: original index of every position in cell order (points outside the key range at the end); the
   // points are then permuted in place into that order, for locality, without a second copy of the cloud.
@@ -722,11 +780,7 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     auto addCell = [&](int c) {
       region_of[c] = r;
       region_cells[r].push_back(c);
-      const double w = cells[c].inliers;
-      const Eigen::Vector3d cen = cells[c].fit.centroid.cast<double>();
-      m.n += w;
-      m.s += w * cen;
-      m.ss.noalias() += w * cen * cen.transpose();
+      m.add(cells[c].fit.centroid.cast<double>(), cells[c].inliers);
     };
     addCell(s);
     queue.assign(1, s);
@@ -764,23 +818,19 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   // cupboard may consist of pieces that are each smaller than min_cells.
   t0 = Clock::now();
   const int R = static_cast<int>(region_cells.size());
-  // Region planes from the inliers of their cells (PCA over all their points).
+  // Region planes from the inliers of their cells (PCA over all their points, from the cells' moments).
   std::vector<PlaneFit> rplane(R);
   for (int i = 0; i < R; ++i) {
     Moments m;
-    for (int c : region_cells[i]) {
-      const PlaneFit& f = cells[c].fit;
-      for (int k = start[c]; k < start[c + 1]; ++k)
-        if (std::abs(f.normal.dot(sorted[k]) - f.d) < p.inlier_distance)
-          m.add(sorted[k]);
-    }
+    for (int c : region_cells[i])
+      m.add(cellMoments(cells[c]));
     rplane[i] = fitPca(m);
   }
 
   // 5. Refinement: each point of a region cell or of a cell bordering a region goes to the nearest plane
   //    among the regions of its cell and its neighbours, when within inlier_distance. Without refinement a
   //    point belongs to its cell's region when it is an inlier of the cell's plane.
-  std::vector<int>& label = ws.cell_of; // label of every point by its original index (in the memory of pos)
+  std::vector<int>& label = ws.cell_of; // region of every point by its position (in the memory of pos)
   label.assign(N, -1);
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
   for (int c = 0; c < C; ++c) {
@@ -799,23 +849,34 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
               cand[nc++] = r;
           }
       std::sort(cand, cand + nc);
-      for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
-        float best = p.inlier_distance;
-        int who = -1;
-        for (int j = 0; j < nc; ++j) {
-          const float e = std::abs(rplane[cand[j]].normal.dot(sorted[k2]) - rplane[cand[j]].d);
-          if (e < best) {
-            best = e;
-            who = cand[j];
+      if (nc == 1) { // the common case: a cell inside a region
+        const Eigen::Vector3f nrm = rplane[cand[0]].normal;
+        const float d = rplane[cand[0]].d;
+        for (int k2 = start[c]; k2 < start[c + 1]; ++k2)
+          label[k2] = std::abs(nrm.dot(sorted[k2]) - d) < p.inlier_distance ? cand[0] : -1;
+      } else if (nc > 1) {
+        Eigen::Vector4f pc[27]; // (normal, d) of the candidates
+        for (int j = 0; j < nc; ++j)
+          pc[j] << rplane[cand[j]].normal, rplane[cand[j]].d;
+        for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
+          const Eigen::Vector4f x(sorted[k2].x(), sorted[k2].y(), sorted[k2].z(), -1.0f);
+          float best = p.inlier_distance;
+          int who = -1;
+          for (int j = 0; j < nc; ++j) {
+            const float e = std::abs(pc[j].dot(x));
+            if (e < best) {
+              best = e;
+              who = cand[j];
+            }
           }
+          label[k2] = who;
         }
-        label[order[k2]] = who;
       }
     } else if (region_of[c] >= 0) {
       const PlaneFit& f = cells[c].fit;
       for (int k2 = start[c]; k2 < start[c + 1]; ++k2)
         if (std::abs(f.normal.dot(sorted[k2]) - f.d) < p.inlier_distance)
-          label[order[k2]] = region_of[c];
+          label[k2] = region_of[c];
     }
   }
   // Per region: moments of its points, and its point samples per cell (centroids) for the visibility test.
@@ -826,13 +887,12 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   std::vector<std::vector<int>> rsupport(R);
   const double min_support = std::max(3, p.min_points_per_cell / 2);
   {
-    std::vector<Moments> local;
+    std::vector<Moments> local(R);
     std::vector<int> touched;
-    local.resize(R);
     for (int c = 0; c < C; ++c) {
       touched.clear();
       for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
-        const int r = label[order[k2]];
+        const int r = label[k2];
         if (r < 0)
           continue;
         if (local[r].n == 0)
@@ -840,10 +900,11 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
         local[r].add(sorted[k2]);
       }
       for (int r : touched) {
-        if (local[r].n >= min_support)
+        const Moments& m = local[r];
+        if (m.n >= min_support)
           rsupport[r].push_back(c);
-        rsamples[r].push_back((local[r].s / local[r].n).cast<float>());
-        rm[r].add(local[r]);
+        rsamples[r].push_back((m.s / m.n).cast<float>());
+        rm[r].add(m);
         local[r] = Moments{};
       }
     }
@@ -878,6 +939,23 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     for (int r = 0; r < R; ++r)
       for (const auto& x : rsamples[r])
         rbox[r].extend(x);
+    // The convex hull of every region's samples, found once in the region's own plane: projected onto the plane
+    // of a pair (an affine map of the region's plane) it is the hull of the projected samples.
+    std::vector<std::vector<Eigen::Vector3f>> rhull(R);
+    for (int r = 0; r < R; ++r) {
+      const PlaneFit& f = rplane[r];
+      if (!f.ok) {
+        rhull[r] = rsamples[r];
+        continue;
+      }
+      const Eigen::Vector3f u = f.major, v = f.normal.cross(f.major);
+      std::vector<Eigen::Vector2f> q;
+      q.reserve(rsamples[r].size());
+      for (const auto& x : rsamples[r])
+        q.emplace_back((x - f.centroid).dot(u), (x - f.centroid).dot(v));
+      for (const auto& h : convexHull2D(std::move(q)))
+        rhull[r].push_back(f.centroid + h.x() * u + h.y() * v);
+    }
     std::vector<std::pair<int, int>> pairs; // coplanar region pairs near each other
     for (int a = 0; a < R; ++a)
       for (int b = a + 1; b < R; ++b) {
@@ -921,9 +999,9 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
         return Eigen::Vector2f((x - P.centroid).dot(u), (x - P.centroid).dot(v));
       };
       std::vector<Eigen::Vector2f> sa, sb;
-      for (const auto& x : rsamples[a])
+      for (const auto& x : rhull[a])
         sa.push_back(to2(x));
-      for (const auto& x : rsamples[b])
+      for (const auto& x : rhull[b])
         sb.push_back(to2(x));
       std::vector<Eigen::Vector2f> sab = sa;
       sab.insert(sab.end(), sb.begin(), sb.end());
@@ -1096,21 +1174,16 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     for (int c : gcells[g])
       pl.support_cells.push_back(unpackKey(cell_key[c]));
   }
-  {
-    std::vector<std::size_t> count(kept, 0);
-    for (int i = 0; i < N; ++i)
-      if (label[i] >= 0 && group[label[i]] >= 0)
-        ++count[group[label[i]]];
-    for (int g = 0; g < kept; ++g)
-      planes[g].inliers.reserve(count[g]);
-  }
-  for (int i = 0; i < N; ++i)
-    if (label[i] >= 0 && group[label[i]] >= 0)
-      planes[group[label[i]]].inliers.push_back(i);
-  // The labels are used up: their memory holds the position of every point again (points[at[i]] is point i).
-  std::vector<int>& at = ws.cell_of;
+  // Until the end, the inliers are positions in cell order (sequential access to the points).
+  std::vector<std::size_t> count(kept, 0);
   for (int k = 0; k < N; ++k)
-    at[order[k]] = k;
+    if (label[k] >= 0 && group[label[k]] >= 0)
+      ++count[group[label[k]]];
+  for (int g = 0; g < kept; ++g)
+    planes[g].inliers.reserve(count[g]);
+  for (int k = 0; k < N; ++k)
+    if (label[k] >= 0 && group[label[k]] >= 0)
+      planes[group[label[k]]].inliers.push_back(k);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int g = 0; g < kept; ++g) {
     // Trimmed refit: drop the points farther than max(3 sigma, inlier_distance / 4) from the plane (sigma from
@@ -1119,7 +1192,9 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     Plane& pl = planes[g];
     if (pl.inliers.empty())
       continue;
-    auto residual = [&](std::size_t k) { return pl.distance(points[at[pl.inliers[k]]]); };
+    const Eigen::Vector3f nrm = pl.normal;
+    const float d = pl.d;
+    auto residual = [&](std::size_t k) { return std::abs(nrm.dot(points[pl.inliers[k]]) - d); };
     std::vector<float> sample; // the median from at most 4096 evenly spaced residuals
     const std::size_t stride = (pl.inliers.size() + 4095) / 4096;
     for (std::size_t k = 0; k < pl.inliers.size(); k += stride)
@@ -1135,7 +1210,7 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     std::size_t n_kept = 0;
     for (std::size_t k = 0; k < pl.inliers.size(); ++k)
       if (residual(k) <= thr) {
-        m.add(points[at[pl.inliers[k]]]);
+        m.add(points[pl.inliers[k]]);
         std::swap(pl.inliers[n_kept++], pl.inliers[k]);
       }
     const PlaneFit f = fitPca(m);
@@ -1158,11 +1233,14 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     pl.box_max = -pl.box_min;
     std::vector<Eigen::Vector2f> uv;
     uv.reserve(pl.inliers.size());
-    for (int i : pl.inliers) {
-      const Eigen::Vector3f& x = points[at[i]];
-      const float e = pl.signedDistance(x);
+    const Eigen::Vector3f nrm = pl.normal, u = pl.u, v = pl.v, cen = pl.centroid;
+    const float d = pl.d;
+    for (int k : pl.inliers) {
+      const Eigen::Vector3f& x = points[k];
+      const float e = nrm.dot(x) - d;
       sq += e * e;
-      const Eigen::Vector2f q = pl.toPlane(x);
+      const Eigen::Vector3f y = x - cen;
+      const Eigen::Vector2f q(y.dot(u), y.dot(v)); // Plane::toPlane, inlined
       lo = lo.cwiseMin(q);
       hi = hi.cwiseMax(q);
       pl.box_min = pl.box_min.cwiseMin(x);
@@ -1197,6 +1275,17 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
                planes.end());
   for (int g = 0; g < static_cast<int>(planes.size()); ++g)
     planes[g].id = g;
+  // Inliers as indices of the order given, ascending: the labels' memory holds the plane of every point.
+  std::vector<int>& plane_of = ws.cell_of;
+  std::fill(plane_of.begin(), plane_of.end(), -1);
+  for (const Plane& pl : planes)
+    for (int k : pl.inliers)
+      plane_of[order[k]] = pl.id;
+  for (Plane& pl : planes)
+    pl.inliers.clear();
+  for (int i = 0; i < N; ++i)
+    if (plane_of[i] >= 0)
+      planes[plane_of[i]].inliers.push_back(i);
   tm.planes = msSince(t0);
   tm.total = msSince(t_start);
   if (timing)
