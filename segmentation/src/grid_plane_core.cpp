@@ -668,7 +668,7 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   std::vector<std::uint64_t> cell_key;
   std::vector<int> start(1, 0); // points per cell (counted in runs of one cell), then where each cell starts
   std::uint64_t last_key = ~std::uint64_t(0);
-  int last_cell = -1, run = 0;
+  int last_cell = -1, run_length = 0;
   for (int i = 0; i < N; ++i) {
     const float gx = points[i].x() * inv, gy = points[i].y() * inv, gz = points[i].z() * inv;
     if (!(std::abs(gx) < kKeyLimit && std::abs(gy) < kKeyLimit && std::abs(gz) < kKeyLimit)) {
@@ -678,8 +678,8 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     const std::uint64_t key = packKey(floorToInt(gx), floorToInt(gy), floorToInt(gz));
     if (key != last_key) { // consecutive points of a scan line mostly share a cell
       if (last_cell >= 0)
-        start[last_cell + 1] += run;
-      run = 0;
+        start[last_cell + 1] += run_length;
+      run_length = 0;
       last_cell = map.findOrInsert(key, static_cast<int>(cell_key.size()));
       if (last_cell == static_cast<int>(cell_key.size())) {
         cell_key.push_back(key);
@@ -687,11 +687,11 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       }
       last_key = key;
     }
-    ++run;
+    ++run_length;
     cell_of[i] = last_cell;
   }
   if (last_cell >= 0)
-    start[last_cell + 1] += run;
+    start[last_cell + 1] += run_length;
   const int C = static_cast<int>(cell_key.size());
   st.cells = C;
   std::partial_sum(start.begin(), start.end(), start.begin());
@@ -891,13 +891,17 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     std::vector<int> touched;
     for (int c = 0; c < C; ++c) {
       touched.clear();
-      for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
+      // Runs of points with one label are summed in a local first (a cell mostly holds one region).
+      for (int k2 = start[c]; k2 < start[c + 1];) {
         const int r = label[k2];
+        Moments run; // (summing the unlabelled runs too costs less than a second kind of loop)
+        for (; k2 < start[c + 1] && label[k2] == r; ++k2)
+          run.add(sorted[k2]);
         if (r < 0)
           continue;
         if (local[r].n == 0)
           touched.push_back(r);
-        local[r].add(sorted[k2]);
+        local[r].add(run);
       }
       for (int r : touched) {
         const Moments& m = local[r];
@@ -1064,8 +1068,9 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       for (int c : candidates) {
         float s = 0;
         const auto xc = cross(ray_end[c], s);
-        if (!xc || !insideConvex(hab, *xc, -p.cell_size) || insideConvex(ha, *xc, p.cell_size) ||
-            insideConvex(hb, *xc, p.cell_size))
+        // (Most rays end inside a or b: those tests come first.)
+        if (!xc || insideConvex(ha, *xc, p.cell_size) || insideConvex(hb, *xc, p.cell_size) ||
+            !insideConvex(hab, *xc, -p.cell_size))
           continue;
         // At most kVoteSamples evenly spaced points per cell are cast (the cell's vote is shared by them).
         const int n_cell = start[c + 1] - start[c];
@@ -1073,7 +1078,7 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
         const double w = 1.0 / ((n_cell + stride - 1) / stride);
         for (int k2 = start[c]; k2 < start[c + 1]; k2 += stride) {
           const auto x = cross(sorted[k2], s);
-          if (!x || !insideConvex(hab, *x, 0.0f) || insideConvex(ha, *x, -half) || insideConvex(hb, *x, -half))
+          if (!x || insideConvex(ha, *x, -half) || insideConvex(hb, *x, -half) || !insideConvex(hab, *x, 0.0f))
             continue;
           // Depth of the ray's end behind the plane along the normal (along the ray a far wall's own noise
           // would look deep for grazing rays), and along the ray (a recess is entered at a moderate angle,
@@ -1227,28 +1232,27 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   }
   for (int g = 0; g < kept; ++g) {
     Plane& pl = planes[g];
-    double sq = 0;
     Eigen::Vector2f lo = Eigen::Vector2f::Constant(std::numeric_limits<float>::max()), hi = -lo;
-    pl.box_min = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
-    pl.box_max = -pl.box_min;
+    Eigen::Vector3f box_min = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), box_max = -box_min;
     std::vector<Eigen::Vector2f> uv;
-    uv.reserve(pl.inliers.size());
-    const Eigen::Vector3f nrm = pl.normal, u = pl.u, v = pl.v, cen = pl.centroid;
-    const float d = pl.d;
+    if (p.outline != OutlineType::bbox)
+      uv.reserve(pl.inliers.size());
+    const Eigen::Vector3f u = pl.u, v = pl.v, cen = pl.centroid;
     for (int k : pl.inliers) {
       const Eigen::Vector3f& x = points[k];
-      const float e = nrm.dot(x) - d;
-      sq += e * e;
       const Eigen::Vector3f y = x - cen;
       const Eigen::Vector2f q(y.dot(u), y.dot(v)); // Plane::toPlane, inlined
       lo = lo.cwiseMin(q);
       hi = hi.cwiseMax(q);
-      pl.box_min = pl.box_min.cwiseMin(x);
-      pl.box_max = pl.box_max.cwiseMax(x);
+      box_min = box_min.cwiseMin(x);
+      box_max = box_max.cwiseMax(x);
       if (p.outline != OutlineType::bbox)
         uv.push_back(q);
     }
-    pl.rms = pl.inliers.empty() ? 0.0f : static_cast<float>(std::sqrt(sq / pl.inliers.size()));
+    pl.box_min = box_min;
+    pl.box_max = box_max;
+    // The plane is the PCA fit of exactly its inliers: their mean squared distance is the smallest eigenvalue.
+    pl.rms = pl.inliers.empty() ? 0.0f : std::sqrt(std::max(0.0f, pl.eigenvalues[0]));
     pl.rect_min = lo;
     pl.rect_max = hi;
     const bool flipped = pl.signedDistance(viewpoint) < 0;

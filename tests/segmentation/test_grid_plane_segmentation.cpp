@@ -402,6 +402,17 @@ TEST(GridPlaneSegmentation, OutlinesAreOnThePlaneAndBoundTheInliers)
         EXPECT_LT(pl.distance(v), 1e-3f);
       const float area = pl.area();
       EXPECT_GT(area, 0.0f);
+      // rms, boxes and rectangle describe exactly the inliers
+      double sq = 0;
+      for (auto i : pl.inliers) {
+        const Eigen::Vector3f x = (*cloud)[i].getVector3fMap();
+        sq += std::pow(pl.signedDistance(x), 2);
+        EXPECT_TRUE((x.array() >= pl.box_min.array()).all() && (x.array() <= pl.box_max.array()).all());
+        const Eigen::Vector2f q = pl.toPlane(x);
+        EXPECT_TRUE((q.array() >= pl.rect_min.array() - 1e-4f).all() &&
+                    (q.array() <= pl.rect_max.array() + 1e-4f).all());
+      }
+      EXPECT_NEAR(pl.rms, std::sqrt(sq / pl.inliers.size()), 2e-4);
       if (type == roomscan::OutlineType::hull) {
         EXPECT_LE(area, pl.rectangleArea() * 1.001f);
       } else if (type == roomscan::OutlineType::bbox) {
