@@ -23,6 +23,8 @@ paramsJson(const GridPlaneParams& p)
           {"score", toString(p.score)},
           {"ransac_confidence", p.ransac_confidence},
           {"adaptive_noise_factor", p.adaptive_noise_factor},
+          {"fit_noise_factor", p.fit_noise_factor},
+          {"refine_passes", p.refine_passes},
           {"recess_depth", p.recess_depth},
           {"max_merge_gap", p.max_merge_gap},
           {"see_through_ratio", p.see_through_ratio},
@@ -70,6 +72,14 @@ addPlaneOptions(CLI::App& app, PlaneOptions& o)
   app
     .add_option("--adaptive-noise", p.adaptive_noise_factor,
                 "Widen the distance thresholds to this many times the measured range noise sigma (0 = off)")
+    ->capture_default_str();
+  app
+    .add_option("--fit-noise", p.fit_noise_factor,
+                "Refit cell planes from the points within this many measured noise sigmas of them (0 = off)")
+    ->capture_default_str();
+  app
+    .add_option("--refine-passes", p.refine_passes,
+                "Refinement passes (region planes refitted from their unambiguous points in between)")
     ->capture_default_str();
   app
     .add_option("--recess-depth", p.recess_depth,

@@ -559,6 +559,10 @@ GridPlaneParams::validate() const
     invalid("see_through_ratio", see_through_ratio, "must lie in (0, 1]");
   if (!(adaptive_noise_factor >= 0) || !std::isfinite(adaptive_noise_factor))
     invalid("adaptive_noise_factor", adaptive_noise_factor, "must be >= 0 (0 = off)");
+  if (!(fit_noise_factor >= 0) || !std::isfinite(fit_noise_factor))
+    invalid("fit_noise_factor", fit_noise_factor, "must be >= 0 (0 = off)");
+  if (refine_passes < 1 || refine_passes > 8)
+    invalid("refine_passes", refine_passes, "must lie in [1, 8]");
   if (threads < 0)
     invalid("threads", threads, "must be >= 0 (0 = all cores)");
 }
@@ -685,6 +689,33 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       fitCells();
     }
   }
+  // Cell planes from the points the measured noise explains: the inlier band of a cell also holds the strips of
+  // the surfaces that meet its plane at an edge (the wall behind a door jamb, the door in front of it, up to
+  // inlier_distance deep), and they tilt a narrow surface's plane by many degrees. Refit each cell's plane from
+  // the points within fit_noise_factor sigma of it until that set no longer changes (the strips shrink as the
+  // plane straightens); inlier_distance keeps deciding membership everywhere else.
+  const float fit_band =
+    std::min(p.inlier_distance, std::max(0.1f * p.inlier_distance, p.fit_noise_factor * st.noise_sigma));
+  if (p.fit_noise_factor > 0 && st.noise_sigma > 0 && fit_band < p.inlier_distance) {
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+    for (int c = 0; c < C; ++c) {
+      PlaneFit& f = cells[c].fit;
+      double last = -1;
+      for (int it = 0; f.ok && it < 4; ++it) {
+        Moments m;
+        for (int k = start[c]; k < start[c + 1]; ++k)
+          if (std::abs(f.normal.dot(sorted[k]) - f.d) < fit_band)
+            m.add(sorted[k]);
+        if (m.n == last)
+          break; // converged
+        const PlaneFit g = fitPca(m);
+        if (!g.ok)
+          break; // too few points explained by the noise: keep the plane of the full band
+        f = g;
+        last = m.n;
+      }
+    }
+  }
   st.inlier_distance = p.inlier_distance;
   st.merge_distance = p.merge_distance;
   st.merge_angle_deg = p.merge_angle_deg;
@@ -780,76 +811,107 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   // 5. Refinement: each point of a region cell or of a cell bordering a region goes to the nearest plane
   //    among the regions of its cell and its neighbours, when within inlier_distance. Without refinement a
   //    point belongs to its cell's region when it is an inlier of the cell's plane.
+  //    With refine_passes > 1 the region planes are refitted between passes from their unambiguous points and
+  //    the points labelled again (see below).
   std::vector<int>& label = ws.cell_of; // label of every point by its original index (in the memory of pos)
-  label.assign(N, -1);
-#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
-  for (int c = 0; c < C; ++c) {
-    int cand[27];
-    int nc = 0;
-    if (p.refine) {
-      const Eigen::Vector3i k = unpackKey(cell_key[c]);
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int nb = (dx || dy || dz) ? map.find(packKey(k.x() + dx, k.y() + dy, k.z() + dz)) : c;
-            if (nb < 0 || region_of[nb] < 0 || !rplane[region_of[nb]].ok)
-              continue;
-            const int r = region_of[nb];
-            if (std::find(cand, cand + nc, r) == cand + nc)
-              cand[nc++] = r;
-          }
-      std::sort(cand, cand + nc);
-      for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
-        float best = p.inlier_distance;
-        int who = -1;
-        for (int j = 0; j < nc; ++j) {
-          const float e = std::abs(rplane[cand[j]].normal.dot(sorted[k2]) - rplane[cand[j]].d);
-          if (e < best) {
-            best = e;
-            who = cand[j];
-          }
-        }
-        label[order[k2]] = who;
-      }
-    } else if (region_of[c] >= 0) {
-      const PlaneFit& f = cells[c].fit;
-      for (int k2 = start[c]; k2 < start[c + 1]; ++k2)
-        if (std::abs(f.normal.dot(sorted[k2]) - f.d) < p.inlier_distance)
-          label[order[k2]] = region_of[c];
-    }
-  }
-  // Per region: moments of its points, and its point samples per cell (centroids) for the visibility test.
-  // A region's support: the cells in which it holds at least half a cell's minimum of points after the
-  // refinement (a spurious plane through a room corner keeps few points once its neighbours claim theirs).
   std::vector<Moments> rm(R);
   std::vector<std::vector<Eigen::Vector3f>> rsamples(R);
   std::vector<std::vector<int>> rsupport(R);
-  const double min_support = std::max(3, p.min_points_per_cell / 2);
-  {
-    std::vector<Moments> local;
-    std::vector<int> touched;
-    local.resize(R);
+  std::vector<char> ambiguous(p.refine ? N : 0, 0); // by position: a second region's plane within inlier_distance
+  const int passes = p.refine ? p.refine_passes : 1;
+  for (int pass = 0; pass < passes; ++pass) {
+    label.assign(N, -1);
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
     for (int c = 0; c < C; ++c) {
-      touched.clear();
-      for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
-        const int r = label[order[k2]];
-        if (r < 0)
-          continue;
-        if (local[r].n == 0)
-          touched.push_back(r);
-        local[r].add(sorted[k2]);
-      }
-      for (int r : touched) {
-        if (local[r].n >= min_support)
-          rsupport[r].push_back(c);
-        rsamples[r].push_back((local[r].s / local[r].n).cast<float>());
-        rm[r].add(local[r]);
-        local[r] = Moments{};
+      int cand[27];
+      int nc = 0;
+      if (p.refine) {
+        const Eigen::Vector3i k = unpackKey(cell_key[c]);
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int nb = (dx || dy || dz) ? map.find(packKey(k.x() + dx, k.y() + dy, k.z() + dz)) : c;
+              if (nb < 0 || region_of[nb] < 0 || !rplane[region_of[nb]].ok)
+                continue;
+              const int r = region_of[nb];
+              if (std::find(cand, cand + nc, r) == cand + nc)
+                cand[nc++] = r;
+            }
+        std::sort(cand, cand + nc);
+        for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
+          float best = p.inlier_distance, second = p.inlier_distance;
+          int who = -1;
+          for (int j = 0; j < nc; ++j) {
+            const float e = std::abs(rplane[cand[j]].normal.dot(sorted[k2]) - rplane[cand[j]].d);
+            if (e < best) {
+              second = best;
+              best = e;
+              who = cand[j];
+            } else if (e < second) {
+              second = e;
+            }
+          }
+          label[order[k2]] = who;
+          ambiguous[k2] = second < p.inlier_distance;
+        }
+      } else if (region_of[c] >= 0) {
+        const PlaneFit& f = cells[c].fit;
+        for (int k2 = start[c]; k2 < start[c + 1]; ++k2)
+          if (std::abs(f.normal.dot(sorted[k2]) - f.d) < p.inlier_distance)
+            label[order[k2]] = region_of[c];
       }
     }
+    // Per region: moments of its points, and its point samples per cell (centroids) for the visibility test.
+    // A region's support: the cells in which it holds at least half a cell's minimum of points after the
+    // refinement (a spurious plane through a room corner keeps few points once its neighbours claim theirs).
+    // Its plane comes from its unambiguous points: near the edge where two surfaces meet, the points lie within
+    // inlier_distance of both planes, and for a narrow surface (a door jamb, the side of a cupboard) those few
+    // points far out on both of its borders would tilt the plane, which would then claim still more of them.
+    const double min_support = std::max(3, p.min_points_per_cell / 2);
+    for (int r = 0; r < R; ++r) {
+      rm[r] = Moments{};
+      rsamples[r].clear();
+      rsupport[r].clear();
+    }
+    std::vector<Moments> rm_all(R);
+    {
+      std::vector<Moments> local, local_clear;
+      std::vector<int> touched;
+      local.resize(R);
+      local_clear.resize(R);
+      for (int c = 0; c < C; ++c) {
+        touched.clear();
+        for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
+          const int r = label[order[k2]];
+          if (r < 0)
+            continue;
+          if (local[r].n == 0 && local_clear[r].n == 0)
+            touched.push_back(r);
+          // local: the ambiguous points, local_clear: the others (every point is accumulated once)
+          (p.refine && !ambiguous[k2] ? local_clear[r] : local[r]).add(sorted[k2]);
+        }
+        for (int r : touched) {
+          rm[r].add(local_clear[r]);
+          local[r].add(local_clear[r]);
+          if (local[r].n >= min_support)
+            rsupport[r].push_back(c);
+          rsamples[r].push_back((local[r].s / local[r].n).cast<float>());
+          rm_all[r].add(local[r]);
+          local[r] = Moments{};
+          local_clear[r] = Moments{};
+        }
+      }
+    }
+    for (int i = 0; i < R; ++i) {
+      // Too few unambiguous points (a surface that is all border): the plane of all of them.
+      PlaneFit f = p.refine && rm[i].n >= 0.25 * rm_all[i].n ? fitPca(rm[i]) : PlaneFit{};
+      if (!f.ok) {
+        rm[i] = rm_all[i];
+        f = fitPca(rm[i]);
+      }
+      rplane[i] = f;
+    }
   }
-  for (int i = 0; i < R; ++i)
-    rplane[i] = fitPca(rm[i]);
   tm.refine = msSince(t0);
 
   // 6. Visibility merge of coplanar regions: merge when the gap between them is hidden from the sensor,

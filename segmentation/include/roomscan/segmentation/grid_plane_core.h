@@ -41,6 +41,8 @@ struct GridPlaneParams
   double ransac_confidence = 0.99;         ///< stop a cell's RANSAC early once a better plane is this unlikely
                                            ///< (adaptive termination); 0 = always run ransac_iterations
   bool refine = true;                      ///< re-assign points of region and bordering cells to the nearest plane
+  int refine_passes = 2;                   ///< refinement passes; between two, every region plane is refitted from
+                                           ///< its points that no other region's plane claims too, in [1, 8]
   bool visibility_merge = true;            ///< merge coplanar regions whose gap is hidden from the sensor
   float max_merge_gap = 3.0f;              ///< coplanar regions farther apart than this are never merged [m]
   float see_through_ratio = 0.2f;          ///< keep coplanar regions apart when at least this share of the rays
@@ -51,6 +53,9 @@ struct GridPlaneParams
   float adaptive_noise_factor = 3.0f;      ///< widen inlier_distance to this many times the measured range
                                            ///< noise sigma when that is larger (merge_distance in proportion, the merge
                                            ///< angle by the square root up to 30 deg, never below its value); 0 = off
+  float fit_noise_factor = 2.0f;           ///< cell planes are refitted from the points within this many times the
+                                           ///< measured range noise sigma of them (at most inlier_distance), so that
+                                           ///< the edges of adjacent surfaces do not tilt them; 0 = off
   OutlineType outline = OutlineType::bbox; ///< outline polygon stored in Plane::outline
   std::uint64_t seed = 0;                  ///< seed of the per-cell random streams
   int threads = 1;                         ///< worker threads (0 = all cores); the result does not depend on it

@@ -77,6 +77,12 @@ public:
   /** \brief Widen the distance thresholds to this many times the measured noise sigma (0 = off). */
   void setAdaptiveNoiseFactor(float v) { set(&Params::adaptive_noise_factor, v); }
   float getAdaptiveNoiseFactor() const { return params_.adaptive_noise_factor; }
+  /** \brief Refit cell planes from the points within this many measured noise sigmas of them (0 = off). */
+  void setFitNoiseFactor(float v) { set(&Params::fit_noise_factor, v); }
+  float getFitNoiseFactor() const { return params_.fit_noise_factor; }
+  /** \brief Refinement passes; region planes are refitted from their unambiguous points between two. */
+  void setRefinePasses(int v) { set(&Params::refine_passes, v); }
+  int getRefinePasses() const { return params_.refine_passes; }
   /** \brief Seed of the per-cell random streams: same seed, same planes. */
   void setSeed(std::uint64_t v) { set(&Params::seed, v); }
   std::uint64_t getSeed() const { return params_.seed; }
