@@ -161,7 +161,7 @@ BM_MeshRays(benchmark::State& state)
     benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-/** Building the hierarchies over a 100k-triangle mesh (binned SAH, collapse to 4-wide nodes). */
+/** Building the hierarchies over a 100k-triangle mesh (binned SAH, collapse to 8-wide nodes). */
 void
 BM_BuildMesh(benchmark::State& state)
 {

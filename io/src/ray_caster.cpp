@@ -2,6 +2,7 @@
 #include <roomscan/io/ray_caster.h>
 
 #include <algorithm>
+#include <array>
 #include <climits>
 #include <cstring>
 #include <cmath>
@@ -23,18 +24,20 @@ constexpr double kEps = 1e-9;
 
 /** Items per leaf and traversal cost (in shape tests) of the two hierarchies, from bench_simulator. Analytic
   * shapes: hardly changes for leaves of 1 to 8 and costs of 0.15 to 4. Triangles are tested 4 at once (a leaf is
-  * one or two TriangleGroups): leaves of up to 8 and a node costing 4 triangle tests give a third of the nodes of
-  * 4 and 1 (8.6k instead of 25k over 100k triangles: the nodes then nearly fit in L2), BM_MeshRays ~ +30 %. */
+  * one or two TriangleGroups): leaves of up to 8 and a node costing 6 triangle tests (with 8-wide nodes; 4 and 8
+  * within the noise, 2 or leaves of 4 ~ 15 % slower; 4-wide nodes: 4 best) give 3.5k nodes over 100k triangles. */
 constexpr int kPrimMaxLeaf = 2;
 constexpr double kPrimTraversalCost = 0.3;
 constexpr int kTriMaxLeaf = 8;
-constexpr double kTriTraversalCost = 4.0;
+constexpr double kTriTraversalCost = 6.0;
 constexpr int kBins = 16;
 /** Below this depth the build splits by SAH, deeper at the median, so the depth stays <= kSahDepth + 32. */
 constexpr int kSahDepth = 64;
 constexpr int kMaxDepth = kSahDepth + 33;
-/** A 4-wide node pushes at most 3 children, and there are at most kMaxDepth levels. */
-constexpr int kStackSize = 3 * kMaxDepth + 1;
+/** Children per node. */
+constexpr int kWidth = 8;
+/** A node pushes at most kWidth - 1 children, and there are at most kMaxDepth levels. */
+constexpr int kStackSize = (kWidth - 1) * kMaxDepth + 1;
 /** Float slab distances carry at most 3 roundings (inverse, difference, product; the origin's rounding is covered
   * by moving it one ulp): the far distance is widened by more than (1 + gamma_3) / (1 - gamma_3) so that a box
   * the exact ray touches is never rejected. */
@@ -527,33 +530,81 @@ RayCaster::buildBvh(Bvh& bvh, std::vector<int>& order, const std::vector<Eigen::
     }
   }
 
-  // 2. Collapsed to 4-wide nodes: the inner child of largest area is replaced by its children while < 4.
-  bvh.nodes.reserve(bin.size() / 2 + 1);
+  // 2. Collapsed to 8-wide nodes, choosing which binary nodes become nodes so that the summed area of the nodes
+  // (the expected number of node visits) is least (dynamic programming after Ylitie 2017, "Efficient incoherent ray
+  // traversal on GPUs through compressed wide BVHs"; the leaves stay as they are). cost[b][i - 1] is the least area
+  // of the subtree b spread over at most i slots of a node, use[b][i - 1] how: 0 for b itself in one slot (as a
+  // leaf or a node), otherwise the slots given to the left child, slots[b][i - 1] the slots used.
+  const int nb = static_cast<int>(bin.size());
+  std::vector<std::array<double, kWidth>> cost(nb);
+  std::vector<std::array<std::uint8_t, kWidth>> use(nb), slots(nb);
+  for (int b = nb - 1; b >= 0; --b) { // children come after their parent
+    const Binary& node = bin[b];
+    if (node.left < 0) {
+      cost[b].fill(0.0);
+      use[b].fill(0);
+      slots[b].fill(1);
+      continue;
+    }
+    // The children spread over j slots, j = 2 .. kWidth.
+    double spread[kWidth + 1];
+    int spread_left[kWidth + 1];
+    for (int j = 2; j <= kWidth; ++j) {
+      spread[j] = std::numeric_limits<double>::infinity();
+      spread_left[j] = 1;
+      for (int k = 1; k < j; ++k) {
+        const double c = cost[node.left][k - 1] + cost[node.right][j - k - 1];
+        if (c < spread[j]) {
+          spread[j] = c;
+          spread_left[j] = k;
+        }
+      }
+    }
+    cost[b][0] = area(node.lo, node.hi) + spread[kWidth];
+    use[b][0] = 0;
+    slots[b][0] = 1;
+    for (int i = 2; i <= kWidth; ++i) {
+      const bool spread_better = spread[i] < cost[b][i - 2];
+      cost[b][i - 1] = spread_better ? spread[i] : cost[b][i - 2];
+      use[b][i - 1] = spread_better ? static_cast<std::uint8_t>(spread_left[i]) : use[b][i - 2];
+      slots[b][i - 1] = spread_better ? static_cast<std::uint8_t>(i) : slots[b][i - 2];
+    }
+  }
+  // The roots of the subtree b given i slots.
+  auto gather = [&](auto& self, int b, int i, int* out, int& m) -> void {
+    const int k = use[b][i - 1];
+    if (k == 0) {
+      out[m++] = b;
+      return;
+    }
+    const int j = slots[b][i - 1];
+    self(self, bin[b].left, k, out, m);
+    self(self, bin[b].right, j - k, out, m);
+  };
+  bvh.nodes.reserve(bin.size() / 4 + 1);
   auto collapse = [&](auto& self, int b, int depth) -> std::uint32_t {
     bvh.depth = std::max(bvh.depth, depth);
     const auto index = static_cast<std::uint32_t>(bvh.nodes.size());
     bvh.nodes.emplace_back();
-    int kids[4] = {b, -1, -1, -1};
+    int kids[kWidth] = {b};
     int m = 1;
     if (bin[b].left >= 0) {
-      kids[0] = bin[b].left;
-      kids[1] = bin[b].right;
-      m = 2;
-    }
-    while (m < 4) {
-      int widest = -1;
-      for (int i = 0; i < m; ++i)
-        if (bin[kids[i]].left >= 0 &&
-            (widest < 0 || area(bin[kids[i]].lo, bin[kids[i]].hi) > area(bin[kids[widest]].lo, bin[kids[widest]].hi)))
-          widest = i;
-      if (widest < 0)
-        break;
-      const int k = kids[widest];
-      kids[widest] = bin[k].left;
-      kids[m++] = bin[k].right;
+      m = 0;
+      // As cost[b][0] chose: the children over all kWidth slots.
+      int best_k = 1;
+      double best = std::numeric_limits<double>::infinity();
+      for (int k = 1; k < kWidth; ++k) {
+        const double c = cost[bin[b].left][k - 1] + cost[bin[b].right][kWidth - k - 1];
+        if (c < best) {
+          best = c;
+          best_k = k;
+        }
+      }
+      gather(gather, bin[b].left, best_k, kids, m);
+      gather(gather, bin[b].right, kWidth - best_k, kids, m);
     }
     Node node;
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < kWidth; ++i) {
       for (int axis = 0; axis < 3; ++axis) {
         constexpr float kInf = std::numeric_limits<float>::infinity(); // empty: inverted, entered at +inf
         node.bounds[axis][i] = i < m ? toFloat(bin[kids[i]].lo[axis], false) : kInf;
@@ -605,7 +656,7 @@ RayCaster::build(std::vector<Shape> shapes)
   tri_groups_.clear();
   tri_groups_.reserve(order.size() / 2 + 1);
   for (Node& node : tri_bvh_.nodes)
-    for (int c = 0; c < 4; ++c) {
+    for (int c = 0; c < kWidth; ++c) {
       if (node.count[c] == 0)
         continue;
       const auto first = static_cast<std::uint32_t>(tri_groups_.size());
@@ -696,18 +747,23 @@ RayCaster::traverse(const Bvh& bvh, const RayData& ray, RayHit& hit, LeafTest&& 
   std::uint32_t child = 0, count = 0; // the root
   for (;;) {
     if (count == 0) {
-      // Inner node: the 4 children's slabs at once.
+      // Inner node: the 8 children's slabs, 4 at a time.
       const Node& node = nodes[child];
       const auto* rows = reinterpret_cast<const Float4*>(node.bounds);
-      Float4 t0 = Float4{}, t1 = Float4{} + t_max;
-      for (int k = 0; k < 3; ++k) {
-        const Float4 enter = (rows[ray.near[k]] - o_near[k]) * inv[k];
-        const Float4 leave = (rows[ray.far[k]] - o_far[k]) * inv[k];
-        t0 = enter > t0 ? enter : t0; // in this order a NaN (see RayData) is ignored
-        t1 = leave < t1 ? leave : t1;
+      Float4 t0[2];
+      int mask = 0;
+      for (int h = 0; h < 2; ++h) {
+        Float4 enter_max = Float4{}, leave_min = Float4{} + t_max;
+        for (int k = 0; k < 3; ++k) {
+          const Float4 enter = (rows[2 * ray.near[k] + h] - o_near[k]) * inv[k];
+          const Float4 leave = (rows[2 * ray.far[k] + h] - o_far[k]) * inv[k];
+          enter_max = enter > enter_max ? enter : enter_max; // in this order a NaN (see RayData) is ignored
+          leave_min = leave < leave_min ? leave : leave_min;
+        }
+        const Int4 lanes = enter_max <= leave_min * kWiden;
+        mask |= laneMask(lanes) << (4 * h);
+        t0[h] = enter_max;
       }
-      const Int4 hit_lanes = t0 <= t1 * kWiden;
-      const int mask = laneMask(hit_lanes);
       if (mask != 0) {
         // Fetch all children hit at once, so that the cache misses overlap (the ones visited later hit).
         if constexpr (!std::is_null_pointer_v<std::decay_t<LeafPrefetch>>) {
@@ -715,8 +771,8 @@ RayCaster::traverse(const Bvh& bvh, const RayData& ray, RayHit& hit, LeafTest&& 
             const int k = __builtin_ctz(static_cast<unsigned>(m));
             if (node.count[k] == 0) {
               const char* next = reinterpret_cast<const char*>(nodes + node.child[k]);
-              __builtin_prefetch(next);
-              __builtin_prefetch(next + 64);
+              for (std::size_t line = 0; line < sizeof(Node); line += 64)
+                __builtin_prefetch(next + line);
             } else {
               prefetch(node.child[k], node.count[k]);
             }
@@ -728,29 +784,28 @@ RayCaster::traverse(const Bvh& bvh, const RayData& ray, RayHit& hit, LeafTest&& 
           count = node.count[k];
           continue;
         }
-        // Several: sort by entry distance (t0 >= 0 orders like its bits; the lane in the low 2 bits, misses
-        // last), the farther ones onto the stack, farthest first, and continue with the nearest.
-        const Int4 keys = hit_lanes ? ((reinterpret_cast<Int4>(t0) & ~3) | Int4{0, 1, 2, 3}) : Int4{} - 1;
-        std::uint32_t key[4];
-        float t[4];
-        std::memcpy(key, &keys, sizeof key);
-        std::memcpy(t, &t0, sizeof t);
-        auto order = [&](int i, int j) {
-          const std::uint32_t lo = std::min(key[i], key[j]), hi = std::max(key[i], key[j]);
-          key[i] = lo;
-          key[j] = hi;
-        };
-        order(0, 1);
-        order(2, 3);
-        order(0, 2);
-        order(1, 3);
-        order(1, 2);
-        for (int i = ((0x4332322132212110ULL >> (4 * mask)) & 0xF) - 1; i > 0; --i) { // popcount of 4 bits
-          const std::uint32_t k = key[i] & 3;
+        // Several: sorted by entry distance (t0 >= 0 orders like its bits; the lane in the low 3 bits), the
+        // farther ones onto the stack, farthest first, and continue with the nearest.
+        std::uint32_t bits[8];
+        std::memcpy(bits, t0, sizeof bits);
+        std::uint32_t key[8];
+        int n = 0;
+        for (int m = mask; m != 0; m &= m - 1) {
+          const int k = __builtin_ctz(static_cast<unsigned>(m));
+          const std::uint32_t v = (bits[k] & ~7u) | static_cast<std::uint32_t>(k);
+          int i = n++;
+          for (; i > 0 && key[i - 1] > v; --i)
+            key[i] = key[i - 1];
+          key[i] = v;
+        }
+        float t[8];
+        std::memcpy(t, t0, sizeof t);
+        for (int i = n - 1; i > 0; --i) {
+          const std::uint32_t k = key[i] & 7;
           stack[top++] = {node.child[k], node.count[k], t[k]};
         }
-        child = node.child[key[0] & 3];
-        count = node.count[key[0] & 3];
+        child = node.child[key[0] & 7];
+        count = node.count[key[0] & 7];
         continue;
       }
     } else if (leaf(child, count)) {

@@ -55,8 +55,9 @@ struct RayHit
   *
   * Two bounding volume hierarchies, one over the analytic shapes and one over the triangles, built with the
   * binned surface area heuristic (Wald 2007, "On fast construction of SAH-based bounding volume hierarchies")
-  * and collapsed to 4-wide nodes whose children are tested together in SIMD (float bounds rounded outwards, one
-  * node = two cache lines). Traversal visits the children nearest first and skips everything beyond the closest
+  * and collapsed to 8-wide nodes whose children are tested together in SIMD (float bounds rounded outwards, one
+  * node = four cache lines; which binary nodes become nodes is chosen for the least summed node area, after
+  * Ylitie 2017, "Efficient incoherent ray traversal on GPUs through compressed wide BVHs"). Traversal visits the children nearest first and skips everything beyond the closest
   * hit so far. The node test is conservative (the ray origin is widened by one float ulp and the far distance by
   * a bound on the float rounding, after Ize 2013, "Robust BVH ray traversal"), so the hierarchy never loses a
   * hit; every shape test and the returned distance are computed in double exactly as intersectShape() does.
@@ -88,23 +89,23 @@ public:
 
   const std::vector<Shape>& shapes() const { return shapes_; }
 
-  /** \brief Nodes (4-wide) of both hierarchies (for tests and benchmarks). */
+  /** \brief Nodes (8-wide) of both hierarchies (for tests and benchmarks). */
   std::size_t nodeCount() const { return prim_bvh_.nodes.size() + tri_bvh_.nodes.size(); }
 
   /** \brief Levels of the deeper hierarchy (0 when empty). */
   int depth() const { return std::max(prim_bvh_.depth, tri_bvh_.depth); }
 
 private:
-  /** \brief A 4-wide node, 128 bytes (two cache lines): the bounds of its children as rows lo x, lo y, lo z, hi x,
-    * hi y, hi z of 4 floats each (rounded outwards; empty slots inverted: lo = +inf, hi = -inf), per child the
+  /** \brief An 8-wide node, 256 bytes (four cache lines): the bounds of its children as rows lo x, lo y, lo z,
+    * hi x, hi y, hi z of 8 floats each (rounded outwards; empty slots inverted: lo = +inf, hi = -inf), per child the
     * node index (count 0) or the first item of a leaf of count items (in the triangle hierarchy: the first
     * TriangleGroup of a leaf of count groups).
     */
   struct alignas(64) Node
   {
-    float bounds[6][4];
-    std::uint32_t child[4];
-    std::uint32_t count[4];
+    float bounds[6][8];
+    std::uint32_t child[8];
+    std::uint32_t count[8];
   };
   /** \brief nodes[0] is the root; empty when there are no items. */
   struct Bvh
