@@ -55,7 +55,7 @@ struct RayHit
   *
   * Two bounding volume hierarchies, one over the analytic shapes and one over the triangles, built with the
   * binned surface area heuristic (Wald 2007, "On fast construction of SAH-based bounding volume hierarchies")
-  * and collapsed to 8-wide nodes whose children are tested together in SIMD (float bounds rounded outwards, one
+  * and collapsed to 8-wide nodes (4-wide over the analytic shapes) whose children are tested together in SIMD (float bounds rounded outwards, one
   * node = four cache lines; which binary nodes become nodes is chosen for the least summed node area, after
   * Ylitie 2017, "Efficient incoherent ray traversal on GPUs through compressed wide BVHs"). Traversal visits the children nearest first and skips everything beyond the closest
   * hit so far. The node test is conservative (the ray origin is widened by one float ulp and the far distance by
@@ -129,11 +129,11 @@ private:
   static bool hitGroup(const TriangleGroup& g, const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit& hit);
 
   static void buildBvh(Bvh& bvh, std::vector<int>& order, const std::vector<Eigen::Vector3d>& lo,
-                       const std::vector<Eigen::Vector3d>& hi, int max_leaf, double traversal_cost);
-  /** \brief Closest hit in one hierarchy: leaf(first, count) tests a leaf and returns whether hit changed;
+                       const std::vector<Eigen::Vector3d>& hi, int max_leaf, double traversal_cost, int width);
+  /** \brief Closest hit in one hierarchy of nodes with at most kLanes (4 or 8) children: leaf(first, count) tests a leaf and returns whether hit changed;
     * prefetch(first, count) fetches a leaf's items into the cache (nullptr: no prefetching at all).
     */
-  template<class LeafTest, class LeafPrefetch>
+  template<int kLanes, class LeafTest, class LeafPrefetch>
   static void traverse(const Bvh& bvh, const RayData& ray, RayHit& hit, LeafTest&& leaf, LeafPrefetch&& prefetch);
 
   std::vector<Shape> shapes_;
