@@ -392,34 +392,38 @@ TEST(GridPlaneSegmentation, RefinementRecoversTheBorderPoints)
 TEST(GridPlaneSegmentation, OutlinesAreOnThePlaneAndBoundTheInliers)
 {
   const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(kRoom), "known");
-  const Sweep s = simulate(scene, 0.005, Eigen::Isometry3f::Identity());
-  auto cloud = std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud);
-  for (auto type : {roomscan::OutlineType::bbox, roomscan::OutlineType::hull, roomscan::OutlineType::cells}) {
-    roomscan::GridPlaneParams p;
-    p.outline = type;
-    const auto planes = extract(cloud, p);
-    ASSERT_FALSE(planes.empty());
-    for (const auto& pl : planes) {
-      ASSERT_GE(pl.outline.size(), 4u) << roomscan::toString(type);
-      for (const auto& v : pl.outline)
-        EXPECT_LT(pl.distance(v), 1e-3f);
-      const float area = pl.area();
-      EXPECT_GT(area, 0.0f);
-      // rms, boxes and rectangle describe exactly the inliers
-      double sq = 0;
-      for (auto i : pl.inliers) {
-        const Eigen::Vector3f x = (*cloud)[i].getVector3fMap();
-        sq += std::pow(pl.signedDistance(x), 2);
-        EXPECT_TRUE((x.array() >= pl.box_min.array()).all() && (x.array() <= pl.box_max.array()).all());
-        const Eigen::Vector2f q = pl.toPlane(x);
-        EXPECT_TRUE((q.array() >= pl.rect_min.array() - 1e-4f).all() &&
-                    (q.array() <= pl.rect_max.array() + 1e-4f).all());
-      }
-      EXPECT_NEAR(pl.rms, std::sqrt(sq / pl.inliers.size()), 2e-4);
-      if (type == roomscan::OutlineType::hull) {
-        EXPECT_LE(area, pl.rectangleArea() * 1.001f);
-      } else if (type == roomscan::OutlineType::bbox) {
-        EXPECT_NEAR(area, pl.rectangleArea(), 1e-3f * pl.rectangleArea());
+  // At 5 mm every plane is refitted to its final inliers; at 3 cm the noise widens the bands and none is.
+  for (const double noise : {0.005, 0.03}) {
+    const Sweep s = simulate(scene, noise, Eigen::Isometry3f::Identity());
+    auto cloud = std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud);
+    for (auto type : {roomscan::OutlineType::bbox, roomscan::OutlineType::hull, roomscan::OutlineType::cells}) {
+      roomscan::GridPlaneParams p;
+      p.outline = type;
+      const auto planes = extract(cloud, p);
+      ASSERT_FALSE(planes.empty());
+      for (const auto& pl : planes) {
+        ASSERT_GE(pl.outline.size(), 4u) << roomscan::toString(type);
+        for (const auto& v : pl.outline)
+          EXPECT_LT(pl.distance(v), 1e-3f);
+        const float area = pl.area();
+        EXPECT_GT(area, 0.0f);
+        // rms, boxes and rectangle describe exactly the inliers
+        double sq = 0;
+        for (auto i : pl.inliers) {
+          const Eigen::Vector3f x = (*cloud)[i].getVector3fMap();
+          sq += std::pow(pl.signedDistance(x), 2);
+          EXPECT_TRUE((x.array() >= pl.box_min.array() - 1e-5f).all() &&
+                      (x.array() <= pl.box_max.array() + 1e-5f).all());
+          const Eigen::Vector2f q = pl.toPlane(x);
+          EXPECT_TRUE((q.array() >= pl.rect_min.array() - 1e-4f).all() &&
+                      (q.array() <= pl.rect_max.array() + 1e-4f).all());
+        }
+        EXPECT_NEAR(pl.rms, std::sqrt(sq / pl.inliers.size()), 2e-4);
+        if (type == roomscan::OutlineType::hull) {
+          EXPECT_LE(area, pl.rectangleArea() * 1.001f);
+        } else if (type == roomscan::OutlineType::bbox) {
+          EXPECT_NEAR(area, pl.rectangleArea(), 1e-3f * pl.rectangleArea());
+        }
       }
     }
   }
