@@ -869,6 +869,25 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   std::vector<std::vector<int>> rsupport(R);
   std::vector<char> ambiguous(p.refine ? N : 0, 0); // by position: a second region's plane within inlier_distance
   const int passes = p.refine ? p.refine_passes : 1;
+  // The regions of every cell and its neighbours, ascending, found once for all passes.
+  std::vector<int> near_start(1, 0), near;
+  if (p.refine) {
+    near_start.reserve(C + 1);
+    for (int c = 0; c < C; ++c) {
+      const Eigen::Vector3i k = unpackKey(cell_key[c]);
+      const std::size_t first = near.size();
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int nb = (dx || dy || dz) ? map.find(packKey(k.x() + dx, k.y() + dy, k.z() + dz)) : c;
+            if (nb >= 0 && region_of[nb] >= 0 &&
+                std::find(near.begin() + first, near.end(), region_of[nb]) == near.end())
+              near.push_back(region_of[nb]);
+          }
+      std::sort(near.begin() + first, near.end());
+      near_start.push_back(static_cast<int>(near.size()));
+    }
+  }
   for (int pass = 0; pass < passes; ++pass) {
     label.assign(N, -1);
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
@@ -876,18 +895,9 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       int cand[27];
       int nc = 0;
       if (p.refine) {
-        const Eigen::Vector3i k = unpackKey(cell_key[c]);
-        for (int dz = -1; dz <= 1; ++dz)
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-              const int nb = (dx || dy || dz) ? map.find(packKey(k.x() + dx, k.y() + dy, k.z() + dz)) : c;
-              if (nb < 0 || region_of[nb] < 0 || !rplane[region_of[nb]].ok)
-                continue;
-              const int r = region_of[nb];
-              if (std::find(cand, cand + nc, r) == cand + nc)
-                cand[nc++] = r;
-            }
-        std::sort(cand, cand + nc);
+        for (int j = near_start[c]; j < near_start[c + 1]; ++j)
+          if (rplane[near[j]].ok)
+            cand[nc++] = near[j];
         if (nc == 1) { // the common case: a cell inside a region (no point can be ambiguous)
           const Eigen::Vector3f nrm = rplane[cand[0]].normal;
           const float d = rplane[cand[0]].d;
