@@ -71,7 +71,7 @@ addPlaneOptions(CLI::App& app, PlaneOptions& o)
   app.add_option("--score", o.score, "RANSAC score: msac or distance_sum (the paper's)")->capture_default_str();
   app
     .add_option("--adaptive-noise", p.adaptive_noise_factor,
-                "Widen the distance thresholds to this many times the measured range noise sigma (0 = off)")
+                "Widen the inlier distance to this many times the measured range noise sigma (0 = off)")
     ->capture_default_str();
   app
     .add_option("--fit-noise", p.fit_noise_factor,

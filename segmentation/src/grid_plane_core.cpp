@@ -741,8 +741,9 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   if (p.adaptive_noise_factor > 0 && p.adaptive_noise_factor * st.noise_sigma > p.inlier_distance) {
     const float widen = std::min(p.adaptive_noise_factor * st.noise_sigma, 0.5f * p.cell_size) / p.inlier_distance;
     if (widen > 1) {
+      // merge_distance stays: it is compared with cell and region centroids, whose noise falls with the
+      // square root of their point counts (widening it let a wall absorb a door recessed 15 cm behind it).
       p.inlier_distance *= widen;
-      p.merge_distance *= widen;
       p.merge_angle_deg = std::max(p.merge_angle_deg, std::min(30.0f, p.merge_angle_deg * std::sqrt(widen)));
       fitCells();
     }

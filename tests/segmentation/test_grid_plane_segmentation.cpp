@@ -463,7 +463,7 @@ TEST(GridPlaneSegmentation, MeasuresTheRangeNoiseAndWidensTheThresholdsOnlyWhenN
       EXPECT_EQ(f1, f1_off);
     } else {
       EXPECT_NEAR(st.inlier_distance, widened, 1e-6f);
-      EXPECT_NEAR(st.merge_distance, widened, 1e-6f);
+      EXPECT_FLOAT_EQ(st.merge_distance, 0.05f); // compared with centroids, whose noise averages out
       EXPECT_GT(st.merge_angle_deg, 15.0f);
       EXPECT_LE(st.merge_angle_deg, 30.0f);
     }

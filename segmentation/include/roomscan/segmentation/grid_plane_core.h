@@ -51,8 +51,9 @@ struct GridPlaneParams
                                            ///< less than twice this along the ray) saw a recess of the same
                                            ///< surface (a door in a wall, a niche), not through a gap [m]
   float adaptive_noise_factor = 3.0f;      ///< widen inlier_distance to this many times the measured range
-                                           ///< noise sigma when that is larger (merge_distance in proportion, the merge
-                                           ///< angle by the square root up to 30 deg, never below its value); 0 = off
+                                           ///< noise sigma when that is larger (the merge angle by the square root,
+                                           ///< up to 30 deg and never below its value; merge_distance, compared with
+                                           ///< centroids, stays); 0 = off
   float fit_noise_factor = 2.0f;           ///< cell planes are refitted from the points within this many times the
                                            ///< measured range noise sigma of them (at most inlier_distance), so that
                                            ///< the edges of adjacent surfaces do not tilt them; 0 = off
