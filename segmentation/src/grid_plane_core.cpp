@@ -91,13 +91,14 @@ public:
     keys_.assign(cap, kEmpty);
     vals_.assign(cap, -1);
     mask_ = cap - 1;
+    shift_ = 64 - bits(cap);
   }
   /** Index of key, inserting next_index when absent. */
   int findOrInsert(std::uint64_t key, int next_index)
   {
     if (2 * (size_ + 1) > keys_.size())
       grow();
-    std::size_t h = mix64(key) & mask_;
+    std::size_t h = slot(key);
     while (true) {
       if (keys_[h] == key)
         return vals_[h];
@@ -112,7 +113,7 @@ public:
   }
   int find(std::uint64_t key) const
   {
-    std::size_t h = mix64(key) & mask_;
+    std::size_t h = slot(key);
     while (true) {
       if (keys_[h] == key)
         return vals_[h];
@@ -124,6 +125,18 @@ public:
 
 private:
   static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
+  static int bits(std::size_t cap) // log2 of a power of two
+  {
+    int b = 0;
+    while ((std::size_t(1) << b) < cap)
+      ++b;
+    return b;
+  }
+  /** Fibonacci hashing: the top bits of key times 2^64 / golden ratio (one multiplication). */
+  std::size_t slot(std::uint64_t key) const
+  {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> shift_);
+  }
   void grow()
   {
     std::vector<std::uint64_t> k = std::move(keys_);
@@ -131,6 +144,7 @@ private:
     keys_.assign(k.size() * 2, kEmpty);
     vals_.assign(k.size() * 2, -1);
     mask_ = keys_.size() - 1;
+    shift_ = 64 - bits(keys_.size());
     size_ = 0;
     for (std::size_t i = 0; i < k.size(); ++i)
       if (k[i] != kEmpty)
@@ -139,6 +153,7 @@ private:
   std::vector<std::uint64_t> keys_;
   std::vector<int> vals_;
   std::size_t mask_ = 0, size_ = 0;
+  int shift_ = 64;
 };
 
 // --- moments and PCA ------------------------------------------------------------------------------------
