@@ -883,7 +883,8 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   std::vector<Moments> rm(R);
   std::vector<std::vector<Eigen::Vector3f>> rsamples(R);
   std::vector<std::vector<int>> rsupport(R);
-  std::vector<char> ambiguous(p.refine ? N : 0, 0); // by position: a second region's plane within inlier_distance
+  // A label with kAmbiguous set: a second region's plane lies within inlier_distance of the point too.
+  constexpr int kAmbiguous = 1 << 30;
   const int passes = p.refine ? p.refine_passes : 1;
   // The regions of every cell and its neighbours, ascending, found once for all passes.
   std::vector<int> near_start(1, 0), near;
@@ -919,7 +920,6 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
           const float d = rplane[cand[0]].d;
           for (int k2 = start[c]; k2 < start[c + 1]; ++k2)
             label[k2] = std::abs(nrm.dot(sorted[k2]) - d) < p.inlier_distance ? cand[0] : -1;
-          std::fill(ambiguous.begin() + start[c], ambiguous.begin() + start[c + 1], 0);
         } else if (nc > 1) {
           Eigen::Vector4f pc[27]; // (normal, d) of the candidates
           for (int j = 0; j < nc; ++j)
@@ -938,8 +938,7 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
                 second = e;
               }
             }
-            label[k2] = who;
-            ambiguous[k2] = second < p.inlier_distance;
+            label[k2] = who >= 0 && second < p.inlier_distance ? who | kAmbiguous : who;
           }
         }
       } else if (region_of[c] >= 0) {
@@ -969,13 +968,14 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
         touched.clear();
         // Runs of points with one label and kind are summed in a local first (a cell mostly holds one region).
         for (int k2 = start[c]; k2 < start[c + 1];) {
-          const int r = label[k2];
-          const bool clear = p.refine && !ambiguous[k2];
+          const int l = label[k2];
           Moments run; // (summing the unlabelled runs too costs less than a second kind of loop)
-          for (; k2 < start[c + 1] && label[k2] == r && (p.refine && !ambiguous[k2]) == clear; ++k2)
+          for (; k2 < start[c + 1] && label[k2] == l; ++k2)
             run.add(sorted[k2]);
-          if (r < 0)
+          if (l < 0)
             continue;
+          const int r = l & ~kAmbiguous;
+          const bool clear = p.refine && !(l & kAmbiguous);
           if (local[r].n == 0 && local_clear[r].n == 0)
             touched.push_back(r);
           (clear ? local_clear[r] : local[r]).add(run);
@@ -1002,6 +1002,10 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       rplane[i] = f;
     }
   }
+  if (p.refine)
+    for (int& l : label)
+      if (l >= 0)
+        l &= ~kAmbiguous;
   tm.refine = msSince(t0);
 
   // 6. Visibility merge of coplanar regions: merge when the gap between them is hidden from the sensor,
