@@ -167,9 +167,9 @@ struct Moments
   /** Adds point q with weight w. */
   void add(const Eigen::Vector3d& q, double w)
   {
-    n += w;
-    s += w * q;
     const Eigen::Vector3d wq = w * q;
+    n += w;
+    s += wq;
     xx += wq.x() * q.x();
     xy += wq.x() * q.y();
     xz += wq.x() * q.z();
@@ -1280,8 +1280,6 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   for (int k = 0; k < N; ++k)
     if (label[k] >= 0 && group[label[k]] >= 0)
       planes[group[label[k]]].inliers.push_back(k);
-  // Planes refitted to exactly their final inliers (the others come from the regions' unambiguous points).
-  std::vector<char> fitted_to_inliers(kept, 0);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int g = 0; g < kept; ++g) {
     // Trimmed refit: drop the points farther than max(3 sigma, inlier_distance / 4) from the plane (sigma from
@@ -1322,7 +1320,6 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     pl.centroid = f.centroid;
     pl.eigenvalues = f.eigenvalues;
     pl.setInPlaneAxes(f.major);
-    fitted_to_inliers[g] = 1;
   }
   for (int g = 0; g < kept; ++g) {
     Plane& pl = planes[g];
@@ -1335,10 +1332,8 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     double sq = 0;
     for (int k : pl.inliers) {
       const Eigen::Vector3f& x = points[k];
-      if (!fitted_to_inliers[g]) {
-        const float e = pl.signedDistance(x);
-        sq += e * e;
-      }
+      const float e = pl.signedDistance(x);
+      sq += e * e;
       const Eigen::Vector3f y = x - cen;
       const Eigen::Vector2f q(y.dot(u), y.dot(v)); // Plane::toPlane, inlined
       lo = lo.cwiseMin(q);
@@ -1350,10 +1345,7 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     }
     pl.box_min = box_min;
     pl.box_max = box_max;
-    // For a PCA fit of exactly its inliers, their mean squared distance is the smallest eigenvalue.
-    pl.rms = pl.inliers.empty()     ? 0.0f
-             : fitted_to_inliers[g] ? std::sqrt(std::max(0.0f, pl.eigenvalues[0]))
-                                    : static_cast<float>(std::sqrt(sq / pl.inliers.size()));
+    pl.rms = pl.inliers.empty() ? 0.0f : static_cast<float>(std::sqrt(sq / pl.inliers.size()));
     pl.rect_min = lo;
     pl.rect_max = hi;
     const bool flipped = pl.signedDistance(viewpoint) < 0;
