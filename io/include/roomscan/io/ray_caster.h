@@ -55,12 +55,14 @@ struct RayHit
   *
   * Two bounding volume hierarchies, one over the analytic shapes and one over the triangles, built with the
   * binned surface area heuristic (Wald 2007, "On fast construction of SAH-based bounding volume hierarchies")
-  * and collapsed to 8-wide nodes (4-wide over the analytic shapes) whose children are tested together in SIMD (float bounds rounded outwards, one
-  * node = four cache lines; which binary nodes become nodes is chosen for the least summed node area, after
-  * Ylitie 2017, "Efficient incoherent ray traversal on GPUs through compressed wide BVHs"). Traversal visits the children nearest first and skips everything beyond the closest
-  * hit so far. The node test is conservative (the ray origin is widened by one float ulp and the far distance by
-  * a bound on the float rounding, after Ize 2013, "Robust BVH ray traversal"), so the hierarchy never loses a
-  * hit; every shape test and the returned distance are computed in double exactly as intersectShape() does.
+  * and collapsed to wide nodes whose children are tested together in SIMD, with float bounds rounded outwards
+  * (one node = four cache lines). Over the triangles a node has up to 8 children, and which binary nodes become
+  * nodes is chosen for the least summed node area (after Ylitie 2017, "Efficient incoherent ray traversal on
+  * GPUs through compressed wide BVHs"); over the analytic shapes up to 4, collapsed greedily, widest first.
+  * Traversal visits the children nearest first and skips everything beyond the closest hit so far. The node
+  * test is conservative (the ray origin is widened by one float ulp and the far distance by a bound on the
+  * float rounding, after Ize 2013, "Robust BVH ray traversal"), so the hierarchy never loses a hit; every shape
+  * test and the returned distance are computed in double exactly as intersectShape() does.
   * (A ray with a non-finite origin or a direction without a component of at least 1e-30 is cast by brute force.)
   *
   * The result does not depend on the hierarchy: of several shapes hit at exactly the same distance the one with
@@ -89,7 +91,7 @@ public:
 
   const std::vector<Shape>& shapes() const { return shapes_; }
 
-  /** \brief Nodes (8-wide) of both hierarchies (for tests and benchmarks). */
+  /** \brief Nodes of both hierarchies (for tests and benchmarks). */
   std::size_t nodeCount() const { return prim_bvh_.nodes.size() + tri_bvh_.nodes.size(); }
 
   /** \brief Levels of the deeper hierarchy (0 when empty). */
@@ -130,8 +132,9 @@ private:
 
   static void buildBvh(Bvh& bvh, std::vector<int>& order, const std::vector<Eigen::Vector3d>& lo,
                        const std::vector<Eigen::Vector3d>& hi, int max_leaf, double traversal_cost, int width);
-  /** \brief Closest hit in one hierarchy of nodes with at most kLanes (4 or 8) children: leaf(first, count) tests a leaf and returns whether hit changed;
-    * prefetch(first, count) fetches a leaf's items into the cache (nullptr: no prefetching at all).
+  /** \brief Closest hit in one hierarchy of nodes with at most kLanes (4 or 8) children: leaf(first, count)
+    * tests a leaf and returns whether hit changed; prefetch(first, count) fetches a leaf's items into the cache
+    * (nullptr: no prefetching at all).
     */
   template<int kLanes, class LeafTest, class LeafPrefetch>
   static void traverse(const Bvh& bvh, const RayData& ray, RayHit& hit, LeafTest&& leaf, LeafPrefetch&& prefetch);
