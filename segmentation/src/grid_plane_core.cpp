@@ -20,6 +20,9 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace roomscan {
 
@@ -260,6 +263,64 @@ cellMoments(const CellResult& c)
 
 constexpr int kScorePoints = 64; // RANSAC: points a hypothesis is scored on
 
+/** The points a cell's hypotheses are scored on, one array per coordinate, so that four are scored at once. */
+struct ScoreSet
+{
+  alignas(16) float x[kScorePoints];
+  alignas(16) float y[kScorePoints];
+  alignas(16) float z[kScorePoints];
+  int n = 0;
+};
+
+/** Score of the plane (nrm, dd) on the set (MSAC: sum of min(e^2, t^2); else the sum of |e|) and its number of
+  * points within t. Point i is summed into partial sum i mod 4, and the four are added pairwise at the end; the
+  * SSE2 lanes are exactly those partial sums, so both paths give the same bits. e = n.x - d is evaluated as
+  * (n0 x0 + (n1 x1 + n2 x2)) - d, the order Eigen's 3-vector dot product uses. */
+double
+scoreHypothesis(const ScoreSet& s, const Eigen::Vector3f& nrm, float dd, float t, bool msac, int& inliers)
+{
+  const float t2 = t * t;
+  float part[4] = {0, 0, 0, 0};
+  int inl = 0, i = 0;
+#if defined(__SSE2__)
+  {
+    const __m128 nx = _mm_set1_ps(nrm.x()), ny = _mm_set1_ps(nrm.y()), nz = _mm_set1_ps(nrm.z());
+    const __m128 vd = _mm_set1_ps(dd), vt = _mm_set1_ps(msac ? t2 : t);
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
+    __m128 acc = _mm_setzero_ps();
+    __m128i count = _mm_setzero_si128();
+    for (; i + 4 <= s.n; i += 4) {
+      const __m128 e = _mm_sub_ps(_mm_add_ps(_mm_mul_ps(nx, _mm_load_ps(s.x + i)),
+                                             _mm_add_ps(_mm_mul_ps(ny, _mm_load_ps(s.y + i)),
+                                                        _mm_mul_ps(nz, _mm_load_ps(s.z + i)))),
+                                  vd);
+      const __m128 v = msac ? _mm_mul_ps(e, e) : _mm_and_ps(e, abs_mask);
+      const __m128 in = _mm_cmplt_ps(v, vt);
+      acc = _mm_add_ps(acc, msac ? _mm_min_ps(v, vt) : v); // min(v, t2) = v < t2 ? v : t2
+      count = _mm_sub_epi32(count, _mm_castps_si128(in));  // a lane that holds is -1
+    }
+    _mm_storeu_ps(part, acc);
+    alignas(16) std::int32_t c[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(c), count);
+    inl = c[0] + c[1] + c[2] + c[3];
+  }
+#endif
+  for (; i < s.n; ++i) {
+    const float e = (nrm.x() * s.x[i] + (nrm.y() * s.y[i] + nrm.z() * s.z[i])) - dd;
+    if (msac) {
+      const float e2s = e * e;
+      part[i & 3] += e2s < t2 ? e2s : t2;
+      inl += e2s < t2;
+    } else {
+      const float a = std::abs(e);
+      part[i & 3] += a;
+      inl += a < t;
+    }
+  }
+  inliers = inl;
+  return (part[0] + part[1]) + (part[2] + part[3]);
+}
+
 CellResult
 fitCell(const Eigen::Vector3f* pts, int n, const GridPlaneParams& p, std::uint64_t stream)
 {
@@ -269,16 +330,15 @@ fitCell(const Eigen::Vector3f* pts, int n, const GridPlaneParams& p, std::uint64
     state += 0x9E3779B97F4A7C15ULL;
     return mix64(state);
   };
-  const float t = p.inlier_distance, t2 = t * t;
+  const float t = p.inlier_distance;
   // Hypotheses are scored on an evenly spaced subset of a large cell (the samples come from all its points).
-  Eigen::Vector3f subset[kScorePoints];
-  const Eigen::Vector3f* score_pts = pts;
-  int n_score = n;
-  if (n > kScorePoints) {
-    for (int k = 0; k < kScorePoints; ++k)
-      subset[k] = pts[static_cast<std::int64_t>(k) * n / kScorePoints];
-    score_pts = subset;
-    n_score = kScorePoints;
+  ScoreSet subset;
+  subset.n = std::min(n, kScorePoints);
+  for (int k = 0; k < subset.n; ++k) {
+    const Eigen::Vector3f& q = pts[n > kScorePoints ? static_cast<std::int64_t>(k) * n / kScorePoints : k];
+    subset.x[k] = q.x();
+    subset.y[k] = q.y();
+    subset.z[k] = q.z();
   }
   double best = std::numeric_limits<double>::infinity();
   Eigen::Vector3f best_n = Eigen::Vector3f::Zero();
@@ -300,31 +360,15 @@ fitCell(const Eigen::Vector3f* pts, int n, const GridPlaneParams& p, std::uint64
     ++done;
     nrm /= len;
     const float dd = nrm.dot(pts[i0]);
-    // Scored on at most kScorePoints evenly spaced points of the cell, in four partial sums in float (a cell's
-    // score needs no more), so that the additions do not wait on each other.
-    float part[4] = {0, 0, 0, 0};
+    // Scored on at most kScorePoints evenly spaced points of the cell, in float (a cell's score needs no more).
     int inl = 0;
-    if (p.score == RansacScore::msac) {
-      for (int i = 0; i < n_score; ++i) {
-        const float e = nrm.dot(score_pts[i]) - dd;
-        const float e2s = e * e;
-        part[i & 3] += e2s < t2 ? e2s : t2;
-        inl += e2s < t2;
-      }
-    } else {
-      for (int i = 0; i < n_score; ++i) {
-        const float e = std::abs(nrm.dot(score_pts[i]) - dd);
-        part[i & 3] += e;
-        inl += e < t;
-      }
-    }
-    const double score = (part[0] + part[1]) + (part[2] + part[3]);
+    const double score = scoreHypothesis(subset, nrm, dd, t, p.score == RansacScore::msac, inl);
     if (score < best) {
       best = score;
       best_n = nrm;
       best_d = dd;
       if (p.ransac_confidence > 0) {
-        const double w = static_cast<double>(inl) / n_score;
+        const double w = static_cast<double>(inl) / subset.n;
         const double w3 = w * w * w;
         if (w3 >= 1.0 - 1e-12) {
           iterations = done;
