@@ -1201,11 +1201,13 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
         }
       }
       for (int c : candidates) {
+        if (region_of[c] == a || region_of[c] == b)
+          continue; // its ray ends on the plane, within a or b
         float s = 0;
         const auto xc = cross(ray_end[c], s);
-        // (Most rays end inside a or b: those tests come first.)
-        if (!xc || insideConvex(ha, *xc, p.cell_size) || insideConvex(hb, *xc, p.cell_size) ||
-            !insideConvex(hab, *xc, -p.cell_size))
+        // (Most of the remaining rays cross the plane far from both: the test against the joint hull comes first.)
+        if (!xc || !insideConvex(hab, *xc, -p.cell_size) || insideConvex(ha, *xc, p.cell_size) ||
+            insideConvex(hb, *xc, p.cell_size))
           continue;
         // At most kVoteSamples evenly spaced points per cell are cast (the cell's vote is shared by them).
         const int n_cell = start[c + 1] - start[c];
