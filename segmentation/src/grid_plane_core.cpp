@@ -290,10 +290,10 @@ scoreHypothesis(const ScoreSet& s, const Eigen::Vector3f& nrm, float dd, float t
     __m128 acc = _mm_setzero_ps();
     __m128i count = _mm_setzero_si128();
     for (; i + 4 <= s.n; i += 4) {
-      const __m128 e = _mm_sub_ps(_mm_add_ps(_mm_mul_ps(nx, _mm_load_ps(s.x + i)),
-                                             _mm_add_ps(_mm_mul_ps(ny, _mm_load_ps(s.y + i)),
-                                                        _mm_mul_ps(nz, _mm_load_ps(s.z + i)))),
-                                  vd);
+      const __m128 e =
+        _mm_sub_ps(_mm_add_ps(_mm_mul_ps(nx, _mm_load_ps(s.x + i)),
+                              _mm_add_ps(_mm_mul_ps(ny, _mm_load_ps(s.y + i)), _mm_mul_ps(nz, _mm_load_ps(s.z + i)))),
+                   vd);
       const __m128 v = msac ? _mm_mul_ps(e, e) : _mm_and_ps(e, abs_mask);
       const __m128 in = _mm_cmplt_ps(v, vt);
       acc = _mm_add_ps(acc, msac ? _mm_min_ps(v, vt) : v); // min(v, t2) = v < t2 ? v : t2
@@ -1131,7 +1131,9 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       Moments both = rm[a];
       both.add(rm[b]);
       const PlaneFit P = fitPca(both);
-      if (!P.ok)
+      // One surface only if one plane explains both: the rms distance of their points to the joint plane (from the
+      // moments) stays within half the inlier distance. Two pieces of a curved wall 10 deg apart do not.
+      if (!P.ok || P.eigenvalues[0] > 0.25f * p.inlier_distance * p.inlier_distance)
         continue;
       const Eigen::Vector3f u = P.major, v = P.normal.cross(P.major);
       auto to2 = [&](const Eigen::Vector3f& x) {
@@ -1376,9 +1378,15 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       uv.reserve(pl.inliers.size());
     const Eigen::Vector3f u = pl.u, v = pl.v, cen = pl.centroid;
     double sq = 0;
-    for (int k : pl.inliers) {
+    std::size_t n_in = 0;
+    for (const int k : pl.inliers) {
       const Eigen::Vector3f& x = points[k];
       const float e = pl.signedDistance(x);
+      // The refits moved the plane away from the region planes that took the points: an inlier stays one only
+      // within inlier_distance of the final plane (a gently curved surface grown cell by cell loses its far ends).
+      if (!(std::abs(e) <= p.inlier_distance))
+        continue;
+      pl.inliers[n_in++] = k;
       sq += e * e;
       const Eigen::Vector3f y = x - cen;
       const Eigen::Vector2f q(y.dot(u), y.dot(v)); // Plane::toPlane, inlined
@@ -1389,6 +1397,7 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       if (p.outline != OutlineType::bbox)
         uv.push_back(q);
     }
+    pl.inliers.resize(n_in);
     pl.box_min = box_min;
     pl.box_max = box_max;
     pl.rms = pl.inliers.empty() ? 0.0f : static_cast<float>(std::sqrt(sq / pl.inliers.size()));

@@ -629,3 +629,40 @@ TEST(GridPlaneSegmentation, ADoorJambNarrowerThanACellIsFoundUntilted)
   EXPECT_GE(good, 2);
   EXPECT_EQ(plain_good, 0);
 }
+
+TEST(GridPlaneSegmentation, PiecesThatNoPlaneExplainsTogetherStayApart)
+{
+  // Two 1.6 m square patches 0.6 m apart, nothing seen between them (a hidden gap). The second one's centre lies
+  // on the first one's plane, but it is turned 12 deg about its centre: within the merge angle, yet no single plane
+  // holds both (the joint plane's rms would be about 5 cm). Both must come out on their own, each true to 0.5 deg.
+  std::mt19937 rng(5);
+  std::normal_distribution<float> noise(0.0f, 0.004f);
+  std::uniform_real_distribution<float> u(-0.8f, 0.8f);
+  const Eigen::Vector3f n_a = Eigen::Vector3f::UnitZ();
+  const Eigen::Vector3f n_b = Eigen::AngleAxisf(12.0f * kDeg, Eigen::Vector3f::UnitY()) * n_a;
+  const Eigen::Vector3f c_a(0, 0, 0), c_b(2.2f, 0, 0);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const auto& [c, n] : {std::pair{c_a, n_a}, std::pair{c_b, n_b}}) {
+    const Eigen::Vector3f a = n.cross(Eigen::Vector3f::UnitY()).normalized(), b = n.cross(a);
+    for (int i = 0; i < 12000; ++i) {
+      pcl::PointXYZ p;
+      p.getVector3fMap() = c + u(rng) * a + u(rng) * b + noise(rng) * n;
+      cloud->push_back(p);
+    }
+  }
+  cloud->sensor_origin_ = Eigen::Vector4f(1.1f, 0.3f, 2.5f, 0);
+  GridPlaneSegmentation<pcl::PointXYZ> seg;
+  seg.setInputCloud(cloud);
+  seg.setMinCells(5);
+  std::vector<Plane> planes;
+  seg.extract(planes);
+  ASSERT_EQ(planes.size(), 2u);
+  for (const Eigen::Vector3f& n : {n_a, n_b}) {
+    double best = 90;
+    for (const auto& pl : planes)
+      best = std::min(best, std::acos(std::min(1.0, std::abs(static_cast<double>(pl.normal.dot(n))))) / kDeg);
+    EXPECT_LT(best, 0.5);
+  }
+  for (const auto& pl : planes)
+    EXPECT_GT(pl.inliers.size(), 10000u);
+}

@@ -1,0 +1,197 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// GridPlaneSegmentation on the real scans of ../shared/data (skipped when absent), with the facts their README states.
+#include <roomscan/cloud_io.h>
+#include <roomscan/segmentation/grid_plane_segmentation.h>
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+constexpr double kDeg = M_PI / 180.0;
+
+std::string
+dataDir()
+{
+  return ROOMSCAN_SHARED_DATA_DIR;
+}
+
+bool
+haveData()
+{
+  return std::filesystem::exists(dataDir() + "/pcl_rooms/room_scan1.pcd");
+}
+
+/** The planes of a file, with the defaults; (0, 0, 0) points are invalid returns, as in `roomscan extract`. */
+struct Result
+{
+  Cloud::Ptr cloud = std::make_shared<Cloud>();
+  std::vector<roomscan::Plane> planes;
+  roomscan::GridPlaneStats stats;
+};
+
+Result
+extractFile(const std::string& path)
+{
+  Result r;
+  roomscan::loadXYZ(path, *r.cloud);
+  roomscan::GridPlaneSegmentation<pcl::PointXYZ> seg;
+  seg.setInputCloud(r.cloud);
+  seg.setSeed(3);
+  seg.extract(r.planes);
+  r.stats = seg.getStats();
+  return r;
+}
+
+std::vector<std::string>
+allScans()
+{
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dataDir()))
+    if (e.is_regular_file() && e.path().extension() == ".pcd")
+      files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+/** Angle between two plane normals, sign ignored [deg]. */
+double
+angleDeg(const Eigen::Vector3f& a, const Eigen::Vector3f& b)
+{
+  return std::acos(std::min(1.0, std::abs(static_cast<double>(a.normalized().dot(b.normalized()))))) / kDeg;
+}
+
+/** PCA plane (normal, centroid) of all finite points of a cloud. */
+std::pair<Eigen::Vector3d, Eigen::Vector3d>
+pcaPlane(const Cloud& c)
+{
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::size_t n = 0;
+  for (const auto& p : c)
+    if (std::isfinite(p.x)) {
+      mean += p.getVector3fMap().cast<double>();
+      ++n;
+    }
+  mean /= static_cast<double>(n);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : c)
+    if (std::isfinite(p.x)) {
+      const Eigen::Vector3d q = p.getVector3fMap().cast<double>() - mean;
+      cov += q * q.transpose();
+    }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  return {es.eigenvectors().col(0), mean};
+}
+
+} // namespace
+
+TEST(GridPlaneSegmentationRealScans, EveryScanGivesValidDisjointPlanes)
+{
+  if (!haveData())
+    GTEST_SKIP() << "real scans not found in " << dataDir();
+  const auto files = allScans();
+  ASSERT_GE(files.size(), 30u);
+  for (const auto& f : files) {
+    SCOPED_TRACE(f);
+    const Result r = extractFile(f);
+    ASSERT_FALSE(r.planes.empty());
+    std::vector<int> owner(r.cloud->size(), -1);
+    for (const auto& pl : r.planes) {
+      EXPECT_TRUE(pl.normal.allFinite() && std::isfinite(pl.d));
+      EXPECT_NEAR(pl.normal.norm(), 1.0f, 1e-4f);
+      EXPECT_GE(pl.inliers.size(), 3u);
+      EXPECT_TRUE(std::is_sorted(pl.inliers.begin(), pl.inliers.end()));
+      std::size_t far = 0;
+      for (const auto i : pl.inliers) {
+        ASSERT_GE(i, 0);
+        ASSERT_LT(static_cast<std::size_t>(i), r.cloud->size());
+        const auto& p = (*r.cloud)[i];
+        ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) << "a NaN or (0, 0, 0) point "
+                                                                                       "was labelled";
+        EXPECT_EQ(owner[i], -1) << "point " << i << " in two planes";
+        owner[i] = pl.id;
+        // Float rounding of the centred plane back to the cloud's frame: a hair beyond the inlier distance.
+        far += std::abs(pl.signedDistance(p.getVector3fMap())) > r.stats.inlier_distance + 1e-3f ? 1 : 0;
+      }
+      EXPECT_EQ(far, 0u) << "plane " << pl.id << ": inliers farther than the inlier distance used";
+    }
+  }
+}
+
+TEST(GridPlaneSegmentationRealScans, RoomScansContainPerpendicularPlanesAmongTheLargest)
+{
+  if (!haveData())
+    GTEST_SKIP() << "real scans not found in " << dataDir();
+  // Rooms, halls and corridors (DLUT, PCL's NDT room, NavVis offices, the Kinect office) are made of floors,
+  // ceilings and walls: two of the six largest planes meet at a right angle (within 3 deg).
+  std::size_t rooms = 0;
+  for (const auto& f : allScans()) {
+    if (f.find("/lms400/") != std::string::npos)
+      continue; // a table scene, checked below
+    SCOPED_TRACE(f);
+    ++rooms;
+    const Result r = extractFile(f);
+    double best = 90;
+    const std::size_t k = std::min<std::size_t>(6, r.planes.size());
+    for (std::size_t i = 0; i < k; ++i)
+      for (std::size_t j = i + 1; j < k; ++j)
+        best = std::min(best, std::abs(90.0 - angleDeg(r.planes[i].normal, r.planes[j].normal)));
+    EXPECT_LT(best, 3.0) << "no two of the largest planes are perpendicular";
+  }
+  EXPECT_GE(rooms, 35u);
+}
+
+TEST(GridPlaneSegmentationRealScans, PclRoomFloorAndCeilingAtTheirDocumentedHeights)
+{
+  if (!haveData())
+    GTEST_SKIP() << "real scans not found in " << dataDir();
+  // The data's README: z up, floor near z = -1.26, ceiling near z = +1.66 in both scans.
+  for (const std::string name : {"room_scan1.pcd", "room_scan2.pcd"}) {
+    SCOPED_TRACE(name);
+    const Result r = extractFile(dataDir() + "/pcl_rooms/" + name);
+    auto findHorizontal = [&](float height) {
+      for (const auto& pl : r.planes)
+        if (angleDeg(pl.normal, Eigen::Vector3f::UnitZ()) < 3.0 && pl.inliers.size() > 2000 &&
+            std::abs(pl.centroid.z() - height) < 0.06f)
+          return true;
+      return false;
+    };
+    EXPECT_TRUE(findHorizontal(-1.26f)) << "no floor";
+    EXPECT_TRUE(findHorizontal(1.66f)) << "no ceiling";
+  }
+}
+
+TEST(GridPlaneSegmentationRealScans, Lms400FloorAndTableMatchThePlanesOfPclsTutorial)
+{
+  if (!haveData())
+    GTEST_SKIP() << "real scans not found in " << dataDir();
+  // plane_0 (the floor) and plane_1 (the table top) are what PCL's RANSAC tutorial extracts from the scene.
+  const Result r = extractFile(dataDir() + "/lms400/table_scene_lms400_downsampled_voxel_ascii.pcd");
+  for (const std::string name : {"table_scene_lms400_plane_0.pcd", "table_scene_lms400_plane_1.pcd"}) {
+    SCOPED_TRACE(name);
+    Cloud ref;
+    roomscan::loadXYZ(dataDir() + "/lms400/" + name, ref);
+    ASSERT_GT(ref.size(), 1000u);
+    const auto [normal, centroid] = pcaPlane(ref);
+    const roomscan::Plane* match = nullptr;
+    for (const auto& pl : r.planes)
+      if (angleDeg(pl.normal, normal.cast<float>()) < 2.0 &&
+          std::abs(pl.signedDistance(centroid.cast<float>())) < 0.02f)
+        match = &pl;
+    ASSERT_NE(match, nullptr) << "the plane of PCL's tutorial is not among " << r.planes.size() << " planes";
+    // Most of the tutorial's inliers lie within our inlier distance of our plane, and our plane holds as many.
+    std::size_t near = 0;
+    for (const auto& p : ref)
+      near += std::abs(match->signedDistance(p.getVector3fMap())) < r.stats.inlier_distance ? 1 : 0;
+    EXPECT_GT(static_cast<double>(near), 0.95 * static_cast<double>(ref.size()));
+    EXPECT_GT(static_cast<double>(match->inliers.size()), 0.85 * static_cast<double>(ref.size()));
+  }
+}
