@@ -199,6 +199,122 @@ struct Moments
   }
 };
 
+/** Which points sumMoments() sums: all, those within a band of a plane, or those with a given label. */
+enum class Select
+{
+  all,
+  band,
+  label
+};
+
+/** Moments of the points pts[0, n) that are selected: all; with Select::band those within band of the plane
+  * (nrm, d), |nrm.x - d| < band; with Select::label those with labels[i] == want. Summed in float about ref (a point
+  * near them: a cell's points lie within a cell of it, so float loses nothing that matters), four points at a
+  * time, and returned in double about the origin. */
+template<Select kSelect>
+Moments
+sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const Eigen::Vector3f& nrm = {}, float d = 0,
+           float band = 0, const int* labels = nullptr, int want = 0)
+{
+  // Sums about ref: count, x, y, z, xx, xy, xz, yy, yz, zz.
+  float acc[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  const float dr = kSelect == Select::band ? d - nrm.dot(ref) : 0.0f; // the plane about ref
+  int i = 0;
+#if defined(__SSE2__)
+  {
+    const float* f = pts[0].data(); // Eigen::Vector3f is three packed floats
+    const __m128 nx = _mm_set1_ps(nrm.x()), ny = _mm_set1_ps(nrm.y()), nz = _mm_set1_ps(nrm.z());
+    const __m128 rx = _mm_set1_ps(ref.x()), ry = _mm_set1_ps(ref.y()), rz = _mm_set1_ps(ref.z());
+    const __m128 vd = _mm_set1_ps(dr), vb = _mm_set1_ps(band);
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF)), one = _mm_set1_ps(1.0f);
+    const __m128i vwant = _mm_set1_epi32(want);
+    __m128 a[10];
+    for (auto& v : a)
+      v = _mm_setzero_ps();
+    for (; i + 4 <= n; i += 4) {
+      // Four points x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3 -> one register per coordinate.
+      const __m128 p0 = _mm_loadu_ps(f + 3 * i), p1 = _mm_loadu_ps(f + 3 * i + 4), p2 = _mm_loadu_ps(f + 3 * i + 8);
+      const __m128 u = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(0, 1, 0, 2)); // x2 y1 x3 z2
+      const __m128 t = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(2, 0, 3, 0)); // y1 y2 z2 y3
+      const __m128 q = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(0, 0, 1, 1)); // y0 y0 y1 y1
+      const __m128 g = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(1, 1, 2, 2)); // z0 z0 z1 z1
+      const __m128 h = _mm_shuffle_ps(p2, p2, _MM_SHUFFLE(3, 3, 0, 0)); // z2 z2 z3 z3
+      const __m128 x = _mm_sub_ps(_mm_shuffle_ps(p0, u, _MM_SHUFFLE(2, 0, 3, 0)), rx);
+      const __m128 y = _mm_sub_ps(_mm_shuffle_ps(q, t, _MM_SHUFFLE(3, 1, 2, 0)), ry);
+      const __m128 z = _mm_sub_ps(_mm_shuffle_ps(g, h, _MM_SHUFFLE(2, 0, 2, 0)), rz);
+      __m128 xm = x, ym = y, zm = z;
+      if (kSelect != Select::all) {
+        __m128 in;
+        if (kSelect == Select::band) {
+          const __m128 e =
+            _mm_sub_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, x), _mm_mul_ps(ny, y)), _mm_mul_ps(nz, z)), vd);
+          in = _mm_cmplt_ps(_mm_and_ps(e, abs_mask), vb);
+        } else {
+          in = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(labels + i)), vwant));
+        }
+        xm = _mm_and_ps(x, in);
+        ym = _mm_and_ps(y, in);
+        zm = _mm_and_ps(z, in);
+        a[0] = _mm_add_ps(a[0], _mm_and_ps(one, in));
+      }
+      a[1] = _mm_add_ps(a[1], xm);
+      a[2] = _mm_add_ps(a[2], ym);
+      a[3] = _mm_add_ps(a[3], zm);
+      a[4] = _mm_add_ps(a[4], _mm_mul_ps(xm, x));
+      a[5] = _mm_add_ps(a[5], _mm_mul_ps(xm, y));
+      a[6] = _mm_add_ps(a[6], _mm_mul_ps(xm, z));
+      a[7] = _mm_add_ps(a[7], _mm_mul_ps(ym, y));
+      a[8] = _mm_add_ps(a[8], _mm_mul_ps(ym, z));
+      a[9] = _mm_add_ps(a[9], _mm_mul_ps(zm, z));
+    }
+    if (kSelect == Select::all)
+      a[0] = _mm_set1_ps(static_cast<float>(i / 4));
+    for (int k = 0; k < 10; ++k) {
+      alignas(16) float lanes[4];
+      _mm_store_ps(lanes, a[k]);
+      acc[k] = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+    }
+  }
+#endif
+  for (; i < n; ++i) {
+    const Eigen::Vector3f q = pts[i] - ref;
+    if (kSelect == Select::band && !(std::abs(nrm.dot(q) - dr) < band))
+      continue;
+    if (kSelect == Select::label && labels[i] != want)
+      continue;
+    acc[0] += 1;
+    acc[1] += q.x();
+    acc[2] += q.y();
+    acc[3] += q.z();
+    acc[4] += q.x() * q.x();
+    acc[5] += q.x() * q.y();
+    acc[6] += q.x() * q.z();
+    acc[7] += q.y() * q.y();
+    acc[8] += q.y() * q.z();
+    acc[9] += q.z() * q.z();
+  }
+  // About the origin: sum (q + r)(q + r)^T = sum q q^T + r s^T + s r^T + n r r^T.
+  Moments m;
+  m.n = acc[0];
+  const Eigen::Vector3d r = ref.cast<double>(), sq(acc[1], acc[2], acc[3]);
+  m.s = sq + m.n * r;
+  m.xx = acc[4] + 2 * r.x() * sq.x() + m.n * r.x() * r.x();
+  m.xy = acc[5] + r.x() * sq.y() + r.y() * sq.x() + m.n * r.x() * r.y();
+  m.xz = acc[6] + r.x() * sq.z() + r.z() * sq.x() + m.n * r.x() * r.z();
+  m.yy = acc[7] + 2 * r.y() * sq.y() + m.n * r.y() * r.y();
+  m.yz = acc[8] + r.y() * sq.z() + r.z() * sq.y() + m.n * r.y() * r.z();
+  m.zz = acc[9] + 2 * r.z() * sq.z() + m.n * r.z() * r.z();
+  return m;
+}
+
+/** Moments of the points pts[0, n) within band of the plane (nrm, d), summed about ref. */
+Moments
+bandMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& nrm, float d, float band,
+            const Eigen::Vector3f& ref)
+{
+  return sumMoments<Select::band>(pts, n, ref, nrm, d, band);
+}
+
 struct PlaneFit
 {
   bool ok = false;
@@ -334,12 +450,15 @@ fitCell(const Eigen::Vector3f* pts, int n, const GridPlaneParams& p, std::uint64
   // Hypotheses are scored on an evenly spaced subset of a large cell (the samples come from all its points).
   ScoreSet subset;
   subset.n = std::min(n, kScorePoints);
+  Eigen::Vector3f ref = Eigen::Vector3f::Zero(); // the subset's mean: the inlier moments are summed about it
   for (int k = 0; k < subset.n; ++k) {
     const Eigen::Vector3f& q = pts[n > kScorePoints ? static_cast<std::int64_t>(k) * n / kScorePoints : k];
     subset.x[k] = q.x();
     subset.y[k] = q.y();
     subset.z[k] = q.z();
+    ref += q;
   }
+  ref /= static_cast<float>(subset.n);
   double best = std::numeric_limits<double>::infinity();
   Eigen::Vector3f best_n = Eigen::Vector3f::Zero();
   float best_d = 0;
@@ -382,10 +501,7 @@ fitCell(const Eigen::Vector3f* pts, int n, const GridPlaneParams& p, std::uint64
   }
   if (done == 0)
     return r; // every sample degenerate: collinear or duplicate points
-  Moments m;
-  for (int i = 0; i < n; ++i)
-    if (std::abs(best_n.dot(pts[i]) - best_d) < t)
-      m.add(pts[i]);
+  const Moments m = bandMoments(pts, n, best_n, best_d, t, ref);
   r.inliers = static_cast<int>(m.n);
   if (r.inliers < 3)
     return r;
@@ -732,13 +848,13 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   std::vector<int> start(1, 0); // points per cell (counted in runs of one cell), then where each cell starts
   std::uint64_t last_key = ~std::uint64_t(0);
   int last_cell = -1, run_length = 0;
-  for (int i = 0; i < N; ++i) {
-    const float gx = points[i].x() * inv, gy = points[i].y() * inv, gz = points[i].z() * inv;
-    if (!(std::abs(gx) < kKeyLimit && std::abs(gy) < kKeyLimit && std::abs(gz) < kKeyLimit)) {
-      cell_of[i] = -1; // farther than 2^20 cells from the reference point: ignored
-      continue;
+  // One point: its cell from its integer cell coordinates (valid: within 2^20 cells of the reference point).
+  auto keyPoint = [&](int i, bool valid, std::int64_t kx, std::int64_t ky, std::int64_t kz) {
+    if (!valid) {
+      cell_of[i] = -1; // farther than 2^20 cells from the reference point (or not finite): ignored
+      return;
     }
-    const std::uint64_t key = packKey(floorToInt(gx), floorToInt(gy), floorToInt(gz));
+    const std::uint64_t key = packKey(kx, ky, kz);
     if (key != last_key) { // consecutive points of a scan line mostly share a cell
       if (last_cell >= 0)
         start[last_cell + 1] += run_length;
@@ -752,6 +868,65 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     }
     ++run_length;
     cell_of[i] = last_cell;
+  };
+  {
+    int i = 0;
+#if defined(__SSE2__)
+    {
+      // Four points at a time: their cell coordinates in SSE lanes (floor as truncation corrected by one below
+      // zero, as floorToInt). When all four are valid and in the cell of the point before, they only extend the run.
+      const float* f = points.empty() ? nullptr : points[0].data();
+      const __m128 vinv = _mm_set1_ps(inv), lim = _mm_set1_ps(kKeyLimit);
+      const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
+      const Eigen::Vector3i none(std::numeric_limits<int>::min(), 0, 0); // no point before: never the same cell
+      Eigen::Vector3i last = none;
+      auto cellOf = [](__m128 g) {
+        const __m128i t = _mm_cvttps_epi32(g);
+        return _mm_add_epi32(t,
+                             _mm_castps_si128(_mm_cmplt_ps(g, _mm_cvtepi32_ps(t)))); // -1 where truncation rounded up
+      };
+      for (; i + 4 <= N; i += 4) {
+        const __m128 p0 = _mm_loadu_ps(f + 3 * i), p1 = _mm_loadu_ps(f + 3 * i + 4), p2 = _mm_loadu_ps(f + 3 * i + 8);
+        const __m128 u = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(0, 1, 0, 2)); // x2 y1 x3 z2
+        const __m128 t = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(2, 0, 3, 0)); // y1 y2 z2 y3
+        const __m128 q = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(0, 0, 1, 1)); // y0 y0 y1 y1
+        const __m128 g = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(1, 1, 2, 2)); // z0 z0 z1 z1
+        const __m128 h = _mm_shuffle_ps(p2, p2, _MM_SHUFFLE(3, 3, 0, 0)); // z2 z2 z3 z3
+        const __m128 gx = _mm_mul_ps(_mm_shuffle_ps(p0, u, _MM_SHUFFLE(2, 0, 3, 0)), vinv);
+        const __m128 gy = _mm_mul_ps(_mm_shuffle_ps(q, t, _MM_SHUFFLE(3, 1, 2, 0)), vinv);
+        const __m128 gz = _mm_mul_ps(_mm_shuffle_ps(g, h, _MM_SHUFFLE(2, 0, 2, 0)), vinv);
+        const __m128 ok = _mm_and_ps(
+          _mm_and_ps(_mm_cmplt_ps(_mm_and_ps(gx, abs_mask), lim), _mm_cmplt_ps(_mm_and_ps(gy, abs_mask), lim)),
+          _mm_cmplt_ps(_mm_and_ps(gz, abs_mask), lim));
+        const __m128i kx = cellOf(gx), ky = cellOf(gy), kz = cellOf(gz);
+        // The cell coordinates of the point before each lane: lanes shifted up by one, the last point in lane 0.
+        auto before = [](__m128i k, int prev) { return _mm_or_si128(_mm_slli_si128(k, 4), _mm_cvtsi32_si128(prev)); };
+        const __m128i same = _mm_and_si128(
+          _mm_and_si128(_mm_cmpeq_epi32(kx, before(kx, last.x())), _mm_cmpeq_epi32(ky, before(ky, last.y()))),
+          _mm_cmpeq_epi32(kz, before(kz, last.z())));
+        const int valid = _mm_movemask_ps(ok);
+        if (valid == 0xF && _mm_movemask_ps(_mm_castsi128_ps(same)) == 0xF) {
+          _mm_storeu_si128(reinterpret_cast<__m128i*>(cell_of.data() + i), _mm_set1_epi32(last_cell));
+          run_length += 4;
+          continue;
+        }
+        alignas(16) std::int32_t cx[4], cy[4], cz[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(cx), kx);
+        _mm_store_si128(reinterpret_cast<__m128i*>(cy), ky);
+        _mm_store_si128(reinterpret_cast<__m128i*>(cz), kz);
+        for (int k = 0; k < 4; ++k) {
+          keyPoint(i + k, (valid >> k) & 1, cx[k], cy[k], cz[k]);
+          if ((valid >> k) & 1)
+            last = Eigen::Vector3i(cx[k], cy[k], cz[k]);
+        }
+      }
+    }
+#endif
+    for (; i < N; ++i) {
+      const float gx = points[i].x() * inv, gy = points[i].y() * inv, gz = points[i].z() * inv;
+      const bool valid = std::abs(gx) < kKeyLimit && std::abs(gy) < kKeyLimit && std::abs(gz) < kKeyLimit;
+      keyPoint(i, valid, valid ? floorToInt(gx) : 0, valid ? floorToInt(gy) : 0, valid ? floorToInt(gz) : 0);
+    }
   }
   if (last_cell >= 0)
     start[last_cell + 1] += run_length;
@@ -820,10 +995,8 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       PlaneFit& f = cells[c].fit;
       double last = -1;
       for (int it = 0; f.ok && it < 4; ++it) {
-        Moments m;
-        for (int k = start[c]; k < start[c + 1]; ++k)
-          if (std::abs(f.normal.dot(sorted[k]) - f.d) < fit_band)
-            m.add(sorted[k]);
+        const Moments m =
+          bandMoments(sorted.data() + start[c], start[c + 1] - start[c], f.normal, f.d, fit_band, f.centroid);
         if (m.n == last)
           break; // converged
         const PlaneFit g = fitPca(m);
@@ -956,9 +1129,15 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       int cand[27];
       int nc = 0;
       if (p.refine) {
-        for (int j = near_start[c]; j < near_start[c + 1]; ++j)
-          if (rplane[near[j]].ok)
+        // A plane farther than inlier_distance from the whole cell (a cube) cannot take any of its points.
+        const Eigen::Vector3f centre =
+          (unpackKey(cell_key[c]).cast<float>() + Eigen::Vector3f::Constant(0.5f)) * p.cell_size;
+        for (int j = near_start[c]; j < near_start[c + 1]; ++j) {
+          const PlaneFit& f = rplane[near[j]];
+          if (f.ok && std::abs(f.normal.dot(centre) - f.d) <=
+                        p.inlier_distance + 0.5f * p.cell_size * f.normal.cwiseAbs().sum() * 1.001f + 1e-4f)
             cand[nc++] = near[j];
+        }
         if (nc == 1) { // the common case: a cell inside a region (no point can be ambiguous)
           const Eigen::Vector3f nrm = rplane[cand[0]].normal;
           const float d = rplane[cand[0]].d;
@@ -1010,14 +1189,21 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       std::vector<int> touched;
       for (int c = 0; c < C; ++c) {
         touched.clear();
-        // Runs of points with one label and kind are summed in a local first (a cell mostly holds one region).
-        for (int k2 = start[c]; k2 < start[c + 1];) {
+        // The moments of every label (region and kind) present in the cell, each in one pass over the cell.
+        const int c0 = start[c], nc_pts = start[c + 1] - start[c];
+        int distinct[64], nd = 0; // at most 27 candidate regions, each with and without kAmbiguous
+        for (int k2 = c0, last = -1; k2 < c0 + nc_pts; ++k2) {
           const int l = label[k2];
-          Moments run; // (summing the unlabelled runs too costs less than a second kind of loop)
-          for (; k2 < start[c + 1] && label[k2] == l; ++k2)
-            run.add(sorted[k2]);
-          if (l < 0)
+          if (l < 0 || l == last)
             continue;
+          last = l;
+          if (std::find(distinct, distinct + nd, l) == distinct + nd && nd < 64)
+            distinct[nd++] = l;
+        }
+        for (int j = 0; j < nd; ++j) {
+          const int l = distinct[j];
+          const Moments run =
+            sumMoments<Select::label>(sorted.data() + c0, nc_pts, sorted[c0], {}, 0, 0, label.data() + c0, l);
           const int r = l & ~kAmbiguous;
           const bool clear = p.refine && !(l & kAmbiguous);
           if (local[r].n == 0 && local_clear[r].n == 0)
