@@ -191,6 +191,17 @@ struct Moments
     yz += o.yz;
     zz += o.zz;
   }
+  void subtract(const Moments& o)
+  {
+    n -= o.n;
+    s -= o.s;
+    xx -= o.xx;
+    xy -= o.xy;
+    xz -= o.xz;
+    yy -= o.yy;
+    yz -= o.yz;
+    zz -= o.zz;
+  }
   Eigen::Matrix3d secondMoments() const
   {
     Eigen::Matrix3d m;
@@ -735,6 +746,114 @@ cellOutline(const std::vector<Eigen::Vector2f>& pts, float res)
   return poly;
 }
 
+/** Bounds of a plane's inliers: in-plane rectangle, 3D box, sum of squared residuals. */
+struct PlaneBounds
+{
+  Eigen::Vector2f lo = Eigen::Vector2f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+  Eigen::Vector3f box_min = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), box_max = -box_min;
+  double sq = 0;
+};
+
+/** The bounds of pl's inliers (positions into points) within max_dist of pl; the others are removed (the order of the
+  * kept ones stays). Returns how many are kept, at the front of pl.inliers. Four inliers at a time with SSE2. */
+std::size_t
+planeBounds(const std::vector<Eigen::Vector3f>& points, float max_dist, Plane& pl, PlaneBounds& b)
+{
+  const Eigen::Vector3f nrm = pl.normal, u = pl.u, v = pl.v, cen = pl.centroid;
+  const float d = pl.d;
+  std::vector<int>& in = pl.inliers;
+  std::size_t n_in = 0, j = 0;
+  auto one = [&](int k) { // the scalar form of the loop below, in the same arithmetic
+    const Eigen::Vector3f& x = points[k];
+    const float e = (nrm.x() * x.x() + (nrm.y() * x.y() + nrm.z() * x.z())) - d;
+    if (!(std::abs(e) <= max_dist))
+      return;
+    in[n_in++] = k;
+    b.sq += static_cast<double>(e * e);
+    const Eigen::Vector3f y = x - cen;
+    const Eigen::Vector2f q(u.x() * y.x() + (u.y() * y.y() + u.z() * y.z()),
+                            v.x() * y.x() + (v.y() * y.y() + v.z() * y.z()));
+    b.lo = b.lo.cwiseMin(q);
+    b.hi = b.hi.cwiseMax(q);
+    b.box_min = b.box_min.cwiseMin(x);
+    b.box_max = b.box_max.cwiseMax(x);
+  };
+#if defined(__SSE2__)
+  {
+    const std::size_t n_points = points.size();
+    auto load = [&](int k) { // x y z and one float more, which is never read past the end of the array
+      const float* f = points[k].data();
+      return static_cast<std::size_t>(k) + 1 < n_points ? _mm_loadu_ps(f) : _mm_setr_ps(f[0], f[1], f[2], 0.0f);
+    };
+    const __m128 nx = _mm_set1_ps(nrm.x()), ny = _mm_set1_ps(nrm.y()), nz = _mm_set1_ps(nrm.z()), vd = _mm_set1_ps(d);
+    const __m128 ux = _mm_set1_ps(u.x()), uy = _mm_set1_ps(u.y()), uz = _mm_set1_ps(u.z());
+    const __m128 vx = _mm_set1_ps(v.x()), vy = _mm_set1_ps(v.y()), vz = _mm_set1_ps(v.z());
+    const __m128 cx = _mm_set1_ps(cen.x()), cy = _mm_set1_ps(cen.y()), cz = _mm_set1_ps(cen.z());
+    const __m128 lim = _mm_set1_ps(max_dist), abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
+    const __m128 big = _mm_set1_ps(std::numeric_limits<float>::max()),
+                 small = _mm_set1_ps(-std::numeric_limits<float>::max());
+    __m128 lo_u = big, lo_v = big, hi_u = small, hi_v = small, lo_x = big, lo_y = big, lo_z = big, hi_x = small,
+           hi_y = small, hi_z = small;
+    __m128d sq = _mm_setzero_pd();
+    auto pick = [](__m128 mask, __m128 a, __m128 other) {
+      return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, other));
+    };
+    for (; j + 4 <= in.size(); j += 4) {
+      __m128 x = load(in[j]), y = load(in[j + 1]), z = load(in[j + 2]), w = load(in[j + 3]);
+      _MM_TRANSPOSE4_PS(x, y, z, w); // now x, y, z hold one coordinate of the four points
+      const __m128 e = _mm_sub_ps(_mm_add_ps(_mm_mul_ps(nx, x), _mm_add_ps(_mm_mul_ps(ny, y), _mm_mul_ps(nz, z))), vd);
+      const __m128 ok = _mm_cmple_ps(_mm_and_ps(e, abs_mask), lim);
+      const int mask = _mm_movemask_ps(ok);
+      if (mask != 0xF) { // rare: some are dropped; compact these four on their own
+        for (int t = 0; t < 4; ++t)
+          if ((mask >> t) & 1)
+            in[n_in++] = in[j + t];
+      } else {
+        if (n_in != j)
+          for (int t = 0; t < 4; ++t)
+            in[n_in + t] = in[j + t];
+        n_in += 4;
+      }
+      const __m128 e2 = _mm_and_ps(ok, _mm_mul_ps(e, e));
+      sq = _mm_add_pd(sq, _mm_add_pd(_mm_cvtps_pd(e2), _mm_cvtps_pd(_mm_movehl_ps(e2, e2))));
+      const __m128 dx = _mm_sub_ps(x, cx), dy = _mm_sub_ps(y, cy), dz = _mm_sub_ps(z, cz);
+      const __m128 qu = _mm_add_ps(_mm_mul_ps(ux, dx), _mm_add_ps(_mm_mul_ps(uy, dy), _mm_mul_ps(uz, dz)));
+      const __m128 qv = _mm_add_ps(_mm_mul_ps(vx, dx), _mm_add_ps(_mm_mul_ps(vy, dy), _mm_mul_ps(vz, dz)));
+      lo_u = _mm_min_ps(lo_u, pick(ok, qu, big));
+      hi_u = _mm_max_ps(hi_u, pick(ok, qu, small));
+      lo_v = _mm_min_ps(lo_v, pick(ok, qv, big));
+      hi_v = _mm_max_ps(hi_v, pick(ok, qv, small));
+      lo_x = _mm_min_ps(lo_x, pick(ok, x, big));
+      hi_x = _mm_max_ps(hi_x, pick(ok, x, small));
+      lo_y = _mm_min_ps(lo_y, pick(ok, y, big));
+      hi_y = _mm_max_ps(hi_y, pick(ok, y, small));
+      lo_z = _mm_min_ps(lo_z, pick(ok, z, big));
+      hi_z = _mm_max_ps(hi_z, pick(ok, z, small));
+    }
+    auto hmin = [](__m128 a) {
+      alignas(16) float l[4];
+      _mm_store_ps(l, a);
+      return std::min(std::min(l[0], l[1]), std::min(l[2], l[3]));
+    };
+    auto hmax = [](__m128 a) {
+      alignas(16) float l[4];
+      _mm_store_ps(l, a);
+      return std::max(std::max(l[0], l[1]), std::max(l[2], l[3]));
+    };
+    b.lo = Eigen::Vector2f(hmin(lo_u), hmin(lo_v));
+    b.hi = Eigen::Vector2f(hmax(hi_u), hmax(hi_v));
+    b.box_min = Eigen::Vector3f(hmin(lo_x), hmin(lo_y), hmin(lo_z));
+    b.box_max = Eigen::Vector3f(hmax(hi_x), hmax(hi_y), hmax(hi_z));
+    alignas(16) double s2[2];
+    _mm_store_pd(s2, sq);
+    b.sq = s2[0] + s2[1];
+  }
+#endif
+  for (; j < in.size(); ++j)
+    one(in[j]);
+  return n_in;
+}
+
 } // namespace
 
 std::vector<Eigen::Vector2f>
@@ -1096,8 +1215,8 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   //    point belongs to its cell's region when it is an inlier of the cell's plane.
   //    With refine_passes > 1 the region planes are refitted between passes from their unambiguous points and
   //    the points labelled again (see below).
-  std::vector<int>& label = ws.cell_of; // region of every point by its position (in the memory of pos)
-  std::vector<Moments> rm(R);
+  std::vector<int>& label = ws.cell_of;  // region of every point by its position (in the memory of pos)
+  std::vector<Moments> rm(R), rm_all(R); // per region: its unambiguous points, all its points (last pass)
   std::vector<std::vector<Eigen::Vector3f>> rsamples(R);
   std::vector<std::vector<int>> rsupport(R);
   // A label with kAmbiguous set: a second region's plane lies within inlier_distance of the point too.
@@ -1183,7 +1302,7 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       rsamples[r].clear();
       rsupport[r].clear();
     }
-    std::vector<Moments> rm_all(R);
+    std::fill(rm_all.begin(), rm_all.end(), Moments{});
     {
       std::vector<Moments> local(R), local_clear(R); // the ambiguous points and the others, in one cell
       std::vector<int> touched;
@@ -1462,18 +1581,20 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   std::vector<std::vector<Eigen::Vector3f>>().swap(rsamples);
   std::vector<std::vector<int>>().swap(region_cells);
   std::vector<int> group(R, -1);
-  std::vector<Moments> gm;
+  std::vector<Moments> gm, gall; // per group: the moments its plane is fitted to, those of all its points
   std::vector<std::vector<int>> gcells;
   for (int i = 0; i < R; ++i) {
     const int g0 = root(i);
     if (group[g0] < 0) {
       group[g0] = static_cast<int>(gm.size());
       gm.emplace_back();
+      gall.emplace_back();
       gcells.emplace_back();
     }
     const int g = group[g0];
     group[i] = g;
     gm[g].add(rm[i]);
+    gall[g].add(rm_all[i]);
     gcells[g].insert(gcells[g].end(), rsupport[i].begin(), rsupport[i].end());
   }
   const int G = static_cast<int>(gm.size());
@@ -1488,9 +1609,11 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   for (int g = 0; g < G; ++g)
     if (gkeep[g] >= 0 && gkeep[g] != g) {
       gm[gkeep[g]] = gm[g];
+      gall[gkeep[g]] = gall[g];
       gcells[gkeep[g]] = std::move(gcells[g]);
     }
   gm.resize(kept);
+  gall.resize(kept);
   gcells.resize(kept);
   planes.resize(kept);
   for (int g = 0; g < kept; ++g) {
@@ -1505,12 +1628,8 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       pl.support_cells.push_back(unpackKey(cell_key[c]));
   }
   // Until the end, the inliers are positions in cell order (sequential access to the points).
-  std::vector<std::size_t> count(kept, 0);
-  for (int k = 0; k < N; ++k)
-    if (label[k] >= 0 && group[label[k]] >= 0)
-      ++count[group[label[k]]];
-  for (int g = 0; g < kept; ++g)
-    planes[g].inliers.reserve(count[g]);
+  for (int g = 0; g < kept; ++g) // (the moments count the points of each group)
+    planes[g].inliers.reserve(static_cast<std::size_t>(gall[g].n + 0.5));
   for (int k = 0; k < N; ++k)
     if (label[k] >= 0 && group[label[k]] >= 0)
       planes[group[label[k]]].inliers.push_back(k);
@@ -1534,15 +1653,19 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     const float thr = std::max(3.0f * sigma, 0.25f * p.inlier_distance);
     if (thr >= p.inlier_distance)
       continue;
-    // One pass: the kept points move to the front in their order (swapped, so that none is lost) and make the
-    // moments; if the refit fails, sorting restores the inliers as they were.
-    Moments m;
+    // One pass: the kept points move to the front in their order (swapped, so that none is lost); the moments of
+    // the kept ones are those of all the group's points minus those of the few dropped. If the refit fails,
+    // sorting restores the inliers as they were.
+    Moments dropped;
     std::size_t n_kept = 0;
-    for (std::size_t k = 0; k < pl.inliers.size(); ++k)
-      if (residual(k) <= thr) {
-        m.add(points[pl.inliers[k]]);
+    for (std::size_t k = 0; k < pl.inliers.size(); ++k) {
+      if (residual(k) <= thr)
         std::swap(pl.inliers[n_kept++], pl.inliers[k]);
-      }
+      else
+        dropped.add(points[pl.inliers[k]]);
+    }
+    Moments m = gall[g];
+    m.subtract(dropped);
     const PlaneFit f = fitPca(m);
     if (!f.ok) {
       std::sort(pl.inliers.begin(), pl.inliers.end());
@@ -1557,38 +1680,20 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   }
   for (int g = 0; g < kept; ++g) {
     Plane& pl = planes[g];
-    Eigen::Vector2f lo = Eigen::Vector2f::Constant(std::numeric_limits<float>::max()), hi = -lo;
-    Eigen::Vector3f box_min = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), box_max = -box_min;
+    PlaneBounds b;
+    const std::size_t n_in = planeBounds(points, p.inlier_distance, pl, b);
     std::vector<Eigen::Vector2f> uv;
-    if (p.outline != OutlineType::bbox)
-      uv.reserve(pl.inliers.size());
-    const Eigen::Vector3f u = pl.u, v = pl.v, cen = pl.centroid;
-    double sq = 0;
-    std::size_t n_in = 0;
-    for (const int k : pl.inliers) {
-      const Eigen::Vector3f& x = points[k];
-      const float e = pl.signedDistance(x);
-      // The refits moved the plane away from the region planes that took the points: an inlier stays one only
-      // within inlier_distance of the final plane (a gently curved surface grown cell by cell loses its far ends).
-      if (!(std::abs(e) <= p.inlier_distance))
-        continue;
-      pl.inliers[n_in++] = k;
-      sq += e * e;
-      const Eigen::Vector3f y = x - cen;
-      const Eigen::Vector2f q(y.dot(u), y.dot(v)); // Plane::toPlane, inlined
-      lo = lo.cwiseMin(q);
-      hi = hi.cwiseMax(q);
-      box_min = box_min.cwiseMin(x);
-      box_max = box_max.cwiseMax(x);
-      if (p.outline != OutlineType::bbox)
-        uv.push_back(q);
+    if (p.outline != OutlineType::bbox) {
+      uv.reserve(n_in);
+      for (std::size_t j = 0; j < n_in; ++j)
+        uv.push_back(pl.toPlane(points[pl.inliers[j]]));
     }
     pl.inliers.resize(n_in);
-    pl.box_min = box_min;
-    pl.box_max = box_max;
-    pl.rms = pl.inliers.empty() ? 0.0f : static_cast<float>(std::sqrt(sq / pl.inliers.size()));
-    pl.rect_min = lo;
-    pl.rect_max = hi;
+    pl.box_min = b.box_min;
+    pl.box_max = b.box_max;
+    pl.rms = pl.inliers.empty() ? 0.0f : static_cast<float>(std::sqrt(b.sq / pl.inliers.size()));
+    pl.rect_min = b.lo;
+    pl.rect_max = b.hi;
     const bool flipped = pl.signedDistance(viewpoint) < 0;
     pl.orientTowards(viewpoint); // mirrors v (and the rectangle) when it flips the normal
     if (p.outline == OutlineType::bbox) {
