@@ -257,8 +257,9 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
       if (kSelect != Select::all) {
         __m128 in;
         if (kSelect == Select::band) {
+          // (n0 x0 + (n1 x1 + n2 x2)) - d: the order of Eigen's 3-vector dot product, as in the scalar tail
           const __m128 e =
-            _mm_sub_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, x), _mm_mul_ps(ny, y)), _mm_mul_ps(nz, z)), vd);
+            _mm_sub_ps(_mm_add_ps(_mm_mul_ps(nx, x), _mm_add_ps(_mm_mul_ps(ny, y), _mm_mul_ps(nz, z))), vd);
           in = _mm_cmplt_ps(_mm_and_ps(e, abs_mask), vb);
         } else {
           in = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(labels + i)), vwant));
@@ -1241,12 +1242,16 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       near_start.push_back(static_cast<int>(near.size()));
     }
   }
+  // Cells with one candidate region: that region and the moments of their points within inlier_distance of it.
+  std::vector<int> one_region(C, -1);
+  std::vector<Moments> one_moments(p.refine ? C : 0);
   for (int pass = 0; pass < passes; ++pass) {
     label.assign(N, -1);
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
     for (int c = 0; c < C; ++c) {
       int cand[27];
       int nc = 0;
+      one_region[c] = -1;
       if (p.refine) {
         // A plane farther than inlier_distance from the whole cell (a cube) cannot take any of its points.
         const Eigen::Vector3f centre =
@@ -1257,11 +1262,20 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
                         p.inlier_distance + 0.5f * p.cell_size * f.normal.cwiseAbs().sum() * 1.001f + 1e-4f)
             cand[nc++] = near[j];
         }
-        if (nc == 1) { // the common case: a cell inside a region (no point can be ambiguous)
-          const Eigen::Vector3f nrm = rplane[cand[0]].normal;
-          const float d = rplane[cand[0]].d;
-          for (int k2 = start[c]; k2 < start[c + 1]; ++k2)
-            label[k2] = std::abs(nrm.dot(sorted[k2]) - d) < p.inlier_distance ? cand[0] : -1;
+        if (nc == 1) {
+          // The common case: a cell inside a region (no point can be ambiguous). Its moments come straight from
+          // the points within inlier_distance; the labels are written in the last pass only, in the same
+          // arithmetic (about the cell's first point).
+          const PlaneFit& f = rplane[cand[0]];
+          const Eigen::Vector3f ref = sorted[start[c]];
+          one_region[c] = cand[0];
+          one_moments[c] =
+            bandMoments(sorted.data() + start[c], start[c + 1] - start[c], f.normal, f.d, p.inlier_distance, ref);
+          if (pass + 1 == passes) {
+            const float dr = f.d - f.normal.dot(ref);
+            for (int k2 = start[c]; k2 < start[c + 1]; ++k2)
+              label[k2] = std::abs(f.normal.dot(sorted[k2] - ref) - dr) < p.inlier_distance ? cand[0] : -1;
+          }
         } else if (nc > 1) {
           Eigen::Vector4f pc[27]; // (normal, d) of the candidates
           for (int j = 0; j < nc; ++j)
@@ -1308,8 +1322,13 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       std::vector<int> touched;
       for (int c = 0; c < C; ++c) {
         touched.clear();
+        if (one_region[c] >= 0 && one_moments[c].n > 0) { // (refinement only: the points are unambiguous)
+          const int r = one_region[c];
+          touched.push_back(r);
+          local_clear[r] = one_moments[c];
+        }
         // The moments of every label (region and kind) present in the cell, each in one pass over the cell.
-        const int c0 = start[c], nc_pts = start[c + 1] - start[c];
+        const int c0 = start[c], nc_pts = one_region[c] >= 0 ? 0 : start[c + 1] - start[c];
         int distinct[64], nd = 0; // at most 27 candidate regions, each with and without kAmbiguous
         for (int k2 = c0, last = -1; k2 < c0 + nc_pts; ++k2) {
           const int l = label[k2];
