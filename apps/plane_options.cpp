@@ -25,6 +25,7 @@ paramsJson(const GridPlaneParams& p)
           {"adaptive_noise_factor", p.adaptive_noise_factor},
           {"fit_noise_factor", p.fit_noise_factor},
           {"refine_passes", p.refine_passes},
+          {"min_plane_gain", p.min_plane_gain},
           {"recess_depth", p.recess_depth},
           {"max_merge_gap", p.max_merge_gap},
           {"see_through_ratio", p.see_through_ratio},
@@ -82,6 +83,10 @@ addPlaneOptions(CLI::App& app, PlaneOptions& o)
                 "Refinement passes (region planes refitted from their unambiguous points in between)")
     ->capture_default_str();
   app
+    .add_option("--min-plane-gain", p.min_plane_gain,
+                "Remove regions whose plane brings its points less than this many noise variances closer (0 = off)")
+    ->capture_default_str();
+  app
     .add_option("--recess-depth", p.recess_depth,
                 "Visibility merge: a gap seen into less deep than this is a recess of the surface [m]")
     ->capture_default_str();
@@ -110,6 +115,7 @@ planesDocument(const std::string& input, std::size_t points, const GridPlanePara
                   {"regions", s.regions},
                   {"visibility_merges", s.visibility_merges},
                   {"kept_apart", s.kept_apart},
+                  {"weak_regions", s.weak_regions},
                   {"noise_sigma", s.noise_sigma},
                   {"inlier_distance_used", s.inlier_distance},
                   {"merge_distance_used", s.merge_distance},

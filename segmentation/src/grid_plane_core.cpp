@@ -630,6 +630,8 @@ GridPlaneParams::validate() const
     invalid("adaptive_noise_factor", adaptive_noise_factor, "must be >= 0 (0 = off)");
   if (!(fit_noise_factor >= 0) || !std::isfinite(fit_noise_factor))
     invalid("fit_noise_factor", fit_noise_factor, "must be >= 0 (0 = off)");
+  if (!(min_plane_gain >= 0) || !std::isfinite(min_plane_gain))
+    invalid("min_plane_gain", min_plane_gain, "must be >= 0 (0 = off)");
   if (refine_passes < 1 || refine_passes > 8)
     invalid("refine_passes", refine_passes, "must lie in [1, 8]");
   if (threads < 0)
@@ -905,21 +907,112 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       near_start.push_back(static_cast<int>(near.size()));
     }
   }
+  // Per cell and candidate region (indexed like near): what the region's plane saves the points it takes there,
+  // sum of min(next plane's distance, inlier_distance)^2 - own distance^2.
+  const float t2 = p.inlier_distance * p.inlier_distance;
+  std::vector<float> gain(near.size());
+  std::vector<int> alias(R); // the region that took over a region's cells (itself when none did)
+  std::iota(alias.begin(), alias.end(), 0);
+  // The weak regions of the last pass (see below) give their cells to a coplanar region or are dropped; returns
+  // how many there were.
+  auto absorbWeakRegions = [&](const std::vector<Moments>& rm_all) {
+    std::vector<double> saved(R, 0.0);
+    for (std::size_t j = 0; j < near.size(); ++j)
+      saved[alias[near[j]]] += gain[j];
+    const double min_gain = static_cast<double>(p.min_plane_gain) * st.noise_sigma * st.noise_sigma;
+    std::vector<char> weak(R, 0);
+    int n_weak = 0;
+    for (int i = 0; i < R; ++i) {
+      weak[i] = rplane[i].ok && rm_all[i].n > 0 && saved[i] < min_gain * rm_all[i].n;
+      n_weak += weak[i];
+    }
+    if (n_weak == 0)
+      return 0;
+    // Votes for the heir: the nearest other (not weak) plane within inlier_distance of each ambiguous point of a
+    // weak region (its other points have none).
+    std::map<std::pair<int, int>, int> votes;
+    for (int c = 0; c < C; ++c) {
+      int cand[27];
+      int nc = 0;
+      bool has_weak = false;
+      for (int j = near_start[c]; j < near_start[c + 1]; ++j) {
+        const int r = alias[near[j]];
+        if (rplane[r].ok && std::find(cand, cand + nc, r) == cand + nc) {
+          cand[nc++] = r;
+          has_weak = has_weak || weak[r];
+        }
+      }
+      if (!has_weak || nc < 2)
+        continue;
+      for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
+        const int l = label[k2];
+        if (l < 0 || !(l & kAmbiguous) || !weak[l & ~kAmbiguous])
+          continue;
+        float best = p.inlier_distance;
+        int who = -1;
+        for (int j = 0; j < nc; ++j) {
+          const PlaneFit& f = rplane[cand[j]];
+          const float e = std::abs(f.normal.dot(sorted[k2]) - f.d);
+          if (!weak[cand[j]] && e < best) {
+            best = e;
+            who = cand[j];
+          }
+        }
+        if (who >= 0)
+          ++votes[{l & ~kAmbiguous, who}];
+      }
+    }
+    std::vector<int> heir(R, -1), heir_votes(R, 0);
+    for (const auto& [pair, n] : votes) // in key order: ties go to the lower region
+      if (n > heir_votes[pair.first]) {
+        heir[pair.first] = pair.second;
+        heir_votes[pair.first] = n;
+      }
+    for (int i = 0; i < R; ++i) {
+      if (!weak[i])
+        continue;
+      const PlaneFit& f = rplane[i];
+      const int h = heir[i];
+      if (h >= 0 && std::abs(rplane[h].normal.dot(f.normal)) >= cos_merge &&
+          std::abs(rplane[h].normal.dot(f.centroid) - rplane[h].d) <= p.inlier_distance)
+        alias[i] = h; // coplanar: a piece of the heir's surface
+      rplane[i].ok = false;
+    }
+    for (int i = 0; i < R; ++i) {
+      int a = i;
+      while (alias[a] != a)
+        a = alias[a];
+      alias[i] = a;
+    }
+    return n_weak;
+  };
   for (int pass = 0; pass < passes; ++pass) {
     label.assign(N, -1);
+    std::fill(gain.begin(), gain.end(), 0.0f);
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
     for (int c = 0; c < C; ++c) {
       int cand[27];
       int nc = 0;
       if (p.refine) {
-        for (int j = near_start[c]; j < near_start[c + 1]; ++j)
-          if (rplane[near[j]].ok)
-            cand[nc++] = near[j];
+        int slot[27]; // where a candidate's gain is kept
+        for (int j = near_start[c]; j < near_start[c + 1]; ++j) {
+          const int r = alias[near[j]];
+          if (rplane[r].ok && std::find(cand, cand + nc, r) == cand + nc) {
+            slot[nc] = j;
+            cand[nc++] = r;
+          }
+        }
         if (nc == 1) { // the common case: a cell inside a region (no point can be ambiguous)
           const Eigen::Vector3f nrm = rplane[cand[0]].normal;
           const float d = rplane[cand[0]].d;
-          for (int k2 = start[c]; k2 < start[c + 1]; ++k2)
-            label[k2] = std::abs(nrm.dot(sorted[k2]) - d) < p.inlier_distance ? cand[0] : -1;
+          float g = 0;
+          for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
+            const float e = nrm.dot(sorted[k2]) - d;
+            const bool in = std::abs(e) < p.inlier_distance;
+            label[k2] = in ? cand[0] : -1;
+            g += in ? t2 - e * e : 0.0f;
+          }
+          gain[slot[0]] = g;
         } else if (nc > 1) {
           Eigen::Vector4f pc[27]; // (normal, d) of the candidates
           for (int j = 0; j < nc; ++j)
@@ -927,18 +1020,21 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
           for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
             const Eigen::Vector4f x(sorted[k2].x(), sorted[k2].y(), sorted[k2].z(), -1.0f);
             float best = p.inlier_distance, second = p.inlier_distance;
-            int who = -1;
+            int who = -1, who_j = 0;
             for (int j = 0; j < nc; ++j) {
               const float e = std::abs(pc[j].dot(x));
               if (e < best) {
                 second = best;
                 best = e;
                 who = cand[j];
+                who_j = j;
               } else if (e < second) {
                 second = e;
               }
             }
             label[k2] = who >= 0 && second < p.inlier_distance ? who | kAmbiguous : who;
+            if (who >= 0)
+              gain[slot[who_j]] += second * second - best * best;
           }
         }
       } else if (region_of[c] >= 0) {
@@ -1001,6 +1097,16 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       }
       rplane[i] = f;
     }
+    // A region whose plane explains its points hardly better than the planes of the other regions around them
+    // is no surface of its own: a plane across the edge where two surfaces meet, fitted to a column of cells that
+    // hold strips of both, takes only points that those surfaces hold within the noise; a piece of a surface
+    // split off by region growing lies on the plane of the rest. Under Gaussian noise sigma, a plane that brings
+    // its points closer to the data by less than min_plane_gain sigma^2 each (in the truncated squared distance,
+    // against the next plane of each point) is not supported by them. Between two passes such a region gives
+    // its cells to the region that is the next plane of most of its points when that region's plane is its own
+    // (a piece of the same surface), and is dropped otherwise; the next pass hands its points back.
+    if (p.refine && pass + 1 < passes && p.min_plane_gain > 0 && st.noise_sigma > 0)
+      st.weak_regions += absorbWeakRegions(rm_all);
   }
   if (p.refine)
     for (int& l : label)

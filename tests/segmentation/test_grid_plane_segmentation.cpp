@@ -629,3 +629,77 @@ TEST(GridPlaneSegmentation, ADoorJambNarrowerThanACellIsFoundUntilted)
   EXPECT_GE(good, 2);
   EXPECT_EQ(plain_good, 0);
 }
+
+TEST(GridPlaneSegmentation, NoPlaneAcrossTheStepFromAWallToARecessedDoor)
+{
+  // A door 16 cm deep in its recess, seen at an angle at 3 cm range noise: one jamb faces away from the sensor,
+  // so the wall steps back to the door there with no surface in between. The cells along that edge hold strips
+  // of both, and their planes, tilted across the step, grow into a column region. Such a plane takes only
+  // points that the wall and the door hold within the noise: it must not come out as a plane, and the wall and
+  // the door must keep their points.
+  const char* kStepRoom = R"({
+    "name": "step",
+    "scanner": {"position": [-2.2, -0.5, 1.2], "yaw_deg": 60},
+    "primitives": [
+      {"type": "room", "id": "room", "center": [0, 0, 1.4], "size": [7, 5, 2.8],
+       "holes": [{"face": "+y", "rect": [3.5, 0.0, 4.5, 2.2]}]},
+      {"type": "rectangle", "id": "jamb_l", "class": "other", "corner": [0.0, 2.5, 0.0], "edge_u": [0, 0.16, 0],
+       "edge_v": [0, 0, 2.2]},
+      {"type": "rectangle", "id": "jamb_r", "class": "other", "corner": [1.0, 2.5, 0.0], "edge_u": [0, 0.16, 0],
+       "edge_v": [0, 0, 2.2]},
+      {"type": "rectangle", "id": "head", "class": "other", "corner": [0.0, 2.5, 2.2], "edge_u": [1, 0, 0],
+       "edge_v": [0, 0.16, 0]},
+      {"type": "rectangle", "id": "door", "class": "door", "corner": [0.0, 2.66, 0.0], "edge_u": [1, 0, 0],
+       "edge_v": [0, 0, 2.2]}
+    ]})";
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(kStepRoom), "step");
+  std::mt19937 rng(11);
+  int across = 0, plain_across = 0, weak = 0;
+  double f1 = 0, plain_f1 = 0;
+  constexpr int kTrials = 6;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const Eigen::Isometry3f T = trial == 0 ? Eigen::Isometry3f::Identity() : randomPose(rng, 3.0f);
+    const Sweep s = simulate(scene, 0.03, T, 60 + trial);
+    auto nameOf = [&](int face) {
+      const auto g = std::find_if(s.planes.begin(), s.planes.end(), [&](const auto& q) { return q.id == face; });
+      return g == s.planes.end() ? std::string() : g->name;
+    };
+    const auto wall =
+      std::find_if(s.planes.begin(), s.planes.end(), [](const auto& g) { return g.name == "room/wall+y"; });
+    ASSERT_NE(wall, s.planes.end());
+    // Planes across the step: most of their points on the wall and the door, a fifth at least on each, and a
+    // normal more than 10 deg off theirs.
+    auto run = [&](const roomscan::GridPlaneParams& params, int& n_across, double& score) {
+      GridPlaneSegmentation<roomscan::PointScan> seg;
+      seg.setParams(params);
+      seg.setInputCloud(std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud));
+      std::vector<Plane> planes;
+      seg.extract(planes);
+      weak += params.min_plane_gain > 0 ? static_cast<int>(seg.getStats().weak_regions) : 0;
+      std::vector<int> labels(s.sweep.cloud.size(), -1);
+      for (const auto& pl : planes) {
+        int on_wall = 0, on_door = 0;
+        for (auto i : pl.inliers) {
+          labels[i] = pl.id;
+          const std::string name = nameOf(s.sweep.faces[i]);
+          on_wall += name == "room/wall+y";
+          on_door += name == "door";
+        }
+        const auto n = static_cast<int>(pl.inliers.size());
+        const float angle = std::acos(std::min(1.0f, std::abs(pl.normal.dot(wall->normal)))) / kDeg;
+        n_across += 5 * (on_wall + on_door) >= 4 * n && 5 * on_wall >= n && 5 * on_door >= n && angle > 10.0f;
+      }
+      score += roomscan::SegComp().compare(labels, s.labels).f1 / kTrials;
+    };
+    roomscan::GridPlaneParams plain;
+    plain.min_plane_gain = 0;
+    run({}, across, f1);
+    run(plain, plain_across, plain_f1);
+  }
+  std::printf("planes across the step: %d (without the gain test: %d); mean F1 %.3f (%.3f); weak regions %d\n", across,
+              plain_across, f1, plain_f1, weak);
+  EXPECT_EQ(across, 0);
+  EXPECT_GE(plain_across, 2);
+  EXPECT_GT(weak, 0);
+  EXPECT_GT(f1, plain_f1);
+}

@@ -57,6 +57,11 @@ struct GridPlaneParams
   float fit_noise_factor = 2.0f;           ///< cell planes are refitted from the points within this many times the
                                            ///< measured range noise sigma of them (at most inlier_distance), so that
                                            ///< the edges of adjacent surfaces do not tilt them; 0 = off
+  float min_plane_gain = 3.0f;             ///< between two refinement passes, a region whose plane brings its points
+                                           ///< less than this many measured noise variances closer each (squared
+                                           ///< distance, against each point's next plane, truncated at
+                                           ///< inlier_distance) is no surface: it joins the coplanar region that
+                                           ///< holds its points, or is dropped; 0 = off
   OutlineType outline = OutlineType::bbox; ///< outline polygon stored in Plane::outline
   std::uint64_t seed = 0;                  ///< seed of the per-cell random streams
   int threads = 1;                         ///< worker threads (0 = all cores); the result does not depend on it
@@ -80,6 +85,7 @@ struct GridPlaneStats
   std::size_t regions = 0;           ///< regions after growing (before removal of small ones)
   std::size_t visibility_merges = 0; ///< coplanar region pairs merged because their gap was hidden
   std::size_t kept_apart = 0;        ///< coplanar region pairs kept apart because the sensor saw through the gap
+  std::size_t weak_regions = 0;      ///< regions removed by the refinement (see GridPlaneParams::min_plane_gain)
   float noise_sigma = 0;             ///< measured range noise sigma of the sensor (along the rays) [m]
   float inlier_distance = 0;         ///< inlier distance used (widened to the noise, see adaptive_noise_factor) [m]
   float merge_distance = 0;          ///< merge distance used [m]

@@ -80,6 +80,10 @@ public:
   /** \brief Refit cell planes from the points within this many measured noise sigmas of them (0 = off). */
   void setFitNoiseFactor(float v) { set(&Params::fit_noise_factor, v); }
   float getFitNoiseFactor() const { return params_.fit_noise_factor; }
+  /** \brief Regions whose plane brings its points less than this many noise variances closer each than their
+    * next planes are removed between refinement passes (0 = off). */
+  void setMinPlaneGain(float v) { set(&Params::min_plane_gain, v); }
+  float getMinPlaneGain() const { return params_.min_plane_gain; }
   /** \brief Refinement passes; region planes are refitted from their unambiguous points between two. */
   void setRefinePasses(int v) { set(&Params::refine_passes, v); }
   int getRefinePasses() const { return params_.refine_passes; }
