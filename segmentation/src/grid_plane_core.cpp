@@ -225,10 +225,10 @@ enum class Select
 template<Select kSelect>
 Moments
 sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const Eigen::Vector3f& nrm = {}, float d = 0,
-           float band = 0, const int* labels = nullptr, int want = 0)
+           float band = 0, const int* labels = nullptr, int want = 0, float* sum_e2 = nullptr)
 {
-  // Sums about ref: count, x, y, z, xx, xy, xz, yy, yz, zz.
-  float acc[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  // Sums about ref: count, x, y, z, xx, xy, xz, yy, yz, zz; with Select::band also the squared residuals.
+  float acc[11] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
   const float dr = kSelect == Select::band ? d - nrm.dot(ref) : 0.0f; // the plane about ref
   int i = 0;
 #if defined(__SSE2__)
@@ -239,7 +239,7 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
     const __m128 vd = _mm_set1_ps(dr), vb = _mm_set1_ps(band);
     const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF)), one = _mm_set1_ps(1.0f);
     const __m128i vwant = _mm_set1_epi32(want);
-    __m128 a[10];
+    __m128 a[11];
     for (auto& v : a)
       v = _mm_setzero_ps();
     for (; i + 4 <= n; i += 4) {
@@ -261,6 +261,7 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
           const __m128 e =
             _mm_sub_ps(_mm_add_ps(_mm_mul_ps(nx, x), _mm_add_ps(_mm_mul_ps(ny, y), _mm_mul_ps(nz, z))), vd);
           in = _mm_cmplt_ps(_mm_and_ps(e, abs_mask), vb);
+          a[10] = _mm_add_ps(a[10], _mm_and_ps(in, _mm_mul_ps(e, e)));
         } else {
           in = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(labels + i)), vwant));
         }
@@ -281,7 +282,7 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
     }
     if (kSelect == Select::all)
       a[0] = _mm_set1_ps(static_cast<float>(i / 4));
-    for (int k = 0; k < 10; ++k) {
+    for (int k = 0; k < 11; ++k) {
       alignas(16) float lanes[4];
       _mm_store_ps(lanes, a[k]);
       acc[k] = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
@@ -290,8 +291,12 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
 #endif
   for (; i < n; ++i) {
     const Eigen::Vector3f q = pts[i] - ref;
-    if (kSelect == Select::band && !(std::abs(nrm.dot(q) - dr) < band))
-      continue;
+    if (kSelect == Select::band) {
+      const float e = nrm.dot(q) - dr;
+      if (!(std::abs(e) < band))
+        continue;
+      acc[10] += e * e;
+    }
     if (kSelect == Select::label && labels[i] != want)
       continue;
     acc[0] += 1;
@@ -305,6 +310,8 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
     acc[8] += q.y() * q.z();
     acc[9] += q.z() * q.z();
   }
+  if (sum_e2)
+    *sum_e2 = acc[10];
   // About the origin: sum (q + r)(q + r)^T = sum q q^T + r s^T + s r^T + n r r^T.
   Moments m;
   m.n = acc[0];
@@ -322,9 +329,9 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
 /** Moments of the points pts[0, n) within band of the plane (nrm, d), summed about ref. */
 Moments
 bandMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& nrm, float d, float band,
-            const Eigen::Vector3f& ref)
+            const Eigen::Vector3f& ref, float* sum_e2 = nullptr)
 {
-  return sumMoments<Select::band>(pts, n, ref, nrm, d, band);
+  return sumMoments<Select::band>(pts, n, ref, nrm, d, band, nullptr, 0, sum_e2);
 }
 
 struct PlaneFit
@@ -910,6 +917,8 @@ GridPlaneParams::validate() const
     invalid("adaptive_noise_factor", adaptive_noise_factor, "must be >= 0 (0 = off)");
   if (!(fit_noise_factor >= 0) || !std::isfinite(fit_noise_factor))
     invalid("fit_noise_factor", fit_noise_factor, "must be >= 0 (0 = off)");
+  if (!(min_plane_gain >= 0) || !std::isfinite(min_plane_gain))
+    invalid("min_plane_gain", min_plane_gain, "must be >= 0 (0 = off)");
   if (refine_passes < 1 || refine_passes > 8)
     invalid("refine_passes", refine_passes, "must lie in [1, 8]");
   if (threads < 0)
@@ -1245,32 +1254,120 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   // Cells with one candidate region: that region and the moments of their points within inlier_distance of it.
   std::vector<int> one_region(C, -1);
   std::vector<Moments> one_moments(p.refine ? C : 0);
+  // Per cell and candidate region (indexed like near): what the region's plane saves the points it takes there,
+  // sum of min(next plane's distance, inlier_distance)^2 - own distance^2.
+  const float t2 = p.inlier_distance * p.inlier_distance;
+  std::vector<float> gain(near.size());
+  std::vector<int> alias(R); // the region that took over a region's cells (itself when none did)
+  std::iota(alias.begin(), alias.end(), 0);
+  // The weak regions of the last pass (see below) give their cells to a coplanar region or are dropped; returns
+  // how many there were.
+  auto absorbWeakRegions = [&]() {
+    std::vector<double> saved(R, 0.0);
+    for (std::size_t j = 0; j < near.size(); ++j)
+      saved[alias[near[j]]] += gain[j];
+    const double min_gain = static_cast<double>(p.min_plane_gain) * st.noise_sigma * st.noise_sigma;
+    std::vector<char> weak(R, 0);
+    int n_weak = 0;
+    for (int i = 0; i < R; ++i) {
+      weak[i] = rplane[i].ok && rm_all[i].n > 0 && saved[i] < min_gain * rm_all[i].n;
+      n_weak += weak[i];
+    }
+    if (n_weak == 0)
+      return 0;
+    // Votes for the heir: the nearest other (not weak) plane within inlier_distance of each ambiguous point of a
+    // weak region (its other points have none).
+    std::map<std::pair<int, int>, int> votes;
+    for (int c = 0; c < C; ++c) {
+      int cand[27];
+      int nc = 0;
+      bool has_weak = false;
+      for (int j = near_start[c]; j < near_start[c + 1]; ++j) {
+        const int r = alias[near[j]];
+        if (rplane[r].ok && std::find(cand, cand + nc, r) == cand + nc) {
+          cand[nc++] = r;
+          has_weak = has_weak || weak[r];
+        }
+      }
+      if (!has_weak || nc < 2)
+        continue;
+      for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
+        const int l = label[k2];
+        if (l < 0 || !(l & kAmbiguous) || !weak[l & ~kAmbiguous])
+          continue;
+        float best = p.inlier_distance;
+        int who = -1;
+        for (int j = 0; j < nc; ++j) {
+          const PlaneFit& f = rplane[cand[j]];
+          const float e = std::abs(f.normal.dot(sorted[k2]) - f.d);
+          if (!weak[cand[j]] && e < best) {
+            best = e;
+            who = cand[j];
+          }
+        }
+        if (who >= 0)
+          ++votes[{l & ~kAmbiguous, who}];
+      }
+    }
+    std::vector<int> heir(R, -1), heir_votes(R, 0);
+    for (const auto& [pair, n] : votes) // in key order: ties go to the lower region
+      if (n > heir_votes[pair.first]) {
+        heir[pair.first] = pair.second;
+        heir_votes[pair.first] = n;
+      }
+    for (int i = 0; i < R; ++i) {
+      if (!weak[i])
+        continue;
+      const PlaneFit& f = rplane[i];
+      const int h = heir[i];
+      if (h >= 0 && std::abs(rplane[h].normal.dot(f.normal)) >= cos_merge &&
+          std::abs(rplane[h].normal.dot(f.centroid) - rplane[h].d) <= p.inlier_distance)
+        alias[i] = h; // coplanar: a piece of the heir's surface
+      rplane[i].ok = false;
+    }
+    for (int i = 0; i < R; ++i) {
+      int a = i;
+      while (alias[a] != a)
+        a = alias[a];
+      alias[i] = a;
+    }
+    return n_weak;
+  };
   for (int pass = 0; pass < passes; ++pass) {
     label.assign(N, -1);
+    std::fill(gain.begin(), gain.end(), 0.0f);
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
     for (int c = 0; c < C; ++c) {
       int cand[27];
       int nc = 0;
       one_region[c] = -1;
       if (p.refine) {
-        // A plane farther than inlier_distance from the whole cell (a cube) cannot take any of its points.
+        // A plane farther than inlier_distance from the whole cell (a cube) cannot take any of its points (nor
+        // change any point's gain below: its distance counts as inlier_distance either way).
         const Eigen::Vector3f centre =
           (unpackKey(cell_key[c]).cast<float>() + Eigen::Vector3f::Constant(0.5f)) * p.cell_size;
+        int slot[27]; // where a candidate's gain is kept
         for (int j = near_start[c]; j < near_start[c + 1]; ++j) {
-          const PlaneFit& f = rplane[near[j]];
-          if (f.ok && std::abs(f.normal.dot(centre) - f.d) <=
-                        p.inlier_distance + 0.5f * p.cell_size * f.normal.cwiseAbs().sum() * 1.001f + 1e-4f)
-            cand[nc++] = near[j];
+          const int r = alias[near[j]];
+          const PlaneFit& f = rplane[r];
+          if (f.ok && std::find(cand, cand + nc, r) == cand + nc &&
+              std::abs(f.normal.dot(centre) - f.d) <=
+                p.inlier_distance + 0.5f * p.cell_size * f.normal.cwiseAbs().sum() * 1.001f + 1e-4f) {
+            slot[nc] = j;
+            cand[nc++] = r;
+          }
         }
         if (nc == 1) {
-          // The common case: a cell inside a region (no point can be ambiguous). Its moments come straight from
-          // the points within inlier_distance; the labels are written in the last pass only, in the same
-          // arithmetic (about the cell's first point).
+          // The common case: a cell inside a region (no point can be ambiguous). Its moments and gain come
+          // straight from the points within inlier_distance; the labels are written in the last pass only, in the
+          // same arithmetic (about the cell's first point).
           const PlaneFit& f = rplane[cand[0]];
           const Eigen::Vector3f ref = sorted[start[c]];
+          float sum_e2 = 0;
           one_region[c] = cand[0];
-          one_moments[c] =
-            bandMoments(sorted.data() + start[c], start[c + 1] - start[c], f.normal, f.d, p.inlier_distance, ref);
+          one_moments[c] = bandMoments(sorted.data() + start[c], start[c + 1] - start[c], f.normal, f.d,
+                                       p.inlier_distance, ref, &sum_e2);
+          gain[slot[0]] = static_cast<float>(one_moments[c].n) * t2 - sum_e2;
           if (pass + 1 == passes) {
             const float dr = f.d - f.normal.dot(ref);
             for (int k2 = start[c]; k2 < start[c + 1]; ++k2)
@@ -1283,18 +1380,21 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
           for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
             const Eigen::Vector4f x(sorted[k2].x(), sorted[k2].y(), sorted[k2].z(), -1.0f);
             float best = p.inlier_distance, second = p.inlier_distance;
-            int who = -1;
+            int who = -1, who_j = 0;
             for (int j = 0; j < nc; ++j) {
               const float e = std::abs(pc[j].dot(x));
               if (e < best) {
                 second = best;
                 best = e;
                 who = cand[j];
+                who_j = j;
               } else if (e < second) {
                 second = e;
               }
             }
             label[k2] = who >= 0 && second < p.inlier_distance ? who | kAmbiguous : who;
+            if (who >= 0)
+              gain[slot[who_j]] += second * second - best * best;
           }
         }
       } else if (region_of[c] >= 0) {
@@ -1369,6 +1469,16 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       }
       rplane[i] = f;
     }
+    // A region whose plane explains its points hardly better than the planes of the other regions around them
+    // is no surface of its own: a plane across the edge where two surfaces meet, fitted to a column of cells that
+    // hold strips of both, takes only points that those surfaces hold within the noise; a piece of a surface
+    // split off by region growing lies on the plane of the rest. Under Gaussian noise sigma, a plane that brings
+    // its points closer to the data by less than min_plane_gain sigma^2 each (in the truncated squared distance,
+    // against the next plane of each point) is not supported by them. Between two passes such a region gives
+    // its cells to the region that is the next plane of most of its points when that region's plane is its own
+    // (a piece of the same surface), and is dropped otherwise; the next pass hands its points back.
+    if (p.refine && pass + 1 < passes && p.min_plane_gain > 0 && st.noise_sigma > 0)
+      st.weak_regions += absorbWeakRegions();
   }
   if (p.refine)
     for (int& l : label)
