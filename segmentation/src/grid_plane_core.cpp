@@ -8,6 +8,7 @@
 #include <pcl/console/print.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -210,6 +211,24 @@ struct Moments
   }
 };
 
+/** Moments about the origin from float sums about ref (count, x, y, z, xx, xy, xz, yy, yz, zz):
+  * sum (q + r)(q + r)^T = sum q q^T + r s^T + s r^T + n r r^T. */
+Moments
+fromRaw(const float* acc, const Eigen::Vector3f& ref)
+{
+  Moments m;
+  m.n = acc[0];
+  const Eigen::Vector3d r = ref.cast<double>(), sq(acc[1], acc[2], acc[3]);
+  m.s = sq + m.n * r;
+  m.xx = acc[4] + 2 * r.x() * sq.x() + m.n * r.x() * r.x();
+  m.xy = acc[5] + r.x() * sq.y() + r.y() * sq.x() + m.n * r.x() * r.y();
+  m.xz = acc[6] + r.x() * sq.z() + r.z() * sq.x() + m.n * r.x() * r.z();
+  m.yy = acc[7] + 2 * r.y() * sq.y() + m.n * r.y() * r.y();
+  m.yz = acc[8] + r.y() * sq.z() + r.z() * sq.y() + m.n * r.y() * r.z();
+  m.zz = acc[9] + 2 * r.z() * sq.z() + m.n * r.z() * r.z();
+  return m;
+}
+
 /** Which points sumMoments() sums: all, those within a band of a plane, or those with a given label. */
 enum class Select
 {
@@ -221,11 +240,11 @@ enum class Select
 /** Moments of the points pts[0, n) that are selected: all; with Select::band those within band of the plane
   * (nrm, d), |nrm.x - d| < band; with Select::label those with labels[i] == want. Summed in float about ref (a point
   * near them: a cell's points lie within a cell of it, so float loses nothing that matters), four points at a
-  * time, and returned in double about the origin. */
+  * time, and returned in double about the origin (and as the float sums in raw[10], when given). */
 template<Select kSelect>
 Moments
 sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const Eigen::Vector3f& nrm = {}, float d = 0,
-           float band = 0, const int* labels = nullptr, int want = 0, float* sum_e2 = nullptr)
+           float band = 0, const int* labels = nullptr, int want = 0, float* sum_e2 = nullptr, float* raw = nullptr)
 {
   // Sums about ref: count, x, y, z, xx, xy, xz, yy, yz, zz; with Select::band also the squared residuals.
   float acc[11] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
@@ -312,26 +331,17 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
   }
   if (sum_e2)
     *sum_e2 = acc[10];
-  // About the origin: sum (q + r)(q + r)^T = sum q q^T + r s^T + s r^T + n r r^T.
-  Moments m;
-  m.n = acc[0];
-  const Eigen::Vector3d r = ref.cast<double>(), sq(acc[1], acc[2], acc[3]);
-  m.s = sq + m.n * r;
-  m.xx = acc[4] + 2 * r.x() * sq.x() + m.n * r.x() * r.x();
-  m.xy = acc[5] + r.x() * sq.y() + r.y() * sq.x() + m.n * r.x() * r.y();
-  m.xz = acc[6] + r.x() * sq.z() + r.z() * sq.x() + m.n * r.x() * r.z();
-  m.yy = acc[7] + 2 * r.y() * sq.y() + m.n * r.y() * r.y();
-  m.yz = acc[8] + r.y() * sq.z() + r.z() * sq.y() + m.n * r.y() * r.z();
-  m.zz = acc[9] + 2 * r.z() * sq.z() + m.n * r.z() * r.z();
-  return m;
+  if (raw)
+    std::copy(acc, acc + 10, raw);
+  return fromRaw(acc, ref);
 }
 
 /** Moments of the points pts[0, n) within band of the plane (nrm, d), summed about ref. */
 Moments
 bandMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& nrm, float d, float band,
-            const Eigen::Vector3f& ref, float* sum_e2 = nullptr)
+            const Eigen::Vector3f& ref, float* sum_e2 = nullptr, float* raw = nullptr)
 {
-  return sumMoments<Select::band>(pts, n, ref, nrm, d, band, nullptr, 0, sum_e2);
+  return sumMoments<Select::band>(pts, n, ref, nrm, d, band, nullptr, 0, sum_e2, raw);
 }
 
 struct PlaneFit
@@ -1219,6 +1229,8 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       m.add(cellMoments(cells[c]));
     rplane[i] = fitPca(m);
   }
+  if (p.refine) // the cell planes are used up (without refinement the labels still come from them)
+    std::vector<CellResult>().swap(cells);
 
   // 5. Refinement: each point of a region cell or of a cell bordering a region goes to the nearest plane
   //    among the regions of its cell and its neighbours, when within inlier_distance. Without refinement a
@@ -1251,9 +1263,9 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       near_start.push_back(static_cast<int>(near.size()));
     }
   }
-  // Cells with one candidate region: that region and the moments of their points within inlier_distance of it.
-  std::vector<int> one_region(C, -1);
-  std::vector<Moments> one_moments(p.refine ? C : 0);
+  // Cells with one candidate region: its index in near (-1 for the others). Their moments and gains are summed
+  // straight from the points within inlier_distance of it, without labels.
+  std::vector<int> one_slot(C, -1);
   // Per cell and candidate region (indexed like near): what the region's plane saves the points it takes there,
   // sum of min(next plane's distance, inlier_distance)^2 - own distance^2.
   const float t2 = p.inlier_distance * p.inlier_distance;
@@ -1340,7 +1352,7 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     for (int c = 0; c < C; ++c) {
       int cand[27];
       int nc = 0;
-      one_region[c] = -1;
+      one_slot[c] = -1;
       if (p.refine) {
         // A plane farther than inlier_distance from the whole cell (a cube) cannot take any of its points (nor
         // change any point's gain below: its distance counts as inlier_distance either way).
@@ -1358,16 +1370,12 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
           }
         }
         if (nc == 1) {
-          // The common case: a cell inside a region (no point can be ambiguous). Its moments and gain come
-          // straight from the points within inlier_distance; the labels are written in the last pass only, in the
-          // same arithmetic (about the cell's first point).
+          // The common case: a cell inside a region (no point can be ambiguous). Its moments and gain are summed
+          // below; the labels are written in the last pass only, in the arithmetic of that sum (about the cell's
+          // first point).
           const PlaneFit& f = rplane[cand[0]];
           const Eigen::Vector3f ref = sorted[start[c]];
-          float sum_e2 = 0;
-          one_region[c] = cand[0];
-          one_moments[c] = bandMoments(sorted.data() + start[c], start[c + 1] - start[c], f.normal, f.d,
-                                       p.inlier_distance, ref, &sum_e2);
-          gain[slot[0]] = static_cast<float>(one_moments[c].n) * t2 - sum_e2;
+          one_slot[c] = slot[0];
           if (pass + 1 == passes) {
             const float dr = f.d - f.normal.dot(ref);
             for (int k2 = start[c]; k2 < start[c + 1]; ++k2)
@@ -1422,13 +1430,20 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       std::vector<int> touched;
       for (int c = 0; c < C; ++c) {
         touched.clear();
-        if (one_region[c] >= 0 && one_moments[c].n > 0) { // (refinement only: the points are unambiguous)
-          const int r = one_region[c];
-          touched.push_back(r);
-          local_clear[r] = one_moments[c];
+        if (one_slot[c] >= 0) { // (refinement only: the points are unambiguous)
+          const int r = alias[near[one_slot[c]]];
+          const PlaneFit& f = rplane[r];
+          float sum_e2 = 0;
+          const Moments m = bandMoments(sorted.data() + start[c], start[c + 1] - start[c], f.normal, f.d,
+                                        p.inlier_distance, sorted[start[c]], &sum_e2);
+          gain[one_slot[c]] = static_cast<float>(m.n) * t2 - sum_e2;
+          if (m.n > 0) {
+            touched.push_back(r);
+            local_clear[r] = m;
+          }
         }
         // The moments of every label (region and kind) present in the cell, each in one pass over the cell.
-        const int c0 = start[c], nc_pts = one_region[c] >= 0 ? 0 : start[c + 1] - start[c];
+        const int c0 = start[c], nc_pts = one_slot[c] >= 0 ? 0 : start[c + 1] - start[c];
         int distinct[64], nd = 0; // at most 27 candidate regions, each with and without kAmbiguous
         for (int k2 = c0, last = -1; k2 < c0 + nc_pts; ++k2) {
           const int l = label[k2];
