@@ -1822,6 +1822,7 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     pl.eigenvalues = f.eigenvalues;
     pl.setInPlaneAxes(f.major);
   }
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int g = 0; g < kept; ++g) {
     Plane& pl = planes[g];
     PlaneBounds b;
