@@ -612,6 +612,15 @@ public:
     }
   }
 
+  /** The cells whose ray direction has any azimuth and an elevation in [el0, el1], padded by two bins. */
+  void collectElevations(float el0, float el1, std::vector<int>& out) const
+  {
+    out.clear();
+    const int e0 = std::max(0, elBin(el0) - 2), e1 = std::min(kEl - 1, elBin(el1) + 2);
+    for (int az = 0; az < kAz; ++az)
+      out.insert(out.end(), cells_.begin() + start_[az * kEl + e0], cells_.begin() + start_[az * kEl + e1 + 1]);
+  }
+
 private:
   static int azBin(float az) // az in [-pi, pi]
   {
@@ -1619,17 +1628,18 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       {
         const Eigen::Vector2f lo = hab.lo - Eigen::Vector2f::Constant(p.cell_size),
                               hi = hab.hi + Eigen::Vector2f::Constant(p.cell_size);
-        bool all = hab.edges.size() < 3;
-        for (float sign : {-1.0f, 1.0f}) { // does the ray straight up or down cross R?
+        const bool degenerate = hab.edges.size() < 3;
+        bool pole[2] = {false, false}; // does the ray straight down / up cross R?
+        for (int up = 0; up < 2; ++up) {
           float t = 0;
-          const auto x = cross(viewpoint + Eigen::Vector3f(0, 0, sign), t);
-          all = all || (x && x->x() >= lo.x() && x->y() >= lo.y() && x->x() <= hi.x() && x->y() <= hi.y());
+          const auto x = cross(viewpoint + Eigen::Vector3f(0, 0, up ? 1.0f : -1.0f), t);
+          pole[up] = x && x->x() >= lo.x() && x->y() >= lo.y() && x->x() <= hi.x() && x->y() <= hi.y();
         }
         const Eigen::Vector3f mid = P.centroid + 0.5f * (lo.x() + hi.x()) * u + 0.5f * (lo.y() + hi.y()) * v;
         const float az_ref = std::atan2(mid.y() - viewpoint.y(), mid.x() - viewpoint.x());
         float az0 = 0, az1 = 0, el0 = 10, el1 = -10;
         constexpr int kSteps = 16;
-        for (int e = 0; e < 4 && !all; ++e)
+        for (int e = 0; e < 4 && !degenerate; ++e)
           for (int k = 0; k < kSteps; ++k) {
             const float f = static_cast<float>(k) / kSteps;
             const Eigen::Vector2f q = e == 0   ? Eigen::Vector2f(lo.x() + f * (hi.x() - lo.x()), lo.y())
@@ -1644,9 +1654,14 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
             el0 = std::min(el0, el);
             el1 = std::max(el1, el);
           }
-        if (all || az1 - az0 > 0.9f * static_cast<float>(M_PI)) {
+        if (degenerate) {
           candidates.resize(C);
           std::iota(candidates.begin(), candidates.end(), 0);
+        } else if (pole[0] || pole[1] || az1 - az0 > 0.9f * static_cast<float>(M_PI)) {
+          // Every azimuth; the elevations still end at R's boundary, or at the pole the cone holds (the floor
+          // below the sensor: no cell above the horizon of R's rim can cross it).
+          bins.collectElevations(pole[0] ? -0.5f * static_cast<float>(M_PI) : el0,
+                                 pole[1] ? 0.5f * static_cast<float>(M_PI) : el1, candidates);
         } else {
           bins.collect(az_ref + az0, az_ref + az1, el0, el1, candidates);
         }
