@@ -1052,8 +1052,8 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
         const __m128i same = _mm_and_si128(
           _mm_and_si128(_mm_cmpeq_epi32(kx, before(kx, last.x())), _mm_cmpeq_epi32(ky, before(ky, last.y()))),
           _mm_cmpeq_epi32(kz, before(kz, last.z())));
-        const int valid = _mm_movemask_ps(ok);
-        if (valid == 0xF && _mm_movemask_ps(_mm_castsi128_ps(same)) == 0xF) {
+        const int valid = _mm_movemask_ps(ok), unchanged = _mm_movemask_ps(_mm_castsi128_ps(same)) & valid;
+        if (unchanged == 0xF) {
           _mm_storeu_si128(reinterpret_cast<__m128i*>(cell_of.data() + i), _mm_set1_epi32(last_cell));
           run_length += 4;
           continue;
@@ -1063,6 +1063,11 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
         _mm_store_si128(reinterpret_cast<__m128i*>(cy), ky);
         _mm_store_si128(reinterpret_cast<__m128i*>(cz), kz);
         for (int k = 0; k < 4; ++k) {
+          if ((unchanged >> k) & 1) { // in the cell of the (valid) point before it
+            ++run_length;
+            cell_of[i + k] = last_cell;
+            continue;
+          }
           keyPoint(i + k, (valid >> k) & 1, cx[k], cy[k], cz[k]);
           if ((valid >> k) & 1)
             last = Eigen::Vector3i(cx[k], cy[k], cz[k]);
