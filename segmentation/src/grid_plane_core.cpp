@@ -8,7 +8,6 @@
 #include <pcl/console/print.h>
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -44,6 +43,23 @@ invalid(const char* field, double value, const char* valid)
   s << "roomscan::GridPlaneSegmentation::Params::" << field << " = " << value << " is invalid: " << valid;
   throw std::invalid_argument(s.str());
 }
+
+#if defined(__SSE2__)
+/** Four packed points x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3 (12 floats from f) as one register per coordinate. */
+inline void
+loadFour(const float* f, __m128& x, __m128& y, __m128& z)
+{
+  const __m128 p0 = _mm_loadu_ps(f), p1 = _mm_loadu_ps(f + 4), p2 = _mm_loadu_ps(f + 8);
+  const __m128 u = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(0, 1, 0, 2)); // x2 y1 x3 z2
+  const __m128 t = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(2, 0, 3, 0)); // y1 y2 z2 y3
+  const __m128 q = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(0, 0, 1, 1)); // y0 y0 y1 y1
+  const __m128 g = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(1, 1, 2, 2)); // z0 z0 z1 z1
+  const __m128 h = _mm_shuffle_ps(p2, p2, _MM_SHUFFLE(3, 3, 0, 0)); // z2 z2 z3 z3
+  x = _mm_shuffle_ps(p0, u, _MM_SHUFFLE(2, 0, 3, 0));
+  y = _mm_shuffle_ps(q, t, _MM_SHUFFLE(3, 1, 2, 0));
+  z = _mm_shuffle_ps(g, h, _MM_SHUFFLE(2, 0, 2, 0));
+}
+#endif
 
 // --- grid keys ---------------------------------------------------------------------------------------
 constexpr int kKeyBits = 21;
@@ -229,22 +245,21 @@ fromRaw(const float* acc, const Eigen::Vector3f& ref)
   return m;
 }
 
-/** Which points sumMoments() sums: all, those within a band of a plane, or those with a given label. */
+/** Which points sumMoments() sums: those within a band of a plane, or those with a given label. */
 enum class Select
 {
-  all,
   band,
   label
 };
 
-/** Moments of the points pts[0, n) that are selected: all; with Select::band those within band of the plane
-  * (nrm, d), |nrm.x - d| < band; with Select::label those with labels[i] == want. Summed in float about ref (a point
+/** Moments of the points pts[0, n) that are selected: with Select::band those within band of the plane (nrm, d),
+  * |nrm.x - d| < band; with Select::label those with labels[i] == want. Summed in float about ref (a point
   * near them: a cell's points lie within a cell of it, so float loses nothing that matters), four points at a
-  * time, and returned in double about the origin (and as the float sums in raw[10], when given). */
+  * time, and returned in double about the origin. */
 template<Select kSelect>
 Moments
 sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const Eigen::Vector3f& nrm = {}, float d = 0,
-           float band = 0, const int* labels = nullptr, int want = 0, float* sum_e2 = nullptr, float* raw = nullptr)
+           float band = 0, const int* labels = nullptr, int want = 0, float* sum_e2 = nullptr)
 {
   // Sums about ref: count, x, y, z, xx, xy, xz, yy, yz, zz; with Select::band also the squared residuals.
   float acc[11] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
@@ -262,18 +277,13 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
     for (auto& v : a)
       v = _mm_setzero_ps();
     for (; i + 4 <= n; i += 4) {
-      // Four points x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3 -> one register per coordinate.
-      const __m128 p0 = _mm_loadu_ps(f + 3 * i), p1 = _mm_loadu_ps(f + 3 * i + 4), p2 = _mm_loadu_ps(f + 3 * i + 8);
-      const __m128 u = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(0, 1, 0, 2)); // x2 y1 x3 z2
-      const __m128 t = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(2, 0, 3, 0)); // y1 y2 z2 y3
-      const __m128 q = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(0, 0, 1, 1)); // y0 y0 y1 y1
-      const __m128 g = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(1, 1, 2, 2)); // z0 z0 z1 z1
-      const __m128 h = _mm_shuffle_ps(p2, p2, _MM_SHUFFLE(3, 3, 0, 0)); // z2 z2 z3 z3
-      const __m128 x = _mm_sub_ps(_mm_shuffle_ps(p0, u, _MM_SHUFFLE(2, 0, 3, 0)), rx);
-      const __m128 y = _mm_sub_ps(_mm_shuffle_ps(q, t, _MM_SHUFFLE(3, 1, 2, 0)), ry);
-      const __m128 z = _mm_sub_ps(_mm_shuffle_ps(g, h, _MM_SHUFFLE(2, 0, 2, 0)), rz);
-      __m128 xm = x, ym = y, zm = z;
-      if (kSelect != Select::all) {
+      __m128 x, y, z;
+      loadFour(f + 3 * i, x, y, z);
+      x = _mm_sub_ps(x, rx);
+      y = _mm_sub_ps(y, ry);
+      z = _mm_sub_ps(z, rz);
+      __m128 xm, ym, zm;
+      {
         __m128 in;
         if (kSelect == Select::band) {
           // (n0 x0 + (n1 x1 + n2 x2)) - d: the order of Eigen's 3-vector dot product, as in the scalar tail
@@ -299,8 +309,6 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
       a[8] = _mm_add_ps(a[8], _mm_mul_ps(ym, z));
       a[9] = _mm_add_ps(a[9], _mm_mul_ps(zm, z));
     }
-    if (kSelect == Select::all)
-      a[0] = _mm_set1_ps(static_cast<float>(i / 4));
     for (int k = 0; k < 11; ++k) {
       alignas(16) float lanes[4];
       _mm_store_ps(lanes, a[k]);
@@ -331,17 +339,15 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
   }
   if (sum_e2)
     *sum_e2 = acc[10];
-  if (raw)
-    std::copy(acc, acc + 10, raw);
   return fromRaw(acc, ref);
 }
 
 /** Moments of the points pts[0, n) within band of the plane (nrm, d), summed about ref. */
 Moments
 bandMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& nrm, float d, float band,
-            const Eigen::Vector3f& ref, float* sum_e2 = nullptr, float* raw = nullptr)
+            const Eigen::Vector3f& ref, float* sum_e2 = nullptr)
 {
-  return sumMoments<Select::band>(pts, n, ref, nrm, d, band, nullptr, 0, sum_e2, raw);
+  return sumMoments<Select::band>(pts, n, ref, nrm, d, band, nullptr, 0, sum_e2);
 }
 
 struct PlaneFit
@@ -1034,15 +1040,11 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
                              _mm_castps_si128(_mm_cmplt_ps(g, _mm_cvtepi32_ps(t)))); // -1 where truncation rounded up
       };
       for (; i + 4 <= N; i += 4) {
-        const __m128 p0 = _mm_loadu_ps(f + 3 * i), p1 = _mm_loadu_ps(f + 3 * i + 4), p2 = _mm_loadu_ps(f + 3 * i + 8);
-        const __m128 u = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(0, 1, 0, 2)); // x2 y1 x3 z2
-        const __m128 t = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(2, 0, 3, 0)); // y1 y2 z2 y3
-        const __m128 q = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(0, 0, 1, 1)); // y0 y0 y1 y1
-        const __m128 g = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(1, 1, 2, 2)); // z0 z0 z1 z1
-        const __m128 h = _mm_shuffle_ps(p2, p2, _MM_SHUFFLE(3, 3, 0, 0)); // z2 z2 z3 z3
-        const __m128 gx = _mm_mul_ps(_mm_shuffle_ps(p0, u, _MM_SHUFFLE(2, 0, 3, 0)), vinv);
-        const __m128 gy = _mm_mul_ps(_mm_shuffle_ps(q, t, _MM_SHUFFLE(3, 1, 2, 0)), vinv);
-        const __m128 gz = _mm_mul_ps(_mm_shuffle_ps(g, h, _MM_SHUFFLE(2, 0, 2, 0)), vinv);
+        __m128 gx, gy, gz;
+        loadFour(f + 3 * i, gx, gy, gz);
+        gx = _mm_mul_ps(gx, vinv);
+        gy = _mm_mul_ps(gy, vinv);
+        gz = _mm_mul_ps(gz, vinv);
         const __m128 ok = _mm_and_ps(
           _mm_and_ps(_mm_cmplt_ps(_mm_and_ps(gx, abs_mask), lim), _mm_cmplt_ps(_mm_and_ps(gy, abs_mask), lim)),
           _mm_cmplt_ps(_mm_and_ps(gz, abs_mask), lim));
