@@ -1532,6 +1532,7 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     // Ray samples: the centroid of every occupied cell; every cell is one vote (dense cells near the sensor
     // must not outvote the rest).
     std::vector<Eigen::Vector3f> ray_end(C);
+#pragma omp parallel for schedule(static) num_threads(threads)
     for (int c = 0; c < C; ++c) {
       Eigen::Vector3d s = Eigen::Vector3d::Zero();
       for (int k2 = start[c]; k2 < start[c + 1]; ++k2)
