@@ -1765,6 +1765,13 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     gcells[g].insert(gcells[g].end(), rsupport[i].begin(), rsupport[i].end());
   }
   const int G = static_cast<int>(gm.size());
+  // A cell counts once for its group: the merged regions of a group share the cells along their borders (each
+  // region keeps support wherever it holds enough points), and a cell counted twice would let a group of fewer
+  // than min_cells cells pass as a plane.
+  for (auto& gc : gcells) {
+    std::sort(gc.begin(), gc.end());
+    gc.erase(std::unique(gc.begin(), gc.end()), gc.end());
+  }
   // Groups with too few cells (step 4 of the paper) get no plane; their points stay unlabelled.
   std::vector<int> gkeep(G, -1);
   int kept = 0;

@@ -10,6 +10,7 @@
 #include <pcl/filters/extract_indices.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <array>
 #include <cmath>
 #include <map>
 #include <random>
@@ -739,4 +740,31 @@ TEST(GridPlaneSegmentation, NoPlaneAcrossTheStepFromAWallToARecessedDoor)
   EXPECT_GE(plain_across, 2);
   EXPECT_GT(weak, 0);
   EXPECT_GT(f1, plain_f1);
+}
+
+TEST(GridPlaneSegmentation, EverySupportCellCountsOnceTowardsMinCells)
+{
+  // Coplanar pieces of a wall (split by a cupboard, a desk, a shadow) merge into one plane; they share the cells
+  // along their borders, where both keep points. A shared cell supports the plane once: support_cells lists
+  // distinct cells, and no plane stands on fewer than min_cells of them.
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(kRoom), "known");
+  std::mt19937 rng(3);
+  std::size_t planes_seen = 0;
+  for (int trial = 0; trial < 4; ++trial)
+    for (const double noise : {0.01, 0.03}) {
+      const Sweep s = simulate(scene, noise, randomPose(rng, 5.0f), 300 + trial);
+      roomscan::GridPlaneParams p;
+      for (const auto& pl : extract(std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud), p)) {
+        std::vector<std::array<int, 3>> cells;
+        for (const auto& k : pl.support_cells)
+          cells.push_back({k.x(), k.y(), k.z()});
+        std::sort(cells.begin(), cells.end());
+        const auto distinct = std::unique(cells.begin(), cells.end()) - cells.begin();
+        EXPECT_EQ(distinct, static_cast<long>(pl.support_cells.size()))
+          << "trial " << trial << ", noise " << noise << ": plane " << pl.id;
+        EXPECT_GE(distinct, p.min_cells);
+        ++planes_seen;
+      }
+    }
+  EXPECT_GT(planes_seen, 40u);
 }
