@@ -31,6 +31,7 @@ paramsJson(const GridPlaneParams& p)
           {"see_through_ratio", p.see_through_ratio},
           {"refine", p.refine},
           {"visibility_merge", p.visibility_merge},
+          {"fit_narrow_cells", p.fit_narrow_cells},
           {"outline", toString(p.outline)},
           {"seed", p.seed},
           {"threads", p.threads}};
@@ -44,6 +45,7 @@ PlaneOptions::resolved() const
   GridPlaneParams p = params;
   p.refine = !no_refine;
   p.visibility_merge = !no_visibility;
+  p.fit_narrow_cells = !no_narrow_fit;
   p.outline = outlineTypeFromString(outline);
   if (score == "msac")
     p.score = RansacScore::msac;
@@ -97,6 +99,7 @@ addPlaneOptions(CLI::App& app, PlaneOptions& o)
   app.add_option("--outline", o.outline, "Outline polygon: bbox, cells or hull")->capture_default_str();
   app.add_flag("--no-refine", o.no_refine, "Skip the refinement of border points");
   app.add_flag("--no-visibility-merge", o.no_visibility, "Do not merge coplanar regions across hidden gaps");
+  app.add_flag("--no-narrow-fit", o.no_narrow_fit, "Do not fit too narrow cells with their neighbours' points");
 }
 
 nlohmann::json

@@ -22,6 +22,7 @@ struct PlaneOptions
   std::string score = "msac";   ///< msac or distance_sum
   bool no_refine = false;
   bool no_visibility = false;
+  bool no_narrow_fit = false;
 
   /** \brief params with outline, score and the switches applied, validated. \throws std::invalid_argument */
   GridPlaneParams resolved() const;

@@ -388,6 +388,7 @@ struct CellResult
 {
   PlaneFit fit;
   int inliers = 0;
+  bool narrow = false; ///< no plane: the inliers spread too little across their major axis
 };
 
 /** The moments of a cell's inliers, rebuilt from its fit: n (mean mean^T + sum_i lambda_i e_i e_i^T). */
@@ -544,8 +545,11 @@ fitCell(const Eigen::Vector3f* pts, int n, const GridPlaneParams& p, std::uint64
   // A cell whose inliers are (nearly) one scan line has no defined plane: the orientation around the line
   // would be noise. Require a real spread across the line and a clearly smallest direction.
   const float min_spread = std::max(0.5f * p.inlier_distance, 0.1f * p.cell_size);
-  if (r.fit.ok &&
-      (r.fit.eigenvalues[1] < min_spread * min_spread || r.fit.eigenvalues[0] > 0.25f * r.fit.eigenvalues[1]))
+  if (r.fit.ok && r.fit.eigenvalues[1] < min_spread * min_spread) {
+    r.fit.ok = false;
+    r.narrow = true;
+  }
+  if (r.fit.ok && r.fit.eigenvalues[0] > 0.25f * r.fit.eigenvalues[1])
     r.fit.ok = false;
   return r;
 }
@@ -1161,6 +1165,69 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
         last = m.n;
       }
     }
+  }
+  // Cells too narrow for a plane of their own (one scan line; the dense blob where the scan lines converge, at
+  // the wall that the scanner's tilt axis meets): across their major axis the points spread no more than the
+  // noise. Their plane is the one their neighbourhood defines: RANSAC + PCA over the points of the cell and its
+  // 26 neighbours, kept when that plane passes the planarity test there and holds most of the cell's points.
+  if (p.fit_narrow_cells && st.noise_sigma > 0) {
+    // The neighbourhood's plane must explain the cell's points as well as the noise does (mean squared distance
+    // below twice sigma^2): not a surface next to them within the inlier band (the wall beside a door jamb).
+    constexpr float kNarrowResidual = 2.0f;
+    constexpr int kNarrowPoints = 256;
+    const float noise2 = st.noise_sigma * st.noise_sigma;
+    const float sin_merge = std::sin(p.merge_angle_deg * static_cast<float>(M_PI) / 180.0f);
+    std::vector<int> narrow;
+    for (int c = 0; c < C; ++c)
+      if (cells[c].narrow && cells[c].inliers >= p.min_points_per_cell)
+        narrow.push_back(c);
+    std::vector<CellResult> wide(narrow.size());
+#pragma omp parallel num_threads(threads)
+    {
+      std::vector<Eigen::Vector3f> nbh;
+#pragma omp for schedule(dynamic, 4)
+      for (std::size_t j = 0; j < narrow.size(); ++j) {
+        const int c = narrow[j];
+        const Eigen::Vector3i k = unpackKey(cell_key[c]);
+        int nbs[27], count = 0, total = 0;
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int nb = (dx || dy || dz) ? map.find(packKey(k.x() + dx, k.y() + dy, k.z() + dz)) : c;
+              if (nb >= 0) {
+                nbs[count++] = nb;
+                total += start[nb + 1] - start[nb];
+              }
+            }
+        // Evenly spaced points of the neighbourhood, at most about kNarrowPoints: enough for its plane.
+        const int stride = std::max(1, total / kNarrowPoints);
+        nbh.clear();
+        for (int q = 0, at = 0; q < count; ++q)
+          for (int i = start[nbs[q]]; i < start[nbs[q] + 1]; ++i, ++at)
+            if (at % stride == 0)
+              nbh.push_back(sorted[i]);
+        const CellResult u = fitCell(nbh.data(), static_cast<int>(nbh.size()), p,
+                                     mix64(p.seed ^ mix64(cell_key[c] + 0x2545F4914F6CDD1DULL)));
+        // A cell that is a line (longer than twice the noise) must lie in the plane: a line that leaves it is a
+        // scan line on another surface (across a door jamb next to the door).
+        const PlaneFit& own = cells[c].fit;
+        if (!u.fit.ok || (own.eigenvalues[2] > 4 * noise2 && std::abs(u.fit.normal.dot(own.major)) > sin_merge))
+          continue;
+        const int n = start[c + 1] - start[c];
+        float e2 = 0;
+        const Moments m =
+          bandMoments(sorted.data() + start[c], n, u.fit.normal, u.fit.d, p.inlier_distance, u.fit.centroid, &e2);
+        if (2 * m.n < n || m.n < p.min_points_per_cell || e2 > kNarrowResidual * noise2 * m.n)
+          continue;
+        wide[j].fit = u.fit; // the neighbourhood's orientation and spread, at the cell's own inliers
+        wide[j].fit.centroid = (m.s / m.n).cast<float>();
+        wide[j].fit.d = wide[j].fit.normal.dot(wide[j].fit.centroid);
+        wide[j].inliers = static_cast<int>(m.n);
+      }
+    }
+    for (std::size_t j = 0; j < narrow.size(); ++j)
+      if (wide[j].fit.ok)
+        cells[narrow[j]] = wide[j];
   }
   st.inlier_distance = p.inlier_distance;
   st.merge_distance = p.merge_distance;

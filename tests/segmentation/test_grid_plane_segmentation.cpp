@@ -768,3 +768,44 @@ TEST(GridPlaneSegmentation, EverySupportCellCountsOnceTowardsMinCells)
     }
   EXPECT_GT(planes_seen, 40u);
 }
+
+TEST(GridPlaneSegmentation, TheWallWhereTheScanLinesConvergeIsFoundAtThreeCentimetres)
+{
+  // The tilt axis of the scanner meets the wall +y at (-1, 2.5, 1.4): there the scan lines converge into a dense
+  // blob only a few centimetres across, between the edge of the field of view (x = -1) and the side of a cupboard
+  // (x = -0.7). At 3 cm noise no cell there defines a plane of its own; the cupboard's side must not take the
+  // wall's points (and tilt towards the wall), and the wall must keep them.
+  const char* room = R"({
+    "name": "pole",
+    "scanner": {"position": [-1.0, 0.3, 1.4], "yaw_deg": 0},
+    "primitives": [
+      {"type": "room", "id": "room", "center": [0, 0, 1.4], "size": [7, 5, 2.8]},
+      {"type": "box", "id": "cupboard", "center": [-0.1, 2.2, 0.95], "size": [1.2, 0.6, 1.9], "class": "cupboard"}
+    ]})";
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(room), "pole");
+  for (const std::uint64_t seed : {1, 2, 3}) {
+    const Sweep s = simulate(scene, 0.03, Eigen::Isometry3f::Identity(), seed);
+    const auto planes = extract(std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud));
+    const auto wall =
+      std::find_if(s.planes.begin(), s.planes.end(), [](const auto& g) { return g.name == "room/wall+y"; });
+    const auto side =
+      std::find_if(s.planes.begin(), s.planes.end(), [](const auto& g) { return g.name == "cupboard/-x"; });
+    ASSERT_NE(wall, s.planes.end());
+    ASSERT_NE(side, s.planes.end());
+    const auto on_wall = std::count(s.sweep.faces.begin(), s.sweep.faces.end(), wall->id);
+    long kept = 0; // wall points of the plane that holds most of them
+    for (const auto& pl : planes) {
+      long w = 0;
+      for (auto i : pl.inliers)
+        w += s.sweep.faces[i] == wall->id;
+      if (w > kept)
+        kept = w;
+      const float to_side = std::acos(std::min(1.0f, std::abs(pl.normal.dot(side->normal)))) / kDeg;
+      if (to_side < 20.0f) { // the cupboard's side plane: untilted, and not made of wall points
+        EXPECT_LT(to_side, 3.0f) << "seed " << seed;
+        EXPECT_LT(w, 0.25 * pl.inliers.size()) << "seed " << seed;
+      }
+    }
+    EXPECT_GT(kept, 0.85 * on_wall) << "seed " << seed << ": " << kept << " of " << on_wall << " wall points";
+  }
+}

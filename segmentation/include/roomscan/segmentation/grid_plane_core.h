@@ -62,6 +62,10 @@ struct GridPlaneParams
                                            ///< distance, against each point's next plane, truncated at
                                            ///< inlier_distance) is no surface: it joins the coplanar region that
                                            ///< holds its points, or is dropped; 0 = off
+  bool fit_narrow_cells = true;            ///< a cell whose points spread too little across their major axis for a
+                                           ///< plane (one scan line, or where the scan lines converge) takes the
+                                           ///< plane that it and its 26 neighbours define, when that holds most of
+                                           ///< its points
   OutlineType outline = OutlineType::bbox; ///< outline polygon stored in Plane::outline
   std::uint64_t seed = 0;                  ///< seed of the per-cell random streams
   int threads = 1;                         ///< worker threads (0 = all cores); the result does not depend on it
