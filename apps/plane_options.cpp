@@ -26,6 +26,8 @@ paramsJson(const GridPlaneParams& p)
           {"fit_noise_factor", p.fit_noise_factor},
           {"refine_passes", p.refine_passes},
           {"min_plane_gain", p.min_plane_gain},
+          {"ray_noise_factor", p.ray_noise_factor},
+          {"ray_noise_floor", p.ray_noise_floor},
           {"recess_depth", p.recess_depth},
           {"max_merge_gap", p.max_merge_gap},
           {"see_through_ratio", p.see_through_ratio},
@@ -85,6 +87,13 @@ addPlaneOptions(CLI::App& app, PlaneOptions& o)
   app
     .add_option("--min-plane-gain", p.min_plane_gain,
                 "Remove regions whose plane brings its points less than this many noise variances closer (0 = off)")
+    ->capture_default_str();
+  app
+    .add_option("--ray-noise", p.ray_noise_factor,
+                "A plane keeps only points within this many noise sigmas along the ray, projected on its normal "
+                "(plus --ray-noise-floor; 0 = off)")
+    ->capture_default_str();
+  app.add_option("--ray-noise-floor", p.ray_noise_floor, "Incidence-independent part of that bound [m]")
     ->capture_default_str();
   app
     .add_option("--recess-depth", p.recess_depth,

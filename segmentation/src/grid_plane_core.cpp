@@ -944,6 +944,10 @@ GridPlaneParams::validate() const
     invalid("fit_noise_factor", fit_noise_factor, "must be >= 0 (0 = off)");
   if (!(min_plane_gain >= 0) || !std::isfinite(min_plane_gain))
     invalid("min_plane_gain", min_plane_gain, "must be >= 0 (0 = off)");
+  if (!(ray_noise_factor >= 0) || !std::isfinite(ray_noise_factor))
+    invalid("ray_noise_factor", ray_noise_factor, "must be >= 0 (0 = off)");
+  if (!(ray_noise_floor >= 0) || !std::isfinite(ray_noise_floor))
+    invalid("ray_noise_floor", ray_noise_floor, "must be >= 0 m");
   if (refine_passes < 1 || refine_passes > 8)
     invalid("refine_passes", refine_passes, "must lie in [1, 8]");
   if (threads < 0)
@@ -1825,22 +1829,65 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     std::nth_element(sample.begin(), sample.begin() + sample.size() / 2, sample.end());
     const float sigma = 1.4826f * sample[sample.size() / 2];
     const float thr = std::max(3.0f * sigma, 0.25f * p.inlier_distance);
-    if (thr >= p.inlier_distance)
+    // Range noise moves a point along its ray, so it lies off its plane by at most ray_k |cos| of the angle between
+    // ray and normal (plus ray_noise_floor for what does not shrink with the incidence): a plane seen at grazing
+    // incidence is thin, and its points much farther off it lie on another surface within the band (the front
+    // face of a slab under its top).
+    const float ray_k = p.ray_noise_factor * st.noise_sigma;
+    const float cap = std::min(thr, p.inlier_distance);
+    const float floor = p.ray_noise_floor;
+    // Only where the bound can fall below the cap: some support cell seen so obliquely that ray_k |cos| + floor
+    // < cap (|cos| lowered by the angle the cell spans; a cell's first point stands for it).
+    bool by_ray = false;
+    if (ray_k > 0)
+      for (int c : gcells[g]) {
+        const Eigen::Vector3f ray = points[start[c]] - viewpoint;
+        const float len = std::max(1e-6f, ray.norm());
+        if (ray_k * (std::abs(nrm.dot(ray)) / len - 1.8f * p.cell_size / len) + floor < cap) {
+          by_ray = true;
+          break;
+        }
+      }
+    if (thr >= p.inlier_distance && !by_ray)
       continue;
-    // One pass: the kept points move to the front in their order (swapped, so that none is lost); the moments of
-    // the kept ones are those of all the group's points minus those of the few dropped. If the refit fails,
-    // sorting restores the inliers as they were.
-    Moments dropped;
-    std::size_t n_kept = 0;
-    for (std::size_t k = 0; k < pl.inliers.size(); ++k) {
-      if (residual(k) <= thr)
-        std::swap(pl.inliers[n_kept++], pl.inliers[k]);
-      else
-        dropped.add(points[pl.inliers[k]]);
+    Eigen::Vector3f n_cur = nrm;
+    float d_cur = d;
+    PlaneFit f;
+    std::size_t n_kept = 0, n_prev = 0;
+    for (int pass = 0;; ++pass) {
+      // One pass: the kept points move to the front in their order (swapped, so that none is lost); the moments
+      // of the kept ones are those of all the group's points minus those of the few dropped.
+      Moments dropped;
+      n_kept = 0;
+      for (std::size_t k = 0; k < pl.inliers.size(); ++k) {
+        const Eigen::Vector3f& x = points[pl.inliers[k]];
+        const float e = std::abs(n_cur.dot(x) - d_cur);
+        bool keep = e <= cap;
+        if (keep && by_ray && e > floor) { // (e - floor) |ray| <= ray_k |n . ray|, squared
+          const Eigen::Vector3f ray = x - viewpoint;
+          const float c = n_cur.dot(ray), o = e - floor;
+          keep = o * o * ray.squaredNorm() <= ray_k * ray_k * c * c;
+        }
+        if (keep)
+          std::swap(pl.inliers[n_kept++], pl.inliers[k]);
+        else
+          dropped.add(x);
+      }
+      Moments m = gall[g];
+      m.subtract(dropped);
+      f = fitPca(m);
+      if (!f.ok)
+        break;
+      n_cur = f.normal;
+      d_cur = f.d;
+      // Again against the refitted plane until the kept points change by less than 1/256, at most 4 passes: the
+      // points of another surface tilt the first plane, which then loses some of its own.
+      const std::size_t change = n_kept > n_prev ? n_kept - n_prev : n_prev - n_kept;
+      if (!by_ray || change <= n_kept / 256 || pass >= 3)
+        break;
+      n_prev = n_kept;
     }
-    Moments m = gall[g];
-    m.subtract(dropped);
-    const PlaneFit f = fitPca(m);
+    // If the refit fails, sorting restores the inliers as they were.
     if (!f.ok) {
       std::sort(pl.inliers.begin(), pl.inliers.end());
       continue;

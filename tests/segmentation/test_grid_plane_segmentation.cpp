@@ -768,3 +768,62 @@ TEST(GridPlaneSegmentation, EverySupportCellCountsOnceTowardsMinCells)
     }
   EXPECT_GT(planes_seen, 40u);
 }
+
+TEST(GridPlaneSegmentation, AThinSlabSeenAtGrazingIncidenceKeepsItsFrontFaceOutOfItsTop)
+{
+  // A table top 3 cm thick seen from 3.5 m (its top at about 80 deg incidence): range noise moves the points of the
+  // top along the rays, nearly within the top, so the top is thin; its front face, all within 3 cm of the top
+  // (inside the inlier band) and too narrow for a plane of its own at 1 cm noise, must not be taken into it
+  // beyond the points the noise band of the top really covers. The floor and the walls, seen as obliquely at
+  // their far ends, keep the points they have without the rule.
+  const char* hall = R"({
+    "name": "slab",
+    "scanner": {"position": [-5.0, 0.3, 1.4], "yaw_deg": 0},
+    "primitives": [
+      {"type": "room", "id": "room", "center": [0, 0, 1.5], "size": [13, 7, 3]},
+      {"type": "box", "id": "table", "center": [-1.5, 0.0, 0.735], "size": [0.8, 2.4, 0.03], "face_classes": {"+z": "table"}}
+    ]})";
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(hall), "slab");
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Sweep s =
+      simulate(scene, 0.01, trial == 0 ? Eigen::Isometry3f::Identity() : randomPose(rng, 3.0f), 40 + trial);
+    std::map<std::string, int> id;
+    for (const auto& g : s.planes)
+      id[g.name] = g.id;
+    ASSERT_TRUE(id.count("table/+z") && id.count("table/-x") && id.count("room/floor"));
+    std::map<int, std::size_t> gt_points;
+    for (int f : s.sweep.faces)
+      ++gt_points[f];
+    const auto cloud = std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud);
+    // per face: its points in the plane that holds most of them, and that plane's share of the front face
+    auto held = [&](const std::vector<Plane>& planes, std::map<int, std::size_t>& front_in) {
+      std::map<int, std::size_t> best;
+      for (const auto& pl : planes) {
+        std::map<int, std::size_t> votes;
+        for (auto i : pl.inliers)
+          ++votes[s.sweep.faces[i]];
+        for (const auto& [face, n] : votes)
+          if (face >= 0 && n > best[face]) {
+            best[face] = n;
+            front_in[face] = votes[id["table/-x"]];
+          }
+      }
+      return best;
+    };
+    roomscan::GridPlaneParams off;
+    off.ray_noise_factor = 0;
+    std::map<int, std::size_t> front_with, front_without;
+    auto with = held(extract(cloud), front_with);
+    auto without = held(extract(cloud, off), front_without);
+    const int top = id["table/+z"], front = id["table/-x"];
+    EXPECT_GT(with[top], 0.95 * gt_points[top]) << "trial " << trial;
+    EXPECT_LT(front_with[top], 0.6 * gt_points[front])
+      << "trial " << trial << ": the top holds " << front_with[top] << " of the " << gt_points[front]
+      << " points of the front face (" << front_without[top] << " without the rule)";
+    for (const char* name : {"room/floor", "room/ceiling", "room/wall+x", "room/wall-x", "room/wall+y", "room/wall-y"})
+      if (id.count(name)) {
+        EXPECT_GE(with[id[name]], 0.995 * without[id[name]]) << "trial " << trial << ": " << name;
+      }
+  }
+}

@@ -62,6 +62,14 @@ struct GridPlaneParams
                                            ///< distance, against each point's next plane, truncated at
                                            ///< inlier_distance) is no surface: it joins the coplanar region that
                                            ///< holds its points, or is dropped; 0 = off
+  float ray_noise_factor = 3.0f;           ///< a plane keeps a point only if it lies within this many times the
+                                           ///< measured range noise sigma, projected on the plane's normal
+                                           ///< (|cos| of the angle between ray and normal), plus ray_noise_floor
+                                           ///< of it: range noise moves points along their rays, so a plane seen
+                                           ///< at grazing incidence is thin and points farther off it lie on
+                                           ///< another surface (the front face of a slab); 0 = off
+  float ray_noise_floor = 0.005f;          ///< the part of that bound that does not shrink with the incidence
+                                           ///< (the plane's own error, surfaces that are not quite flat) [m]
   OutlineType outline = OutlineType::bbox; ///< outline polygon stored in Plane::outline
   std::uint64_t seed = 0;                  ///< seed of the per-cell random streams
   int threads = 1;                         ///< worker threads (0 = all cores); the result does not depend on it
