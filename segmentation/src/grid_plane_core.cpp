@@ -176,6 +176,23 @@ private:
   int shift_ = 64;
 };
 
+/** The occupied cells of the 3 x 3 x 3 block around the cell self (with key key), itself included, in z-y-x order;
+  * returns how many there are. */
+int
+neighbourhood(const CellMap& map, std::uint64_t key, int self, int out[27])
+{
+  const Eigen::Vector3i k = unpackKey(key);
+  int count = 0;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int nb = (dx || dy || dz) ? map.find(packKey(k.x() + dx, k.y() + dy, k.z() + dz)) : self;
+        if (nb >= 0)
+          out[count++] = nb;
+      }
+  return count;
+}
+
 // --- moments and PCA ------------------------------------------------------------------------------------
 /** First and second moments of a point set, accumulated in double. */
 struct Moments
@@ -1192,17 +1209,10 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
 #pragma omp for schedule(dynamic, 4)
       for (std::size_t j = 0; j < narrow.size(); ++j) {
         const int c = narrow[j];
-        const Eigen::Vector3i k = unpackKey(cell_key[c]);
-        int nbs[27], count = 0, total = 0;
-        for (int dz = -1; dz <= 1; ++dz)
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-              const int nb = (dx || dy || dz) ? map.find(packKey(k.x() + dx, k.y() + dy, k.z() + dz)) : c;
-              if (nb >= 0) {
-                nbs[count++] = nb;
-                total += start[nb + 1] - start[nb];
-              }
-            }
+        int nbs[27], total = 0;
+        const int count = neighbourhood(map, cell_key[c], c, nbs);
+        for (int q = 0; q < count; ++q)
+          total += start[nbs[q] + 1] - start[nbs[q]];
         // Evenly spaced points of the neighbourhood, at most about kNarrowPoints: enough for its plane.
         const int stride = std::max(1, total / kNarrowPoints);
         nbh.clear();
@@ -1276,22 +1286,19 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     queue.assign(1, s);
     std::size_t refit_at = 4;
     for (std::size_t qi = 0; qi < queue.size(); ++qi) {
-      const Eigen::Vector3i k = unpackKey(cell_key[queue[qi]]);
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            if (!dx && !dy && !dz)
-              continue;
-            const int nb = map.find(packKey(k.x() + dx, k.y() + dy, k.z() + dz));
-            if (nb < 0 || region_of[nb] >= 0 || !cells[nb].fit.ok)
-              continue;
-            const PlaneFit& f = cells[nb].fit;
-            if (std::abs(f.normal.dot(plane.normal)) < cos_merge ||
-                std::abs(plane.normal.dot(f.centroid) - plane.d) > p.merge_distance)
-              continue;
-            addCell(nb);
-            queue.push_back(nb);
-          }
+      int nbs[27];
+      const int count = neighbourhood(map, cell_key[queue[qi]], queue[qi], nbs); // (the cell itself is in a region)
+      for (int q = 0; q < count; ++q) {
+        const int nb = nbs[q];
+        if (region_of[nb] >= 0 || !cells[nb].fit.ok)
+          continue;
+        const PlaneFit& f = cells[nb].fit;
+        if (std::abs(f.normal.dot(plane.normal)) < cos_merge ||
+            std::abs(plane.normal.dot(f.centroid) - plane.d) > p.merge_distance)
+          continue;
+        addCell(nb);
+        queue.push_back(nb);
+      }
       if (region_cells[r].size() >= refit_at) {
         // Refit the region plane from its cells' centroids once it has grown enough (and is not a line).
         const PlaneFit g = fitPca(m);
@@ -1336,16 +1343,14 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   if (p.refine) {
     near_start.reserve(C + 1);
     for (int c = 0; c < C; ++c) {
-      const Eigen::Vector3i k = unpackKey(cell_key[c]);
       const std::size_t first = near.size();
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int nb = (dx || dy || dz) ? map.find(packKey(k.x() + dx, k.y() + dy, k.z() + dz)) : c;
-            if (nb >= 0 && region_of[nb] >= 0 &&
-                std::find(near.begin() + first, near.end(), region_of[nb]) == near.end())
-              near.push_back(region_of[nb]);
-          }
+      int nbs[27];
+      const int count = neighbourhood(map, cell_key[c], c, nbs);
+      for (int q = 0; q < count; ++q) {
+        const int r = region_of[nbs[q]];
+        if (r >= 0 && std::find(near.begin() + first, near.end(), r) == near.end())
+          near.push_back(r);
+      }
       std::sort(near.begin() + first, near.end());
       near_start.push_back(static_cast<int>(near.size()));
     }
@@ -1361,6 +1366,26 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   std::iota(alias.begin(), alias.end(), 0);
   // The weak regions of the last pass (see below) give their cells to a coplanar region or are dropped; returns
   // how many there were.
+  // The candidate regions of cell c for its points, into cand (their indices in near into slot): distinct after
+  // absorption, with a plane, and within reach of the cell. A plane farther than inlier_distance from the whole
+  // cell (a cube) cannot take any of its points, nor change any point's gain or vote below: its distance counts as
+  // inlier_distance either way. Returns how many.
+  auto candidatesOf = [&](int c, int* cand, int* slot) {
+    const Eigen::Vector3f centre =
+      (unpackKey(cell_key[c]).cast<float>() + Eigen::Vector3f::Constant(0.5f)) * p.cell_size;
+    int nc = 0;
+    for (int j = near_start[c]; j < near_start[c + 1]; ++j) {
+      const int r = alias[near[j]];
+      const PlaneFit& f = rplane[r];
+      if (f.ok && std::find(cand, cand + nc, r) == cand + nc &&
+          std::abs(f.normal.dot(centre) - f.d) <=
+            p.inlier_distance + 0.5f * p.cell_size * f.normal.cwiseAbs().sum() * 1.001f + 1e-4f) {
+        slot[nc] = j;
+        cand[nc++] = r;
+      }
+    }
+    return nc;
+  };
   auto absorbWeakRegions = [&]() {
     std::vector<double> saved(R, 0.0);
     for (std::size_t j = 0; j < near.size(); ++j)
@@ -1378,18 +1403,10 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     // weak region (its other points have none).
     std::map<std::pair<int, int>, int> votes;
     for (int c = 0; c < C; ++c) {
-      int cand[27];
-      int nc = 0;
-      bool has_weak = false;
-      for (int j = near_start[c]; j < near_start[c + 1]; ++j) {
-        const int r = alias[near[j]];
-        if (rplane[r].ok && std::find(cand, cand + nc, r) == cand + nc) {
-          cand[nc++] = r;
-          has_weak = has_weak || weak[r];
-        }
-      }
-      if (!has_weak || nc < 2)
-        continue;
+      int cand[27], slot[27];
+      const int nc = candidatesOf(c, cand, slot);
+      if (nc < 2 || std::none_of(cand, cand + nc, [&](int r) { return weak[r] != 0; }))
+        continue; // (labels of a cell with one candidate are never ambiguous)
       for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
         const int l = label[k2];
         if (l < 0 || !(l & kAmbiguous) || !weak[l & ~kAmbiguous])
@@ -1437,25 +1454,10 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     std::fill(gain.begin(), gain.end(), 0.0f);
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
     for (int c = 0; c < C; ++c) {
-      int cand[27];
-      int nc = 0;
       one_slot[c] = -1;
       if (p.refine) {
-        // A plane farther than inlier_distance from the whole cell (a cube) cannot take any of its points (nor
-        // change any point's gain below: its distance counts as inlier_distance either way).
-        const Eigen::Vector3f centre =
-          (unpackKey(cell_key[c]).cast<float>() + Eigen::Vector3f::Constant(0.5f)) * p.cell_size;
-        int slot[27]; // where a candidate's gain is kept
-        for (int j = near_start[c]; j < near_start[c + 1]; ++j) {
-          const int r = alias[near[j]];
-          const PlaneFit& f = rplane[r];
-          if (f.ok && std::find(cand, cand + nc, r) == cand + nc &&
-              std::abs(f.normal.dot(centre) - f.d) <=
-                p.inlier_distance + 0.5f * p.cell_size * f.normal.cwiseAbs().sum() * 1.001f + 1e-4f) {
-            slot[nc] = j;
-            cand[nc++] = r;
-          }
-        }
+        int cand[27], slot[27]; // slot: where a candidate's gain is kept
+        const int nc = candidatesOf(c, cand, slot);
         if (nc == 1) {
           // The common case: a cell inside a region (no point can be ambiguous). Its moments and gain are summed
           // below; the labels are written in the last pass only, in the arithmetic of that sum (about the cell's
@@ -1922,7 +1924,6 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     float d_cur = d;
     PlaneFit f;
     std::size_t n_kept = 0, n_prev = 0;
-    bool untrimmed = false;
     for (int pass = 0;; ++pass) {
       // One pass: the kept points move to the front in their order (swapped, so that none is lost); the moments
       // of the kept ones are those of all the group's points minus those of the few dropped.
@@ -1949,15 +1950,14 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       // noise model does not hold for it, and the bound is not applied. A slab's front face is a minority.
       if (by_ray && static_cast<double>(n_kept) < (1.0 - kMaxRayDrop) * static_cast<double>(n_cap)) {
         by_ray = false;
+        if (thr >= p.inlier_distance) { // as without the bound: no trimmed refit (the inliers are restored below)
+          f = PlaneFit{};
+          break;
+        }
         n_cur = nrm;
         d_cur = d;
         std::sort(pl.inliers.begin(), pl.inliers.end());
-        if (thr >= p.inlier_distance) { // as without the bound: no trimmed refit
-          untrimmed = true;
-          break;
-        }
-        --pass;
-        continue;
+        continue; // one plain pass
       }
       Moments m = gall[g];
       m.subtract(dropped);
@@ -1973,9 +1973,7 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
         break;
       n_prev = n_kept;
     }
-    if (untrimmed)
-      continue;
-    // If the refit fails, sorting restores the inliers as they were.
+    // If the refit fails (or is not made), sorting restores the inliers as they were.
     if (!f.ok) {
       std::sort(pl.inliers.begin(), pl.inliers.end());
       continue;
