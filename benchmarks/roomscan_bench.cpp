@@ -16,6 +16,7 @@
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/extract_indices.h>
+#include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/organized_multi_plane_segmentation.h>
@@ -170,6 +171,7 @@ struct PeerParams
 };
 PeerParams g_peer;
 bool g_verbose = false;
+std::string g_dump_dir; // --dump DIR: write every sweep (PCD, ground-truth labels and plane names) there
 std::vector<roomscan::GridPlaneTiming> g_stage_times; // roomscan, 1 thread: per run, printed with --verbose
 
 double
@@ -249,6 +251,22 @@ makeSample(const roomscan::Scene& scene, double noise, int pose, std::uint64_t s
   s.noise = noise;
   s.pose = pose;
   sim.groundTruth(sweep, s.gt, planes); // in the frame the extractors see
+  if (!g_dump_dir.empty()) {            // the sweep as `roomscan simulate` writes it, for `roomscan extract` / `eval`
+    char base[64];
+    std::snprintf(base, sizeof(base), "/%s_%d_%.2f", s.scene.c_str(), pose, noise);
+    const std::string stem = g_dump_dir + base;
+    pcl::io::savePCDFileBinary(stem + ".pcd", sweep.cloud);
+    std::ofstream gt(stem + ".gt");
+    for (int l : s.gt)
+      gt << l << "\n";
+    std::ofstream js(stem + ".gt.json");
+    js << "{\"planes\": [";
+    for (std::size_t k = 0; k < planes.size(); ++k)
+      js << (k ? ", " : "") << "{\"id\": " << planes[k].id << ", \"name\": \"" << planes[k].name
+         << "\", \"points\": " << planes[k].points
+         << ", \"significant\": " << (planes[k].significant ? "true" : "false") << "}";
+    js << "]}\n";
+  }
   s.organized = std::make_shared<Cloud>();
   pcl::copyPointCloud(sweep.cloud, *s.organized);
   s.dense = std::make_shared<Cloud>();
@@ -585,6 +603,8 @@ main(int argc, char** argv)
       o.runs = std::atoi(argv[++i]);
     else if (a == "--verbose")
       g_verbose = true;
+    else if (a == "--dump" && i + 1 < argc)
+      g_dump_dir = argv[++i];
     else if (a == "--only" && i + 1 < argc)
       o.only = argv[++i];
     else if (a == "--rg" && i + 2 < argc) {
@@ -596,10 +616,9 @@ main(int argc, char** argv)
       g_peer.omps_angle_deg = std::atof(argv[++i]);
       g_peer.omps_distance = std::atof(argv[++i]);
     } else {
-      std::fprintf(
-        stderr,
-        "usage: roomscan_bench [--quick] [--runs N] [--no-scale] [--verbose] [--only NAME] [--rg SMOOTH_DEG CURV]\n"
-        "       [--omps DEPTH_CHANGE SMOOTHING ANGLE_DEG DISTANCE]\n");
+      std::fprintf(stderr,
+                   "usage: roomscan_bench [--quick] [--runs N] [--no-scale] [--verbose] [--only NAME] [--dump DIR]\n"
+                   "       [--rg SMOOTH_DEG CURV] [--omps DEPTH_CHANGE SMOOTHING ANGLE_DEG DISTANCE]\n");
       return 2;
     }
   }
