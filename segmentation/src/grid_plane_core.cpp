@@ -26,78 +26,7 @@
 
 namespace roomscan {
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double
-msSince(Clock::time_point t0)
-{
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-[[noreturn]] void
-invalid(const char* field, double value, const char* valid)
-{
-  std::ostringstream s;
-  s << "roomscan::GridPlaneSegmentation::Params::" << field << " = " << value << " is invalid: " << valid;
-  throw std::invalid_argument(s.str());
-}
-
-#if defined(__SSE2__)
-/** Four packed points x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3 (12 floats from f) as one register per coordinate. */
-inline void
-loadFour(const float* f, __m128& x, __m128& y, __m128& z)
-{
-  const __m128 p0 = _mm_loadu_ps(f), p1 = _mm_loadu_ps(f + 4), p2 = _mm_loadu_ps(f + 8);
-  const __m128 u = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(0, 1, 0, 2)); // x2 y1 x3 z2
-  const __m128 t = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(2, 0, 3, 0)); // y1 y2 z2 y3
-  const __m128 q = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(0, 0, 1, 1)); // y0 y0 y1 y1
-  const __m128 g = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(1, 1, 2, 2)); // z0 z0 z1 z1
-  const __m128 h = _mm_shuffle_ps(p2, p2, _MM_SHUFFLE(3, 3, 0, 0)); // z2 z2 z3 z3
-  x = _mm_shuffle_ps(p0, u, _MM_SHUFFLE(2, 0, 3, 0));
-  y = _mm_shuffle_ps(q, t, _MM_SHUFFLE(3, 1, 2, 0));
-  z = _mm_shuffle_ps(g, h, _MM_SHUFFLE(2, 0, 2, 0));
-}
-#endif
-
-// --- grid keys ---------------------------------------------------------------------------------------
-constexpr int kKeyBits = 21;
-constexpr std::int64_t kKeyBias = std::int64_t(1) << (kKeyBits - 1);
-
-inline std::uint64_t
-packKey(std::int64_t x, std::int64_t y, std::int64_t z)
-{
-  return (static_cast<std::uint64_t>(x + kKeyBias) << (2 * kKeyBits)) |
-         (static_cast<std::uint64_t>(y + kKeyBias) << kKeyBits) | static_cast<std::uint64_t>(z + kKeyBias);
-}
-
-constexpr float kKeyLimit = static_cast<float>(kKeyBias - 1); // |cell coordinate| must stay below
-
-/** floor() for |v| < 2^24, without a library call. */
-inline std::int64_t
-floorToInt(float v)
-{
-  const auto i = static_cast<std::int32_t>(v); // truncates towards zero
-  return i - (v < static_cast<float>(i));
-}
-
-inline Eigen::Vector3i
-unpackKey(std::uint64_t k)
-{
-  const std::uint64_t m = (std::uint64_t(1) << kKeyBits) - 1;
-  return {static_cast<int>(static_cast<std::int64_t>((k >> (2 * kKeyBits)) & m) - kKeyBias),
-          static_cast<int>(static_cast<std::int64_t>((k >> kKeyBits) & m) - kKeyBias),
-          static_cast<int>(static_cast<std::int64_t>(k & m) - kKeyBias)};
-}
-
-inline std::uint64_t
-mix64(std::uint64_t z)
-{
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
+namespace detail {
 
 /** Open-addressing hash map from cell key to cell index (linear probing, power-of-two capacity). */
 class CellMap
@@ -175,6 +104,83 @@ private:
   std::size_t mask_ = 0, size_ = 0;
   int shift_ = 64;
 };
+
+} // namespace detail
+
+namespace {
+
+using detail::CellMap;
+
+using Clock = std::chrono::steady_clock;
+
+double
+msSince(Clock::time_point t0)
+{
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+[[noreturn]] void
+invalid(const char* field, double value, const char* valid)
+{
+  std::ostringstream s;
+  s << "roomscan::GridPlaneSegmentation::Params::" << field << " = " << value << " is invalid: " << valid;
+  throw std::invalid_argument(s.str());
+}
+
+#if defined(__SSE2__)
+/** Four packed points x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3 (12 floats from f) as one register per coordinate. */
+inline void
+loadFour(const float* f, __m128& x, __m128& y, __m128& z)
+{
+  const __m128 p0 = _mm_loadu_ps(f), p1 = _mm_loadu_ps(f + 4), p2 = _mm_loadu_ps(f + 8);
+  const __m128 u = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(0, 1, 0, 2)); // x2 y1 x3 z2
+  const __m128 t = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(2, 0, 3, 0)); // y1 y2 z2 y3
+  const __m128 q = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(0, 0, 1, 1)); // y0 y0 y1 y1
+  const __m128 g = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(1, 1, 2, 2)); // z0 z0 z1 z1
+  const __m128 h = _mm_shuffle_ps(p2, p2, _MM_SHUFFLE(3, 3, 0, 0)); // z2 z2 z3 z3
+  x = _mm_shuffle_ps(p0, u, _MM_SHUFFLE(2, 0, 3, 0));
+  y = _mm_shuffle_ps(q, t, _MM_SHUFFLE(3, 1, 2, 0));
+  z = _mm_shuffle_ps(g, h, _MM_SHUFFLE(2, 0, 2, 0));
+}
+#endif
+
+// --- grid keys ---------------------------------------------------------------------------------------
+constexpr int kKeyBits = 21;
+constexpr std::int64_t kKeyBias = std::int64_t(1) << (kKeyBits - 1);
+
+inline std::uint64_t
+packKey(std::int64_t x, std::int64_t y, std::int64_t z)
+{
+  return (static_cast<std::uint64_t>(x + kKeyBias) << (2 * kKeyBits)) |
+         (static_cast<std::uint64_t>(y + kKeyBias) << kKeyBits) | static_cast<std::uint64_t>(z + kKeyBias);
+}
+
+constexpr float kKeyLimit = static_cast<float>(kKeyBias - 1); // |cell coordinate| must stay below
+
+/** floor() for |v| < 2^24, without a library call. */
+inline std::int64_t
+floorToInt(float v)
+{
+  const auto i = static_cast<std::int32_t>(v); // truncates towards zero
+  return i - (v < static_cast<float>(i));
+}
+
+inline Eigen::Vector3i
+unpackKey(std::uint64_t k)
+{
+  const std::uint64_t m = (std::uint64_t(1) << kKeyBits) - 1;
+  return {static_cast<int>(static_cast<std::int64_t>((k >> (2 * kKeyBits)) & m) - kKeyBias),
+          static_cast<int>(static_cast<std::int64_t>((k >> kKeyBits) & m) - kKeyBias),
+          static_cast<int>(static_cast<std::int64_t>(k & m) - kKeyBias)};
+}
+
+inline std::uint64_t
+mix64(std::uint64_t z)
+{
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
 
 /** The occupied cells of the 3 x 3 x 3 block around the cell self (with key key), itself included, in z-y-x order;
   * returns how many there are. */
@@ -999,10 +1005,129 @@ outlineTypeFromString(const std::string& s)
   throw std::invalid_argument("outline '" + s + "' is unknown (valid: bbox, cells, hull)");
 }
 
+GridCells::GridCells(float cell_size, std::size_t expected_points)
+  : cell_size_(cell_size),
+    inv_(1.0f / cell_size),
+    map_(std::make_unique<CellMap>(expected_points / 32 + 16)) // grows as needed; small enough to stay in cache
+    ,
+    start_(1, 0)
+{}
+
+GridCells::~GridCells() = default;
+
 void
-extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& viewpoint, const GridPlaneParams& params,
-                  std::vector<Plane>& planes, GridPlaneTiming* timing, GridPlaneStats* stats,
-                  GridPlaneWorkspace* workspace)
+GridCells::assign(const Eigen::Vector3f* points, int n, int* cell)
+{
+  // One point: its cell from its integer cell coordinates (valid: within 2^20 cells of the origin).
+  auto keyPoint = [&](int i, bool valid, std::int64_t kx, std::int64_t ky, std::int64_t kz) {
+    if (!valid) {
+      cell[i] = -1;
+      return;
+    }
+    const std::uint64_t key = packKey(kx, ky, kz);
+    if (key != last_key_) { // consecutive points of a scan line mostly share a cell
+      if (last_cell_ >= 0)
+        start_[last_cell_ + 1] += run_length_;
+      run_length_ = 0;
+      last_cell_ = map_->findOrInsert(key, size());
+      if (last_cell_ == size()) {
+        keys_.push_back(key);
+        start_.push_back(0);
+      }
+      last_key_ = key;
+    }
+    ++run_length_;
+    cell[i] = last_cell_;
+  };
+  int i = 0;
+#if defined(__SSE2__)
+  {
+    // Four points at a time: their cell coordinates in SSE lanes (floor as truncation corrected by one below
+    // zero, as floorToInt). When all four are valid and in the cell of the point before, they only extend the run.
+    const float* f = n > 0 ? points[0].data() : nullptr;
+    const __m128 vinv = _mm_set1_ps(inv_), lim = _mm_set1_ps(kKeyLimit);
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
+    auto cellOf = [](__m128 g) {
+      const __m128i t = _mm_cvttps_epi32(g);
+      return _mm_add_epi32(t, _mm_castps_si128(_mm_cmplt_ps(g, _mm_cvtepi32_ps(t)))); // -1 where truncation rounded up
+    };
+    // The cell coordinates of the point before each lane: lanes shifted up by one, the last point in lane 0.
+    auto before = [](__m128i k, int prev) { return _mm_or_si128(_mm_slli_si128(k, 4), _mm_cvtsi32_si128(prev)); };
+    for (; i + 4 <= n; i += 4) {
+      __m128 gx, gy, gz;
+      loadFour(f + 3 * i, gx, gy, gz);
+      gx = _mm_mul_ps(gx, vinv);
+      gy = _mm_mul_ps(gy, vinv);
+      gz = _mm_mul_ps(gz, vinv);
+      const __m128 ok =
+        _mm_and_ps(_mm_and_ps(_mm_cmplt_ps(_mm_and_ps(gx, abs_mask), lim), _mm_cmplt_ps(_mm_and_ps(gy, abs_mask), lim)),
+                   _mm_cmplt_ps(_mm_and_ps(gz, abs_mask), lim));
+      const __m128i kx = cellOf(gx), ky = cellOf(gy), kz = cellOf(gz);
+      const __m128i same =
+        _mm_and_si128(_mm_and_si128(_mm_cmpeq_epi32(kx, before(kx, last_x_)), _mm_cmpeq_epi32(ky, before(ky, last_y_))),
+                      _mm_cmpeq_epi32(kz, before(kz, last_z_)));
+      const int valid = _mm_movemask_ps(ok);
+      // Lane 0 compares with the point before the four, which must be a valid one.
+      const int unchanged = _mm_movemask_ps(_mm_castsi128_ps(same)) & valid & (has_last_ ? 0xF : 0xE);
+      if (unchanged == 0xF) {
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(cell + i), _mm_set1_epi32(last_cell_));
+        run_length_ += 4;
+        continue;
+      }
+      alignas(16) std::int32_t cx[4], cy[4], cz[4];
+      _mm_store_si128(reinterpret_cast<__m128i*>(cx), kx);
+      _mm_store_si128(reinterpret_cast<__m128i*>(cy), ky);
+      _mm_store_si128(reinterpret_cast<__m128i*>(cz), kz);
+      for (int k = 0; k < 4; ++k) {
+        if ((unchanged >> k) & 1) { // in the cell of the (valid) point before it
+          ++run_length_;
+          cell[i + k] = last_cell_;
+          continue;
+        }
+        keyPoint(i + k, (valid >> k) & 1, cx[k], cy[k], cz[k]);
+        if ((valid >> k) & 1) {
+          last_x_ = cx[k];
+          last_y_ = cy[k];
+          last_z_ = cz[k];
+          has_last_ = true;
+        }
+      }
+    }
+  }
+#endif
+  for (; i < n; ++i) {
+    const float gx = points[i].x() * inv_, gy = points[i].y() * inv_, gz = points[i].z() * inv_;
+    const bool valid = std::abs(gx) < kKeyLimit && std::abs(gy) < kKeyLimit && std::abs(gz) < kKeyLimit;
+    keyPoint(i, valid, valid ? floorToInt(gx) : 0, valid ? floorToInt(gy) : 0, valid ? floorToInt(gz) : 0);
+    if (valid) {
+      last_x_ = static_cast<int>(floorToInt(gx));
+      last_y_ = static_cast<int>(floorToInt(gy));
+      last_z_ = static_cast<int>(floorToInt(gz));
+      has_last_ = true;
+    }
+  }
+}
+
+void
+GridCells::order(int* cell, int n)
+{
+  if (ordered_)
+    throw std::logic_error("GridCells::order: called twice");
+  ordered_ = true;
+  if (last_cell_ >= 0)
+    start_[last_cell_ + 1] += run_length_;
+  std::partial_sum(start_.begin(), start_.end(), start_.begin());
+  // Counting sort: the points of a cell take its positions in the order given; those outside the range follow.
+  std::vector<int> fill(start_.begin(), start_.end() - 1);
+  int tail = start_.back();
+  for (int i = 0; i < n; ++i)
+    cell[i] = cell[i] >= 0 ? fill[cell[i]]++ : tail++;
+}
+
+void
+extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& grid, const Eigen::Vector3f& viewpoint,
+                  const GridPlaneParams& params, std::vector<Plane>& planes, GridPlaneTiming* timing,
+                  GridPlaneStats* stats, GridPlaneWorkspace* workspace)
 {
   const auto t_start = Clock::now();
   GridPlaneParams p = params; // the distance thresholds may be widened to the measured noise (step 2)
@@ -1015,123 +1140,16 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
   const int threads = p.threads > 0 ? p.threads : omp_get_max_threads();
 #endif
 
-  // 1. Grid: cell of every point, points grouped by cell (counting sort).
+  // 1. Grid: the caller has grouped the points by cell (GridCells).
   auto t0 = Clock::now();
-  const float inv = 1.0f / p.cell_size;
-  CellMap map(static_cast<std::size_t>(N / 32 + 16)); // grows as needed; small enough to stay in cache
+  const CellMap& map = grid.map();
+  const std::vector<std::uint64_t>& cell_key = grid.keys();
+  const std::vector<int>& start = grid.start();
+  const int C = grid.size();
+  st.cells = C;
   GridPlaneWorkspace local_ws;
   GridPlaneWorkspace& ws = workspace ? *workspace : local_ws;
-  std::vector<int>& cell_of = ws.cell_of;
-  cell_of.resize(N);
-  std::vector<std::uint64_t> cell_key;
-  std::vector<int> start(1, 0); // points per cell (counted in runs of one cell), then where each cell starts
-  std::uint64_t last_key = ~std::uint64_t(0);
-  int last_cell = -1, run_length = 0;
-  // One point: its cell from its integer cell coordinates (valid: within 2^20 cells of the reference point).
-  auto keyPoint = [&](int i, bool valid, std::int64_t kx, std::int64_t ky, std::int64_t kz) {
-    if (!valid) {
-      cell_of[i] = -1; // farther than 2^20 cells from the reference point (or not finite): ignored
-      return;
-    }
-    const std::uint64_t key = packKey(kx, ky, kz);
-    if (key != last_key) { // consecutive points of a scan line mostly share a cell
-      if (last_cell >= 0)
-        start[last_cell + 1] += run_length;
-      run_length = 0;
-      last_cell = map.findOrInsert(key, static_cast<int>(cell_key.size()));
-      if (last_cell == static_cast<int>(cell_key.size())) {
-        cell_key.push_back(key);
-        start.push_back(0);
-      }
-      last_key = key;
-    }
-    ++run_length;
-    cell_of[i] = last_cell;
-  };
-  {
-    int i = 0;
-#if defined(__SSE2__)
-    {
-      // Four points at a time: their cell coordinates in SSE lanes (floor as truncation corrected by one below
-      // zero, as floorToInt). When all four are valid and in the cell of the point before, they only extend the run.
-      const float* f = points.empty() ? nullptr : points[0].data();
-      const __m128 vinv = _mm_set1_ps(inv), lim = _mm_set1_ps(kKeyLimit);
-      const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
-      const Eigen::Vector3i none(std::numeric_limits<int>::min(), 0, 0); // no point before: never the same cell
-      Eigen::Vector3i last = none;
-      auto cellOf = [](__m128 g) {
-        const __m128i t = _mm_cvttps_epi32(g);
-        return _mm_add_epi32(t,
-                             _mm_castps_si128(_mm_cmplt_ps(g, _mm_cvtepi32_ps(t)))); // -1 where truncation rounded up
-      };
-      for (; i + 4 <= N; i += 4) {
-        __m128 gx, gy, gz;
-        loadFour(f + 3 * i, gx, gy, gz);
-        gx = _mm_mul_ps(gx, vinv);
-        gy = _mm_mul_ps(gy, vinv);
-        gz = _mm_mul_ps(gz, vinv);
-        const __m128 ok = _mm_and_ps(
-          _mm_and_ps(_mm_cmplt_ps(_mm_and_ps(gx, abs_mask), lim), _mm_cmplt_ps(_mm_and_ps(gy, abs_mask), lim)),
-          _mm_cmplt_ps(_mm_and_ps(gz, abs_mask), lim));
-        const __m128i kx = cellOf(gx), ky = cellOf(gy), kz = cellOf(gz);
-        // The cell coordinates of the point before each lane: lanes shifted up by one, the last point in lane 0.
-        auto before = [](__m128i k, int prev) { return _mm_or_si128(_mm_slli_si128(k, 4), _mm_cvtsi32_si128(prev)); };
-        const __m128i same = _mm_and_si128(
-          _mm_and_si128(_mm_cmpeq_epi32(kx, before(kx, last.x())), _mm_cmpeq_epi32(ky, before(ky, last.y()))),
-          _mm_cmpeq_epi32(kz, before(kz, last.z())));
-        const int valid = _mm_movemask_ps(ok), unchanged = _mm_movemask_ps(_mm_castsi128_ps(same)) & valid;
-        if (unchanged == 0xF) {
-          _mm_storeu_si128(reinterpret_cast<__m128i*>(cell_of.data() + i), _mm_set1_epi32(last_cell));
-          run_length += 4;
-          continue;
-        }
-        alignas(16) std::int32_t cx[4], cy[4], cz[4];
-        _mm_store_si128(reinterpret_cast<__m128i*>(cx), kx);
-        _mm_store_si128(reinterpret_cast<__m128i*>(cy), ky);
-        _mm_store_si128(reinterpret_cast<__m128i*>(cz), kz);
-        for (int k = 0; k < 4; ++k) {
-          if ((unchanged >> k) & 1) { // in the cell of the (valid) point before it
-            ++run_length;
-            cell_of[i + k] = last_cell;
-            continue;
-          }
-          keyPoint(i + k, (valid >> k) & 1, cx[k], cy[k], cz[k]);
-          if ((valid >> k) & 1)
-            last = Eigen::Vector3i(cx[k], cy[k], cz[k]);
-        }
-      }
-    }
-#endif
-    for (; i < N; ++i) {
-      const float gx = points[i].x() * inv, gy = points[i].y() * inv, gz = points[i].z() * inv;
-      const bool valid = std::abs(gx) < kKeyLimit && std::abs(gy) < kKeyLimit && std::abs(gz) < kKeyLimit;
-      keyPoint(i, valid, valid ? floorToInt(gx) : 0, valid ? floorToInt(gy) : 0, valid ? floorToInt(gz) : 0);
-    }
-  }
-  if (last_cell >= 0)
-    start[last_cell + 1] += run_length;
-  const int C = static_cast<int>(cell_key.size());
-  st.cells = C;
-  std::partial_sum(start.begin(), start.end(), start.begin());
-  // order: original index of every position in cell order (points outside the key range at the end); the
-  // points are then permuted in place into that order, for locality, without a second copy of the cloud.
-  std::vector<int>& order = ws.order;
-  order.resize(N);
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    int tail = start[C];
-    for (int i = 0; i < N; ++i)
-      order[cell_of[i] >= 0 ? fill[cell_of[i]]++ : tail++] = i;
-  }
-  std::vector<int>& pos = cell_of; // cell_of is used up: its memory holds the position of every point
-  for (int k = 0; k < N; ++k)
-    pos[order[k]] = k;
-  for (int i = 0; i < N; ++i)
-    while (pos[i] != i) {
-      const int j = pos[i];
-      std::swap(points[i], points[j]);
-      std::swap(pos[i], pos[j]);
-    }
+  ws.cell_of.resize(N);
   const std::vector<Eigen::Vector3f>& sorted = points; // points in cell order from here on
   tm.grid = msSince(t0);
 
@@ -2026,17 +2044,6 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
                planes.end());
   for (int g = 0; g < static_cast<int>(planes.size()); ++g)
     planes[g].id = g;
-  // Inliers as indices of the order given, ascending: the labels' memory holds the plane of every point.
-  std::vector<int>& plane_of = ws.cell_of;
-  std::fill(plane_of.begin(), plane_of.end(), -1);
-  for (const Plane& pl : planes)
-    for (int k : pl.inliers)
-      plane_of[order[k]] = pl.id;
-  for (Plane& pl : planes)
-    pl.inliers.clear();
-  for (int i = 0; i < N; ++i)
-    if (plane_of[i] >= 0)
-      planes[plane_of[i]].inliers.push_back(i);
   tm.planes = msSince(t0);
   tm.total = msSince(t_start);
   if (timing)

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -109,20 +110,68 @@ struct GridPlaneStats
   * its capacity. Not to be shared by concurrent calls. */
 struct GridPlaneWorkspace
 {
-  std::vector<int> cell_of, order; ///< cell, position, label of every point; original index in cell order
+  std::vector<int> cell_of; ///< cell, then position in cell order, then label of every point
+};
+
+namespace detail {
+class CellMap;
+}
+
+/** \brief The occupied cubic cells of a regular grid (edge cell_size, a corner at the origin of the relative frame),
+  * numbered in the order in which points first fall into them.
+  *
+  * Give it every point once, in batches, with assign(); then order() turns each point's cell into its position in
+  * cell order: the cells one after another, the points of a cell in the order given, and the points outside the key
+  * range at the end. The caller moves its points there (one scattered write each), and extractGridPlanes takes them
+  * in that order. */
+class GridCells
+{
+public:
+  GridCells(float cell_size, std::size_t expected_points);
+  ~GridCells();
+  GridCells(const GridCells&) = delete;
+  GridCells& operator=(const GridCells&) = delete;
+
+  /** \brief The cells of the next n points (relative coordinates) into cell[0, n): -1 for a point farther than 2^20
+    * cells from the origin, or not finite. */
+  void assign(const Eigen::Vector3f* points, int n, int* cell);
+  /** \brief Replaces the cell of each point, cell[0, n) with n = all points assigned, by its position in cell order. */
+  void order(int* cell, int n);
+
+  int size() const { return static_cast<int>(keys_.size()); }
+  float cellSize() const { return cell_size_; }
+  /** \brief Key of every cell (its integer coordinates, packed). */
+  const std::vector<std::uint64_t>& keys() const { return keys_; }
+  /** \brief After order(): cell c holds positions [start[c], start[c + 1]); start[size()] is where the points outside
+    * the key range begin. */
+  const std::vector<int>& start() const { return start_; }
+  const detail::CellMap& map() const { return *map_; }
+
+private:
+  float cell_size_, inv_;
+  std::unique_ptr<detail::CellMap> map_;
+  std::vector<std::uint64_t> keys_;
+  std::vector<int> start_; // points per cell (counted in runs of one cell), then where each starts
+  std::uint64_t last_key_ = ~std::uint64_t(0);
+  int last_cell_ = -1, run_length_ = 0; // the run of consecutive points in one cell
+  int last_x_ = 0, last_y_ = 0, last_z_ = 0;
+  bool has_last_ = false; // last_x_.. hold the cell of the point before (a valid one)
+  bool ordered_ = false;
 };
 
 /** \brief Extracts planes from points given relative to a reference point (centre large coordinates first).
-  * \param[in,out] points finite points, relative coordinates [m]; returned in a different order (grouped by cell,
-  *   so that no second copy is needed), Plane::inliers index the order given
+  * \param[in] points finite points, relative coordinates [m], in the cell order of grid (see GridCells)
+  * \param[in] grid the cells of points, ordered
   * \param[in] viewpoint the sensor origin in the same relative coordinates (normals are oriented towards it)
-  * \param[in] params validated parameters
-  * \param[out] planes planes in the relative frame; inliers index into points; sorted by inlier count, descending
+  * \param[in] params validated parameters (cell_size is the grid's)
+  * \param[out] planes planes in the relative frame, sorted by inlier count, descending; inliers are positions into
+  *   points, in no particular order
   * \param[in,out] workspace buffers reused between calls (null: allocated for this call)
   */
-void extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& viewpoint,
-                       const GridPlaneParams& params, std::vector<Plane>& planes, GridPlaneTiming* timing = nullptr,
-                       GridPlaneStats* stats = nullptr, GridPlaneWorkspace* workspace = nullptr);
+void extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& grid,
+                       const Eigen::Vector3f& viewpoint, const GridPlaneParams& params, std::vector<Plane>& planes,
+                       GridPlaneTiming* timing = nullptr, GridPlaneStats* stats = nullptr,
+                       GridPlaneWorkspace* workspace = nullptr);
 
 /** \brief Names for the enums as used on the command line and in JSON. */
 std::string toString(RansacScore s);

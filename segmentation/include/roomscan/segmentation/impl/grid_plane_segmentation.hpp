@@ -6,6 +6,7 @@
 
 #include <pcl/console/print.h>
 
+#include <chrono>
 #include <cmath>
 
 namespace roomscan {
@@ -38,29 +39,60 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
     return;
   }
   mean /= static_cast<double>(n);
-  // Point k of the core is cloud point source[k]; when every point of the whole cloud is finite that is k
-  // itself and no table is needed.
-  const bool identity = fake_indices_ && n == input_->size();
+  // The core takes the points centred and grouped by grid cell. Their cells first, from the centred coordinates
+  // in batches; then every point is centred again (the same arithmetic) and written once, at its position in cell
+  // order. No second copy of the cloud is made and the points are not permuted in place (random access).
+  const auto t0 = std::chrono::steady_clock::now();
+  auto centred = [&mean](const PointT& p) -> Eigen::Vector3f {
+    return (Eigen::Vector3d(p.x, p.y, p.z) - mean).template cast<float>();
+  };
+  auto finite = [](const PointT& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); };
+  GridCells grid(params_.cell_size, n);
+  std::vector<int>& pos = workspace_.cell_of; // cell, then position in cell order, of every finite point
+  pos.resize(n);
+  {
+    constexpr int kBatch = 1024;
+    Eigen::Vector3f batch[kBatch];
+    int filled = 0, done = 0;
+    for (const auto i : *indices_) {
+      const PointT& p = (*input_)[i];
+      if (!finite(p))
+        continue;
+      batch[filled++] = centred(p);
+      if (filled == kBatch) {
+        grid.assign(batch, filled, pos.data() + done);
+        done += filled;
+        filled = 0;
+      }
+    }
+    grid.assign(batch, filled, pos.data() + done);
+  }
+  grid.order(pos.data(), static_cast<int>(n));
   std::vector<Eigen::Vector3f>& points = points_;
-  std::vector<pcl::index_t>& source = source_;
-  points.clear();
-  source.clear();
-  points.reserve(n);
-  if (!identity)
-    source.reserve(n);
-  for (const auto i : *indices_) {
-    const PointT& p = (*input_)[i];
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
-      points.emplace_back((Eigen::Vector3d(p.x, p.y, p.z) - mean).template cast<float>());
-      if (!identity)
-        source.push_back(i);
+  std::vector<pcl::index_t>& source = source_; // index into the cloud of every position
+  points.resize(n);
+  source.resize(n);
+  {
+    std::size_t k = 0;
+    for (const auto i : *indices_) {
+      const PointT& p = (*input_)[i];
+      if (!finite(p))
+        continue;
+      points[pos[k]] = centred(p);
+      source[pos[k]] = i;
+      ++k;
     }
   }
+  const double grid_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   const Eigen::Vector3f viewpoint =
     (input_->sensor_origin_.template head<3>().template cast<double>() - mean).template cast<float>();
-  extractGridPlanes(points, viewpoint, params_, planes, &timing_, &stats_, &workspace_);
-  // Back to the cloud's frame and indices.
+  extractGridPlanes(points, grid, viewpoint, params_, planes, &timing_, &stats_, &workspace_);
+  timing_.grid += grid_ms;
+  timing_.total += grid_ms;
+  // Back to the cloud's frame and indices (ascending, as PCL's PointIndices).
   const Eigen::Vector3f m = mean.cast<float>();
+  std::vector<int>& plane_of = workspace_.cell_of;
+  plane_of.assign(input_->size(), -1);
   for (auto& pl : planes) {
     pl.d = static_cast<float>(pl.d + pl.normal.template cast<double>().dot(mean));
     pl.centroid += m;
@@ -68,10 +100,13 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
     pl.box_max += m;
     for (auto& v : pl.outline)
       v += m;
-    if (!identity)
-      for (auto& i : pl.inliers)
-        i = source[i];
+    for (const int k : pl.inliers)
+      plane_of[source[k]] = pl.id;
+    pl.inliers.clear();
   }
+  for (std::size_t i = 0; i < plane_of.size(); ++i)
+    if (plane_of[i] >= 0)
+      planes[plane_of[i]].inliers.push_back(static_cast<int>(i));
   if (planes.empty())
     PCL_WARN("[roomscan::GridPlaneSegmentation::extract] No plane found in %zu points.\n", n);
   deinitCompute();
