@@ -1467,6 +1467,14 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
     }
     return n_weak;
   };
+  // The points of one region in one cell: the unambiguous ones, and the others.
+  struct CellPart
+  {
+    int region;
+    Moments clear, ambiguous;
+  };
+  constexpr int kPartBlock = 1024;
+  std::vector<std::vector<CellPart>> parts(static_cast<std::size_t>(std::min(C, kPartBlock)));
   for (int pass = 0; pass < passes; ++pass) {
     label.assign(N, -1);
     std::fill(gain.begin(), gain.end(), 0.0f);
@@ -1532,55 +1540,63 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
       rsupport[r].clear();
     }
     std::fill(rm_all.begin(), rm_all.end(), Moments{});
-    {
-      std::vector<Moments> local(R), local_clear(R); // the ambiguous points and the others, in one cell
-      std::vector<int> touched;
-      for (int c = 0; c < C; ++c) {
-        touched.clear();
-        if (one_slot[c] >= 0) { // (refinement only: the points are unambiguous)
-          const int r = alias[near[one_slot[c]]];
-          const PlaneFit& f = rplane[r];
-          float sum_e2 = 0;
-          const Moments m = bandMoments(sorted.data() + start[c], start[c + 1] - start[c], f.normal, f.d,
-                                        p.inlier_distance, sorted[start[c]], &sum_e2);
-          gain[one_slot[c]] = static_cast<float>(m.n) * t2 - sum_e2;
-          if (m.n > 0) {
-            touched.push_back(r);
-            local_clear[r] = m;
-          }
-        }
-        // The moments of every label (region and kind) present in the cell, each in one pass over the cell.
-        const int c0 = start[c], nc_pts = one_slot[c] >= 0 ? 0 : start[c + 1] - start[c];
-        int distinct[64], nd = 0; // at most 27 candidate regions, each with and without kAmbiguous
-        for (int k2 = c0, last = -1; k2 < c0 + nc_pts; ++k2) {
-          const int l = label[k2];
-          if (l < 0 || l == last)
-            continue;
-          last = l;
-          if (std::find(distinct, distinct + nd, l) == distinct + nd && nd < 64)
-            distinct[nd++] = l;
-        }
-        for (int j = 0; j < nd; ++j) {
-          const int l = distinct[j];
-          const Moments run =
-            sumMoments<Select::label>(sorted.data() + c0, nc_pts, sorted[c0], {}, 0, 0, label.data() + c0, l);
-          const int r = l & ~kAmbiguous;
-          const bool clear = p.refine && !(l & kAmbiguous);
-          if (local[r].n == 0 && local_clear[r].n == 0)
-            touched.push_back(r);
-          (clear ? local_clear[r] : local[r]).add(run);
-        }
-        for (int r : touched) {
-          rm[r].add(local_clear[r]);
-          local[r].add(local_clear[r]);
-          if (local[r].n >= min_support)
-            rsupport[r].push_back(c);
-          rsamples[r].push_back((local[r].s / local[r].n).cast<float>());
-          rm_all[r].add(local[r]);
-          local[r] = Moments{};
-          local_clear[r] = Moments{};
-        }
+    // The points of each region in each cell are summed in parallel, a block of cells at a time, and added to
+    // the region's sums in cell order: the same sums in the same order at any thread count.
+    auto cellParts = [&](int c, std::vector<CellPart>& out) {
+      out.clear();
+      auto partOf = [&out](int r) -> CellPart& {
+        for (auto& e : out)
+          if (e.region == r)
+            return e;
+        out.push_back(CellPart{r, {}, {}});
+        return out.back();
+      };
+      if (one_slot[c] >= 0) { // (refinement only: the points are unambiguous)
+        const int r = alias[near[one_slot[c]]];
+        const PlaneFit& f = rplane[r];
+        float sum_e2 = 0;
+        const Moments m = bandMoments(sorted.data() + start[c], start[c + 1] - start[c], f.normal, f.d,
+                                      p.inlier_distance, sorted[start[c]], &sum_e2);
+        gain[one_slot[c]] = static_cast<float>(m.n) * t2 - sum_e2;
+        if (m.n > 0)
+          partOf(r).clear = m;
+        return;
       }
+      // The moments of every label (region and kind) present in the cell, each in one pass over the cell.
+      const int c0 = start[c], nc_pts = start[c + 1] - start[c];
+      int distinct[64], nd = 0; // at most 27 candidate regions, each with and without kAmbiguous
+      for (int k2 = c0, last = -1; k2 < c0 + nc_pts; ++k2) {
+        const int l = label[k2];
+        if (l < 0 || l == last)
+          continue;
+        last = l;
+        if (std::find(distinct, distinct + nd, l) == distinct + nd && nd < 64)
+          distinct[nd++] = l;
+      }
+      for (int j = 0; j < nd; ++j) {
+        const int l = distinct[j];
+        const Moments run =
+          sumMoments<Select::label>(sorted.data() + c0, nc_pts, sorted[c0], {}, 0, 0, label.data() + c0, l);
+        CellPart& e = partOf(l & ~kAmbiguous);
+        (p.refine && !(l & kAmbiguous) ? e.clear : e.ambiguous).add(run);
+      }
+    };
+    for (int b0 = 0; b0 < C; b0 += kPartBlock) {
+      const int b1 = std::min(C, b0 + kPartBlock);
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+      for (int c = b0; c < b1; ++c)
+        cellParts(c, parts[c - b0]);
+      for (int c = b0; c < b1; ++c)
+        for (const CellPart& e : parts[c - b0]) {
+          const int r = e.region;
+          rm[r].add(e.clear);
+          Moments all = e.ambiguous;
+          all.add(e.clear);
+          if (all.n >= min_support)
+            rsupport[r].push_back(c);
+          rsamples[r].push_back((all.s / all.n).cast<float>());
+          rm_all[r].add(all);
+        }
     }
     for (int i = 0; i < R; ++i) {
       // Too few unambiguous points (a surface that is all border): the plane of all of them.
