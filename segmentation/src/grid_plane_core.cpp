@@ -1005,39 +1005,50 @@ outlineTypeFromString(const std::string& s)
   throw std::invalid_argument("outline '" + s + "' is unknown (valid: bbox, cells, hull)");
 }
 
-GridCells::GridCells(float cell_size, std::size_t expected_points)
-  : cell_size_(cell_size),
-    inv_(1.0f / cell_size),
-    map_(std::make_unique<CellMap>(expected_points / 32 + 16)) // grows as needed; small enough to stay in cache
-    ,
-    start_(1, 0)
-{}
+/** One stream of points being keyed: its own cells (numbered in the order of first appearance in it) and counts. */
+struct GridCells::Stream
+{
+  Stream(float cell_size, std::size_t expected)
+    : inv(1.0f / cell_size), map(expected / 32 + 16) // grows as needed; small enough to stay in cache
+  {}
+  void assign(const Eigen::Vector3f* points, int n, int* cell);
 
-GridCells::~GridCells() = default;
+  float inv;
+  CellMap map;
+  std::vector<std::uint64_t> keys;
+  std::vector<int> count; // points per cell (counted in runs of one cell); in order(): first position
+  int outside = 0;        // points outside the key range
+  std::uint64_t last_key = ~std::uint64_t(0);
+  int last_cell = -1, run_length = 0; // the run of consecutive points in one cell
+  int last_x = 0, last_y = 0, last_z = 0;
+  bool has_last = false; // last_x.. hold the cell of the point before (a valid one)
+};
 
 void
-GridCells::assign(const Eigen::Vector3f* points, int n, int* cell)
+GridCells::Stream::assign(const Eigen::Vector3f* points, int n, int* cell)
 {
   // One point: its cell from its integer cell coordinates (valid: within 2^20 cells of the origin).
   auto keyPoint = [&](int i, bool valid, std::int64_t kx, std::int64_t ky, std::int64_t kz) {
     if (!valid) {
       cell[i] = -1;
+      ++outside;
       return;
     }
     const std::uint64_t key = packKey(kx, ky, kz);
-    if (key != last_key_) { // consecutive points of a scan line mostly share a cell
-      if (last_cell_ >= 0)
-        start_[last_cell_ + 1] += run_length_;
-      run_length_ = 0;
-      last_cell_ = map_->findOrInsert(key, size());
-      if (last_cell_ == size()) {
-        keys_.push_back(key);
-        start_.push_back(0);
+    if (key != last_key) { // consecutive points of a scan line mostly share a cell
+      if (last_cell >= 0)
+        count[last_cell] += run_length;
+      run_length = 0;
+      const int next = static_cast<int>(keys.size());
+      last_cell = map.findOrInsert(key, next);
+      if (last_cell == next) {
+        keys.push_back(key);
+        count.push_back(0);
       }
-      last_key_ = key;
+      last_key = key;
     }
-    ++run_length_;
-    cell[i] = last_cell_;
+    ++run_length;
+    cell[i] = last_cell;
   };
   int i = 0;
 #if defined(__SSE2__)
@@ -1045,7 +1056,7 @@ GridCells::assign(const Eigen::Vector3f* points, int n, int* cell)
     // Four points at a time: their cell coordinates in SSE lanes (floor as truncation corrected by one below
     // zero, as floorToInt). When all four are valid and in the cell of the point before, they only extend the run.
     const float* f = n > 0 ? points[0].data() : nullptr;
-    const __m128 vinv = _mm_set1_ps(inv_), lim = _mm_set1_ps(kKeyLimit);
+    const __m128 vinv = _mm_set1_ps(inv), lim = _mm_set1_ps(kKeyLimit);
     const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
     auto cellOf = [](__m128 g) {
       const __m128i t = _mm_cvttps_epi32(g);
@@ -1064,14 +1075,14 @@ GridCells::assign(const Eigen::Vector3f* points, int n, int* cell)
                    _mm_cmplt_ps(_mm_and_ps(gz, abs_mask), lim));
       const __m128i kx = cellOf(gx), ky = cellOf(gy), kz = cellOf(gz);
       const __m128i same =
-        _mm_and_si128(_mm_and_si128(_mm_cmpeq_epi32(kx, before(kx, last_x_)), _mm_cmpeq_epi32(ky, before(ky, last_y_))),
-                      _mm_cmpeq_epi32(kz, before(kz, last_z_)));
+        _mm_and_si128(_mm_and_si128(_mm_cmpeq_epi32(kx, before(kx, last_x)), _mm_cmpeq_epi32(ky, before(ky, last_y))),
+                      _mm_cmpeq_epi32(kz, before(kz, last_z)));
       const int valid = _mm_movemask_ps(ok);
       // Lane 0 compares with the point before the four, which must be a valid one.
-      const int unchanged = _mm_movemask_ps(_mm_castsi128_ps(same)) & valid & (has_last_ ? 0xF : 0xE);
+      const int unchanged = _mm_movemask_ps(_mm_castsi128_ps(same)) & valid & (has_last ? 0xF : 0xE);
       if (unchanged == 0xF) {
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(cell + i), _mm_set1_epi32(last_cell_));
-        run_length_ += 4;
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(cell + i), _mm_set1_epi32(last_cell));
+        run_length += 4;
         continue;
       }
       alignas(16) std::int32_t cx[4], cy[4], cz[4];
@@ -1080,48 +1091,106 @@ GridCells::assign(const Eigen::Vector3f* points, int n, int* cell)
       _mm_store_si128(reinterpret_cast<__m128i*>(cz), kz);
       for (int k = 0; k < 4; ++k) {
         if ((unchanged >> k) & 1) { // in the cell of the (valid) point before it
-          ++run_length_;
-          cell[i + k] = last_cell_;
+          ++run_length;
+          cell[i + k] = last_cell;
           continue;
         }
         keyPoint(i + k, (valid >> k) & 1, cx[k], cy[k], cz[k]);
         if ((valid >> k) & 1) {
-          last_x_ = cx[k];
-          last_y_ = cy[k];
-          last_z_ = cz[k];
-          has_last_ = true;
+          last_x = cx[k];
+          last_y = cy[k];
+          last_z = cz[k];
+          has_last = true;
         }
       }
     }
   }
 #endif
   for (; i < n; ++i) {
-    const float gx = points[i].x() * inv_, gy = points[i].y() * inv_, gz = points[i].z() * inv_;
+    const float gx = points[i].x() * inv, gy = points[i].y() * inv, gz = points[i].z() * inv;
     const bool valid = std::abs(gx) < kKeyLimit && std::abs(gy) < kKeyLimit && std::abs(gz) < kKeyLimit;
     keyPoint(i, valid, valid ? floorToInt(gx) : 0, valid ? floorToInt(gy) : 0, valid ? floorToInt(gz) : 0);
     if (valid) {
-      last_x_ = static_cast<int>(floorToInt(gx));
-      last_y_ = static_cast<int>(floorToInt(gy));
-      last_z_ = static_cast<int>(floorToInt(gz));
-      has_last_ = true;
+      last_x = static_cast<int>(floorToInt(gx));
+      last_y = static_cast<int>(floorToInt(gy));
+      last_z = static_cast<int>(floorToInt(gz));
+      has_last = true;
     }
   }
 }
 
-void
-GridCells::order(int* cell, int n)
+GridCells::GridCells(float cell_size, std::size_t expected_points, int streams) : cell_size_(cell_size)
 {
-  if (ordered_)
-    throw std::logic_error("GridCells::order: called twice");
+  if (streams < 1)
+    throw std::invalid_argument("GridCells: streams must be >= 1, got " + std::to_string(streams));
+  for (int j = 0; j < streams; ++j)
+    streams_.push_back(std::make_unique<Stream>(cell_size, expected_points / static_cast<std::size_t>(streams)));
+}
+
+GridCells::~GridCells() = default;
+
+void
+GridCells::assign(int stream, const Eigen::Vector3f* points, int n, int* cell)
+{
+  if (ordered_ || stream < 0 || stream >= static_cast<int>(streams_.size()))
+    throw std::logic_error("GridCells::assign: no stream " + std::to_string(stream) + " (or already ordered)");
+  streams_[static_cast<std::size_t>(stream)]->assign(points, n, cell);
+}
+
+void
+GridCells::order(int* cell, const std::vector<int>& begin, int threads)
+{
+  const int S = static_cast<int>(streams_.size());
+  if (ordered_ || static_cast<int>(begin.size()) != S + 1)
+    throw std::logic_error("GridCells::order: needs the begin of every stream and its end, once");
   ordered_ = true;
-  if (last_cell_ >= 0)
-    start_[last_cell_ + 1] += run_length_;
+  (void)threads;
+  for (auto& st : streams_)
+    if (st->last_cell >= 0)
+      st->count[st->last_cell] += st->run_length;
+  // Global numbers: the first stream's cells keep theirs, the others' new cells follow in stream order.
+  map_ = std::make_unique<CellMap>(std::move(streams_[0]->map));
+  keys_ = std::move(streams_[0]->keys);
+  std::vector<std::vector<int>> global(S); // cell number of every cell of stream j (j > 0)
+  for (int j = 1; j < S; ++j) {
+    const Stream& st = *streams_[j];
+    global[j].resize(st.keys.size());
+    for (std::size_t l = 0; l < st.keys.size(); ++l) {
+      const int next = size();
+      global[j][l] = map_->findOrInsert(st.keys[l], next);
+      if (global[j][l] == next)
+        keys_.push_back(st.keys[l]);
+    }
+  }
+  auto globalOf = [&](int j, std::size_t l) { return j == 0 ? static_cast<int>(l) : global[j][l]; };
+  const int C = size();
+  start_.assign(static_cast<std::size_t>(C) + 1, 0);
+  for (int j = 0; j < S; ++j)
+    for (std::size_t l = 0; l < streams_[j]->count.size(); ++l)
+      start_[globalOf(j, l) + 1] += streams_[j]->count[l];
   std::partial_sum(start_.begin(), start_.end(), start_.begin());
-  // Counting sort: the points of a cell take its positions in the order given; those outside the range follow.
-  std::vector<int> fill(start_.begin(), start_.end() - 1);
-  int tail = start_.back();
-  for (int i = 0; i < n; ++i)
-    cell[i] = cell[i] >= 0 ? fill[cell[i]]++ : tail++;
+  // Counting sort: the first position of each stream's points in each cell, then of its points outside the range.
+  std::vector<int> fill(start_.begin(), start_.end() - 1), tail(S);
+  int outside = start_[C];
+  for (int j = 0; j < S; ++j) {
+    Stream& st = *streams_[j];
+    for (std::size_t l = 0; l < st.count.size(); ++l) {
+      int& f = fill[globalOf(j, l)];
+      const int n = st.count[l];
+      st.count[l] = f;
+      f += n;
+    }
+    tail[j] = outside;
+    outside += st.outside;
+  }
+#pragma omp parallel for schedule(static, 1) num_threads(threads)
+  for (int j = 0; j < S; ++j) {
+    std::vector<int>& next = streams_[j]->count;
+    int t = tail[j];
+    for (int i = begin[j]; i < begin[j + 1]; ++i)
+      cell[i] = cell[i] >= 0 ? next[cell[i]]++ : t++;
+  }
+  streams_.clear();
 }
 
 void
@@ -1473,7 +1542,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
     int region;
     Moments clear, ambiguous;
   };
-  constexpr int kPartBlock = 1024;
+  constexpr int kPartBlock = 4096;
   std::vector<std::vector<CellPart>> parts(static_cast<std::size_t>(std::min(C, kPartBlock)));
   for (int pass = 0; pass < passes; ++pass) {
     label.assign(N, -1);

@@ -120,23 +120,28 @@ class CellMap;
 /** \brief The occupied cubic cells of a regular grid (edge cell_size, a corner at the origin of the relative frame),
   * numbered in the order in which points first fall into them.
   *
-  * Give it every point once, in batches, with assign(); then order() turns each point's cell into its position in
-  * cell order: the cells one after another, the points of a cell in the order given, and the points outside the key
-  * range at the end. The caller moves its points there (one scattered write each), and extractGridPlanes takes them
-  * in that order. */
+  * The points come in one or more streams (consecutive parts of the cloud, which may be keyed concurrently, one
+  * thread per stream): give every point of stream j once, in order and in batches, to assign(j, ...). Then
+  * order() turns each point's cell into its position in cell order: the cells one after another, the points of a
+  * cell in the order of the streams and within each in the order given, the points outside the key range at the
+  * end. The numbering and the positions do not depend on how many streams there are. The caller moves its points
+  * there (one scattered write each), and extractGridPlanes takes them in that order. */
 class GridCells
 {
 public:
-  GridCells(float cell_size, std::size_t expected_points);
+  /** \param[in] streams how many parts the points come in (>= 1) */
+  GridCells(float cell_size, std::size_t expected_points, int streams = 1);
   ~GridCells();
   GridCells(const GridCells&) = delete;
   GridCells& operator=(const GridCells&) = delete;
 
-  /** \brief The cells of the next n points (relative coordinates) into cell[0, n): -1 for a point farther than 2^20
-    * cells from the origin, or not finite. */
-  void assign(const Eigen::Vector3f* points, int n, int* cell);
-  /** \brief Replaces the cell of each point, cell[0, n) with n = all points assigned, by its position in cell order. */
-  void order(int* cell, int n);
+  /** \brief The cells of the next n points (relative coordinates) of stream j, into cell[0, n) (numbers of that
+    * stream's own until order(); -1 for a point farther than 2^20 cells from the origin, or not finite). Streams
+    * may be fed concurrently, each by one thread. */
+  void assign(int stream, const Eigen::Vector3f* points, int n, int* cell);
+  /** \brief Replaces the cell of every point by its position in cell order. cell holds the points of all streams,
+    * stream j at [begin[j], begin[j + 1]) (begin has streams + 1 entries); threads work on the streams. */
+  void order(int* cell, const std::vector<int>& begin, int threads = 1);
 
   int size() const { return static_cast<int>(keys_.size()); }
   float cellSize() const { return cell_size_; }
@@ -148,14 +153,12 @@ public:
   const detail::CellMap& map() const { return *map_; }
 
 private:
-  float cell_size_, inv_;
+  struct Stream;
+  float cell_size_;
+  std::vector<std::unique_ptr<Stream>> streams_;
   std::unique_ptr<detail::CellMap> map_;
   std::vector<std::uint64_t> keys_;
-  std::vector<int> start_; // points per cell (counted in runs of one cell), then where each starts
-  std::uint64_t last_key_ = ~std::uint64_t(0);
-  int last_cell_ = -1, run_length_ = 0; // the run of consecutive points in one cell
-  int last_x_ = 0, last_y_ = 0, last_z_ = 0;
-  bool has_last_ = false; // last_x_.. hold the cell of the point before (a valid one)
+  std::vector<int> start_;
   bool ordered_ = false;
 };
 

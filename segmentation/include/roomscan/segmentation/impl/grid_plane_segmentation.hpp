@@ -6,8 +6,14 @@
 
 #include <pcl/console/print.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numeric>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace roomscan {
 
@@ -22,16 +28,35 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
     PCL_WARN("[roomscan::GridPlaneSegmentation::extract] No input cloud given.\n");
     return;
   }
+  // The indices in streams of a fixed length (not by thread count, so that the sums below and the cell numbers
+  // are the same at any thread count), handled one stream per thread.
+  const auto t0 = std::chrono::steady_clock::now();
+  constexpr std::size_t kStream = std::size_t(1) << 16;
+  const std::size_t M = indices_->size();
+  const int S = static_cast<int>(std::max<std::size_t>(1, (M + kStream - 1) / kStream));
+#ifdef _OPENMP
+  const int threads = params_.threads > 0 ? params_.threads : omp_get_max_threads();
+#else
+  const int threads = 1;
+#endif
+  auto finite = [](const PointT& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); };
   // Finite points of the indices, centred on their mean (in double) before anything is accumulated.
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  std::size_t n = 0;
-  for (const auto i : *indices_) {
-    const PointT& p = (*input_)[i];
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
-      mean += Eigen::Vector3d(p.x, p.y, p.z);
-      ++n;
+  std::vector<Eigen::Vector3d> sums(S, Eigen::Vector3d::Zero());
+  std::vector<int> begin(S + 1, 0); // finite points per stream, then where each stream's begin
+#pragma omp parallel for schedule(static, 1) num_threads(threads)
+  for (int j = 0; j < S; ++j)
+    for (std::size_t q = j * kStream; q < std::min(M, (j + 1) * kStream); ++q) {
+      const PointT& p = (*input_)[(*indices_)[q]];
+      if (finite(p)) {
+        sums[j] += Eigen::Vector3d(p.x, p.y, p.z);
+        ++begin[j + 1];
+      }
     }
-  }
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& v : sums)
+    mean += v;
+  std::partial_sum(begin.begin(), begin.end(), begin.begin());
+  const auto n = static_cast<std::size_t>(begin[S]);
   if (n < static_cast<std::size_t>(params_.min_points_per_cell)) {
     PCL_WARN("[roomscan::GridPlaneSegmentation::extract] %zu finite points: fewer than a cell needs (%d); no plane.\n",
              n, params_.min_points_per_cell);
@@ -42,39 +67,40 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   // The core takes the points centred and grouped by grid cell. Their cells first, from the centred coordinates
   // in batches; then every point is centred again (the same arithmetic) and written once, at its position in cell
   // order. No second copy of the cloud is made and the points are not permuted in place (random access).
-  const auto t0 = std::chrono::steady_clock::now();
   auto centred = [&mean](const PointT& p) -> Eigen::Vector3f {
     return (Eigen::Vector3d(p.x, p.y, p.z) - mean).template cast<float>();
   };
-  auto finite = [](const PointT& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); };
-  GridCells grid(params_.cell_size, n);
+  GridCells grid(params_.cell_size, n, S);
   std::vector<int>& pos = workspace_.cell_of; // cell, then position in cell order, of every finite point
   pos.resize(n);
-  {
+#pragma omp parallel for schedule(static, 1) num_threads(threads)
+  for (int j = 0; j < S; ++j) {
     constexpr int kBatch = 1024;
     Eigen::Vector3f batch[kBatch];
-    int filled = 0, done = 0;
-    for (const auto i : *indices_) {
-      const PointT& p = (*input_)[i];
+    int filled = 0, done = begin[j];
+    for (std::size_t q = j * kStream; q < std::min(M, (j + 1) * kStream); ++q) {
+      const PointT& p = (*input_)[(*indices_)[q]];
       if (!finite(p))
         continue;
       batch[filled++] = centred(p);
       if (filled == kBatch) {
-        grid.assign(batch, filled, pos.data() + done);
+        grid.assign(j, batch, filled, pos.data() + done);
         done += filled;
         filled = 0;
       }
     }
-    grid.assign(batch, filled, pos.data() + done);
+    grid.assign(j, batch, filled, pos.data() + done);
   }
-  grid.order(pos.data(), static_cast<int>(n));
+  grid.order(pos.data(), begin, threads);
   std::vector<Eigen::Vector3f>& points = points_;
   std::vector<pcl::index_t>& source = source_; // index into the cloud of every position
   points.resize(n);
   source.resize(n);
-  {
-    std::size_t k = 0;
-    for (const auto i : *indices_) {
+#pragma omp parallel for schedule(static, 1) num_threads(threads)
+  for (int j = 0; j < S; ++j) {
+    int k = begin[j];
+    for (std::size_t q = j * kStream; q < std::min(M, (j + 1) * kStream); ++q) {
+      const auto i = (*indices_)[q];
       const PointT& p = (*input_)[i];
       if (!finite(p))
         continue;
