@@ -40,7 +40,7 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   const int threads = 1;
 #endif
   auto finite = [](const PointT& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); };
-  // Finite points of the indices, centred on their mean (in double) before anything is accumulated.
+  // Finite points of the indices, and their mean (summed in double).
   std::vector<Eigen::Vector3d> sums(S, Eigen::Vector3d::Zero());
   std::vector<int> begin(S + 1, 0); // finite points per stream, then where each stream's begin
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
@@ -67,9 +67,11 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   // The core takes the points centred and grouped by grid cell. Their cells first, from the centred coordinates
   // in batches; then every point is centred again (the same arithmetic) and written once, at its position in cell
   // order. No second copy of the cloud is made and the points are not permuted in place (random access).
-  auto centred = [&mean](const PointT& p) -> Eigen::Vector3f {
-    return (Eigen::Vector3d(p.x, p.y, p.z) - mean).template cast<float>();
-  };
+  // The frame of the core: its origin is the mean rounded to float, so that centring is one float subtraction per
+  // coordinate (rounded once, as the difference in double would be when cast; the rounding of the origin only
+  // moves the frame).
+  const Eigen::Vector3f ref = mean.cast<float>();
+  auto centred = [&ref](const PointT& p) { return Eigen::Vector3f(p.x - ref.x(), p.y - ref.y(), p.z - ref.z()); };
   GridCells grid(params_.cell_size, n, S);
   std::vector<int>& pos = workspace_.cell_of; // cell, then position in cell order, of every finite point
   pos.resize(n);
@@ -111,21 +113,20 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   }
   const double grid_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   const Eigen::Vector3f viewpoint =
-    (input_->sensor_origin_.template head<3>().template cast<double>() - mean).template cast<float>();
+    (input_->sensor_origin_.template head<3>().template cast<double>() - ref.cast<double>()).template cast<float>();
   extractGridPlanes(points, grid, viewpoint, params_, planes, &timing_, &stats_, &workspace_);
   timing_.grid += grid_ms;
   timing_.total += grid_ms;
   // Back to the cloud's frame and indices (ascending, as PCL's PointIndices).
-  const Eigen::Vector3f m = mean.cast<float>();
   std::vector<int>& plane_of = workspace_.cell_of;
   plane_of.assign(input_->size(), -1);
   for (auto& pl : planes) {
-    pl.d = static_cast<float>(pl.d + pl.normal.template cast<double>().dot(mean));
-    pl.centroid += m;
-    pl.box_min += m;
-    pl.box_max += m;
+    pl.d = static_cast<float>(pl.d + pl.normal.template cast<double>().dot(ref.cast<double>()));
+    pl.centroid += ref;
+    pl.box_min += ref;
+    pl.box_max += ref;
     for (auto& v : pl.outline)
-      v += m;
+      v += ref;
     for (const int k : pl.inliers)
       plane_of[source[k]] = pl.id;
     pl.inliers.clear();
