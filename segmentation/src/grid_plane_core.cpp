@@ -582,24 +582,35 @@ fitCell(const Eigen::Vector3f* pts, int n, const GridPlaneParams& p, std::uint64
   * of the incidence angle (range noise acts along the ray). 0 when no cell qualifies. */
 float
 estimateNoise(const std::vector<CellResult>& cells, const std::vector<Eigen::Vector3f>& sorted,
-              const std::vector<int>& start, const Eigen::Vector3f& viewpoint)
+              const std::vector<int>& start, const Eigen::Vector3f& viewpoint, int threads)
 {
-  std::vector<float> sigma, r;
-  for (std::size_t c = 0; c < cells.size(); ++c) {
-    const PlaneFit& f = cells[c].fit;
-    if (!f.ok)
-      continue;
-    const Eigen::Vector3f ray = f.centroid - viewpoint;
-    const float cos_incidence = std::abs(f.normal.dot(ray)) / std::max(1e-6f, ray.norm());
-    if (cos_incidence < 0.5f)
-      continue;
-    r.clear();
-    const int stride = (start[c + 1] - start[c] + 63) / 64; // 64 evenly spaced points are enough for a median
-    for (int k = start[c]; k < start[c + 1]; k += stride)
-      r.push_back(std::abs(f.normal.dot(sorted[k]) - f.d));
-    std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
-    sigma.push_back(1.4826f * r[r.size() / 2] / cos_incidence);
+  (void)threads; // (without OpenMP)
+  const int C = static_cast<int>(cells.size());
+  std::vector<float> cell_sigma(C, -1.0f); // -1: the cell does not take part
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<float> r;
+#pragma omp for schedule(dynamic, 64)
+    for (int c = 0; c < C; ++c) {
+      const PlaneFit& f = cells[c].fit;
+      if (!f.ok)
+        continue;
+      const Eigen::Vector3f ray = f.centroid - viewpoint;
+      const float cos_incidence = std::abs(f.normal.dot(ray)) / std::max(1e-6f, ray.norm());
+      if (cos_incidence < 0.5f)
+        continue;
+      r.clear();
+      const int stride = (start[c + 1] - start[c] + 63) / 64; // 64 evenly spaced points are enough for a median
+      for (int k = start[c]; k < start[c + 1]; k += stride)
+        r.push_back(std::abs(f.normal.dot(sorted[k]) - f.d));
+      std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
+      cell_sigma[c] = 1.4826f * r[r.size() / 2] / cos_incidence;
+    }
   }
+  std::vector<float> sigma;
+  for (float v : cell_sigma)
+    if (v >= 0)
+      sigma.push_back(v);
   if (sigma.empty())
     return 0.0f;
   std::nth_element(sigma.begin(), sigma.begin() + sigma.size() / 2, sigma.end());
@@ -1207,6 +1218,8 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
   st.points = points.size();
 #ifdef _OPENMP
   const int threads = p.threads > 0 ? p.threads : omp_get_max_threads();
+#else
+  const int threads = 1;
 #endif
 
   // 1. Grid: the caller has grouped the points by cell (GridCells).
@@ -1238,7 +1251,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
   fitCells();
   // Noise adaptation: the sensor's range noise, measured on the cells (robust to cells holding a second
   // surface). When the thresholds are too tight for it, widen them and fit the cells again.
-  st.noise_sigma = estimateNoise(cells, sorted, start, viewpoint);
+  st.noise_sigma = estimateNoise(cells, sorted, start, viewpoint, threads);
   if (p.adaptive_noise_factor > 0 && p.adaptive_noise_factor * st.noise_sigma > p.inlier_distance) {
     const float widen = std::min(p.adaptive_noise_factor * st.noise_sigma, 0.5f * p.cell_size) / p.inlier_distance;
     if (widen > 1) {
