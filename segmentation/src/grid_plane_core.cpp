@@ -373,6 +373,41 @@ bandMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& nrm, float
   return sumMoments<Select::band>(pts, n, ref, nrm, d, band, nullptr, 0, sum_e2);
 }
 
+/** How many of the points pts[0, n) lie within band of the plane (nrm, d): the points bandMoments(pts, n, nrm, d,
+  * band, ref) sums (the same arithmetic), without the sums. */
+int
+bandCount(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& nrm, float d, float band,
+          const Eigen::Vector3f& ref)
+{
+  const float dr = d - nrm.dot(ref);
+  int count = 0, i = 0;
+#if defined(__SSE2__)
+  {
+    const float* f = pts[0].data();
+    const __m128 nx = _mm_set1_ps(nrm.x()), ny = _mm_set1_ps(nrm.y()), nz = _mm_set1_ps(nrm.z());
+    const __m128 rx = _mm_set1_ps(ref.x()), ry = _mm_set1_ps(ref.y()), rz = _mm_set1_ps(ref.z());
+    const __m128 vd = _mm_set1_ps(dr), vb = _mm_set1_ps(band);
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
+    __m128i in_count = _mm_setzero_si128();
+    for (; i + 4 <= n; i += 4) {
+      __m128 x, y, z;
+      loadFour(f + 3 * i, x, y, z);
+      x = _mm_sub_ps(x, rx);
+      y = _mm_sub_ps(y, ry);
+      z = _mm_sub_ps(z, rz);
+      const __m128 e = _mm_sub_ps(_mm_add_ps(_mm_mul_ps(nx, x), _mm_add_ps(_mm_mul_ps(ny, y), _mm_mul_ps(nz, z))), vd);
+      in_count = _mm_sub_epi32(in_count, _mm_castps_si128(_mm_cmplt_ps(_mm_and_ps(e, abs_mask), vb))); // -1 when in
+    }
+    alignas(16) std::int32_t lanes[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(lanes), in_count);
+    count = lanes[0] + lanes[1] + lanes[2] + lanes[3];
+  }
+#endif
+  for (; i < n; ++i)
+    count += std::abs(nrm.dot(pts[i] - ref) - dr) < band ? 1 : 0;
+  return count;
+}
+
 struct PlaneFit
 {
   bool ok = false;
@@ -1274,11 +1309,15 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
     for (int c = 0; c < C; ++c) {
       PlaneFit& f = cells[c].fit;
       double last = -1;
+      const Eigen::Vector3f* pts = sorted.data() + start[c];
+      const int n = start[c + 1] - start[c];
       for (int it = 0; f.ok && it < 4; ++it) {
-        const Moments m =
-          bandMoments(sorted.data() + start[c], start[c + 1] - start[c], f.normal, f.d, fit_band, f.centroid);
+        // Converged when the set keeps its size: counting it is cheaper than summing it.
+        if (it > 0 && bandCount(pts, n, f.normal, f.d, fit_band, f.centroid) == last)
+          break;
+        const Moments m = bandMoments(pts, n, f.normal, f.d, fit_band, f.centroid);
         if (m.n == last)
-          break; // converged
+          break; // converged (as counted)
         const PlaneFit g = fitPca(m);
         if (!g.ok)
           break; // too few points explained by the noise: keep the plane of the full band
