@@ -1621,24 +1621,62 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
           Eigen::Vector4f pc[27]; // (normal, d) of the candidates
           for (int j = 0; j < nc; ++j)
             pc[j] << rplane[cand[j]].normal, rplane[cand[j]].d;
-          for (int k2 = start[c]; k2 < start[c + 1]; ++k2) {
+          // The label and gain of point k2 from its nearest and second nearest candidate.
+          auto take = [&](int k2, float best, float second, int who_j) {
+            const int who = who_j >= 0 ? cand[who_j] : -1;
+            label[k2] = who >= 0 && second < p.inlier_distance ? who | kAmbiguous : who;
+            if (who >= 0)
+              gain[slot[who_j]] += second * second - best * best;
+          };
+          int k2 = start[c];
+#if defined(__SSE2__)
+          {
+            // Four points at a time. Eigen's 4-vector dot product (SSE) adds as (a0 + a2) + (a1 + a3): with
+            // x = (x, y, z, -1) that is (n0 x + n2 z) + (n1 y - d), computed so here.
+            const float* fp = sorted[0].data();
+            const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
+            const __m128 vin = _mm_set1_ps(p.inlier_distance);
+            for (; k2 + 4 <= start[c + 1]; k2 += 4) {
+              __m128 x, y, z;
+              loadFour(fp + 3 * k2, x, y, z);
+              __m128 best = vin, second = vin;
+              __m128i who = _mm_set1_epi32(-1);
+              for (int j = 0; j < nc; ++j) {
+                const __m128 e = _mm_and_ps(
+                  _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(pc[j][0]), x), _mm_mul_ps(_mm_set1_ps(pc[j][2]), z)),
+                             _mm_sub_ps(_mm_mul_ps(_mm_set1_ps(pc[j][1]), y), _mm_set1_ps(pc[j][3]))),
+                  abs_mask);
+                const __m128 lt = _mm_cmplt_ps(e, best);
+                second = _mm_or_ps(_mm_and_ps(lt, best), _mm_andnot_ps(lt, _mm_min_ps(second, e)));
+                best = _mm_min_ps(best, e);
+                const __m128i lti = _mm_castps_si128(lt);
+                who = _mm_or_si128(_mm_and_si128(lti, _mm_set1_epi32(j)), _mm_andnot_si128(lti, who));
+              }
+              alignas(16) float b[4], s2[4];
+              alignas(16) std::int32_t w[4];
+              _mm_store_ps(b, best);
+              _mm_store_ps(s2, second);
+              _mm_store_si128(reinterpret_cast<__m128i*>(w), who);
+              for (int q = 0; q < 4; ++q)
+                take(k2 + q, b[q], s2[q], w[q]);
+            }
+          }
+#endif
+          for (; k2 < start[c + 1]; ++k2) {
             const Eigen::Vector4f x(sorted[k2].x(), sorted[k2].y(), sorted[k2].z(), -1.0f);
             float best = p.inlier_distance, second = p.inlier_distance;
-            int who = -1, who_j = 0;
+            int who_j = -1;
             for (int j = 0; j < nc; ++j) {
               const float e = std::abs(pc[j].dot(x));
               if (e < best) {
                 second = best;
                 best = e;
-                who = cand[j];
                 who_j = j;
               } else if (e < second) {
                 second = e;
               }
             }
-            label[k2] = who >= 0 && second < p.inlier_distance ? who | kAmbiguous : who;
-            if (who >= 0)
-              gain[slot[who_j]] += second * second - best * best;
+            take(k2, best, second, who_j);
           }
         }
       } else if (region_of[c] >= 0) {
