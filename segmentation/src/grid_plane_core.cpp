@@ -1797,7 +1797,17 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
       }
       merge_pairs.emplace_back(a, b);
     }
-    // Merge, but never join two groups that contain a pair the sensor saw apart (merging is not transitive).
+    // Merge, but never join two groups that contain a pair the sensor saw apart, nor two groups that fail the
+    // coplanarity test of a pair as wholes (merging is not transitive): a small region where two surfaces meet (a
+    // wall and a door recessed behind it) can have its centroid on both planes, and would chain them into one.
+    // For two single regions the test is the pair's own (rplane is the fit of rm).
+    std::vector<Moments> gmom(rm.begin(), rm.end()); // the moments of every group, at its root
+    auto coplanarGroups = [&](int ra, int rb) {
+      const bool a_larger = gmom[ra].n >= gmom[rb].n;
+      const PlaneFit A = fitPca(gmom[a_larger ? ra : rb]), B = fitPca(gmom[a_larger ? rb : ra]);
+      return A.ok && B.ok && std::abs(A.normal.dot(B.normal)) >= cos_merge &&
+             std::abs(A.normal.dot(B.centroid) - A.d) <= p.merge_distance;
+    };
     for (const auto& [a, b] : merge_pairs) {
       const int ra = root(a), rb = root(b);
       if (ra == rb)
@@ -1806,10 +1816,11 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
         const int x = root(q.first), y = root(q.second);
         return (x == ra && y == rb) || (x == rb && y == ra);
       });
-      if (conflict)
+      if (conflict || !coplanarGroups(ra, rb))
         continue;
       ++st.visibility_merges;
       parent[rb] = ra;
+      gmom[ra].add(gmom[rb]);
     }
   }
   tm.merge = msSince(t0);

@@ -668,6 +668,51 @@ TEST(GridPlaneSegmentation, PiecesThatNoPlaneExplainsTogetherStayApart)
     EXPECT_GT(pl.inliers.size(), 10000u);
 }
 
+TEST(GridPlaneSegmentation, ASmallPieceOnTwoPlanesDoesNotChainThemIntoOne)
+{
+  // A floor (A), a board (C) tilted 10 deg up from a hinge line on the floor, and a small piece (B) of the floor
+  // next to the hinge, nothing seen between them (hidden gaps). B's centre lies on A's plane and, 3.5 cm off,
+  // on C's plane too: each pair with B passes the coplanarity test, while C's centre lies 16 cm off A's plane.
+  // Merging B with one of them must not chain A and C into one plane: both come out, each true to 0.5 deg.
+  std::mt19937 rng(9);
+  std::normal_distribution<float> noise(0.0f, 0.004f);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  const Eigen::Vector3f n_a = Eigen::Vector3f::UnitZ();
+  const Eigen::Vector3f n_c = Eigen::AngleAxisf(-10.0f * kDeg, Eigen::Vector3f::UnitY()) * n_a;
+  const Eigen::Vector3f hinge(0.6f, 0, 0), along_c = n_c.cross(Eigen::Vector3f::UnitY()).normalized();
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  auto patch = [&](const Eigen::Vector3f& origin, const Eigen::Vector3f& a, const Eigen::Vector3f& n, float len_a,
+                   float len_b, int count) {
+    for (int i = 0; i < count; ++i) {
+      pcl::PointXYZ p;
+      p.getVector3fMap() = origin + len_a * u(rng) * a + len_b * u(rng) * Eigen::Vector3f::UnitY() + noise(rng) * n;
+      cloud->push_back(p);
+    }
+  };
+  patch(Eigen::Vector3f(-2.6f, 0, 0), Eigen::Vector3f::UnitX(), n_a, 2.4f, 2.4f, 12000); // A: x in [-2.6, -0.2]
+  patch(Eigen::Vector3f(0.3f, 1.0f, 0), Eigen::Vector3f::UnitX(), n_a, 0.2f, 0.4f, 250); // B: x in [0.3, 0.5]
+  patch(hinge + 0.3f * along_c * (along_c.x() > 0 ? 1.0f : -1.0f), along_c * (along_c.x() > 0 ? 1.0f : -1.0f), n_c,
+        1.4f, 2.4f, 7000); // C: from 0.3 m beyond the hinge
+  cloud->sensor_origin_ = Eigen::Vector4f(-0.5f, 1.2f, 3.0f, 0);
+  GridPlaneSegmentation<pcl::PointXYZ> seg;
+  seg.setInputCloud(cloud);
+  std::vector<Plane> planes;
+  seg.extract(planes);
+  for (const Eigen::Vector3f& n : {n_a, n_c}) {
+    double best = 90;
+    std::size_t points = 0;
+    for (const auto& pl : planes) {
+      const double angle = std::acos(std::min(1.0, std::abs(static_cast<double>(pl.normal.dot(n))))) / kDeg;
+      if (angle < best) {
+        best = angle;
+        points = pl.inliers.size();
+      }
+    }
+    EXPECT_LT(best, 0.5);
+    EXPECT_GT(points, (n == n_a ? 12000u : 7000u) * 9 / 10);
+  }
+}
+
 TEST(GridPlaneSegmentation, NoPlaneAcrossTheStepFromAWallToARecessedDoor)
 {
   // A door 16 cm deep in its recess, seen at an angle at 3 cm range noise: one jamb faces away from the sensor,
