@@ -275,6 +275,36 @@ enum class Select
   label
 };
 
+#if defined(__SSE2__)
+/** Four packed points about ref, and their signed residuals to a plane given about ref as (nrm, dr):
+  * n0 x0 + (n1 x1 + n2 x2) - dr, the order of Eigen's 3-vector dot product (so the scalar code agrees). */
+struct FourAboutRef
+{
+  FourAboutRef(const Eigen::Vector3f& ref, const Eigen::Vector3f& nrm, float dr)
+    : rx(_mm_set1_ps(ref.x())),
+      ry(_mm_set1_ps(ref.y())),
+      rz(_mm_set1_ps(ref.z())),
+      nx(_mm_set1_ps(nrm.x())),
+      ny(_mm_set1_ps(nrm.y())),
+      nz(_mm_set1_ps(nrm.z())),
+      vd(_mm_set1_ps(dr))
+  {}
+  /** Loads the four points at f (12 floats) about ref into x, y, z. */
+  void load(const float* f, __m128& x, __m128& y, __m128& z) const
+  {
+    loadFour(f, x, y, z);
+    x = _mm_sub_ps(x, rx);
+    y = _mm_sub_ps(y, ry);
+    z = _mm_sub_ps(z, rz);
+  }
+  __m128 residual(__m128 x, __m128 y, __m128 z) const
+  {
+    return _mm_sub_ps(_mm_add_ps(_mm_mul_ps(nx, x), _mm_add_ps(_mm_mul_ps(ny, y), _mm_mul_ps(nz, z))), vd);
+  }
+  __m128 rx, ry, rz, nx, ny, nz, vd;
+};
+#endif
+
 /** Moments of the points pts[0, n) that are selected: with Select::band those within band of the plane (nrm, d),
   * |nrm.x - d| < band; with Select::label those with labels[i] == want. Summed in float about ref (a point
   * near them: a cell's points lie within a cell of it, so float loses nothing that matters), four points at a
@@ -291,9 +321,8 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
 #if defined(__SSE2__)
   {
     const float* f = pts[0].data(); // Eigen::Vector3f is three packed floats
-    const __m128 nx = _mm_set1_ps(nrm.x()), ny = _mm_set1_ps(nrm.y()), nz = _mm_set1_ps(nrm.z());
-    const __m128 rx = _mm_set1_ps(ref.x()), ry = _mm_set1_ps(ref.y()), rz = _mm_set1_ps(ref.z());
-    const __m128 vd = _mm_set1_ps(dr), vb = _mm_set1_ps(band);
+    const FourAboutRef four(ref, nrm, dr);
+    const __m128 vb = _mm_set1_ps(band);
     const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF)), one = _mm_set1_ps(1.0f);
     const __m128i vwant = _mm_set1_epi32(want);
     __m128 a[11];
@@ -301,17 +330,12 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
       v = _mm_setzero_ps();
     for (; i + 4 <= n; i += 4) {
       __m128 x, y, z;
-      loadFour(f + 3 * i, x, y, z);
-      x = _mm_sub_ps(x, rx);
-      y = _mm_sub_ps(y, ry);
-      z = _mm_sub_ps(z, rz);
+      four.load(f + 3 * i, x, y, z);
       __m128 xm, ym, zm;
       {
         __m128 in;
         if (kSelect == Select::band) {
-          // (n0 x0 + (n1 x1 + n2 x2)) - d: the order of Eigen's 3-vector dot product, as in the scalar tail
-          const __m128 e =
-            _mm_sub_ps(_mm_add_ps(_mm_mul_ps(nx, x), _mm_add_ps(_mm_mul_ps(ny, y), _mm_mul_ps(nz, z))), vd);
+          const __m128 e = four.residual(x, y, z);
           in = _mm_cmplt_ps(_mm_and_ps(e, abs_mask), vb);
           a[10] = _mm_add_ps(a[10], _mm_and_ps(in, _mm_mul_ps(e, e)));
         } else {
@@ -384,18 +408,14 @@ bandCount(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& nrm, float d
 #if defined(__SSE2__)
   {
     const float* f = pts[0].data();
-    const __m128 nx = _mm_set1_ps(nrm.x()), ny = _mm_set1_ps(nrm.y()), nz = _mm_set1_ps(nrm.z());
-    const __m128 rx = _mm_set1_ps(ref.x()), ry = _mm_set1_ps(ref.y()), rz = _mm_set1_ps(ref.z());
-    const __m128 vd = _mm_set1_ps(dr), vb = _mm_set1_ps(band);
+    const FourAboutRef four(ref, nrm, dr);
+    const __m128 vb = _mm_set1_ps(band);
     const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
     __m128i in_count = _mm_setzero_si128();
     for (; i + 4 <= n; i += 4) {
       __m128 x, y, z;
-      loadFour(f + 3 * i, x, y, z);
-      x = _mm_sub_ps(x, rx);
-      y = _mm_sub_ps(y, ry);
-      z = _mm_sub_ps(z, rz);
-      const __m128 e = _mm_sub_ps(_mm_add_ps(_mm_mul_ps(nx, x), _mm_add_ps(_mm_mul_ps(ny, y), _mm_mul_ps(nz, z))), vd);
+      four.load(f + 3 * i, x, y, z);
+      const __m128 e = four.residual(x, y, z);
       in_count = _mm_sub_epi32(in_count, _mm_castps_si128(_mm_cmplt_ps(_mm_and_ps(e, abs_mask), vb))); // -1 when in
     }
     alignas(16) std::int32_t lanes[4];
