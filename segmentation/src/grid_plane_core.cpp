@@ -1260,6 +1260,42 @@ GridCells::order(int* cell, const std::vector<int>& begin, int threads)
 }
 
 void
+collectInliers(const int* label, std::size_t n, std::vector<Plane>& planes, int threads)
+{
+  (void)threads; // (without OpenMP)
+  // Blocks of a fixed length (not one per thread) are counted in parallel; then every block writes its points at
+  // its offsets in each plane: ascending, as one pass would give them.
+  constexpr std::size_t kBlock = std::size_t(1) << 16;
+  const int B = static_cast<int>(std::max<std::size_t>(1, (n + kBlock - 1) / kBlock));
+  const std::size_t P = planes.size();
+  std::vector<std::size_t> at(static_cast<std::size_t>(B) * P, 0); // per block and plane: count, then offset
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int b = 0; b < B; ++b) {
+    std::size_t* row = at.data() + static_cast<std::size_t>(b) * P;
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i)
+      if (label[i] >= 0)
+        ++row[label[i]];
+  }
+  for (std::size_t l = 0; l < P; ++l) {
+    std::size_t total = 0;
+    for (int b = 0; b < B; ++b) {
+      std::size_t& v = at[static_cast<std::size_t>(b) * P + l];
+      const std::size_t c = v;
+      v = total;
+      total += c;
+    }
+    planes[l].inliers.resize(total);
+  }
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int b = 0; b < B; ++b) {
+    std::size_t* row = at.data() + static_cast<std::size_t>(b) * P;
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i)
+      if (label[i] >= 0)
+        planes[label[i]].inliers[row[label[i]]++] = static_cast<pcl::index_t>(i);
+  }
+}
+
+void
 extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& grid, const Eigen::Vector3f& viewpoint,
                   const GridPlaneParams& params, std::vector<Plane>& planes, GridPlaneTiming* timing,
                   GridPlaneStats* stats, GridPlaneWorkspace* workspace)
@@ -2099,11 +2135,10 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
       pl.support_cells.push_back(unpackKey(cell_key[c]));
   }
   // Until the end, the inliers are positions in cell order (sequential access to the points).
-  for (int g = 0; g < kept; ++g) // (the moments count the points of each group)
-    planes[g].inliers.reserve(static_cast<std::size_t>(gall[g].n + 0.5));
+#pragma omp parallel for schedule(static) num_threads(threads)
   for (int k = 0; k < N; ++k)
-    if (label[k] >= 0 && group[label[k]] >= 0)
-      planes[group[label[k]]].inliers.push_back(k);
+    label[k] = label[k] >= 0 ? group[label[k]] : -1;
+  collectInliers(label.data(), static_cast<std::size_t>(N), planes, threads);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int g = 0; g < kept; ++g) {
     // Trimmed refit: drop the points farther than max(3 sigma, inlier_distance / 4) from the plane (sigma from

@@ -132,4 +132,24 @@ TEST(GridCells, MisuseIsAnErrorNotACorruptGrid)
   EXPECT_THROW(grid.assign(0, pts.data(), 1, cell.data()), std::logic_error);
 }
 
+TEST(CollectInliers, EveryPlaneGetsItsLabelledIndicesAscendingAcrossBlocksAndThreads)
+{
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> l(-1, 3);
+  std::vector<int> label(200003); // more than three blocks of 65536
+  for (auto& v : label)
+    v = l(rng);
+  for (int threads : {1, 2}) {
+    std::vector<roomscan::Plane> planes(5); // plane 4 has no point
+    planes[2].inliers = {7, 8, 9};          // replaced, not appended to
+    roomscan::collectInliers(label.data(), label.size(), planes, threads);
+    std::vector<pcl::Indices> expected(5);
+    for (std::size_t i = 0; i < label.size(); ++i)
+      if (label[i] >= 0)
+        expected[label[i]].push_back(static_cast<pcl::index_t>(i));
+    for (int k = 0; k < 5; ++k)
+      EXPECT_EQ(planes[k].inliers, expected[k]) << "plane " << k << ", " << threads << " thread(s)";
+  }
+}
+
 } // namespace

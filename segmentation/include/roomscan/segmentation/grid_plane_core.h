@@ -176,6 +176,10 @@ void extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCel
                        GridPlaneTiming* timing = nullptr, GridPlaneStats* stats = nullptr,
                        GridPlaneWorkspace* workspace = nullptr);
 
+/** \brief Sets the inliers of every plane l to the indices i in [0, n) with label[i] == l, ascending (label -1: none;
+  * every other label must be below planes.size()); in parallel, with the same result at any thread count. */
+void collectInliers(const int* label, std::size_t n, std::vector<Plane>& planes, int threads = 1);
+
 /** \brief Names for the enums as used on the command line and in JSON. */
 std::string toString(RansacScore s);
 std::string toString(OutlineType o);

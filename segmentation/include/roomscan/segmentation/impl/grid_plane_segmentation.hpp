@@ -127,13 +127,12 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
     pl.box_max += ref;
     for (auto& v : pl.outline)
       v += ref;
-    for (const int k : pl.inliers)
-      plane_of[source[k]] = pl.id;
-    pl.inliers.clear();
   }
-  for (std::size_t i = 0; i < plane_of.size(); ++i)
-    if (plane_of[i] >= 0)
-      planes[plane_of[i]].inliers.push_back(static_cast<int>(i));
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int g = 0; g < static_cast<int>(planes.size()); ++g) // (the planes' inliers are disjoint)
+    for (const auto k : planes[g].inliers)
+      plane_of[source[k]] = g;
+  collectInliers(plane_of.data(), plane_of.size(), planes, threads);
   if (planes.empty())
     PCL_WARN("[roomscan::GridPlaneSegmentation::extract] No plane found in %zu points.\n", n);
   deinitCompute();
