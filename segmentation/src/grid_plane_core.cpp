@@ -1904,6 +1904,15 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     // face of a slab under its top).
     const float ray_k = p.ray_noise_factor * st.noise_sigma;
     constexpr double kMaxRayDrop = 0.4; // the largest share of a plane's points the ray bound may drop
+    // The first plane is that of all the group's points, tilted and shifted by the points of the other surface
+    // that the bound is to drop (the strip of a slab's front face under its top). When the bound at full
+    // tightness drops more than kRestartDrop of them against it, it drops the plane's own points too (up to
+    // kMaxRayDrop, and the bound is off) and the plane converges to a compromise with the other surface. Then the
+    // refit starts again with a bound that tightens over the passes: its floor starts at half the cap and halves
+    // with every pass (at most kShrinkPasses times) down to ray_noise_floor, while the refitted plane moves onto
+    // the plane's own points.
+    constexpr double kRestartDrop = 0.2;
+    constexpr int kShrinkPasses = 6;
     const float cap = std::min(thr, p.inlier_distance);
     const float floor = p.ray_noise_floor;
     // Only where the bound can fall below the cap: some support cell seen so obliquely that ray_k |cos| + floor
@@ -1924,26 +1933,37 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
     float d_cur = d;
     PlaneFit f;
     std::size_t n_kept = 0, n_prev = 0;
+    int shrink_from = -1, at_floor = 0; // the pass at which the tightening bound started (-1: none)
     for (int pass = 0;; ++pass) {
       // One pass: the kept points move to the front in their order (swapped, so that none is lost); the moments
       // of the kept ones are those of all the group's points minus those of the few dropped.
       Moments dropped;
       n_kept = 0;
       std::size_t n_cap = 0; // within the cap: what the plane keeps without the ray bound
+      const int shrink = shrink_from >= 0 ? pass - shrink_from : kShrinkPasses;
+      const float fl = shrink < kShrinkPasses ? std::max(floor, std::ldexp(cap, -(shrink + 1))) : floor;
       for (std::size_t k = 0; k < pl.inliers.size(); ++k) {
         const Eigen::Vector3f& x = points[pl.inliers[k]];
         const float e = std::abs(n_cur.dot(x) - d_cur);
         bool keep = e <= cap;
         n_cap += keep ? 1 : 0;
-        if (keep && by_ray && e > floor) { // (e - floor) |ray| <= ray_k |n . ray|, squared
+        if (keep && by_ray && e > fl) { // (e - fl) |ray| <= ray_k |n . ray|, squared
           const Eigen::Vector3f ray = x - viewpoint;
-          const float c = n_cur.dot(ray), o = e - floor;
+          const float c = n_cur.dot(ray), o = e - fl;
           keep = o * o * ray.squaredNorm() <= ray_k * ray_k * c * c;
         }
         if (keep)
           std::swap(pl.inliers[n_kept++], pl.inliers[k]);
         else
           dropped.add(x);
+      }
+      if (by_ray && shrink_from < 0 &&
+          static_cast<double>(n_kept) < (1.0 - kRestartDrop) * static_cast<double>(n_cap)) {
+        shrink_from = pass + 1; // again from the plane of all the points, with the tightening bound
+        n_cur = nrm;
+        d_cur = d;
+        std::sort(pl.inliers.begin(), pl.inliers.end());
+        continue;
       }
       // A surface whose points the range noise does not explain (a real wall that is not quite flat, a cloud
       // merged from many views, a sensor with other noise) would lose a large part of itself to the bound: the
@@ -1966,10 +1986,12 @@ extractGridPlanes(std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& v
         break;
       n_cur = f.normal;
       d_cur = f.d;
-      // Again against the refitted plane until the kept points change by less than 1/256, at most 4 passes: the
-      // points of another surface tilt the first plane, which then loses some of its own.
+      // Again against the refitted plane until the floor has come down and the kept points change by less than
+      // 1/256 (at most 4 passes at the floor): the points of another surface tilt the first plane, which then
+      // loses some of its own.
       const std::size_t change = n_kept > n_prev ? n_kept - n_prev : n_prev - n_kept;
-      if (!by_ray || change <= n_kept / 256 || pass >= 3)
+      at_floor += fl <= floor ? 1 : 0;
+      if (!by_ray || (fl <= floor && (change <= n_kept / 256 || at_floor >= 4)))
         break;
       n_prev = n_kept;
     }

@@ -868,3 +868,50 @@ TEST(GridPlaneSegmentation, AThinSlabSeenAtGrazingIncidenceKeepsItsFrontFaceOutO
       }
   }
 }
+
+TEST(GridPlaneSegmentation, AThinSlabSeenAtGrazingIncidenceIsFoundAtOneAndThreeCentimetres)
+{
+  // A table top 3 cm thick, 25 cm below the scanner and 3.5 m from it (86 deg incidence), at 3 cm range noise:
+  // its points lie within 3 sigma |cos| (6 mm) of it and its front face within 3 cm, all inside the inlier band
+  // (9 cm). With a 5 mm floor the ray bound keeps the top 1.2 cm of the front face in the top; with a 2 mm floor
+  // at full tightness against the first plane (tilted and shifted towards the front face) it drops the top's own
+  // points too (at 1 cm noise beyond kMaxRayDrop: the bound is switched off and the whole front face joins). The
+  // bound must tighten as the plane moves onto the top: the plane holding most of the top's points holds at
+  // least 80 % of them and is at least 80 % top (a correct detection), at 3 cm and at 1 cm.
+  const char* hall = R"({
+    "name": "slab3",
+    "scanner": {"position": [-1.0, 0.5, 1.0], "yaw_deg": 0},
+    "primitives": [
+      {"type": "room", "id": "room", "center": [0, 0, 2.25], "size": [14, 12, 4.5]},
+      {"type": "box", "id": "table", "center": [0.5, 4.0, 0.735], "size": [1.8, 0.8, 0.03], "face_classes": {"+z": "table"}}
+    ]})";
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(hall), "slab3");
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 8; ++trial) {
+    const double noise = trial < 6 ? 0.03 : 0.01;
+    const Sweep s = simulate(scene, noise, randomPose(rng, 3.0f), 70 + trial);
+    std::map<std::string, int> id;
+    for (const auto& g : s.planes)
+      id[g.name] = g.id;
+    ASSERT_TRUE(id.count("table/+z") && id.count("table/-y"));
+    const int top = id["table/+z"], front = id["table/-y"];
+    const auto on_top = std::count(s.sweep.faces.begin(), s.sweep.faces.end(), top);
+    const auto planes = extract(std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud));
+    long held = 0, front_held = 0, size = 0; // the plane that holds most of the top's points
+    for (const auto& pl : planes) {
+      long t = 0, f = 0;
+      for (auto i : pl.inliers) {
+        t += s.sweep.faces[i] == top;
+        f += s.sweep.faces[i] == front;
+      }
+      if (t > held) {
+        held = t;
+        front_held = f;
+        size = static_cast<long>(pl.inliers.size());
+      }
+    }
+    EXPECT_GE(held, 0.8 * on_top) << "trial " << trial << ": " << held << " of the top's " << on_top << " points";
+    EXPECT_GE(held, 0.8 * size) << "trial " << trial << ": " << held << " top points of the plane's " << size << " ("
+                                << front_held << " of the front face)";
+  }
+}

@@ -72,8 +72,10 @@ struct GridPlaneParams
                                            ///< of it: range noise moves points along their rays, so a plane seen
                                            ///< at grazing incidence is thin and points farther off it lie on
                                            ///< another surface (the front face of a slab); 0 = off
-  float ray_noise_floor = 0.005f;          ///< the part of that bound that does not shrink with the incidence
-                                           ///< (the plane's own error, surfaces that are not quite flat) [m]
+  float ray_noise_floor = 0.002f;          ///< the part of that bound that does not shrink with the incidence
+                                           ///< (the plane's own error, surfaces that are not quite flat); the
+                                           ///< bound comes down to it over the refit passes, from half the
+                                           ///< trimming threshold [m]
   OutlineType outline = OutlineType::bbox; ///< outline polygon stored in Plane::outline
   std::uint64_t seed = 0;                  ///< seed of the per-cell random streams
   int threads = 1;                         ///< worker threads (0 = all cores); the result does not depend on it
