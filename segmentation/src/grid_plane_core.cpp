@@ -1650,7 +1650,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
     int region;
     Moments clear, ambiguous;
   };
-  constexpr int kPartBlock = 4096;
+  constexpr int kPartBlock = 512;
   std::vector<std::vector<CellPart>> parts(static_cast<std::size_t>(std::min(C, kPartBlock)));
   for (int pass = 0; pass < passes; ++pass) {
     label.assign(N, -1);
