@@ -1271,10 +1271,11 @@ collectInliers(const int* label, std::size_t n, std::vector<Plane>& planes, int 
   std::vector<std::size_t> at(static_cast<std::size_t>(B) * P, 0); // per block and plane: count, then offset
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int b = 0; b < B; ++b) {
-    std::size_t* row = at.data() + static_cast<std::size_t>(b) * P;
+    std::vector<std::size_t> row(P, 0); // (local: neighbouring blocks' rows share cache lines)
     for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i)
       if (label[i] >= 0)
         ++row[label[i]];
+    std::copy(row.begin(), row.end(), at.begin() + static_cast<std::ptrdiff_t>(b * P));
   }
   for (std::size_t l = 0; l < P; ++l) {
     std::size_t total = 0;
@@ -1288,7 +1289,8 @@ collectInliers(const int* label, std::size_t n, std::vector<Plane>& planes, int 
   }
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int b = 0; b < B; ++b) {
-    std::size_t* row = at.data() + static_cast<std::size_t>(b) * P;
+    std::vector<std::size_t> row(at.begin() + static_cast<std::ptrdiff_t>(b * P),
+                                 at.begin() + static_cast<std::ptrdiff_t>((b + 1) * P));
     for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i)
       if (label[i] >= 0)
         planes[label[i]].inliers[row[label[i]]++] = static_cast<pcl::index_t>(i);
@@ -1536,18 +1538,31 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
   // The regions of every cell and its neighbours, ascending, found once for all passes.
   std::vector<int> near_start(1, 0), near;
   if (p.refine) {
-    near_start.reserve(C + 1);
-    for (int c = 0; c < C; ++c) {
-      const std::size_t first = near.size();
-      int nbs[27];
-      const int count = neighbourhood(map, cell_key[c], c, nbs);
-      for (int q = 0; q < count; ++q) {
-        const int r = region_of[nbs[q]];
-        if (r >= 0 && std::find(near.begin() + first, near.end(), r) == near.end())
-          near.push_back(r);
+    // In parallel blocks of cells, each listed on its own and appended in block order.
+    constexpr int kNearBlock = 2048;
+    const int blocks = (C + kNearBlock - 1) / kNearBlock;
+    std::vector<std::vector<int>> block_near(blocks), block_count(blocks);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (int b = 0; b < blocks; ++b) {
+      std::vector<int>& out = block_near[b];
+      for (int c = b * kNearBlock; c < std::min(C, (b + 1) * kNearBlock); ++c) {
+        const std::size_t first = out.size();
+        int nbs[27];
+        const int count = neighbourhood(map, cell_key[c], c, nbs);
+        for (int q = 0; q < count; ++q) {
+          const int r = region_of[nbs[q]];
+          if (r >= 0 && std::find(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(), r) == out.end())
+            out.push_back(r);
+        }
+        std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
+        block_count[b].push_back(static_cast<int>(out.size() - first));
       }
-      std::sort(near.begin() + first, near.end());
-      near_start.push_back(static_cast<int>(near.size()));
+    }
+    near_start.reserve(C + 1);
+    for (int b = 0; b < blocks; ++b) {
+      near.insert(near.end(), block_near[b].begin(), block_near[b].end());
+      for (int n : block_count[b])
+        near_start.push_back(near_start.back() + n);
     }
   }
   // Cells with one candidate region: its index in near (-1 for the others). Their moments and gains are summed

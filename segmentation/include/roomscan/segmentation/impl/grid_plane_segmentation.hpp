@@ -44,14 +44,19 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   std::vector<Eigen::Vector3d> sums(S, Eigen::Vector3d::Zero());
   std::vector<int> begin(S + 1, 0); // finite points per stream, then where each stream's begin
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
-  for (int j = 0; j < S; ++j)
+  for (int j = 0; j < S; ++j) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero(); // (local: the streams' slots share cache lines)
+    int count = 0;
     for (std::size_t q = j * kStream; q < std::min(M, (j + 1) * kStream); ++q) {
       const PointT& p = (*input_)[(*indices_)[q]];
       if (finite(p)) {
-        sums[j] += Eigen::Vector3d(p.x, p.y, p.z);
-        ++begin[j + 1];
+        sum += Eigen::Vector3d(p.x, p.y, p.z);
+        ++count;
       }
     }
+    sums[j] = sum;
+    begin[j + 1] = count;
+  }
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& v : sums)
     mean += v;
