@@ -1666,7 +1666,8 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
     Moments clear, ambiguous;
   };
   constexpr int kPartBlock = 512;
-  std::vector<std::vector<CellPart>> parts(static_cast<std::size_t>(std::min(C, kPartBlock)));
+  std::vector<std::vector<CellPart>> parts[2] = {std::vector<std::vector<CellPart>>(std::min(C, kPartBlock)),
+                                                 std::vector<std::vector<CellPart>>(std::min(C, kPartBlock))};
   for (int pass = 0; pass < passes; ++pass) {
     label.assign(N, -1);
     std::fill(gain.begin(), gain.end(), 0.0f);
@@ -1811,13 +1812,12 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
         (p.refine && !(l & kAmbiguous) ? e.clear : e.ambiguous).add(run);
       }
     };
-    for (int b0 = 0; b0 < C; b0 += kPartBlock) {
-      const int b1 = std::min(C, b0 + kPartBlock);
-#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
-      for (int c = b0; c < b1; ++c)
-        cellParts(c, parts[c - b0]);
-      for (int c = b0; c < b1; ++c)
-        for (const CellPart& e : parts[c - b0]) {
+    // Two buffers: one thread adds up block b - 1 while the others sum the cells of block b.
+    const int blocks = (C + kPartBlock - 1) / kPartBlock;
+    auto addBlock = [&](int b) {
+      const std::vector<std::vector<CellPart>>& buf = parts[b % 2];
+      for (int c = b * kPartBlock; c < std::min(C, (b + 1) * kPartBlock); ++c)
+        for (const CellPart& e : buf[c - b * kPartBlock]) {
           const int r = e.region;
           rm[r].add(e.clear);
           Moments all = e.ambiguous;
@@ -1827,6 +1827,19 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
           rsamples[r].push_back((all.s / all.n).cast<float>());
           rm_all[r].add(all);
         }
+    };
+#pragma omp parallel num_threads(threads)
+    for (int b = 0; b <= blocks; ++b) {
+      if (b < blocks) {
+#pragma omp for schedule(dynamic, 16) nowait
+        for (int c = b * kPartBlock; c < std::min(C, (b + 1) * kPartBlock); ++c)
+          cellParts(c, parts[b % 2][c - b * kPartBlock]);
+      }
+      if (b > 0) {
+#pragma omp single nowait
+        addBlock(b - 1);
+      }
+#pragma omp barrier
     }
     for (int i = 0; i < R; ++i) {
       // Too few unambiguous points (a surface that is all border): the plane of all of them.
