@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -188,6 +189,57 @@ TEST(GridPlaneSegmentation, SameSeedSameOutputAtOneAndTwoThreads)
       EXPECT_EQ(a[k].inliers, (*other)[k].inliers);
       EXPECT_EQ(a[k].normal, (*other)[k].normal);
       EXPECT_EQ(a[k].d, (*other)[k].d);
+    }
+  }
+}
+
+TEST(GridPlaneSegmentation, NanPointsAndIndicesAcrossStreamsChangeOnlyTheIndices)
+{
+  // The cloud is read in streams of 65536 indices: NaN points between the finite ones move the stream
+  // boundaries, and an index list picks the same points again. The planes must stay the same.
+  const auto scene = roomscan::Scene::load("office");
+  const Sweep s = simulate(scene, 0.01, Eigen::Isometry3f::Identity());
+  auto dense = std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud);
+  ASSERT_GT(dense->size(), 65536u);
+  auto holed = std::make_shared<pcl::PointCloud<roomscan::PointScan>>();
+  holed->sensor_origin_ = dense->sensor_origin_;
+  std::vector<pcl::index_t> to_dense; // holed index -> dense index (-1: NaN)
+  roomscan::PointScan nan_point = dense->front();
+  nan_point.x = nan_point.y = nan_point.z = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t i = 0; i < dense->size(); ++i) {
+    holed->push_back((*dense)[i]);
+    to_dense.push_back(static_cast<pcl::index_t>(i));
+    if (i % 3 == 2) {
+      holed->push_back(nan_point);
+      to_dense.push_back(-1);
+    }
+  }
+  roomscan::GridPlaneParams p;
+  p.threads = 2;
+  const auto a = extract(dense, p);
+  const auto b = extract(holed, p);
+  GridPlaneSegmentation<roomscan::PointScan> seg;
+  seg.setParams(p);
+  seg.setInputCloud(holed);
+  auto indices = std::make_shared<pcl::Indices>();
+  for (std::size_t i = 0; i < holed->size(); ++i)
+    if (to_dense[i] >= 0 || i % 2 == 0) // every finite point and half the NaN ones: other stream boundaries
+      indices->push_back(static_cast<pcl::index_t>(i));
+  seg.setIndices(indices);
+  std::vector<Plane> c;
+  seg.extract(c);
+  ASSERT_FALSE(a.empty());
+  for (const std::vector<Plane>* other : {&b, static_cast<const std::vector<Plane>*>(&c)}) {
+    ASSERT_EQ(a.size(), other->size());
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_NEAR(a[k].normal.dot((*other)[k].normal), 1.0f, 1e-6f) << "plane " << k;
+      EXPECT_NEAR(a[k].d, (*other)[k].d, 1e-5f) << "plane " << k;
+      pcl::Indices mapped;
+      for (auto i : (*other)[k].inliers) {
+        ASSERT_GE(to_dense[i], 0) << "a NaN point is an inlier";
+        mapped.push_back(to_dense[i]);
+      }
+      EXPECT_EQ(mapped, a[k].inliers) << "plane " << k;
     }
   }
 }
