@@ -42,7 +42,7 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   auto finite = [](const PointT& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); };
   // Finite points of the indices, and their mean (summed in double).
   std::vector<Eigen::Vector3d> sums(S, Eigen::Vector3d::Zero());
-  std::vector<int> begin(S + 1, 0); // finite points per stream, then where each stream's begin
+  std::vector<int> first(S + 1, 0); // finite points per stream, then the position of each stream's first
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
   for (int j = 0; j < S; ++j) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero(); // (local: the streams' slots share cache lines)
@@ -55,13 +55,13 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
       }
     }
     sums[j] = sum;
-    begin[j + 1] = count;
+    first[j + 1] = count;
   }
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& v : sums)
     mean += v;
-  std::partial_sum(begin.begin(), begin.end(), begin.begin());
-  const auto n = static_cast<std::size_t>(begin[S]);
+  std::partial_sum(first.begin(), first.end(), first.begin());
+  const auto n = static_cast<std::size_t>(first[S]);
   if (n < static_cast<std::size_t>(params_.min_points_per_cell)) {
     PCL_WARN("[roomscan::GridPlaneSegmentation::extract] %zu finite points: fewer than a cell needs (%d); no plane.\n",
              n, params_.min_points_per_cell);
@@ -84,7 +84,7 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   for (int j = 0; j < S; ++j) {
     constexpr int kBatch = 1024;
     Eigen::Vector3f batch[kBatch];
-    int filled = 0, done = begin[j];
+    int filled = 0, done = first[j];
     for (std::size_t q = j * kStream; q < std::min(M, (j + 1) * kStream); ++q) {
       const PointT& p = (*input_)[(*indices_)[q]];
       if (!finite(p))
@@ -98,14 +98,14 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
     }
     grid.assign(j, batch, filled, pos.data() + done);
   }
-  grid.order(pos.data(), begin, threads);
+  grid.order(pos.data(), first, threads);
   std::vector<Eigen::Vector3f>& points = points_;
   std::vector<pcl::index_t>& source = source_; // index into the cloud of every position
   points.resize(n);
   source.resize(n);
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
   for (int j = 0; j < S; ++j) {
-    int k = begin[j];
+    int k = first[j];
     for (std::size_t q = j * kStream; q < std::min(M, (j + 1) * kStream); ++q) {
       const auto i = (*indices_)[q];
       const PointT& p = (*input_)[i];
