@@ -1093,13 +1093,18 @@ struct GridCells::Stream
 void
 GridCells::Stream::assign(const Eigen::Vector3f* points, int n, int* cell)
 {
-  // One point: its cell from its integer cell coordinates (valid: within 2^20 cells of the origin).
+  // One point: its cell from its integer cell coordinates (valid: within 2^20 cells of the origin); a valid one
+  // becomes the point before the next.
   auto keyPoint = [&](int i, bool valid, std::int64_t kx, std::int64_t ky, std::int64_t kz) {
     if (!valid) {
       cell[i] = -1;
       ++outside;
       return;
     }
+    last_x = static_cast<int>(kx);
+    last_y = static_cast<int>(ky);
+    last_z = static_cast<int>(kz);
+    has_last = true;
     const std::uint64_t key = packKey(kx, ky, kz);
     if (key != last_key) { // consecutive points of a scan line mostly share a cell
       if (last_cell >= 0)
@@ -1162,12 +1167,6 @@ GridCells::Stream::assign(const Eigen::Vector3f* points, int n, int* cell)
           continue;
         }
         keyPoint(i + k, (valid >> k) & 1, cx[k], cy[k], cz[k]);
-        if ((valid >> k) & 1) {
-          last_x = cx[k];
-          last_y = cy[k];
-          last_z = cz[k];
-          has_last = true;
-        }
       }
     }
   }
@@ -1176,12 +1175,6 @@ GridCells::Stream::assign(const Eigen::Vector3f* points, int n, int* cell)
     const float gx = points[i].x() * inv, gy = points[i].y() * inv, gz = points[i].z() * inv;
     const bool valid = std::abs(gx) < kKeyLimit && std::abs(gy) < kKeyLimit && std::abs(gz) < kKeyLimit;
     keyPoint(i, valid, valid ? floorToInt(gx) : 0, valid ? floorToInt(gy) : 0, valid ? floorToInt(gz) : 0);
-    if (valid) {
-      last_x = static_cast<int>(floorToInt(gx));
-      last_y = static_cast<int>(floorToInt(gy));
-      last_z = static_cast<int>(floorToInt(gz));
-      has_last = true;
-    }
   }
 }
 
@@ -1303,7 +1296,8 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
                   GridPlaneStats* stats, GridPlaneWorkspace* workspace)
 {
   const auto t_start = Clock::now();
-  GridPlaneParams p = params; // the distance thresholds may be widened to the measured noise (step 2)
+  GridPlaneParams p = params;    // the distance thresholds may be widened to the measured noise (step 2)
+  p.cell_size = grid.cellSize(); // the cells are the grid's
   GridPlaneTiming tm;
   GridPlaneStats st;
   planes.clear();

@@ -168,7 +168,7 @@ private:
   * \param[in] points finite points, relative coordinates [m], in the cell order of grid (see GridCells)
   * \param[in] grid the cells of points, ordered
   * \param[in] viewpoint the sensor origin in the same relative coordinates (normals are oriented towards it)
-  * \param[in] params validated parameters (cell_size is the grid's)
+  * \param[in] params validated parameters (their cell_size is replaced by the grid's)
   * \param[out] planes planes in the relative frame, sorted by inlier count, descending; inliers are positions into
   *   points, in no particular order
   * \param[in,out] workspace buffers reused between calls (null: allocated for this call)

@@ -39,7 +39,15 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
 #else
   const int threads = 1;
 #endif
-  auto finite = [](const PointT& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); };
+  // f(index, point) for every finite point of stream j, in order.
+  auto forFinite = [&](int j, auto&& f) {
+    for (std::size_t q = j * kStream; q < std::min(M, (j + 1) * kStream); ++q) {
+      const auto i = (*indices_)[q];
+      const PointT& p = (*input_)[i];
+      if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
+        f(i, p);
+    }
+  };
   // Finite points of the indices, and their mean (summed in double).
   std::vector<Eigen::Vector3d> sums(S, Eigen::Vector3d::Zero());
   std::vector<int> first(S + 1, 0); // finite points per stream, then the position of each stream's first
@@ -47,13 +55,10 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   for (int j = 0; j < S; ++j) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero(); // (local: the streams' slots share cache lines)
     int count = 0;
-    for (std::size_t q = j * kStream; q < std::min(M, (j + 1) * kStream); ++q) {
-      const PointT& p = (*input_)[(*indices_)[q]];
-      if (finite(p)) {
-        sum += Eigen::Vector3d(p.x, p.y, p.z);
-        ++count;
-      }
-    }
+    forFinite(j, [&](pcl::index_t, const PointT& p) {
+      sum += Eigen::Vector3d(p.x, p.y, p.z);
+      ++count;
+    });
     sums[j] = sum;
     first[j + 1] = count;
   }
@@ -85,17 +90,14 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
     constexpr int kBatch = 1024;
     Eigen::Vector3f batch[kBatch];
     int filled = 0, done = first[j];
-    for (std::size_t q = j * kStream; q < std::min(M, (j + 1) * kStream); ++q) {
-      const PointT& p = (*input_)[(*indices_)[q]];
-      if (!finite(p))
-        continue;
+    forFinite(j, [&](pcl::index_t, const PointT& p) {
       batch[filled++] = centred(p);
       if (filled == kBatch) {
         grid.assign(j, batch, filled, pos.data() + done);
         done += filled;
         filled = 0;
       }
-    }
+    });
     grid.assign(j, batch, filled, pos.data() + done);
   }
   grid.order(pos.data(), first, threads);
@@ -106,15 +108,11 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
   for (int j = 0; j < S; ++j) {
     int k = first[j];
-    for (std::size_t q = j * kStream; q < std::min(M, (j + 1) * kStream); ++q) {
-      const auto i = (*indices_)[q];
-      const PointT& p = (*input_)[i];
-      if (!finite(p))
-        continue;
+    forFinite(j, [&](pcl::index_t i, const PointT& p) {
       points[pos[k]] = centred(p);
       source[pos[k]] = i;
       ++k;
-    }
+    });
   }
   const double grid_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   const Eigen::Vector3f viewpoint =
