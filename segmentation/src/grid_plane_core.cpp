@@ -2228,9 +2228,9 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
       {
         // Four inliers at a time, in the arithmetic of the scalar loop below (Eigen's 3-vector dot products and
         // squared norms add as a0 + (a1 + a2)); the kept ones are moved in order as there.
-        const __m128 nx = _mm_set1_ps(n_cur.x()), ny = _mm_set1_ps(n_cur.y()), nz = _mm_set1_ps(n_cur.z());
+        const FourAboutRef plane(Eigen::Vector3f::Zero(), n_cur, d_cur); // (the points are gathered, not loaded)
         const __m128 vx = _mm_set1_ps(viewpoint.x()), vy = _mm_set1_ps(viewpoint.y()), vz = _mm_set1_ps(viewpoint.z());
-        const __m128 vd = _mm_set1_ps(d_cur), vcap = _mm_set1_ps(cap), vfloor = _mm_set1_ps(fl);
+        const __m128 vcap = _mm_set1_ps(cap), vfloor = _mm_set1_ps(fl);
         const __m128 vk2 = _mm_set1_ps(ray_k * ray_k);
         const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
         auto dot = [](__m128 ax, __m128 ay, __m128 az, __m128 bx, __m128 by, __m128 bz) {
@@ -2242,13 +2242,13 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
           const __m128 x = _mm_setr_ps(q0.x(), q1.x(), q2.x(), q3.x());
           const __m128 y = _mm_setr_ps(q0.y(), q1.y(), q2.y(), q3.y());
           const __m128 z = _mm_setr_ps(q0.z(), q1.z(), q2.z(), q3.z());
-          const __m128 e = _mm_and_ps(_mm_sub_ps(dot(nx, ny, nz, x, y, z), vd), abs_mask);
+          const __m128 e = _mm_and_ps(plane.residual(x, y, z), abs_mask);
           __m128 keep = _mm_cmple_ps(e, vcap);
           const int in_cap = _mm_movemask_ps(keep);
           n_cap += static_cast<std::size_t>((in_cap & 1) + ((in_cap >> 1) & 1) + ((in_cap >> 2) & 1) + (in_cap >> 3));
           if (by_ray) {
             const __m128 rx = _mm_sub_ps(x, vx), ry = _mm_sub_ps(y, vy), rz = _mm_sub_ps(z, vz);
-            const __m128 c = dot(nx, ny, nz, rx, ry, rz), o = _mm_sub_ps(e, vfloor);
+            const __m128 c = dot(plane.nx, plane.ny, plane.nz, rx, ry, rz), o = _mm_sub_ps(e, vfloor);
             const __m128 within = _mm_cmple_ps(_mm_mul_ps(_mm_mul_ps(o, o), dot(rx, ry, rz, rx, ry, rz)),
                                                _mm_mul_ps(_mm_mul_ps(vk2, c), c));
             keep = _mm_and_ps(keep, _mm_or_ps(_mm_cmple_ps(e, vfloor), within)); // tested only beyond the floor
