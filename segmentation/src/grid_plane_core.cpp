@@ -2215,6 +2215,11 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
     PlaneFit f;
     std::size_t n_kept = 0, n_prev = 0;
     int shrink_from = -1, at_floor = 0; // the pass at which the tightening bound started (-1: none)
+    auto startOver = [&]() {            // the plane of all the group's points, and its inliers as they were
+      n_cur = nrm;
+      d_cur = d;
+      std::sort(pl.inliers.begin(), pl.inliers.end());
+    };
     for (int pass = 0;; ++pass) {
       // One pass: the kept points move to the front in their order (swapped, so that none is lost); the moments
       // of the kept ones are those of all the group's points minus those of the few dropped.
@@ -2285,9 +2290,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
       if (by_ray && shrink_from < 0 &&
           static_cast<double>(n_kept) < (1.0 - kRestartDrop) * static_cast<double>(n_cap)) {
         shrink_from = pass + 1; // again from the plane of all the points, with the tightening bound
-        n_cur = nrm;
-        d_cur = d;
-        std::sort(pl.inliers.begin(), pl.inliers.end());
+        startOver();
         continue;
       }
       // A surface whose points the range noise does not explain (a real wall that is not quite flat, a cloud
@@ -2299,9 +2302,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
           f = PlaneFit{};
           break;
         }
-        n_cur = nrm;
-        d_cur = d;
-        std::sort(pl.inliers.begin(), pl.inliers.end());
+        startOver();
         continue; // one plain pass
       }
       Moments m = gall[g];
