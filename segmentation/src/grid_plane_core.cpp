@@ -182,22 +182,58 @@ mix64(std::uint64_t z)
   return z ^ (z >> 31);
 }
 
-/** The occupied cells of the 3 x 3 x 3 block around the cell self (with key key), itself included, in z-y-x order;
-  * returns how many there are. */
-int
-neighbourhood(const CellMap& map, std::uint64_t key, int self, int out[27])
+/** The occupied cells again, in bricks of 4 x 4 x 4 cells: a hash of the bricks and, per brick, the numbers of
+  * its 64 cells (-1: empty). A neighbourhood then costs the lookups of the one to eight bricks it overlaps (3.4 on
+  * average) instead of 26 cell lookups, most of them for empty cells, whose probes are what costs. */
+class CellBricks
 {
-  const Eigen::Vector3i k = unpackKey(key);
-  int count = 0;
-  for (int dz = -1; dz <= 1; ++dz)
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        const int nb = (dx || dy || dz) ? map.find(packKey(k.x() + dx, k.y() + dy, k.z() + dz)) : self;
-        if (nb >= 0)
-          out[count++] = nb;
-      }
-  return count;
-}
+public:
+  explicit CellBricks(const std::vector<std::uint64_t>& keys) : map_(keys.size() / 8 + 16)
+  {
+    for (std::size_t c = 0; c < keys.size(); ++c) {
+      const Eigen::Vector3i k = unpackKey(keys[c]);
+      const int next = static_cast<int>(cells_.size() / kBrickCells);
+      const int b = map_.findOrInsert(brickKey(k.x() >> 2, k.y() >> 2, k.z() >> 2), next);
+      if (b == next)
+        cells_.resize(cells_.size() + kBrickCells, -1);
+      cells_[static_cast<std::size_t>(b) * kBrickCells + local(k.x(), k.y(), k.z())] = static_cast<int>(c);
+    }
+  }
+  /** The occupied cells of the 3 x 3 x 3 block around the cell with key key (itself included), in z-y-x order;
+    * returns how many there are. */
+  int neighbourhood(std::uint64_t key, int out[27]) const
+  {
+    const Eigen::Vector3i k = unpackKey(key);
+    const Eigen::Vector3i lo = k - Eigen::Vector3i::Ones();
+    // (>> of a negative coordinate: arithmetic, i.e. floor division by 4; & 3 its remainder)
+    const Eigen::Vector3i b0(lo.x() >> 2, lo.y() >> 2, lo.z() >> 2);
+    const int wx = ((lo.x() + 2) >> 2) - b0.x(), wy = ((lo.y() + 2) >> 2) - b0.y(), wz = ((lo.z() + 2) >> 2) - b0.z();
+    const int* brick[8]; // the bricks the block overlaps, [iz][iy][ix] (null: no occupied cell in it)
+    for (int iz = 0; iz <= wz; ++iz)
+      for (int iy = 0; iy <= wy; ++iy)
+        for (int ix = 0; ix <= wx; ++ix) {
+          const int b = map_.find(brickKey(b0.x() + ix, b0.y() + iy, b0.z() + iz));
+          brick[4 * iz + 2 * iy + ix] = b >= 0 ? cells_.data() + static_cast<std::size_t>(b) * kBrickCells : nullptr;
+        }
+    int count = 0;
+    for (int z = lo.z(); z < lo.z() + 3; ++z)
+      for (int y = lo.y(); y < lo.y() + 3; ++y)
+        for (int x = lo.x(); x < lo.x() + 3; ++x) {
+          const int* b = brick[4 * ((z >> 2) - b0.z()) + 2 * ((y >> 2) - b0.y()) + ((x >> 2) - b0.x())];
+          const int nb = b ? b[local(x, y, z)] : -1;
+          if (nb >= 0)
+            out[count++] = nb;
+        }
+    return count;
+  }
+
+private:
+  static constexpr int kBrickCells = 64;
+  static std::uint64_t brickKey(int x, int y, int z) { return packKey(x, y, z); }
+  static int local(int x, int y, int z) { return ((z & 3) << 4) | ((y & 3) << 2) | (x & 3); }
+  CellMap map_;
+  std::vector<int> cells_;
+};
 
 // --- moments and PCA ------------------------------------------------------------------------------------
 /** First and second moments of a point set, accumulated in double. */
@@ -1311,7 +1347,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
 
   // 1. Grid: the caller has grouped the points by cell (GridCells).
   auto t0 = Clock::now();
-  const CellMap& map = grid.map();
+  const CellBricks bricks(grid.keys());
   const std::vector<std::uint64_t>& cell_key = grid.keys();
   const std::vector<int>& start = grid.start();
   const int C = grid.size();
@@ -1401,7 +1437,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
       for (std::size_t j = 0; j < narrow.size(); ++j) {
         const int c = narrow[j];
         int nbs[27], total = 0;
-        const int count = neighbourhood(map, cell_key[c], c, nbs);
+        const int count = bricks.neighbourhood(cell_key[c], nbs);
         for (int q = 0; q < count; ++q)
           total += start[nbs[q] + 1] - start[nbs[q]];
         // Evenly spaced points of the neighbourhood, at most about kNarrowPoints: enough for its plane.
@@ -1478,7 +1514,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
     std::size_t refit_at = 4;
     for (std::size_t qi = 0; qi < queue.size(); ++qi) {
       int nbs[27];
-      const int count = neighbourhood(map, cell_key[queue[qi]], queue[qi], nbs); // (the cell itself is in a region)
+      const int count = bricks.neighbourhood(cell_key[queue[qi]], nbs); // (the cell itself is in a region)
       for (int q = 0; q < count; ++q) {
         const int nb = nbs[q];
         if (region_of[nb] >= 0 || !cells[nb].fit.ok)
@@ -1542,7 +1578,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
       for (int c = b * kNearBlock; c < std::min(C, (b + 1) * kNearBlock); ++c) {
         const std::size_t first = out.size();
         int nbs[27];
-        const int count = neighbourhood(map, cell_key[c], c, nbs);
+        const int count = bricks.neighbourhood(cell_key[c], nbs);
         for (int q = 0; q < count; ++q) {
           const int r = region_of[nbs[q]];
           if (r >= 0 && std::find(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(), r) == out.end())
