@@ -1300,11 +1300,11 @@ collectInliers(const int* label, std::size_t n, std::vector<Plane>& planes, int 
   std::vector<std::size_t> at(static_cast<std::size_t>(B) * P, 0); // per block and plane: count, then offset
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int b = 0; b < B; ++b) {
-    std::vector<std::size_t> row(P, 0); // (local: neighbouring blocks' rows share cache lines)
+    // Counted at label + 1 (slot 0: no plane), without a branch (labels alternate unpredictably).
+    std::vector<std::size_t> row(P + 1, 0); // (local: neighbouring blocks' rows share cache lines)
     for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i)
-      if (label[i] >= 0)
-        ++row[label[i]];
-    std::copy(row.begin(), row.end(), at.begin() + static_cast<std::ptrdiff_t>(b * P));
+      ++row[static_cast<std::size_t>(label[i] + 1)];
+    std::copy(row.begin() + 1, row.end(), at.begin() + static_cast<std::ptrdiff_t>(b * P));
   }
   for (std::size_t l = 0; l < P; ++l) {
     std::size_t total = 0;
@@ -1318,11 +1318,16 @@ collectInliers(const int* label, std::size_t n, std::vector<Plane>& planes, int 
   }
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int b = 0; b < B; ++b) {
-    std::vector<std::size_t> row(at.begin() + static_cast<std::ptrdiff_t>(b * P),
-                                 at.begin() + static_cast<std::ptrdiff_t>((b + 1) * P));
-    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i)
-      if (label[i] >= 0)
-        planes[label[i]].inliers[row[label[i]]++] = static_cast<pcl::index_t>(i);
+    // Where the next point of label l goes, at l + 1; the points of no plane are all written to one scratch slot.
+    pcl::index_t scratch = 0;
+    std::vector<pcl::index_t*> next(P + 1, &scratch);
+    for (std::size_t l = 0; l < P; ++l)
+      next[l + 1] = planes[l].inliers.data() + at[static_cast<std::size_t>(b) * P + l];
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      const int l = label[i];
+      *next[static_cast<std::size_t>(l + 1)] = static_cast<pcl::index_t>(i);
+      next[static_cast<std::size_t>(l + 1)] += l >= 0;
+    }
   }
 }
 
@@ -1443,10 +1448,12 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
         // Evenly spaced points of the neighbourhood, at most about kNarrowPoints: enough for its plane.
         const int stride = std::max(1, total / kNarrowPoints);
         nbh.clear();
-        for (int q = 0, at = 0; q < count; ++q)
-          for (int i = start[nbs[q]]; i < start[nbs[q] + 1]; ++i, ++at)
-            if (at % stride == 0)
-              nbh.push_back(sorted[i]);
+        for (int q = 0, at = 0; q < count; ++q) { // (at: the points of the cells before; every stride-th of all)
+          const int first = start[nbs[q]], end = start[nbs[q] + 1];
+          for (int i = first + (stride - at % stride) % stride; i < end; i += stride)
+            nbh.push_back(sorted[i]);
+          at += end - first;
+        }
         const CellResult u = fitCell(nbh.data(), static_cast<int>(nbh.size()), p,
                                      mix64(p.seed ^ mix64(cell_key[c] + 0x2545F4914F6CDD1DULL)));
         // A cell that is a line (longer than twice the noise) must lie in the plane: a line that leaves it is a
