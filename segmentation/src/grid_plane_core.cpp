@@ -717,6 +717,7 @@ class DirectionBins
 public:
   static constexpr int kAz = 180, kEl = 90;
   static constexpr float kBin = static_cast<float>(M_PI) / kEl; // 2 deg
+  static constexpr int kPad = 1; // bins added on every side of an interval
 
   DirectionBins(const std::vector<Eigen::Vector3f>& ends, const Eigen::Vector3f& viewpoint)
   {
@@ -739,8 +740,8 @@ public:
   void collect(float az0, float az1, float el0, float el1, std::vector<int>& out) const
   {
     out.clear();
-    const int a0 = static_cast<int>(std::floor(az0 / kBin)) - 2, a1 = static_cast<int>(std::floor(az1 / kBin)) + 2;
-    const int e0 = std::max(0, elBin(el0) - 2), e1 = std::min(kEl - 1, elBin(el1) + 2);
+    const int a0 = static_cast<int>(std::floor(az0 / kBin)) - kPad, a1 = static_cast<int>(std::floor(az1 / kBin)) + kPad;
+    const int e0 = std::max(0, elBin(el0) - kPad), e1 = std::min(kEl - 1, elBin(el1) + kPad);
     for (int a = a0; a <= a1; ++a) {
       const int az = ((a % kAz) + kAz) % kAz;
       out.insert(out.end(), cells_.begin() + start_[az * kEl + e0], cells_.begin() + start_[az * kEl + e1 + 1]);
@@ -751,7 +752,7 @@ public:
   void collectElevations(float el0, float el1, std::vector<int>& out) const
   {
     out.clear();
-    const int e0 = std::max(0, elBin(el0) - 2), e1 = std::min(kEl - 1, elBin(el1) + 2);
+    const int e0 = std::max(0, elBin(el0) - kPad), e1 = std::min(kEl - 1, elBin(el1) + kPad);
     for (int az = 0; az < kAz; ++az)
       out.insert(out.end(), cells_.begin() + start_[az * kEl + e0], cells_.begin() + start_[az * kEl + e1 + 1]);
   }
@@ -777,10 +778,12 @@ cross2(const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f
 }
 
 /** A counter-clockwise convex polygon as half-planes (unit inward normal n, offset c: inside when
-  * n.q >= c), with its bounding box for a cheap first test. */
+  * n.q >= c), with its bounding box for a cheap first test. The half-planes are stored by coordinate, padded to a
+  * multiple of four with ones that hold everywhere (n = 0, c = -FLT_MAX), so that four are tested at once. */
 struct ConvexPolygon
 {
-  std::vector<Eigen::Vector3f> edges; // (n.x, n.y, c)
+  std::vector<float> nx, ny, c;
+  int edges = 0; // (the half-planes before the padding)
   Eigen::Vector2f lo = Eigen::Vector2f::Zero(), hi = Eigen::Vector2f::Zero();
   explicit ConvexPolygon(const std::vector<Eigen::Vector2f>& v)
   {
@@ -795,7 +798,15 @@ struct ConvexPolygon
       if (!(len > 0))
         continue;
       const Eigen::Vector2f n(-e.y() / len, e.x() / len);
-      edges.emplace_back(n.x(), n.y(), n.dot(v[i]));
+      nx.push_back(n.x());
+      ny.push_back(n.y());
+      c.push_back(n.dot(v[i]));
+    }
+    edges = static_cast<int>(c.size());
+    while (c.size() % 4 != 0) {
+      nx.push_back(0.0f);
+      ny.push_back(0.0f);
+      c.push_back(-std::numeric_limits<float>::max());
     }
   }
 };
@@ -804,15 +815,28 @@ struct ConvexPolygon
 bool
 insideConvex(const ConvexPolygon& poly, const Eigen::Vector2f& q, float margin)
 {
-  if (poly.edges.size() < 3)
+  if (poly.edges < 3)
     return false;
   const float grow = std::max(0.0f, -margin);
   if (q.x() < poly.lo.x() - grow || q.y() < poly.lo.y() - grow || q.x() > poly.hi.x() + grow ||
       q.y() > poly.hi.y() + grow)
     return false;
-  for (const Eigen::Vector3f& e : poly.edges)
-    if (e.x() * q.x() + e.y() * q.y() - e.z() < margin)
+  const std::size_t n = poly.c.size();
+#if defined(__SSE2__)
+  // (n.x q.x + n.y q.y) - c in every lane, as in the scalar loop)
+  const __m128 qx = _mm_set1_ps(q.x()), qy = _mm_set1_ps(q.y()), m = _mm_set1_ps(margin);
+  for (std::size_t i = 0; i < n; i += 4) {
+    const __m128 v = _mm_sub_ps(
+      _mm_add_ps(_mm_mul_ps(_mm_loadu_ps(&poly.nx[i]), qx), _mm_mul_ps(_mm_loadu_ps(&poly.ny[i]), qy)),
+      _mm_loadu_ps(&poly.c[i]));
+    if (_mm_movemask_ps(_mm_cmplt_ps(v, m)) != 0)
       return false;
+  }
+#else
+  for (std::size_t i = 0; i < n; ++i)
+    if (poly.nx[i] * q.x() + poly.ny[i] * q.y() - poly.c[i] < margin)
+      return false;
+#endif
   return true;
 }
 
@@ -2023,7 +2047,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
       {
         const Eigen::Vector2f lo = hab.lo - Eigen::Vector2f::Constant(p.cell_size),
                               hi = hab.hi + Eigen::Vector2f::Constant(p.cell_size);
-        const bool degenerate = hab.edges.size() < 3;
+        const bool degenerate = hab.edges < 3;
         bool pole[2] = {false, false}; // does the ray straight down / up cross R?
         for (int up = 0; up < 2; ++up) {
           float t = 0;
