@@ -2230,10 +2230,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
   collectInliers(label.data(), static_cast<std::size_t>(N), planes, threads);
 #pragma omp parallel num_threads(threads)
   {
-  // The passes below work on a copy of a plane's inliers and of their points, in the same order: contiguous loads
-  // instead of gathers, and a start over copies them back instead of sorting the permuted inliers.
-  std::vector<pcl::index_t> work;
-  std::vector<Eigen::Vector3f> work_pts, all_pts;
+  std::vector<pcl::index_t> original; // the inliers of the plane being trimmed, as they were (ascending)
 #pragma omp for schedule(dynamic, 1)
   for (int g = 0; g < kept; ++g) {
     // Trimmed refit: drop the points farther than max(3 sigma, inlier_distance / 4) from the plane (sigma from
@@ -2283,11 +2280,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
       }
     if (thr >= p.inlier_distance && !by_ray)
       continue;
-    work.assign(pl.inliers.begin(), pl.inliers.end());
-    all_pts.resize(work.size());
-    for (std::size_t k = 0; k < work.size(); ++k)
-      all_pts[k] = points[work[k]];
-    work_pts = all_pts;
+    original.assign(pl.inliers.begin(), pl.inliers.end()); // (the passes permute them; copied back, not sorted)
     Eigen::Vector3f n_cur = nrm;
     float d_cur = d;
     PlaneFit f;
@@ -2296,8 +2289,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
     auto startOver = [&]() {            // the plane of all the group's points, and its inliers as they were
       n_cur = nrm;
       d_cur = d;
-      work.assign(pl.inliers.begin(), pl.inliers.end());
-      work_pts = all_pts;
+      pl.inliers.assign(original.begin(), original.end());
     };
     for (int pass = 0;; ++pass) {
       // One pass: the kept points move to the front in their order (swapped, so that none is lost); the moments
@@ -2312,7 +2304,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
       {
         // Four inliers at a time, in the arithmetic of the scalar loop below (Eigen's 3-vector dot products and
         // squared norms add as a0 + (a1 + a2)); the kept ones are moved in order as there.
-        const FourAboutRef plane(Eigen::Vector3f::Zero(), n_cur, d_cur);
+        const FourAboutRef plane(Eigen::Vector3f::Zero(), n_cur, d_cur); // (the points are gathered, not loaded)
         const __m128 vx = _mm_set1_ps(viewpoint.x()), vy = _mm_set1_ps(viewpoint.y()), vz = _mm_set1_ps(viewpoint.z());
         const __m128 vcap = _mm_set1_ps(cap), vfloor = _mm_set1_ps(fl);
         const __m128 vk2 = _mm_set1_ps(ray_k * ray_k);
@@ -2320,9 +2312,12 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
         auto dot = [](__m128 ax, __m128 ay, __m128 az, __m128 bx, __m128 by, __m128 bz) {
           return _mm_add_ps(_mm_mul_ps(ax, bx), _mm_add_ps(_mm_mul_ps(ay, by), _mm_mul_ps(az, bz)));
         };
-        for (; k + 4 <= work.size(); k += 4) {
-          __m128 x, y, z;
-          loadFour(work_pts[k].data(), x, y, z);
+        for (; k + 4 <= pl.inliers.size(); k += 4) {
+          const Eigen::Vector3f &q0 = points[pl.inliers[k]], &q1 = points[pl.inliers[k + 1]],
+                                &q2 = points[pl.inliers[k + 2]], &q3 = points[pl.inliers[k + 3]];
+          const __m128 x = _mm_setr_ps(q0.x(), q1.x(), q2.x(), q3.x());
+          const __m128 y = _mm_setr_ps(q0.y(), q1.y(), q2.y(), q3.y());
+          const __m128 z = _mm_setr_ps(q0.z(), q1.z(), q2.z(), q3.z());
           const __m128 e = _mm_and_ps(plane.residual(x, y, z), abs_mask);
           __m128 keep = _mm_cmple_ps(e, vcap);
           const int in_cap = _mm_movemask_ps(keep);
@@ -2340,18 +2335,16 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
             continue;
           }
           for (std::size_t j = 0; j < 4; ++j) {
-            if ((mask >> j) & 1) {
-              std::swap(work[n_kept], work[k + j]);
-              std::swap(work_pts[n_kept++], work_pts[k + j]);
-            } else {
-              dropped.add(work_pts[k + j]);
-            }
+            if ((mask >> j) & 1)
+              std::swap(pl.inliers[n_kept++], pl.inliers[k + j]);
+            else
+              dropped.add(points[pl.inliers[k + j]]);
           }
         }
       }
 #endif
-      for (; k < work.size(); ++k) {
-        const Eigen::Vector3f x = work_pts[k];
+      for (; k < pl.inliers.size(); ++k) {
+        const Eigen::Vector3f& x = points[pl.inliers[k]];
         const float e = std::abs(n_cur.dot(x) - d_cur);
         bool keep = e <= cap;
         n_cap += keep ? 1 : 0;
@@ -2360,12 +2353,10 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
           const float c = n_cur.dot(ray), o = e - fl;
           keep = o * o * ray.squaredNorm() <= ray_k * ray_k * c * c;
         }
-        if (keep) {
-          std::swap(work[n_kept], work[k]);
-          std::swap(work_pts[n_kept++], work_pts[k]);
-        } else {
+        if (keep)
+          std::swap(pl.inliers[n_kept++], pl.inliers[k]);
+        else
           dropped.add(x);
-        }
       }
       if (by_ray && shrink_from < 0 &&
           static_cast<double>(n_kept) < (1.0 - kRestartDrop) * static_cast<double>(n_cap)) {
@@ -2378,7 +2369,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
       // noise model does not hold for it, and the bound is not applied. A slab's front face is a minority.
       if (by_ray && static_cast<double>(n_kept) < (1.0 - kMaxRayDrop) * static_cast<double>(n_cap)) {
         by_ray = false;
-        if (thr >= p.inlier_distance) { // as without the bound: no trimmed refit (the inliers stay as they were)
+        if (thr >= p.inlier_distance) { // as without the bound: no trimmed refit (the inliers are restored below)
           f = PlaneFit{};
           break;
         }
@@ -2401,9 +2392,11 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
         break;
       n_prev = n_kept;
     }
-    if (!f.ok) // the refit failed or was not made: the inliers stay as they were
+    if (!f.ok) { // the refit failed or was not made: the inliers as they were
+      pl.inliers.assign(original.begin(), original.end());
       continue;
-    pl.inliers.assign(work.begin(), work.begin() + static_cast<std::ptrdiff_t>(n_kept));
+    }
+    pl.inliers.resize(n_kept);
     pl.normal = f.normal;
     pl.d = f.d;
     pl.centroid = f.centroid;
