@@ -105,11 +105,53 @@ private:
   int shift_ = 64;
 };
 
+// Quickselect whose three-way partitions have no data-dependent branch (the order of residuals is unpredictable,
+// and mispredicted branches were most of std::nth_element's time). The partitions ping-pong between v and scratch.
+float
+kthSmallest(std::vector<float>& v, std::size_t k, std::vector<float>& scratch)
+{
+  scratch.resize(v.size());
+  const float* a = v.data(); // the range still holding the k-th, in one buffer; the other one is dst
+  bool dst_is_scratch = true;
+  std::size_t n = v.size();
+  while (n > 8) {
+    float* dst = dst_is_scratch ? scratch.data() : v.data();
+    const float x = a[0], y = a[n / 2], z = a[n - 1];
+    const float pivot = std::max(std::min(x, y), std::min(std::max(x, y), z)); // median of the three
+    // The smaller ones to the front of dst, the greater ones to its back (written before they are counted; the
+    // two ends never overwrite each other's kept elements).
+    std::size_t lt = 0, gt = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const float e = a[i];
+      dst[lt] = e;
+      lt += e < pivot;
+      dst[n - 1 - gt] = e;
+      gt += e > pivot;
+    }
+    if (k < lt) {
+      a = dst;
+      n = lt;
+    } else if (k >= n - gt) {
+      a = dst + (n - gt);
+      k -= n - gt;
+      n = gt;
+    } else {
+      return pivot; // the k-th is one of those equal to the pivot
+    }
+    dst_is_scratch = !dst_is_scratch;
+  }
+  float small[8];
+  std::copy(a, a + n, small);
+  std::nth_element(small, small + k, small + n);
+  return small[k];
+}
+
 } // namespace detail
 
 namespace {
 
 using detail::CellMap;
+using detail::kthSmallest;
 
 using Clock = std::chrono::steady_clock;
 
@@ -680,7 +722,7 @@ estimateNoise(const std::vector<CellResult>& cells, const std::vector<Eigen::Vec
   std::vector<float> cell_sigma(C, -1.0f); // -1: the cell does not take part
 #pragma omp parallel num_threads(threads)
   {
-    std::vector<float> r;
+    std::vector<float> r, scratch;
 #pragma omp for schedule(dynamic, 64)
     for (int c = 0; c < C; ++c) {
       const PlaneFit& f = cells[c].fit;
@@ -694,8 +736,7 @@ estimateNoise(const std::vector<CellResult>& cells, const std::vector<Eigen::Vec
       const int stride = (start[c + 1] - start[c] + 63) / 64; // 64 evenly spaced points are enough for a median
       for (int k = start[c]; k < start[c + 1]; k += stride)
         r.push_back(std::abs(f.normal.dot(sorted[k]) - f.d));
-      std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
-      cell_sigma[c] = 1.4826f * r[r.size() / 2] / cos_incidence;
+      cell_sigma[c] = 1.4826f * kthSmallest(r, r.size() / 2, scratch) / cos_incidence;
     }
   }
   std::vector<float> sigma;
@@ -704,8 +745,8 @@ estimateNoise(const std::vector<CellResult>& cells, const std::vector<Eigen::Vec
       sigma.push_back(v);
   if (sigma.empty())
     return 0.0f;
-  std::nth_element(sigma.begin(), sigma.begin() + sigma.size() / 2, sigma.end());
-  return sigma[sigma.size() / 2];
+  std::vector<float> scratch;
+  return kthSmallest(sigma, sigma.size() / 2, scratch);
 }
 
 constexpr int kVoteSamples = 8; // visibility merge: points cast per cell near a gap
@@ -717,7 +758,7 @@ class DirectionBins
 public:
   static constexpr int kAz = 180, kEl = 90;
   static constexpr float kBin = static_cast<float>(M_PI) / kEl; // 2 deg
-  static constexpr int kPad = 1; // bins added on every side of an interval
+  static constexpr int kPad = 1;                                // bins added on every side of an interval
 
   DirectionBins(const std::vector<Eigen::Vector3f>& ends, const Eigen::Vector3f& viewpoint)
   {
@@ -740,7 +781,8 @@ public:
   void collect(float az0, float az1, float el0, float el1, std::vector<int>& out) const
   {
     out.clear();
-    const int a0 = static_cast<int>(std::floor(az0 / kBin)) - kPad, a1 = static_cast<int>(std::floor(az1 / kBin)) + kPad;
+    const int a0 = static_cast<int>(std::floor(az0 / kBin)) - kPad,
+              a1 = static_cast<int>(std::floor(az1 / kBin)) + kPad;
     const int e0 = std::max(0, elBin(el0) - kPad), e1 = std::min(kEl - 1, elBin(el1) + kPad);
     for (int a = a0; a <= a1; ++a) {
       const int az = ((a % kAz) + kAz) % kAz;
@@ -826,9 +868,9 @@ insideConvex(const ConvexPolygon& poly, const Eigen::Vector2f& q, float margin)
   // (n.x q.x + n.y q.y) - c in every lane, as in the scalar loop)
   const __m128 qx = _mm_set1_ps(q.x()), qy = _mm_set1_ps(q.y()), m = _mm_set1_ps(margin);
   for (std::size_t i = 0; i < n; i += 4) {
-    const __m128 v = _mm_sub_ps(
-      _mm_add_ps(_mm_mul_ps(_mm_loadu_ps(&poly.nx[i]), qx), _mm_mul_ps(_mm_loadu_ps(&poly.ny[i]), qy)),
-      _mm_loadu_ps(&poly.c[i]));
+    const __m128 v =
+      _mm_sub_ps(_mm_add_ps(_mm_mul_ps(_mm_loadu_ps(&poly.nx[i]), qx), _mm_mul_ps(_mm_loadu_ps(&poly.ny[i]), qy)),
+                 _mm_loadu_ps(&poly.c[i]));
     if (_mm_movemask_ps(_mm_cmplt_ps(v, m)) != 0)
       return false;
   }
@@ -2230,179 +2272,179 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
   collectInliers(label.data(), static_cast<std::size_t>(N), planes, threads);
 #pragma omp parallel num_threads(threads)
   {
-  std::vector<pcl::index_t> original; // the inliers of the plane being trimmed, as they were (ascending)
+    std::vector<pcl::index_t> original; // the inliers of the plane being trimmed, as they were (ascending)
 #pragma omp for schedule(dynamic, 1)
-  for (int g = 0; g < kept; ++g) {
-    // Trimmed refit: drop the points farther than max(3 sigma, inlier_distance / 4) from the plane (sigma from
-    // the median absolute residual) and fit again, so that the rims of thin slabs (the edges of a desk top lie
-    // within inlier_distance of it) and stray border points do not tilt or shift the plane.
-    Plane& pl = planes[g];
-    if (pl.inliers.empty())
-      continue;
-    const Eigen::Vector3f nrm = pl.normal;
-    const float d = pl.d;
-    auto residual = [&](std::size_t k) { return std::abs(nrm.dot(points[pl.inliers[k]]) - d); };
-    std::vector<float> sample; // the median from at most 4096 evenly spaced residuals
-    const std::size_t stride = (pl.inliers.size() + 4095) / 4096;
-    for (std::size_t k = 0; k < pl.inliers.size(); k += stride)
-      sample.push_back(residual(k));
-    std::nth_element(sample.begin(), sample.begin() + sample.size() / 2, sample.end());
-    const float sigma = 1.4826f * sample[sample.size() / 2];
-    const float thr = std::max(3.0f * sigma, 0.25f * p.inlier_distance);
-    // Range noise moves a point along its ray, so it lies off its plane by at most ray_k |cos| of the angle between
-    // ray and normal (plus ray_noise_floor for what does not shrink with the incidence): a plane seen at grazing
-    // incidence is thin, and its points much farther off it lie on another surface within the band (the front
-    // face of a slab under its top).
-    const float ray_k = p.ray_noise_factor * st.noise_sigma;
-    constexpr double kMaxRayDrop = 0.4; // the largest share of a plane's points the ray bound may drop
-    // The first plane is that of all the group's points, tilted and shifted by the points of the other surface
-    // that the bound is to drop (the strip of a slab's front face under its top). When the bound at full
-    // tightness drops more than kRestartDrop of them against it, it drops the plane's own points too (up to
-    // kMaxRayDrop, and the bound is off) and the plane converges to a compromise with the other surface. Then the
-    // refit starts again with a bound that tightens over the passes: its floor starts at half the cap and halves
-    // with every pass (at most kShrinkPasses times) down to ray_noise_floor, while the refitted plane moves onto
-    // the plane's own points.
-    constexpr double kRestartDrop = 0.2;
-    constexpr int kShrinkPasses = 6;
-    const float cap = std::min(thr, p.inlier_distance);
-    const float floor = p.ray_noise_floor;
-    // Only where the bound can fall below the cap: some support cell seen so obliquely that ray_k |cos| + floor
-    // < cap (|cos| lowered by the angle the cell spans; a cell's first point stands for it).
-    bool by_ray = false;
-    if (ray_k > 0)
-      for (int c : gcells[g]) {
-        const Eigen::Vector3f ray = points[start[c]] - viewpoint;
-        const float len = std::max(1e-6f, ray.norm());
-        if (ray_k * (std::abs(nrm.dot(ray)) / len - 1.8f * p.cell_size / len) + floor < cap) {
-          by_ray = true;
-          break;
+    for (int g = 0; g < kept; ++g) {
+      // Trimmed refit: drop the points farther than max(3 sigma, inlier_distance / 4) from the plane (sigma from
+      // the median absolute residual) and fit again, so that the rims of thin slabs (the edges of a desk top lie
+      // within inlier_distance of it) and stray border points do not tilt or shift the plane.
+      Plane& pl = planes[g];
+      if (pl.inliers.empty())
+        continue;
+      const Eigen::Vector3f nrm = pl.normal;
+      const float d = pl.d;
+      auto residual = [&](std::size_t k) { return std::abs(nrm.dot(points[pl.inliers[k]]) - d); };
+      std::vector<float> sample, scratch; // the median from at most 4096 evenly spaced residuals
+      const std::size_t stride = (pl.inliers.size() + 4095) / 4096;
+      for (std::size_t k = 0; k < pl.inliers.size(); k += stride)
+        sample.push_back(residual(k));
+      const float sigma = 1.4826f * kthSmallest(sample, sample.size() / 2, scratch);
+      const float thr = std::max(3.0f * sigma, 0.25f * p.inlier_distance);
+      // Range noise moves a point along its ray, so it lies off its plane by at most ray_k |cos| of the angle between
+      // ray and normal (plus ray_noise_floor for what does not shrink with the incidence): a plane seen at grazing
+      // incidence is thin, and its points much farther off it lie on another surface within the band (the front
+      // face of a slab under its top).
+      const float ray_k = p.ray_noise_factor * st.noise_sigma;
+      constexpr double kMaxRayDrop = 0.4; // the largest share of a plane's points the ray bound may drop
+      // The first plane is that of all the group's points, tilted and shifted by the points of the other surface
+      // that the bound is to drop (the strip of a slab's front face under its top). When the bound at full
+      // tightness drops more than kRestartDrop of them against it, it drops the plane's own points too (up to
+      // kMaxRayDrop, and the bound is off) and the plane converges to a compromise with the other surface. Then the
+      // refit starts again with a bound that tightens over the passes: its floor starts at half the cap and halves
+      // with every pass (at most kShrinkPasses times) down to ray_noise_floor, while the refitted plane moves onto
+      // the plane's own points.
+      constexpr double kRestartDrop = 0.2;
+      constexpr int kShrinkPasses = 6;
+      const float cap = std::min(thr, p.inlier_distance);
+      const float floor = p.ray_noise_floor;
+      // Only where the bound can fall below the cap: some support cell seen so obliquely that ray_k |cos| + floor
+      // < cap (|cos| lowered by the angle the cell spans; a cell's first point stands for it).
+      bool by_ray = false;
+      if (ray_k > 0)
+        for (int c : gcells[g]) {
+          const Eigen::Vector3f ray = points[start[c]] - viewpoint;
+          const float len = std::max(1e-6f, ray.norm());
+          if (ray_k * (std::abs(nrm.dot(ray)) / len - 1.8f * p.cell_size / len) + floor < cap) {
+            by_ray = true;
+            break;
+          }
         }
-      }
-    if (thr >= p.inlier_distance && !by_ray)
-      continue;
-    original.assign(pl.inliers.begin(), pl.inliers.end()); // (the passes permute them; copied back, not sorted)
-    Eigen::Vector3f n_cur = nrm;
-    float d_cur = d;
-    PlaneFit f;
-    std::size_t n_kept = 0, n_prev = 0;
-    int shrink_from = -1, at_floor = 0; // the pass at which the tightening bound started (-1: none)
-    auto startOver = [&]() {            // the plane of all the group's points, and its inliers as they were
-      n_cur = nrm;
-      d_cur = d;
-      pl.inliers.assign(original.begin(), original.end());
-    };
-    for (int pass = 0;; ++pass) {
-      // One pass: the kept points move to the front in their order (swapped, so that none is lost); the moments
-      // of the kept ones are those of all the group's points minus those of the few dropped.
-      Moments dropped;
-      n_kept = 0;
-      std::size_t n_cap = 0; // within the cap: what the plane keeps without the ray bound
-      const int shrink = shrink_from >= 0 ? pass - shrink_from : kShrinkPasses;
-      const float fl = shrink < kShrinkPasses ? std::max(floor, std::ldexp(cap, -(shrink + 1))) : floor;
-      std::size_t k = 0;
+      if (thr >= p.inlier_distance && !by_ray)
+        continue;
+      original.assign(pl.inliers.begin(), pl.inliers.end()); // (the passes permute them; copied back, not sorted)
+      Eigen::Vector3f n_cur = nrm;
+      float d_cur = d;
+      PlaneFit f;
+      std::size_t n_kept = 0, n_prev = 0;
+      int shrink_from = -1, at_floor = 0; // the pass at which the tightening bound started (-1: none)
+      auto startOver = [&]() {            // the plane of all the group's points, and its inliers as they were
+        n_cur = nrm;
+        d_cur = d;
+        pl.inliers.assign(original.begin(), original.end());
+      };
+      for (int pass = 0;; ++pass) {
+        // One pass: the kept points move to the front in their order (swapped, so that none is lost); the moments
+        // of the kept ones are those of all the group's points minus those of the few dropped.
+        Moments dropped;
+        n_kept = 0;
+        std::size_t n_cap = 0; // within the cap: what the plane keeps without the ray bound
+        const int shrink = shrink_from >= 0 ? pass - shrink_from : kShrinkPasses;
+        const float fl = shrink < kShrinkPasses ? std::max(floor, std::ldexp(cap, -(shrink + 1))) : floor;
+        std::size_t k = 0;
 #if defined(__SSE2__)
-      {
-        // Four inliers at a time, in the arithmetic of the scalar loop below (Eigen's 3-vector dot products and
-        // squared norms add as a0 + (a1 + a2)); the kept ones are moved in order as there.
-        const FourAboutRef plane(Eigen::Vector3f::Zero(), n_cur, d_cur); // (the points are gathered, not loaded)
-        const __m128 vx = _mm_set1_ps(viewpoint.x()), vy = _mm_set1_ps(viewpoint.y()), vz = _mm_set1_ps(viewpoint.z());
-        const __m128 vcap = _mm_set1_ps(cap), vfloor = _mm_set1_ps(fl);
-        const __m128 vk2 = _mm_set1_ps(ray_k * ray_k);
-        const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
-        auto dot = [](__m128 ax, __m128 ay, __m128 az, __m128 bx, __m128 by, __m128 bz) {
-          return _mm_add_ps(_mm_mul_ps(ax, bx), _mm_add_ps(_mm_mul_ps(ay, by), _mm_mul_ps(az, bz)));
-        };
-        for (; k + 4 <= pl.inliers.size(); k += 4) {
-          const Eigen::Vector3f &q0 = points[pl.inliers[k]], &q1 = points[pl.inliers[k + 1]],
-                                &q2 = points[pl.inliers[k + 2]], &q3 = points[pl.inliers[k + 3]];
-          const __m128 x = _mm_setr_ps(q0.x(), q1.x(), q2.x(), q3.x());
-          const __m128 y = _mm_setr_ps(q0.y(), q1.y(), q2.y(), q3.y());
-          const __m128 z = _mm_setr_ps(q0.z(), q1.z(), q2.z(), q3.z());
-          const __m128 e = _mm_and_ps(plane.residual(x, y, z), abs_mask);
-          __m128 keep = _mm_cmple_ps(e, vcap);
-          const int in_cap = _mm_movemask_ps(keep);
-          n_cap += static_cast<std::size_t>((in_cap & 1) + ((in_cap >> 1) & 1) + ((in_cap >> 2) & 1) + (in_cap >> 3));
-          if (by_ray) {
-            const __m128 rx = _mm_sub_ps(x, vx), ry = _mm_sub_ps(y, vy), rz = _mm_sub_ps(z, vz);
-            const __m128 c = dot(plane.nx, plane.ny, plane.nz, rx, ry, rz), o = _mm_sub_ps(e, vfloor);
-            const __m128 within = _mm_cmple_ps(_mm_mul_ps(_mm_mul_ps(o, o), dot(rx, ry, rz, rx, ry, rz)),
-                                               _mm_mul_ps(_mm_mul_ps(vk2, c), c));
-            keep = _mm_and_ps(keep, _mm_or_ps(_mm_cmple_ps(e, vfloor), within)); // tested only beyond the floor
-          }
-          const int mask = _mm_movemask_ps(keep);
-          if (mask == 0xF && n_kept == k) { // all kept, none dropped before: nothing moves
-            n_kept += 4;
-            continue;
-          }
-          for (std::size_t j = 0; j < 4; ++j) {
-            if ((mask >> j) & 1)
-              std::swap(pl.inliers[n_kept++], pl.inliers[k + j]);
-            else
-              dropped.add(points[pl.inliers[k + j]]);
+        {
+          // Four inliers at a time, in the arithmetic of the scalar loop below (Eigen's 3-vector dot products and
+          // squared norms add as a0 + (a1 + a2)); the kept ones are moved in order as there.
+          const FourAboutRef plane(Eigen::Vector3f::Zero(), n_cur, d_cur); // (the points are gathered, not loaded)
+          const __m128 vx = _mm_set1_ps(viewpoint.x()), vy = _mm_set1_ps(viewpoint.y()),
+                       vz = _mm_set1_ps(viewpoint.z());
+          const __m128 vcap = _mm_set1_ps(cap), vfloor = _mm_set1_ps(fl);
+          const __m128 vk2 = _mm_set1_ps(ray_k * ray_k);
+          const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
+          auto dot = [](__m128 ax, __m128 ay, __m128 az, __m128 bx, __m128 by, __m128 bz) {
+            return _mm_add_ps(_mm_mul_ps(ax, bx), _mm_add_ps(_mm_mul_ps(ay, by), _mm_mul_ps(az, bz)));
+          };
+          for (; k + 4 <= pl.inliers.size(); k += 4) {
+            const Eigen::Vector3f &q0 = points[pl.inliers[k]], &q1 = points[pl.inliers[k + 1]],
+                                  &q2 = points[pl.inliers[k + 2]], &q3 = points[pl.inliers[k + 3]];
+            const __m128 x = _mm_setr_ps(q0.x(), q1.x(), q2.x(), q3.x());
+            const __m128 y = _mm_setr_ps(q0.y(), q1.y(), q2.y(), q3.y());
+            const __m128 z = _mm_setr_ps(q0.z(), q1.z(), q2.z(), q3.z());
+            const __m128 e = _mm_and_ps(plane.residual(x, y, z), abs_mask);
+            __m128 keep = _mm_cmple_ps(e, vcap);
+            const int in_cap = _mm_movemask_ps(keep);
+            n_cap += static_cast<std::size_t>((in_cap & 1) + ((in_cap >> 1) & 1) + ((in_cap >> 2) & 1) + (in_cap >> 3));
+            if (by_ray) {
+              const __m128 rx = _mm_sub_ps(x, vx), ry = _mm_sub_ps(y, vy), rz = _mm_sub_ps(z, vz);
+              const __m128 c = dot(plane.nx, plane.ny, plane.nz, rx, ry, rz), o = _mm_sub_ps(e, vfloor);
+              const __m128 within = _mm_cmple_ps(_mm_mul_ps(_mm_mul_ps(o, o), dot(rx, ry, rz, rx, ry, rz)),
+                                                 _mm_mul_ps(_mm_mul_ps(vk2, c), c));
+              keep = _mm_and_ps(keep, _mm_or_ps(_mm_cmple_ps(e, vfloor), within)); // tested only beyond the floor
+            }
+            const int mask = _mm_movemask_ps(keep);
+            if (mask == 0xF && n_kept == k) { // all kept, none dropped before: nothing moves
+              n_kept += 4;
+              continue;
+            }
+            for (std::size_t j = 0; j < 4; ++j) {
+              if ((mask >> j) & 1)
+                std::swap(pl.inliers[n_kept++], pl.inliers[k + j]);
+              else
+                dropped.add(points[pl.inliers[k + j]]);
+            }
           }
         }
-      }
 #endif
-      for (; k < pl.inliers.size(); ++k) {
-        const Eigen::Vector3f& x = points[pl.inliers[k]];
-        const float e = std::abs(n_cur.dot(x) - d_cur);
-        bool keep = e <= cap;
-        n_cap += keep ? 1 : 0;
-        if (keep && by_ray && e > fl) { // (e - fl) |ray| <= ray_k |n . ray|, squared
-          const Eigen::Vector3f ray = x - viewpoint;
-          const float c = n_cur.dot(ray), o = e - fl;
-          keep = o * o * ray.squaredNorm() <= ray_k * ray_k * c * c;
+        for (; k < pl.inliers.size(); ++k) {
+          const Eigen::Vector3f& x = points[pl.inliers[k]];
+          const float e = std::abs(n_cur.dot(x) - d_cur);
+          bool keep = e <= cap;
+          n_cap += keep ? 1 : 0;
+          if (keep && by_ray && e > fl) { // (e - fl) |ray| <= ray_k |n . ray|, squared
+            const Eigen::Vector3f ray = x - viewpoint;
+            const float c = n_cur.dot(ray), o = e - fl;
+            keep = o * o * ray.squaredNorm() <= ray_k * ray_k * c * c;
+          }
+          if (keep)
+            std::swap(pl.inliers[n_kept++], pl.inliers[k]);
+          else
+            dropped.add(x);
         }
-        if (keep)
-          std::swap(pl.inliers[n_kept++], pl.inliers[k]);
-        else
-          dropped.add(x);
+        if (by_ray && shrink_from < 0 &&
+            static_cast<double>(n_kept) < (1.0 - kRestartDrop) * static_cast<double>(n_cap)) {
+          shrink_from = pass + 1; // again from the plane of all the points, with the tightening bound
+          startOver();
+          continue;
+        }
+        // A surface whose points the range noise does not explain (a real wall that is not quite flat, a cloud
+        // merged from many views, a sensor with other noise) would lose a large part of itself to the bound: the
+        // noise model does not hold for it, and the bound is not applied. A slab's front face is a minority.
+        if (by_ray && static_cast<double>(n_kept) < (1.0 - kMaxRayDrop) * static_cast<double>(n_cap)) {
+          by_ray = false;
+          if (thr >= p.inlier_distance) { // as without the bound: no trimmed refit (the inliers are restored below)
+            f = PlaneFit{};
+            break;
+          }
+          startOver();
+          continue; // one plain pass
+        }
+        Moments m = gall[g];
+        m.subtract(dropped);
+        f = fitPca(m);
+        if (!f.ok)
+          break;
+        n_cur = f.normal;
+        d_cur = f.d;
+        // Again against the refitted plane until the floor has come down and the kept points change by less than
+        // 1/256 (at most 4 passes at the floor): the points of another surface tilt the first plane, which then
+        // loses some of its own.
+        const std::size_t change = n_kept > n_prev ? n_kept - n_prev : n_prev - n_kept;
+        at_floor += fl <= floor ? 1 : 0;
+        if (!by_ray || (fl <= floor && (change <= n_kept / 256 || at_floor >= 4)))
+          break;
+        n_prev = n_kept;
       }
-      if (by_ray && shrink_from < 0 &&
-          static_cast<double>(n_kept) < (1.0 - kRestartDrop) * static_cast<double>(n_cap)) {
-        shrink_from = pass + 1; // again from the plane of all the points, with the tightening bound
-        startOver();
+      if (!f.ok) { // the refit failed or was not made: the inliers as they were
+        pl.inliers.assign(original.begin(), original.end());
         continue;
       }
-      // A surface whose points the range noise does not explain (a real wall that is not quite flat, a cloud
-      // merged from many views, a sensor with other noise) would lose a large part of itself to the bound: the
-      // noise model does not hold for it, and the bound is not applied. A slab's front face is a minority.
-      if (by_ray && static_cast<double>(n_kept) < (1.0 - kMaxRayDrop) * static_cast<double>(n_cap)) {
-        by_ray = false;
-        if (thr >= p.inlier_distance) { // as without the bound: no trimmed refit (the inliers are restored below)
-          f = PlaneFit{};
-          break;
-        }
-        startOver();
-        continue; // one plain pass
-      }
-      Moments m = gall[g];
-      m.subtract(dropped);
-      f = fitPca(m);
-      if (!f.ok)
-        break;
-      n_cur = f.normal;
-      d_cur = f.d;
-      // Again against the refitted plane until the floor has come down and the kept points change by less than
-      // 1/256 (at most 4 passes at the floor): the points of another surface tilt the first plane, which then
-      // loses some of its own.
-      const std::size_t change = n_kept > n_prev ? n_kept - n_prev : n_prev - n_kept;
-      at_floor += fl <= floor ? 1 : 0;
-      if (!by_ray || (fl <= floor && (change <= n_kept / 256 || at_floor >= 4)))
-        break;
-      n_prev = n_kept;
+      pl.inliers.resize(n_kept);
+      pl.normal = f.normal;
+      pl.d = f.d;
+      pl.centroid = f.centroid;
+      pl.eigenvalues = f.eigenvalues;
+      pl.setInPlaneAxes(f.major);
     }
-    if (!f.ok) { // the refit failed or was not made: the inliers as they were
-      pl.inliers.assign(original.begin(), original.end());
-      continue;
-    }
-    pl.inliers.resize(n_kept);
-    pl.normal = f.normal;
-    pl.d = f.d;
-    pl.centroid = f.centroid;
-    pl.eigenvalues = f.eigenvalues;
-    pl.setInPlaneAxes(f.major);
-  }
   } // (the parallel region)
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int g = 0; g < kept; ++g) {

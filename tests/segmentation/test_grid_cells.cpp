@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// GridCells: cell numbers and positions in cell order, from one stream or several.
+// GridCells: cell numbers and positions in cell order, from one stream or several; the helpers of the core.
 #include <roomscan/segmentation/grid_plane_core.h>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -153,3 +154,31 @@ TEST(CollectInliers, EveryPlaneGetsItsLabelledIndicesAscendingAcrossBlocksAndThr
 }
 
 } // namespace
+
+TEST(KthSmallest, AgreesWithNthElementOnRandomSortedReversedAndTiedInput)
+{
+  std::mt19937 rng(7);
+  std::vector<float> v, scratch;
+  int checked = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const std::size_t n = 1 + rng() % (trial < 200 ? 70 : 5000);
+    // Residual-like values; every fourth trial draws from a few values only (ties with the pivot), and the
+    // last two kinds are already ordered (the worst case of a poor pivot).
+    std::uniform_real_distribution<float> u(0.0f, 0.05f);
+    std::vector<float> in(n);
+    for (auto& x : in)
+      x = trial % 4 == 1 ? static_cast<float>(rng() % 3) : u(rng);
+    if (trial % 4 == 2)
+      std::sort(in.begin(), in.end());
+    if (trial % 4 == 3)
+      std::sort(in.rbegin(), in.rend());
+    for (const std::size_t k : {std::size_t(0), n / 2, n - 1, static_cast<std::size_t>(rng() % n)}) {
+      std::vector<float> ref = in;
+      std::nth_element(ref.begin(), ref.begin() + static_cast<std::ptrdiff_t>(k), ref.end());
+      v = in;
+      ASSERT_EQ(roomscan::detail::kthSmallest(v, k, scratch), ref[k]) << "n " << n << " k " << k << " trial " << trial;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 1600);
+}
