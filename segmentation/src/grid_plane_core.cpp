@@ -1310,7 +1310,7 @@ GridCells::order(int* cell, const std::vector<int>& begin, int threads)
     if (st->last_cell >= 0)
       st->count[st->last_cell] += st->run_length;
   // Global numbers: the first stream's cells keep theirs, the others' new cells follow in stream order.
-  map_ = std::make_unique<CellMap>(std::move(streams_[0]->map));
+  auto map = std::make_unique<CellMap>(std::move(streams_[0]->map)); // (needed only to join the streams)
   keys_ = std::move(streams_[0]->keys);
   std::vector<std::vector<int>> global(S); // cell number of every cell of stream j (j > 0)
   for (int j = 1; j < S; ++j) {
@@ -1318,11 +1318,12 @@ GridCells::order(int* cell, const std::vector<int>& begin, int threads)
     global[j].resize(st.keys.size());
     for (std::size_t l = 0; l < st.keys.size(); ++l) {
       const int next = size();
-      global[j][l] = map_->findOrInsert(st.keys[l], next);
+      global[j][l] = map->findOrInsert(st.keys[l], next);
       if (global[j][l] == next)
         keys_.push_back(st.keys[l]);
     }
   }
+  map.reset();
   auto globalOf = [&](int j, std::size_t l) { return j == 0 ? static_cast<int>(l) : global[j][l]; };
   const int C = size();
   start_.assign(static_cast<std::size_t>(C) + 1, 0);

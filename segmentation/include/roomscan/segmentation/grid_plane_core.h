@@ -155,13 +155,11 @@ public:
   /** \brief After order(): cell c holds positions [start[c], start[c + 1]); start[size()] is where the points outside
     * the key range begin. */
   const std::vector<int>& start() const { return start_; }
-  const detail::CellMap& map() const { return *map_; }
 
 private:
   struct Stream;
   float cell_size_;
   std::vector<std::unique_ptr<Stream>> streams_;
-  std::unique_ptr<detail::CellMap> map_;
   std::vector<std::uint64_t> keys_;
   std::vector<int> start_;
   bool ordered_ = false;
