@@ -1554,18 +1554,24 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
   // 3. Region growing over the 26-neighbourhood, seeds in order of planarity.
   t0 = Clock::now();
   const float cos_merge = std::cos(p.merge_angle_deg * static_cast<float>(M_PI) / 180.0f);
-  std::vector<int> seeds;
-  for (int c = 0; c < C; ++c)
-    if (cells[c].fit.ok)
-      seeds.push_back(c);
-  auto curvature = [&](int c) {
-    const auto& e = cells[c].fit.eigenvalues;
-    return e[0] / std::max(1e-20f, e.sum());
+  // By curvature, ties by key (a strict order: any sort gives it), computed once per cell rather than per comparison.
+  struct Seed
+  {
+    float curvature;
+    std::uint64_t key;
+    int cell;
+    bool operator<(const Seed& o) const { return curvature < o.curvature || (curvature == o.curvature && key < o.key); }
   };
-  std::sort(seeds.begin(), seeds.end(), [&](int a, int b) {
-    const float ca = curvature(a), cb = curvature(b);
-    return ca < cb || (ca == cb && cell_key[a] < cell_key[b]);
-  });
+  std::vector<Seed> ranked;
+  for (int c = 0; c < C; ++c)
+    if (cells[c].fit.ok) {
+      const auto& e = cells[c].fit.eigenvalues;
+      ranked.push_back(Seed{e[0] / std::max(1e-20f, e.sum()), cell_key[c], c});
+    }
+  std::sort(ranked.begin(), ranked.end());
+  std::vector<int> seeds(ranked.size());
+  for (std::size_t j = 0; j < ranked.size(); ++j)
+    seeds[j] = ranked[j].cell;
   std::vector<int> region_of(C, -1);
   std::vector<std::vector<int>> region_cells;
   std::vector<int> queue;
