@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <array>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -250,21 +251,31 @@ public:
     // (>> of a negative coordinate: arithmetic, i.e. floor division by 4; & 3 its remainder)
     const Eigen::Vector3i b0(lo.x() >> 2, lo.y() >> 2, lo.z() >> 2);
     const int wx = ((lo.x() + 2) >> 2) - b0.x(), wy = ((lo.y() + 2) >> 2) - b0.y(), wz = ((lo.z() + 2) >> 2) - b0.z();
-    const int* brick[8]; // the bricks the block overlaps, [iz][iy][ix] (null: no occupied cell in it)
+    const int* brick[8]; // the bricks the block overlaps, [iz][iy][ix] (empty_: no occupied cell in it)
     for (int iz = 0; iz <= wz; ++iz)
       for (int iy = 0; iy <= wy; ++iy)
         for (int ix = 0; ix <= wx; ++ix) {
           const int b = map_.find(brickKey(b0.x() + ix, b0.y() + iy, b0.z() + iz));
-          brick[4 * iz + 2 * iy + ix] = b >= 0 ? cells_.data() + static_cast<std::size_t>(b) * kBrickCells : nullptr;
+          brick[4 * iz + 2 * iy + ix] =
+            b >= 0 ? cells_.data() + static_cast<std::size_t>(b) * kBrickCells : empty_.data();
         }
-    int count = 0;
-    for (int z = lo.z(); z < lo.z() + 3; ++z)
-      for (int y = lo.y(); y < lo.y() + 3; ++y)
-        for (int x = lo.x(); x < lo.x() + 3; ++x) {
-          const int* b = brick[4 * ((z >> 2) - b0.z()) + 2 * ((y >> 2) - b0.y()) + ((x >> 2) - b0.x())];
-          const int nb = b ? b[local(x, y, z)] : -1;
-          if (nb >= 0)
-            out[count++] = nb;
+    // Per axis and offset: the brick (as its part of the index into brick) and the place within it.
+    int bx[3], by[3], bz[3], px[3], py[3], pz[3];
+    for (int o = 0; o < 3; ++o) {
+      bx[o] = ((lo.x() + o) >> 2) - b0.x();
+      by[o] = 2 * (((lo.y() + o) >> 2) - b0.y());
+      bz[o] = 4 * (((lo.z() + o) >> 2) - b0.z());
+      px[o] = (lo.x() + o) & 3;
+      py[o] = ((lo.y() + o) & 3) << 2;
+      pz[o] = ((lo.z() + o) & 3) << 4;
+    }
+    int count = 0; // (written every time, kept when occupied: occupancy is too irregular for a branch)
+    for (int dz = 0; dz < 3; ++dz)
+      for (int dy = 0; dy < 3; ++dy)
+        for (int dx = 0; dx < 3; ++dx) {
+          const int nb = brick[bz[dz] + by[dy] + bx[dx]][pz[dz] | py[dy] | px[dx]];
+          out[count] = nb;
+          count += nb >= 0;
         }
     return count;
   }
@@ -275,6 +286,13 @@ private:
   static int local(int x, int y, int z) { return ((z & 3) << 4) | ((y & 3) << 2) | (x & 3); }
   CellMap map_;
   std::vector<int> cells_;
+  std::array<int, kBrickCells> empty_ = filled(-1); // the cells of a brick that holds none
+  static std::array<int, kBrickCells> filled(int v)
+  {
+    std::array<int, kBrickCells> a;
+    a.fill(v);
+    return a;
+  }
 };
 
 // --- moments and PCA ------------------------------------------------------------------------------------
@@ -1367,11 +1385,14 @@ collectInliers(const int* label, std::size_t n, std::vector<Plane>& planes, int 
   std::vector<std::size_t> at(static_cast<std::size_t>(B) * P, 0); // per block and plane: count, then offset
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int b = 0; b < B; ++b) {
-    // Counted at label + 1 (slot 0: no plane), without a branch (labels alternate unpredictably).
-    std::vector<std::size_t> row(P + 1, 0); // (local: neighbouring blocks' rows share cache lines)
+    // Counted at label + 1 (slot 0: no plane), without a branch, in four rows by i mod 4 (a run of one label
+    // would otherwise make every increment wait for the one before).
+    const std::size_t W = P + 1;
+    std::vector<std::size_t> rows(4 * W, 0); // (local: neighbouring blocks' rows share cache lines)
     for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i)
-      ++row[static_cast<std::size_t>(label[i] + 1)];
-    std::copy(row.begin() + 1, row.end(), at.begin() + static_cast<std::ptrdiff_t>(b * P));
+      ++rows[(i & 3) * W + static_cast<std::size_t>(label[i] + 1)];
+    for (std::size_t l = 0; l < P; ++l)
+      at[b * P + l] = rows[l + 1] + rows[W + l + 1] + rows[2 * W + l + 1] + rows[3 * W + l + 1];
   }
   for (std::size_t l = 0; l < P; ++l) {
     std::size_t total = 0;
@@ -1390,10 +1411,18 @@ collectInliers(const int* label, std::size_t n, std::vector<Plane>& planes, int 
     std::vector<pcl::index_t*> next(P + 1, &scratch);
     for (std::size_t l = 0; l < P; ++l)
       next[l + 1] = planes[l].inliers.data() + at[static_cast<std::size_t>(b) * P + l];
+    // The pointer of the current run's label stays in a register until the label changes.
+    int run = -1;
+    pcl::index_t* at_run = next[0];
     for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
       const int l = label[i];
-      *next[static_cast<std::size_t>(l + 1)] = static_cast<pcl::index_t>(i);
-      next[static_cast<std::size_t>(l + 1)] += l >= 0;
+      if (l != run) {
+        next[static_cast<std::size_t>(run + 1)] = at_run;
+        run = l;
+        at_run = next[static_cast<std::size_t>(l + 1)];
+      }
+      *at_run = static_cast<pcl::index_t>(i);
+      at_run += l >= 0;
     }
   }
 }
