@@ -436,6 +436,10 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
           a[10] = _mm_add_ps(a[10], _mm_and_ps(in, _mm_mul_ps(e, e)));
         } else {
           in = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(labels + i)), vwant));
+          // Four points of other labels add +0 to every sum, which changes no bit (the sums start at +0 and never
+          // become -0): skipped. (A cell's labels come in runs, so the branch is predictable.)
+          if (_mm_movemask_ps(in) == 0)
+            continue;
         }
         xm = _mm_and_ps(x, in);
         ym = _mm_and_ps(y, in);
