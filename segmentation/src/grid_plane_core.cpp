@@ -773,13 +773,13 @@ estimateNoise(const std::vector<CellResult>& cells, const std::vector<Eigen::Vec
 
 constexpr int kVoteSamples = 8; // visibility merge: points cast per cell near a gap
 
-/** Cells binned by the direction of their ray (viewpoint to cell centroid) in 2-degree steps of azimuth and
+/** Cells binned by the direction of their ray (viewpoint to cell centroid) in 1-degree steps of azimuth and
   * elevation, so that the visibility test of a gap visits only the cells whose rays can cross it. */
 class DirectionBins
 {
 public:
-  static constexpr int kAz = 180, kEl = 90;
-  static constexpr float kBin = static_cast<float>(M_PI) / kEl; // 2 deg
+  static constexpr int kAz = 360, kEl = 180;
+  static constexpr float kBin = static_cast<float>(M_PI) / kEl; // 1 deg
   static constexpr int kPad = 1;                                // bins added on every side of an interval
 
   DirectionBins(const std::vector<Eigen::Vector3f>& ends, const Eigen::Vector3f& viewpoint)
@@ -2083,124 +2083,134 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
       double see = 0, hidden = 0, on_plane = 0;
     };
     std::vector<Votes> votes(pairs.size());
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-    for (std::size_t pi = 0; pi < pairs.size(); ++pi) {
-      const int a = pairs[pi].first, b = pairs[pi].second;
-      std::vector<int> candidates;
-      Moments both = rm[a];
-      both.add(rm[b]);
-      const PlaneFit P = fitPca(both);
-      // One surface only if one plane explains both: the rms distance of their points to the joint plane (from the
-      // moments) stays within half the inlier distance. Two pieces of a curved wall 10 deg apart do not.
-      if (!P.ok || P.eigenvalues[0] > 0.25f * p.inlier_distance * p.inlier_distance)
-        continue;
-      const Eigen::Vector3f u = P.major, v = P.normal.cross(P.major);
-      auto to2 = [&](const Eigen::Vector3f& x) {
-        return Eigen::Vector2f((x - P.centroid).dot(u), (x - P.centroid).dot(v));
-      };
-      std::vector<Eigen::Vector2f> sa, sb;
-      for (const auto& x : rhull[a])
-        sa.push_back(to2(x));
-      for (const auto& x : rhull[b])
-        sb.push_back(to2(x));
-      std::vector<Eigen::Vector2f> sab = sa;
-      sab.insert(sab.end(), sb.begin(), sb.end());
-      const ConvexPolygon ha(convexHull2D(sa)), hb(convexHull2D(sb)), hab(convexHull2D(sab));
-      // Votes of the rays towards the gap. A cell whose centroid ray lands near the gap (within a cell) has
-      // up to kVoteSamples of its points cast; every cell weighs 1 in total, shared by them.
-      double see = 0, hidden = 0, on_plane = 0;
-      // Where the ray from the viewpoint to `end` crosses the plane; s = 1 when it ends on the plane.
-      const float view_d = P.d - P.normal.dot(viewpoint);
-      const float view_side = view_d < 0 ? 1.0f : -1.0f; // makes `behind` positive on the far side
-      auto cross = [&](const Eigen::Vector3f& end, float& s) -> std::optional<Eigen::Vector2f> {
-        const Eigen::Vector3f dir = end - viewpoint;
-        const float denom = P.normal.dot(dir);
-        if (std::abs(denom) < 1e-6f)
-          return std::nullopt;
-        s = view_d / denom;
-        if (s <= 0)
-          return std::nullopt;
-        return to2(viewpoint + s * dir);
-      };
-      const float half = 0.5f * p.cell_size; // the hulls come from cell centroids: grow them by half a cell
-      // The cells to test: those whose centroid ray crosses the plane within hab grown by a cell (inside its
-      // bounding rectangle R). Their directions lie in the cone over R, bounded in azimuth and elevation by
-      // samples of R's boundary; when the cone holds a pole (or is wider than pi) every cell is tested.
-      {
-        const Eigen::Vector2f lo = hab.lo - Eigen::Vector2f::Constant(p.cell_size),
-                              hi = hab.hi + Eigen::Vector2f::Constant(p.cell_size);
-        const bool degenerate = hab.edges < 3;
-        bool pole[2] = {false, false}; // does the ray straight down / up cross R?
-        for (int up = 0; up < 2; ++up) {
-          float t = 0;
-          const auto x = cross(viewpoint + Eigen::Vector3f(0, 0, up ? 1.0f : -1.0f), t);
-          pole[up] = x && x->x() >= lo.x() && x->y() >= lo.y() && x->x() <= hi.x() && x->y() <= hi.y();
-        }
-        const Eigen::Vector3f mid = P.centroid + 0.5f * (lo.x() + hi.x()) * u + 0.5f * (lo.y() + hi.y()) * v;
-        const float az_ref = std::atan2(mid.y() - viewpoint.y(), mid.x() - viewpoint.x());
-        float az0 = 0, az1 = 0, el0 = 10, el1 = -10;
-        constexpr int kSteps = 16;
-        for (int e = 0; e < 4 && !degenerate; ++e)
-          for (int k = 0; k < kSteps; ++k) {
-            const float f = static_cast<float>(k) / kSteps;
-            const Eigen::Vector2f q = e == 0   ? Eigen::Vector2f(lo.x() + f * (hi.x() - lo.x()), lo.y())
-                                      : e == 1 ? Eigen::Vector2f(hi.x(), lo.y() + f * (hi.y() - lo.y()))
-                                      : e == 2 ? Eigen::Vector2f(hi.x() - f * (hi.x() - lo.x()), hi.y())
-                                               : Eigen::Vector2f(lo.x(), hi.y() - f * (hi.y() - lo.y()));
-            const Eigen::Vector3f d = P.centroid + q.x() * u + q.y() * v - viewpoint;
-            const float daz = std::remainder(std::atan2(d.y(), d.x()) - az_ref, 2.0f * static_cast<float>(M_PI));
-            const float el = std::atan2(d.z(), std::hypot(d.x(), d.y()));
-            az0 = std::min(az0, daz);
-            az1 = std::max(az1, daz);
-            el0 = std::min(el0, el);
-            el1 = std::max(el1, el);
-          }
-        if (degenerate) {
-          candidates.resize(C);
-          std::iota(candidates.begin(), candidates.end(), 0);
-        } else if (pole[0] || pole[1] || az1 - az0 > 0.9f * static_cast<float>(M_PI)) {
-          // Every azimuth; the elevations still end at R's boundary, or at the pole the cone holds (the floor
-          // below the sensor: no cell above the horizon of R's rim can cross it).
-          bins.collectElevations(pole[0] ? -0.5f * static_cast<float>(M_PI) : el0,
-                                 pole[1] ? 0.5f * static_cast<float>(M_PI) : el1, candidates);
-        } else {
-          bins.collect(az_ref + az0, az_ref + az1, el0, el1, candidates);
-        }
-      }
-      for (int c : candidates) {
-        if (region_of[c] == a || region_of[c] == b)
-          continue; // its ray ends on the plane, within a or b
-        float s = 0;
-        const auto xc = cross(ray_end[c], s);
-        // (Most of the remaining rays cross the plane far from both: the test against the joint hull comes first.)
-        if (!xc || !insideConvex(hab, *xc, -p.cell_size) || insideConvex(ha, *xc, p.cell_size) ||
-            insideConvex(hb, *xc, p.cell_size))
+#pragma omp parallel num_threads(threads)
+    {
+      std::vector<int> candidates, near_gap;
+#pragma omp for schedule(dynamic, 1)
+      for (std::size_t pi = 0; pi < pairs.size(); ++pi) {
+        const int a = pairs[pi].first, b = pairs[pi].second;
+        Moments both = rm[a];
+        both.add(rm[b]);
+        const PlaneFit P = fitPca(both);
+        // One surface only if one plane explains both: the rms distance of their points to the joint plane (from the
+        // moments) stays within half the inlier distance. Two pieces of a curved wall 10 deg apart do not.
+        if (!P.ok || P.eigenvalues[0] > 0.25f * p.inlier_distance * p.inlier_distance)
           continue;
-        // At most kVoteSamples evenly spaced points per cell are cast (the cell's vote is shared by them).
-        const int n_cell = start[c + 1] - start[c];
-        const int stride = (n_cell + kVoteSamples - 1) / kVoteSamples;
-        const double w = 1.0 / ((n_cell + stride - 1) / stride);
-        for (int k2 = start[c]; k2 < start[c + 1]; k2 += stride) {
-          const auto x = cross(sorted[k2], s);
-          if (!x || insideConvex(ha, *x, -half) || insideConvex(hb, *x, -half) || !insideConvex(hab, *x, 0.0f))
-            continue;
-          // Depth of the ray's end behind the plane along the normal (along the ray a far wall's own noise
-          // would look deep for grazing rays), and along the ray (a recess is entered at a moderate angle,
-          // while a surface seen through a gap and lying a little lower, such as a wall behind two desks, is
-          // reached far beyond it).
-          const float behind = view_side * (P.d - P.normal.dot(sorted[k2]));
-          const float behind_ray = (1.0f - s) * (sorted[k2] - viewpoint).norm();
-          if (behind > std::max(p.recess_depth, p.inlier_distance) ||
-              (behind > p.inlier_distance && behind_ray > 2.0f * p.recess_depth))
-            see += w;
-          else if (behind < -p.inlier_distance)
-            hidden += w;
-          else
-            on_plane += w; // the surface itself continues in the gap, or a shallow recess (door, niche) does
+        const Eigen::Vector3f u = P.major, v = P.normal.cross(P.major);
+        auto to2 = [&](const Eigen::Vector3f& x) {
+          return Eigen::Vector2f((x - P.centroid).dot(u), (x - P.centroid).dot(v));
+        };
+        std::vector<Eigen::Vector2f> sa, sb;
+        for (const auto& x : rhull[a])
+          sa.push_back(to2(x));
+        for (const auto& x : rhull[b])
+          sb.push_back(to2(x));
+        std::vector<Eigen::Vector2f> sab = sa;
+        sab.insert(sab.end(), sb.begin(), sb.end());
+        const ConvexPolygon ha(convexHull2D(sa)), hb(convexHull2D(sb)), hab(convexHull2D(sab));
+        // Votes of the rays towards the gap. A cell whose centroid ray lands near the gap (within a cell) has
+        // up to kVoteSamples of its points cast; every cell weighs 1 in total, shared by them.
+        double see = 0, hidden = 0, on_plane = 0;
+        // Where the ray from the viewpoint to `end` crosses the plane; s = 1 when it ends on the plane.
+        const float view_d = P.d - P.normal.dot(viewpoint);
+        const float view_side = view_d < 0 ? 1.0f : -1.0f; // makes `behind` positive on the far side
+        auto cross = [&](const Eigen::Vector3f& end, float& s) -> std::optional<Eigen::Vector2f> {
+          const Eigen::Vector3f dir = end - viewpoint;
+          const float denom = P.normal.dot(dir);
+          if (std::abs(denom) < 1e-6f)
+            return std::nullopt;
+          s = view_d / denom;
+          if (s <= 0)
+            return std::nullopt;
+          return to2(viewpoint + s * dir);
+        };
+        const float half = 0.5f * p.cell_size; // the hulls come from cell centroids: grow them by half a cell
+        // The cells to test: those whose centroid ray crosses the plane within hab grown by a cell (inside its
+        // bounding rectangle R). Their directions lie in the cone over R, bounded in azimuth and elevation by
+        // samples of R's boundary; when the cone holds a pole (or is wider than pi) every cell is tested.
+        {
+          const Eigen::Vector2f lo = hab.lo - Eigen::Vector2f::Constant(p.cell_size),
+                                hi = hab.hi + Eigen::Vector2f::Constant(p.cell_size);
+          const bool degenerate = hab.edges < 3;
+          bool pole[2] = {false, false}; // does the ray straight down / up cross R?
+          for (int up = 0; up < 2; ++up) {
+            float t = 0;
+            const auto x = cross(viewpoint + Eigen::Vector3f(0, 0, up ? 1.0f : -1.0f), t);
+            pole[up] = x && x->x() >= lo.x() && x->y() >= lo.y() && x->x() <= hi.x() && x->y() <= hi.y();
+          }
+          const Eigen::Vector3f mid = P.centroid + 0.5f * (lo.x() + hi.x()) * u + 0.5f * (lo.y() + hi.y()) * v;
+          const float az_ref = std::atan2(mid.y() - viewpoint.y(), mid.x() - viewpoint.x());
+          float az0 = 0, az1 = 0, el0 = 10, el1 = -10;
+          constexpr int kSteps = 16;
+          for (int e = 0; e < 4 && !degenerate; ++e)
+            for (int k = 0; k < kSteps; ++k) {
+              const float f = static_cast<float>(k) / kSteps;
+              const Eigen::Vector2f q = e == 0   ? Eigen::Vector2f(lo.x() + f * (hi.x() - lo.x()), lo.y())
+                                        : e == 1 ? Eigen::Vector2f(hi.x(), lo.y() + f * (hi.y() - lo.y()))
+                                        : e == 2 ? Eigen::Vector2f(hi.x() - f * (hi.x() - lo.x()), hi.y())
+                                                 : Eigen::Vector2f(lo.x(), hi.y() - f * (hi.y() - lo.y()));
+              const Eigen::Vector3f d = P.centroid + q.x() * u + q.y() * v - viewpoint;
+              const float daz = std::remainder(std::atan2(d.y(), d.x()) - az_ref, 2.0f * static_cast<float>(M_PI));
+              const float el = std::atan2(d.z(), std::hypot(d.x(), d.y()));
+              az0 = std::min(az0, daz);
+              az1 = std::max(az1, daz);
+              el0 = std::min(el0, el);
+              el1 = std::max(el1, el);
+            }
+          if (degenerate) {
+            candidates.resize(C);
+            std::iota(candidates.begin(), candidates.end(), 0);
+          } else if (pole[0] || pole[1] || az1 - az0 > 0.9f * static_cast<float>(M_PI)) {
+            // Every azimuth; the elevations still end at R's boundary, or at the pole the cone holds (the floor
+            // below the sensor: no cell above the horizon of R's rim can cross it).
+            bins.collectElevations(pole[0] ? -0.5f * static_cast<float>(M_PI) : el0,
+                                   pole[1] ? 0.5f * static_cast<float>(M_PI) : el1, candidates);
+          } else {
+            bins.collect(az_ref + az0, az_ref + az1, el0, el1, candidates);
+          }
         }
+        // The cells near the gap, in cell order: the votes are summed in an order that does not depend on the bins.
+        near_gap.clear();
+        for (int c : candidates) {
+          if (region_of[c] == a || region_of[c] == b)
+            continue; // its ray ends on the plane, within a or b
+          float s = 0;
+          const auto xc = cross(ray_end[c], s);
+          // (Most of the remaining rays cross the plane far from both: the test against the joint hull comes first.)
+          if (!xc || !insideConvex(hab, *xc, -p.cell_size) || insideConvex(ha, *xc, p.cell_size) ||
+              insideConvex(hb, *xc, p.cell_size))
+            continue;
+          near_gap.push_back(c);
+        }
+        std::sort(near_gap.begin(), near_gap.end());
+        for (int c : near_gap) {
+          float s = 0;
+          // At most kVoteSamples evenly spaced points per cell are cast (the cell's vote is shared by them).
+          const int n_cell = start[c + 1] - start[c];
+          const int stride = (n_cell + kVoteSamples - 1) / kVoteSamples;
+          const double w = 1.0 / ((n_cell + stride - 1) / stride);
+          for (int k2 = start[c]; k2 < start[c + 1]; k2 += stride) {
+            const auto x = cross(sorted[k2], s);
+            if (!x || insideConvex(ha, *x, -half) || insideConvex(hb, *x, -half) || !insideConvex(hab, *x, 0.0f))
+              continue;
+            // Depth of the ray's end behind the plane along the normal (along the ray a far wall's own noise
+            // would look deep for grazing rays), and along the ray (a recess is entered at a moderate angle,
+            // while a surface seen through a gap and lying a little lower, such as a wall behind two desks, is
+            // reached far beyond it).
+            const float behind = view_side * (P.d - P.normal.dot(sorted[k2]));
+            const float behind_ray = (1.0f - s) * (sorted[k2] - viewpoint).norm();
+            if (behind > std::max(p.recess_depth, p.inlier_distance) ||
+                (behind > p.inlier_distance && behind_ray > 2.0f * p.recess_depth))
+              see += w;
+            else if (behind < -p.inlier_distance)
+              hidden += w;
+            else
+              on_plane += w; // the surface itself continues in the gap, or a shallow recess (door, niche) does
+          }
+        }
+        votes[pi] = Votes{true, see, hidden, on_plane};
       }
-      votes[pi] = Votes{true, see, hidden, on_plane};
-    }
+    } // (the parallel region)
     for (std::size_t pi = 0; pi < pairs.size(); ++pi) {
       const int a = pairs[pi].first, b = pairs[pi].second;
       const auto [ok, see, hidden, on_plane] = votes[pi];
