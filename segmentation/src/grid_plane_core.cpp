@@ -1588,23 +1588,31 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
   t0 = Clock::now();
   const float cos_merge = std::cos(p.merge_angle_deg * static_cast<float>(M_PI) / 180.0f);
   // By curvature, ties by key (a strict order: any sort gives it), computed once per cell rather than per comparison.
-  struct Seed
+  std::vector<int> seeds;
   {
-    float curvature;
-    std::uint64_t key;
-    int cell;
-    bool operator<(const Seed& o) const { return curvature < o.curvature || (curvature == o.curvature && key < o.key); }
-  };
-  std::vector<Seed> ranked;
-  for (int c = 0; c < C; ++c)
-    if (cells[c].fit.ok) {
-      const auto& e = cells[c].fit.eigenvalues;
-      ranked.push_back(Seed{e[0] / std::max(1e-20f, e.sum()), cell_key[c], c});
-    }
-  std::sort(ranked.begin(), ranked.end());
-  std::vector<int> seeds(ranked.size());
-  for (std::size_t j = 0; j < ranked.size(); ++j)
-    seeds[j] = ranked[j].cell;
+    struct Seed
+    {
+      float curvature;
+      std::uint64_t key;
+      int cell;
+      bool operator<(const Seed& o) const
+      {
+        return curvature < o.curvature || (curvature == o.curvature && key < o.key);
+      }
+    };
+    std::vector<Seed> ranked; // (freed before the growing: 24 bytes per planar cell)
+    ranked.reserve(static_cast<std::size_t>(
+      std::count_if(cells.begin(), cells.end(), [](const CellResult& r) { return r.fit.ok; })));
+    for (int c = 0; c < C; ++c)
+      if (cells[c].fit.ok) {
+        const auto& e = cells[c].fit.eigenvalues;
+        ranked.push_back(Seed{e[0] / std::max(1e-20f, e.sum()), cell_key[c], c});
+      }
+    std::sort(ranked.begin(), ranked.end());
+    seeds.resize(ranked.size());
+    for (std::size_t j = 0; j < ranked.size(); ++j)
+      seeds[j] = ranked[j].cell;
+  }
   std::vector<int> region_of(C, -1);
   std::vector<std::vector<int>> region_cells;
   std::vector<int> queue;
