@@ -799,7 +799,7 @@ public:
   }
 
   /** The cells whose ray direction lies in the azimuth interval [az0, az1] (az1 - az0 < pi; any multiple of
-    * 2 pi) and the elevation interval [el0, el1], padded by two bins, in bin order. */
+    * 2 pi) and the elevation interval [el0, el1], padded by kPad bins, in bin order. */
   void collect(float az0, float az1, float el0, float el1, std::vector<int>& out) const
   {
     out.clear();
@@ -812,7 +812,7 @@ public:
     }
   }
 
-  /** The cells whose ray direction has any azimuth and an elevation in [el0, el1], padded by two bins. */
+  /** The cells whose ray direction has any azimuth and an elevation in [el0, el1], padded by kPad bins. */
   void collectElevations(float el0, float el1, std::vector<int>& out) const
   {
     out.clear();
@@ -887,7 +887,7 @@ insideConvex(const ConvexPolygon& poly, const Eigen::Vector2f& q, float margin)
     return false;
   const std::size_t n = poly.c.size();
 #if defined(__SSE2__)
-  // (n.x q.x + n.y q.y) - c in every lane, as in the scalar loop)
+  // (n.x q.x + n.y q.y) - c in every lane, as in the scalar loop
   const __m128 qx = _mm_set1_ps(q.x()), qy = _mm_set1_ps(q.y()), m = _mm_set1_ps(margin);
   for (std::size_t i = 0; i < n; i += 4) {
     const __m128 v =
