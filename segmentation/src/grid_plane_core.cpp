@@ -2434,6 +2434,13 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
               n_kept += 4;
               continue;
             }
+            if (mask == 0xF && k - n_kept >= 4) { // all kept: the four swaps below touch disjoint places
+              std::swap_ranges(pl.inliers.begin() + static_cast<std::ptrdiff_t>(n_kept),
+                               pl.inliers.begin() + static_cast<std::ptrdiff_t>(n_kept + 4),
+                               pl.inliers.begin() + static_cast<std::ptrdiff_t>(k));
+              n_kept += 4;
+              continue;
+            }
             for (std::size_t j = 0; j < 4; ++j) {
               if ((mask >> j) & 1)
                 std::swap(pl.inliers[n_kept++], pl.inliers[k + j]);
