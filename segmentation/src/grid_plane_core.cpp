@@ -233,6 +233,7 @@ class CellBricks
 public:
   explicit CellBricks(const std::vector<std::uint64_t>& keys) : map_(keys.size() / 8 + 16)
   {
+    empty_.fill(-1);
     for (std::size_t c = 0; c < keys.size(); ++c) {
       const Eigen::Vector3i k = unpackKey(keys[c]);
       const int next = static_cast<int>(cells_.size() / kBrickCells);
@@ -259,15 +260,16 @@ public:
           brick[4 * iz + 2 * iy + ix] =
             b >= 0 ? cells_.data() + static_cast<std::size_t>(b) * kBrickCells : empty_.data();
         }
-    // Per axis and offset: the brick (as its part of the index into brick) and the place within it.
+    // Per axis and offset: the brick (as its part of the index into brick) and the place within it (local()
+    // of that axis alone: the three parts are or-ed).
     int bx[3], by[3], bz[3], px[3], py[3], pz[3];
     for (int o = 0; o < 3; ++o) {
       bx[o] = ((lo.x() + o) >> 2) - b0.x();
       by[o] = 2 * (((lo.y() + o) >> 2) - b0.y());
       bz[o] = 4 * (((lo.z() + o) >> 2) - b0.z());
-      px[o] = (lo.x() + o) & 3;
-      py[o] = ((lo.y() + o) & 3) << 2;
-      pz[o] = ((lo.z() + o) & 3) << 4;
+      px[o] = local(lo.x() + o, 0, 0);
+      py[o] = local(0, lo.y() + o, 0);
+      pz[o] = local(0, 0, lo.z() + o);
     }
     int count = 0; // (written every time, kept when occupied: occupancy is too irregular for a branch)
     for (int dz = 0; dz < 3; ++dz)
@@ -286,13 +288,7 @@ private:
   static int local(int x, int y, int z) { return ((z & 3) << 4) | ((y & 3) << 2) | (x & 3); }
   CellMap map_;
   std::vector<int> cells_;
-  std::array<int, kBrickCells> empty_ = filled(-1); // the cells of a brick that holds none
-  static std::array<int, kBrickCells> filled(int v)
-  {
-    std::array<int, kBrickCells> a;
-    a.fill(v);
-    return a;
-  }
+  std::array<int, kBrickCells> empty_; // the cells of a brick that holds none
 };
 
 // --- moments and PCA ------------------------------------------------------------------------------------
@@ -1332,7 +1328,7 @@ GridCells::order(int* cell, const std::vector<int>& begin, int threads)
     if (st->last_cell >= 0)
       st->count[st->last_cell] += st->run_length;
   // Global numbers: the first stream's cells keep theirs, the others' new cells follow in stream order.
-  auto map = std::make_unique<CellMap>(std::move(streams_[0]->map)); // (needed only to join the streams)
+  CellMap& map = streams_[0]->map; // (needed only to join the streams; freed with them below)
   keys_ = std::move(streams_[0]->keys);
   std::vector<std::vector<int>> global(S); // cell number of every cell of stream j (j > 0)
   for (int j = 1; j < S; ++j) {
@@ -1340,12 +1336,11 @@ GridCells::order(int* cell, const std::vector<int>& begin, int threads)
     global[j].resize(st.keys.size());
     for (std::size_t l = 0; l < st.keys.size(); ++l) {
       const int next = size();
-      global[j][l] = map->findOrInsert(st.keys[l], next);
+      global[j][l] = map.findOrInsert(st.keys[l], next);
       if (global[j][l] == next)
         keys_.push_back(st.keys[l]);
     }
   }
-  map.reset();
   auto globalOf = [&](int j, std::size_t l) { return j == 0 ? static_cast<int>(l) : global[j][l]; };
   const int C = size();
   start_.assign(static_cast<std::size_t>(C) + 1, 0);
@@ -2430,14 +2425,13 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
               keep = _mm_and_ps(keep, _mm_or_ps(_mm_cmple_ps(e, vfloor), within)); // tested only beyond the floor
             }
             const int mask = _mm_movemask_ps(keep);
-            if (mask == 0xF && n_kept == k) { // all kept, none dropped before: nothing moves
-              n_kept += 4;
-              continue;
-            }
-            if (mask == 0xF && k - n_kept >= 4) { // all kept: the four swaps below touch disjoint places
-              std::swap_ranges(pl.inliers.begin() + static_cast<std::ptrdiff_t>(n_kept),
-                               pl.inliers.begin() + static_cast<std::ptrdiff_t>(n_kept + 4),
-                               pl.inliers.begin() + static_cast<std::ptrdiff_t>(k));
+            // All four kept: nothing moves when none was dropped before, and otherwise the four swaps below touch
+            // disjoint places (when four or more were dropped) and are one block swap.
+            if (mask == 0xF && (n_kept == k || k - n_kept >= 4)) {
+              if (n_kept != k)
+                std::swap_ranges(pl.inliers.begin() + static_cast<std::ptrdiff_t>(n_kept),
+                                 pl.inliers.begin() + static_cast<std::ptrdiff_t>(n_kept + 4),
+                                 pl.inliers.begin() + static_cast<std::ptrdiff_t>(k));
               n_kept += 4;
               continue;
             }

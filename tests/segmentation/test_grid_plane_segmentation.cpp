@@ -15,6 +15,7 @@
 #include <limits>
 #include <map>
 #include <random>
+#include <string>
 
 using roomscan::GridPlaneSegmentation;
 using roomscan::Plane;
@@ -55,6 +56,16 @@ simulate(const roomscan::Scene& scene, double noise, const Eigen::Isometry3f& T,
   roomscan::transformSweep(T, s.sweep, unused);
   sim.groundTruth(s.sweep, s.labels, s.planes); // significance counted in the grid the extractor sees
   return s;
+}
+
+/** The id of every ground-truth plane of the sweep by its name ("table/+z", "room/floor", ...). */
+std::map<std::string, int>
+planeIdsByName(const Sweep& s)
+{
+  std::map<std::string, int> id;
+  for (const auto& g : s.planes)
+    id[g.name] = g.id;
+  return id;
 }
 
 Eigen::Isometry3f
@@ -926,9 +937,7 @@ TEST(GridPlaneSegmentation, AThinSlabSeenAtGrazingIncidenceKeepsItsFrontFaceOutO
   for (int trial = 0; trial < 3; ++trial) {
     const Sweep s =
       simulate(scene, 0.01, trial == 0 ? Eigen::Isometry3f::Identity() : randomPose(rng, 3.0f), 40 + trial);
-    std::map<std::string, int> id;
-    for (const auto& g : s.planes)
-      id[g.name] = g.id;
+    auto id = planeIdsByName(s);
     ASSERT_TRUE(id.count("table/+z") && id.count("table/-x") && id.count("room/floor"));
     std::map<int, std::size_t> gt_points;
     for (int f : s.sweep.faces)
@@ -987,9 +996,7 @@ TEST(GridPlaneSegmentation, AThinSlabSeenAtGrazingIncidenceIsFoundAtOneAndThreeC
   for (int trial = 0; trial < 8; ++trial) {
     const double noise = trial < 6 ? 0.03 : 0.01;
     const Sweep s = simulate(scene, noise, randomPose(rng, 3.0f), 70 + trial);
-    std::map<std::string, int> id;
-    for (const auto& g : s.planes)
-      id[g.name] = g.id;
+    auto id = planeIdsByName(s);
     ASSERT_TRUE(id.count("table/+z") && id.count("table/-y"));
     const int top = id["table/+z"], front = id["table/-y"];
     const auto on_top = std::count(s.sweep.faces.begin(), s.sweep.faces.end(), top);

@@ -116,7 +116,6 @@ struct GridPlaneWorkspace
 };
 
 namespace detail {
-class CellMap;
 /** \brief The k-th smallest of v (0-based: the value std::nth_element would put at v.begin() + k; k < v.size()).
   * v is overwritten; scratch is resized to v's size. */
 float kthSmallest(std::vector<float>& v, std::size_t k, std::vector<float>& scratch);
