@@ -283,28 +283,70 @@ makeSample(const roomscan::Scene& scene, double noise, int pose, std::uint64_t s
 /** A method: runs on the sample, returns its wall time [ms] and a label per organized point. */
 using Method = std::function<double(const Sample&, std::vector<int>&)>;
 
-double
-runRoomscan(const Sample& s, std::vector<int>& labels, int threads, bool fresh = false)
+/** Changes the default parameters (an ablation row); its name keeps the segmenters of different rows apart. */
+struct Variant
 {
-  // One segmenter per thread count, reused from sweep to sweep as a robot would (its buffers stay allocated);
-  // `fresh` makes a new one per sweep.
-  static std::map<int, roomscan::GridPlaneSegmentation<pcl::PointXYZ>> kept;
+  std::string name;
+  std::function<void(roomscan::GridPlaneParams&)> change;
+};
+
+double
+runRoomscan(const Sample& s, std::vector<int>& labels, int threads, bool fresh = false,
+            const Variant* variant = nullptr)
+{
+  // One segmenter per thread count (and variant), reused from sweep to sweep as a robot would (its buffers stay
+  // allocated); `fresh` makes a new one per sweep.
+  static std::map<std::pair<int, std::string>, roomscan::GridPlaneSegmentation<pcl::PointXYZ>> kept;
   roomscan::GridPlaneSegmentation<pcl::PointXYZ> new_one;
+  if (variant) { // (set up before the clock starts)
+    roomscan::GridPlaneParams params;
+    variant->change(params);
+    (fresh ? new_one : kept[{threads, variant->name}]).setParams(params);
+  }
   const auto t0 = Clock::now();
-  roomscan::GridPlaneSegmentation<pcl::PointXYZ>& seg = fresh ? new_one : kept[threads];
+  roomscan::GridPlaneSegmentation<pcl::PointXYZ>& seg =
+    fresh ? new_one : kept[{threads, variant ? variant->name : std::string()}];
   seg.setNumberOfThreads(threads);
   seg.setInputCloud(s.organized);
   std::vector<pcl::ModelCoefficients> coefficients;
   std::vector<pcl::PointIndices> inliers;
   seg.segment(coefficients, inliers);
   const double ms = msSince(t0);
-  if (threads == 1)
+  if (threads == 1 && !variant)
     g_stage_times.push_back(seg.getTiming());
   labels.assign(s.organized->size(), -1);
   for (std::size_t k = 0; k < inliers.size(); ++k)
     for (auto i : inliers[k].indices)
       labels[i] = static_cast<int>(k);
   return ms;
+}
+
+/** The ablation rows: each of roomscan's additions to the paper's steps off in turn, then all of them off (grid, cell
+  * RANSAC + PCA, region growing, small-region removal, the final trimmed refit, bounding boxes). */
+const std::vector<Variant>&
+ablationVariants()
+{
+  static const std::vector<Variant> variants = {
+    {"without refinement", [](roomscan::GridPlaneParams& q) { q.refine = false; }},
+    {"one refinement pass", [](roomscan::GridPlaneParams& q) { q.refine_passes = 1; }},
+    {"without visibility merge", [](roomscan::GridPlaneParams& q) { q.visibility_merge = false; }},
+    {"without noise adaptation", [](roomscan::GridPlaneParams& q) { q.adaptive_noise_factor = 0; }},
+    {"without noise-band refit", [](roomscan::GridPlaneParams& q) { q.fit_noise_factor = 0; }},
+    {"without narrow-cell fit", [](roomscan::GridPlaneParams& q) { q.fit_narrow_cells = false; }},
+    {"without plane-gain test", [](roomscan::GridPlaneParams& q) { q.min_plane_gain = 0; }},
+    {"without ray-noise bound", [](roomscan::GridPlaneParams& q) { q.ray_noise_factor = 0; }},
+    {"with all eight off",
+     [](roomscan::GridPlaneParams& q) {
+       q.refine = false;
+       q.visibility_merge = false;
+       q.adaptive_noise_factor = 0;
+       q.fit_noise_factor = 0;
+       q.fit_narrow_cells = false;
+       q.min_plane_gain = 0;
+       q.ray_noise_factor = 0;
+     }},
+  };
+  return variants;
 }
 
 /** The usual loop: fit the largest plane, label and remove its inliers, repeat while planes are large. */
@@ -427,8 +469,9 @@ struct Options
 {
   bool quick = false;
   bool scale = true;
-  int runs = 0;     // 0 = default per method
-  std::string only; // run only the methods whose name contains this
+  bool ablation = false; // rows of roomscan with one of its additions to the paper's steps off, then all
+  int runs = 0;          // 0 = default per method
+  std::string only;      // run only the methods whose name contains this
 };
 
 void
@@ -508,7 +551,7 @@ compare(const std::vector<Sample>& samples, const std::vector<Row>& rows)
 
 /** Scale rows: roomscan alone on many sweeps laid out side by side (a 3D lattice, 25 m apart). */
 void
-scaleRows(const std::vector<roomscan::Scene>& scenes, const std::vector<std::size_t>& targets, int runs)
+scaleRows(const std::vector<roomscan::Scene>& scenes, const std::vector<std::size_t>& targets, int runs, bool ablation)
 {
   std::printf("\nscale (roomscan, default params, 1 cm noise; copies of different sweeps 25 m apart, one sensor "
               "origin):\n");
@@ -541,7 +584,12 @@ scaleRows(const std::vector<roomscan::Scene>& scenes, const std::vector<std::siz
     }
     cloud->sensor_origin_ = sweeps[0].sensor_origin_;
     const double cloud_mb = static_cast<double>(cloud->size() * sizeof(pcl::PointXYZ)) / 1048576.0;
-    for (int threads : {1, 2}) {
+    // 1 and 2 threads with the defaults; with --ablation also 1 thread with all additions off (the last variant).
+    for (int config = 0; config < (ablation ? 3 : 2); ++config) {
+      const int threads = config == 1 ? 2 : 1;
+      roomscan::GridPlaneParams params;
+      if (config == 2)
+        ablationVariants().back().change(params);
       std::vector<double> times;
       double heap_mb = 0, rss_mb = 0, cold_ms = 0;
       roomscan::GridPlaneSegmentation<pcl::PointXYZ> kept; // runs after the first reuse its buffers
@@ -553,6 +601,7 @@ scaleRows(const std::vector<roomscan::Scene>& scenes, const std::vector<std::siz
         const auto t0 = Clock::now();
         roomscan::GridPlaneSegmentation<pcl::PointXYZ> fresh;
         roomscan::GridPlaneSegmentation<pcl::PointXYZ>& seg = r == 0 ? fresh : kept;
+        seg.setParams(params);
         seg.setNumberOfThreads(threads);
         seg.setInputCloud(cloud);
         std::vector<pcl::ModelCoefficients> coefficients;
@@ -574,14 +623,16 @@ scaleRows(const std::vector<roomscan::Scene>& scenes, const std::vector<std::siz
         if (rss0 > 0 && hwm > 0)
           rss_mb = static_cast<double>(hwm - rss0) / 1024.0;
       }
-      std::printf("  %-10d %12zu %8d %10.1f %10.1f %10.1f %12.1f %12.1f %12.1f %10.2f\n", threads, cloud->size(),
-                  copies, median(times), *std::min_element(times.begin(), times.end()), cold_ms, cloud_mb, heap_mb,
-                  rss_mb, rss_mb / cloud_mb);
+      std::printf("  %-10s %12zu %8d %10.1f %10.1f %10.1f %12.1f %12.1f %12.1f %10.2f\n",
+                  config == 2 ? "1, 8 off" : std::to_string(threads).c_str(), cloud->size(), copies, median(times),
+                  *std::min_element(times.begin(), times.end()), cold_ms, cloud_mb, heap_mb, rss_mb, rss_mb / cloud_mb);
       std::fflush(stdout);
     }
   }
   std::printf(
     "  median/min: the same segmenter object reused (as from sweep to sweep); first ms and memory: a new one\n");
+  if (ablation)
+    std::printf("  1, 8 off: one thread with the eight additions to the paper's steps off (see the ablation rows)\n");
   std::printf("  heap+ = peak of operator-new bytes live during segment() minus before (includes the output\n"
               "  PointIndices); RSS+ = VmHWM after segment() minus VmRSS before (malloc_trim + clear_refs reset);\n"
               "  cloud MB = points x sizeof(pcl::PointXYZ) (16 B).\n");
@@ -597,6 +648,8 @@ main(int argc, char** argv)
     const std::string a = argv[i];
     if (a == "--quick")
       o.quick = true;
+    else if (a == "--ablation")
+      o.ablation = true;
     else if (a == "--no-scale")
       o.scale = false;
     else if (a == "--runs" && i + 1 < argc)
@@ -616,9 +669,10 @@ main(int argc, char** argv)
       g_peer.omps_angle_deg = std::atof(argv[++i]);
       g_peer.omps_distance = std::atof(argv[++i]);
     } else {
-      std::fprintf(stderr,
-                   "usage: roomscan_bench [--quick] [--runs N] [--no-scale] [--verbose] [--only NAME] [--dump DIR]\n"
-                   "       [--rg SMOOTH_DEG CURV] [--omps DEPTH_CHANGE SMOOTHING ANGLE_DEG DISTANCE]\n");
+      std::fprintf(
+        stderr,
+        "usage: roomscan_bench [--quick] [--runs N] [--no-scale] [--ablation] [--verbose] [--only NAME] [--dump DIR]\n"
+        "       [--rg SMOOTH_DEG CURV] [--omps DEPTH_CHANGE SMOOTHING ANGLE_DEG DISTANCE]\n");
       return 2;
     }
   }
@@ -638,6 +692,13 @@ main(int argc, char** argv)
     {"pcl::OrganizedMultiPlaneSeg + IntegralImage", runOrganized, slow_runs},
   };
 
+  if (o.ablation) {
+    rows.resize(1); // roomscan with its defaults, the reference of the ratios
+    for (const Variant& v : ablationVariants())
+      rows.push_back({"roomscan " + v.name,
+                      [&v](const Sample& s, std::vector<int>& l) { return runRoomscan(s, l, 1, false, &v); },
+                      fast_runs});
+  }
   if (!o.only.empty())
     rows.erase(
       std::remove_if(rows.begin(), rows.end(), [&](const Row& r) { return r.name.find(o.only) == std::string::npos; }),
@@ -661,7 +722,7 @@ main(int argc, char** argv)
     std::vector<std::size_t> targets = {1000000};
     if (!o.quick)
       targets.push_back(10000000);
-    scaleRows(scenes, targets, o.quick ? 1 : 3);
+    scaleRows(scenes, targets, o.quick ? 1 : 3, o.ablation);
     printLoad();
   }
   return 0;
