@@ -400,11 +400,12 @@ struct FourAboutRef
 /** Moments of the points pts[0, n) that are selected: with Select::band those within band of the plane (nrm, d),
   * |nrm.x - d| < band; with Select::label those with labels[i] == want. Summed in float about ref (a point
   * near them: a cell's points lie within a cell of it, so float loses nothing that matters), four points at a
-  * time, and returned in double about the origin. */
+  * time, and returned in double about the origin. With Select::band and mark given, mark[i] becomes `want` for
+  * the selected points and -1 for the others. */
 template<Select kSelect>
 Moments
 sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const Eigen::Vector3f& nrm = {}, float d = 0,
-           float band = 0, const int* labels = nullptr, int want = 0, float* sum_e2 = nullptr)
+           float band = 0, const int* labels = nullptr, int want = 0, float* sum_e2 = nullptr, int* mark = nullptr)
 {
   // Sums about ref: count, x, y, z, xx, xy, xz, yy, yz, zz; with Select::band also the squared residuals.
   float acc[11] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
@@ -430,6 +431,11 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
           const __m128 e = four.residual(x, y, z);
           in = _mm_cmplt_ps(_mm_and_ps(e, abs_mask), vb);
           a[10] = _mm_add_ps(a[10], _mm_and_ps(in, _mm_mul_ps(e, e)));
+          if (mark) { // want where selected, -1 (all bits) elsewhere
+            const __m128i sel = _mm_castps_si128(in);
+            _mm_storeu_si128(reinterpret_cast<__m128i*>(mark + i),
+                             _mm_or_si128(_mm_and_si128(sel, vwant), _mm_andnot_si128(sel, _mm_set1_epi32(-1))));
+          }
         } else {
           in = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(labels + i)), vwant));
           // Four points of other labels add +0 to every sum, which changes no bit (the sums start at +0 and never
@@ -463,7 +469,10 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
     const Eigen::Vector3f q = pts[i] - ref;
     if (kSelect == Select::band) {
       const float e = nrm.dot(q) - dr;
-      if (!(std::abs(e) < band))
+      const bool in = std::abs(e) < band;
+      if (mark)
+        mark[i] = in ? want : -1;
+      if (!in)
         continue;
       acc[10] += e * e;
     }
@@ -485,12 +494,13 @@ sumMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const 
   return fromRaw(acc, ref);
 }
 
-/** Moments of the points pts[0, n) within band of the plane (nrm, d), summed about ref. */
+/** Moments of the points pts[0, n) within band of the plane (nrm, d), summed about ref. With mark given, mark[i]
+  * becomes `value` for the points within the band and -1 for the others. */
 Moments
 bandMoments(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& nrm, float d, float band,
-            const Eigen::Vector3f& ref, float* sum_e2 = nullptr)
+            const Eigen::Vector3f& ref, float* sum_e2 = nullptr, int* mark = nullptr, int value = 0)
 {
-  return sumMoments<Select::band>(pts, n, ref, nrm, d, band, nullptr, 0, sum_e2);
+  return sumMoments<Select::band>(pts, n, ref, nrm, d, band, nullptr, value, sum_e2, mark);
 }
 
 /** How many of the points pts[0, n) lie within band of the plane (nrm, d): the points bandMoments(pts, n, nrm, d,
@@ -1815,6 +1825,7 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
   std::vector<std::vector<CellPart>> parts[2] = {std::vector<std::vector<CellPart>>(std::min(C, kPartBlock)),
                                                  std::vector<std::vector<CellPart>>(std::min(C, kPartBlock))};
   for (int pass = 0; pass < passes; ++pass) {
+    const bool last_pass = pass + 1 == passes;
     label.assign(N, -1);
     std::fill(gain.begin(), gain.end(), 0.0f);
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
@@ -1825,16 +1836,8 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
         const int nc = candidatesOf(c, cand, slot);
         if (nc == 1) {
           // The common case: a cell inside a region (no point can be ambiguous). Its moments and gain are summed
-          // below; the labels are written in the last pass only, in the arithmetic of that sum (about the cell's
-          // first point).
-          const PlaneFit& f = rplane[cand[0]];
-          const Eigen::Vector3f ref = sorted[start[c]];
+          // below, and in the last pass its labels are written by that sum.
           one_slot[c] = slot[0];
-          if (pass + 1 == passes) {
-            const float dr = f.d - f.normal.dot(ref);
-            for (int k2 = start[c]; k2 < start[c + 1]; ++k2)
-              label[k2] = std::abs(f.normal.dot(sorted[k2] - ref) - dr) < p.inlier_distance ? cand[0] : -1;
-          }
         } else if (nc > 1) {
           Eigen::Vector4f pc[27]; // (normal, d) of the candidates
           for (int j = 0; j < nc; ++j)
@@ -1932,8 +1935,9 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& g
         const int r = alias[near[one_slot[c]]];
         const PlaneFit& f = rplane[r];
         float sum_e2 = 0;
-        const Moments m = bandMoments(sorted.data() + start[c], start[c + 1] - start[c], f.normal, f.d,
-                                      p.inlier_distance, sorted[start[c]], &sum_e2);
+        const Moments m =
+          bandMoments(sorted.data() + start[c], start[c + 1] - start[c], f.normal, f.d, p.inlier_distance,
+                      sorted[start[c]], &sum_e2, last_pass ? label.data() + start[c] : nullptr, r);
         gain[one_slot[c]] = static_cast<float>(m.n) * t2 - sum_e2;
         if (m.n > 0)
           partOf(r).clear = m;
