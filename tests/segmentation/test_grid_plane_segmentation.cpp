@@ -2,12 +2,15 @@
 #include <roomscan/io/virtual_tilt_scanner.h>
 #include <roomscan/point_types.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
+#include <roomscan/segmentation/impl/grid_plane_segmentation.hpp> // for a point type of the test's own
 #include <roomscan/segmentation/segcomp.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <pcl/common/io.h>
 #include <pcl/filters/extract_indices.h>
+#include <pcl/impl/pcl_base.hpp>
+#include <pcl/register_point_struct.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include <array>
@@ -16,9 +19,20 @@
 #include <map>
 #include <random>
 #include <string>
+#include <type_traits>
 
 using roomscan::GridPlaneSegmentation;
 using roomscan::Plane;
+
+namespace test_types {
+/** x, y, z and nothing else, unpadded: not PCL_ADD_POINT4D's layout. */
+struct PlainXyz
+{
+  float x, y, z;
+};
+} // namespace test_types
+POINT_CLOUD_REGISTER_POINT_STRUCT(test_types::PlainXyz, (float, x, x)(float, y, y)(float, z, z))
+template class roomscan::GridPlaneSegmentation<test_types::PlainXyz>;
 
 namespace {
 
@@ -207,21 +221,31 @@ TEST(GridPlaneSegmentation, SameSeedSameOutputAtOneAndTwoThreads)
 TEST(GridPlaneSegmentation, NanPointsAndIndicesAcrossStreamsChangeOnlyTheIndices)
 {
   // The cloud is read in streams of 65536 indices: NaN points between the finite ones move the stream
-  // boundaries, and an index list picks the same points again. The planes must stay the same.
+  // boundaries, and an index list picks the same points again. The planes must stay the same. A point is missing
+  // when any of its coordinates is NaN or infinite.
   const auto scene = roomscan::Scene::load("office");
   const Sweep s = simulate(scene, 0.01, Eigen::Isometry3f::Identity());
   auto dense = std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud);
   ASSERT_GT(dense->size(), 65536u);
   auto holed = std::make_shared<pcl::PointCloud<roomscan::PointScan>>();
   holed->sensor_origin_ = dense->sensor_origin_;
-  std::vector<pcl::index_t> to_dense; // holed index -> dense index (-1: NaN)
-  roomscan::PointScan nan_point = dense->front();
-  nan_point.x = nan_point.y = nan_point.z = std::numeric_limits<float>::quiet_NaN();
+  std::vector<pcl::index_t> to_dense; // holed index -> dense index (-1: not finite)
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
   for (std::size_t i = 0; i < dense->size(); ++i) {
     holed->push_back((*dense)[i]);
     to_dense.push_back(static_cast<pcl::index_t>(i));
     if (i % 3 == 2) {
-      holed->push_back(nan_point);
+      roomscan::PointScan missing = (*dense)[i]; // all NaN, or one coordinate infinite or NaN
+      const int kind = static_cast<int>(i / 3 % 4);
+      if (kind == 0)
+        missing.x = missing.y = missing.z = nan;
+      else if (kind == 1)
+        missing.x = inf;
+      else if (kind == 2)
+        missing.y = -inf;
+      else
+        missing.z = nan;
+      holed->push_back(missing);
       to_dense.push_back(-1);
     }
   }
@@ -251,6 +275,38 @@ TEST(GridPlaneSegmentation, NanPointsAndIndicesAcrossStreamsChangeOnlyTheIndices
         mapped.push_back(to_dense[i]);
       }
       EXPECT_EQ(mapped, a[k].inliers) << "plane " << k;
+    }
+  }
+}
+
+TEST(GridPlaneSegmentation, EveryPointTypeGivesTheSamePlanes)
+{
+  // The cloud is read through each type's own layout (four packed floats with PCL_ADD_POINT4D, field by field
+  // otherwise): the same points give the same planes and inliers, bit for bit, whatever else the points hold.
+  const auto scene = roomscan::Scene::load("office");
+  const Sweep s = simulate(scene, 0.01, Eigen::Isometry3f::Identity());
+  auto scan = std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud);
+  auto run = [&](auto cloud) {
+    pcl::copyPointCloud(*scan, *cloud);
+    cloud->sensor_origin_ = scan->sensor_origin_;
+    GridPlaneSegmentation<typename std::decay_t<decltype(*cloud)>::PointType> seg;
+    seg.setInputCloud(cloud);
+    std::vector<Plane> planes;
+    seg.extract(planes);
+    return planes;
+  };
+  const auto a = extract(scan);
+  ASSERT_GE(a.size(), 5u);
+  const std::vector<Plane> others[] = {run(std::make_shared<pcl::PointCloud<pcl::PointXYZ>>()),
+                                       run(std::make_shared<pcl::PointCloud<pcl::PointXYZI>>()),
+                                       run(std::make_shared<pcl::PointCloud<pcl::PointXYZRGB>>()),
+                                       run(std::make_shared<pcl::PointCloud<test_types::PlainXyz>>())};
+  for (const auto& b : others) {
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].normal, b[k].normal) << "plane " << k;
+      EXPECT_EQ(a[k].d, b[k].d) << "plane " << k;
+      EXPECT_EQ(a[k].inliers, b[k].inliers) << "plane " << k;
     }
   }
 }

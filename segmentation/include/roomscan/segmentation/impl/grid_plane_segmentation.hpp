@@ -10,12 +10,26 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <type_traits>
 
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace roomscan {
+
+namespace detail {
+/** Whether PointT holds x, y, z as the first three of four packed, aligned floats (PCL_ADD_POINT4D's `data`). */
+template<typename PointT, typename = void>
+struct HasPoint4D : std::false_type
+{};
+template<typename PointT>
+struct HasPoint4D<PointT, std::enable_if_t<std::is_same_v<decltype(PointT::data), float[4]>>> : std::true_type
+{};
+} // namespace detail
 
 template<typename PointT>
 void
@@ -39,13 +53,38 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
 #else
   const int threads = 1;
 #endif
-  // f(index, point) for every finite point of stream j, in order.
+#if defined(__SSE2__)
+  // The passes below hold a point's x, y, z in the first three lanes of an SSE register (the fourth is not used),
+  // loaded at once from PCL_ADD_POINT4D's packed floats; the arithmetic is that of the scalar code.
+  using Xyz = __m128;
+  auto load = [](const PointT& p) {
+    if constexpr (detail::HasPoint4D<PointT>::value)
+      return _mm_loadu_ps(p.data);
+    else
+      return _mm_setr_ps(p.x, p.y, p.z, 0.0f);
+  };
+  // std::isfinite of x, y and z: no exponent with all bits set.
+  const __m128i exponent = _mm_set1_epi32(0x7F800000);
+  auto finite = [&exponent](Xyz v) {
+    const __m128i e = _mm_and_si128(_mm_castps_si128(v), exponent);
+    return (_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(e, exponent))) & 7) == 0;
+  };
+#else
+  using Xyz = Eigen::Vector3f;
+  auto load = [](const PointT& p) { return Xyz(p.x, p.y, p.z); };
+  auto finite = [](const Xyz& v) { return v.allFinite(); };
+#endif
+  // f(index, x y z) for every finite point of stream j, in order. (Raw pointers: the compiler cannot know that the
+  // writes of f leave the indices and the cloud alone, and would load them again for every point.)
+  const pcl::index_t* const index = indices_->data();
+  const PointT* const cloud = input_->points.data();
   auto forFinite = [&](int j, auto&& f) {
-    for (std::size_t q = j * kStream; q < std::min(M, (j + 1) * kStream); ++q) {
-      const auto i = (*indices_)[q];
-      const PointT& p = (*input_)[i];
-      if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
-        f(i, p);
+    const std::size_t end = std::min(M, (j + 1) * kStream);
+    for (std::size_t q = j * kStream; q < end; ++q) {
+      const pcl::index_t i = index[q];
+      const Xyz v = load(cloud[i]);
+      if (finite(v))
+        f(i, v);
     }
   };
   // Finite points of the indices, and their mean (summed in double).
@@ -53,13 +92,26 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   std::vector<int> first(S + 1, 0); // finite points per stream, then the position of each stream's first
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
   for (int j = 0; j < S; ++j) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero(); // (local: the streams' slots share cache lines)
-    int count = 0;
-    forFinite(j, [&](pcl::index_t, const PointT& p) {
-      sum += Eigen::Vector3d(p.x, p.y, p.z);
+    int count = 0; // (sums are local: the streams' slots share cache lines)
+#if defined(__SSE2__)
+    __m128d sum_xy = _mm_setzero_pd();
+    double sum_z = 0;
+    forFinite(j, [&](pcl::index_t, Xyz v) {
+      sum_xy = _mm_add_pd(sum_xy, _mm_cvtps_pd(v));
+      sum_z += static_cast<double>(_mm_cvtss_f32(_mm_movehl_ps(v, v)));
+      ++count;
+    });
+    alignas(16) double xy[2];
+    _mm_store_pd(xy, sum_xy);
+    sums[j] = Eigen::Vector3d(xy[0], xy[1], sum_z);
+#else
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    forFinite(j, [&](pcl::index_t, const Xyz& v) {
+      sum += v.cast<double>();
       ++count;
     });
     sums[j] = sum;
+#endif
     first[j + 1] = count;
   }
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -81,7 +133,17 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   // coordinate (rounded once, as the difference in double would be when cast; the rounding of the origin only
   // moves the frame).
   const Eigen::Vector3f ref = mean.cast<float>();
-  auto centred = [&ref](const PointT& p) { return Eigen::Vector3f(p.x - ref.x(), p.y - ref.y(), p.z - ref.z()); };
+  // Centred x y z into dst (three floats).
+#if defined(__SSE2__)
+  const __m128 vref = _mm_setr_ps(ref.x(), ref.y(), ref.z(), 0.0f);
+  auto centre = [&vref](Xyz v, float* dst) {
+    const __m128 c = _mm_sub_ps(v, vref);
+    _mm_storel_pi(reinterpret_cast<__m64*>(dst), c);
+    _mm_store_ss(dst + 2, _mm_movehl_ps(c, c));
+  };
+#else
+  auto centre = [&ref](const Xyz& v, float* dst) { Eigen::Map<Eigen::Vector3f>(dst) = v - ref; };
+#endif
   GridCells grid(params_.cell_size, n, S);
   std::vector<int>& pos = workspace_.cell_of; // cell, then position in cell order, of every finite point
   pos.resize(n);
@@ -90,8 +152,8 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
     constexpr int kBatch = 1024;
     Eigen::Vector3f batch[kBatch];
     int filled = 0, done = first[j];
-    forFinite(j, [&](pcl::index_t, const PointT& p) {
-      batch[filled++] = centred(p);
+    forFinite(j, [&](pcl::index_t, const Xyz& v) {
+      centre(v, batch[filled++].data());
       if (filled == kBatch) {
         grid.assign(j, batch, filled, pos.data() + done);
         done += filled;
@@ -107,11 +169,13 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   source.resize(n);
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
   for (int j = 0; j < S; ++j) {
-    int k = first[j];
-    forFinite(j, [&](pcl::index_t i, const PointT& p) {
-      points[pos[k]] = centred(p);
-      source[pos[k]] = i;
-      ++k;
+    const int* at = pos.data() + first[j]; // (raw pointers, as in forFinite)
+    float* const xyz = points.data()->data();
+    pcl::index_t* const src = source.data();
+    forFinite(j, [&](pcl::index_t i, const Xyz& v) {
+      const int to = *at++;
+      centre(v, xyz + 3 * static_cast<std::ptrdiff_t>(to));
+      src[to] = i;
     });
   }
   const double grid_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
