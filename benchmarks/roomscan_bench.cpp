@@ -298,14 +298,14 @@ runRoomscan(const Sample& s, std::vector<int>& labels, int threads, bool fresh =
   // allocated); `fresh` makes a new one per sweep.
   static std::map<std::pair<int, std::string>, roomscan::GridPlaneSegmentation<pcl::PointXYZ>> kept;
   roomscan::GridPlaneSegmentation<pcl::PointXYZ> new_one;
+  roomscan::GridPlaneSegmentation<pcl::PointXYZ>& seg =
+    fresh ? new_one : kept[{threads, variant ? variant->name : std::string()}];
   if (variant) { // (set up before the clock starts)
     roomscan::GridPlaneParams params;
     variant->change(params);
-    (fresh ? new_one : kept[{threads, variant->name}]).setParams(params);
+    seg.setParams(params);
   }
   const auto t0 = Clock::now();
-  roomscan::GridPlaneSegmentation<pcl::PointXYZ>& seg =
-    fresh ? new_one : kept[{threads, variant ? variant->name : std::string()}];
   seg.setNumberOfThreads(threads);
   seg.setInputCloud(s.organized);
   std::vector<pcl::ModelCoefficients> coefficients;

@@ -170,11 +170,11 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
   for (int j = 0; j < S; ++j) {
     const int* at = pos.data() + first[j]; // (raw pointers, as in forFinite)
-    float* const xyz = points.data()->data();
+    Eigen::Vector3f* const out = points.data();
     pcl::index_t* const src = source.data();
     forFinite(j, [&](pcl::index_t i, const Xyz& v) {
       const int to = *at++;
-      centre(v, xyz + 3 * static_cast<std::ptrdiff_t>(to));
+      centre(v, out[to].data());
       src[to] = i;
     });
   }
