@@ -9,6 +9,7 @@ option(ROOMSCAN_BUILD_BENCHMARKS "Build the benchmarks (Google Benchmark)" ON)
 option(ROOMSCAN_BUILD_RENDER "Build the VTK off-screen renderer" ON)
 option(ROOMSCAN_WERROR "Treat warnings as errors" OFF)
 option(ROOMSCAN_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(ROOMSCAN_NO_SIMD "Use the scalar twins of the SSE2 kernels of the plane extractor (same output bits)" OFF)
 set(ROOMSCAN_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

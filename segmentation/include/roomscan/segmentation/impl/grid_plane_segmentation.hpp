@@ -3,6 +3,7 @@
 #pragma once
 
 #include <roomscan/segmentation/grid_plane_segmentation.h>
+#include <roomscan/segmentation/impl/grid_plane_kernels.h>
 
 #include <pcl/console/print.h>
 
@@ -15,21 +16,8 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 
 namespace roomscan {
-
-namespace detail {
-/** Whether PointT holds x, y, z as the first three of four packed, aligned floats (PCL_ADD_POINT4D's `data`). */
-template<typename PointT, typename = void>
-struct HasPoint4D : std::false_type
-{};
-template<typename PointT>
-struct HasPoint4D<PointT, std::enable_if_t<std::is_same_v<decltype(PointT::data), float[4]>>> : std::true_type
-{};
-} // namespace detail
 
 template<typename PointT>
 void
@@ -53,27 +41,10 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
 #else
   const int threads = 1;
 #endif
-#if defined(__SSE2__)
-  // The passes below hold a point's x, y, z in the first three lanes of an SSE register (the fourth is not used),
-  // loaded at once from PCL_ADD_POINT4D's packed floats; the arithmetic is that of the scalar code.
-  using Xyz = __m128;
-  auto load = [](const PointT& p) {
-    if constexpr (detail::HasPoint4D<PointT>::value)
-      return _mm_loadu_ps(p.data);
-    else
-      return _mm_setr_ps(p.x, p.y, p.z, 0.0f);
-  };
-  // std::isfinite of x, y and z: no exponent with all bits set.
-  const __m128i exponent = _mm_set1_epi32(0x7F800000);
-  auto finite = [&exponent](Xyz v) {
-    const __m128i e = _mm_and_si128(_mm_castps_si128(v), exponent);
-    return (_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(e, exponent))) & 7) == 0;
-  };
-#else
-  using Xyz = Eigen::Vector3f;
-  auto load = [](const PointT& p) { return Xyz(p.x, p.y, p.z); };
-  auto finite = [](const Xyz& v) { return v.allFinite(); };
-#endif
+  // The passes below hold a point's x, y, z as the kernels do (kernels::simd::Xyz: one SSE register, loaded at once
+  // from PCL_ADD_POINT4D's packed floats).
+  namespace simd = kernels::simd;
+  using Xyz = simd::Xyz;
   // f(index, x y z) for every finite point of stream j, in order. (Raw pointers: the compiler cannot know that the
   // writes of f leave the indices and the cloud alone, and would load them again for every point.)
   const pcl::index_t* const index = indices_->data();
@@ -82,8 +53,8 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
     const std::size_t end = std::min(M, (j + 1) * kStream);
     for (std::size_t q = j * kStream; q < end; ++q) {
       const pcl::index_t i = index[q];
-      const Xyz v = load(cloud[i]);
-      if (finite(v))
+      const Xyz v = simd::loadXyz(cloud[i]);
+      if (simd::isFinite(v))
         f(i, v);
     }
   };
@@ -93,25 +64,12 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
   for (int j = 0; j < S; ++j) {
     int count = 0; // (sums are local: the streams' slots share cache lines)
-#if defined(__SSE2__)
-    __m128d sum_xy = _mm_setzero_pd();
-    double sum_z = 0;
-    forFinite(j, [&](pcl::index_t, Xyz v) {
-      sum_xy = _mm_add_pd(sum_xy, _mm_cvtps_pd(v));
-      sum_z += static_cast<double>(_mm_cvtss_f32(_mm_movehl_ps(v, v)));
-      ++count;
-    });
-    alignas(16) double xy[2];
-    _mm_store_pd(xy, sum_xy);
-    sums[j] = Eigen::Vector3d(xy[0], xy[1], sum_z);
-#else
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    simd::PointSum sum;
     forFinite(j, [&](pcl::index_t, const Xyz& v) {
-      sum += v.cast<double>();
+      sum.add(v);
       ++count;
     });
-    sums[j] = sum;
-#endif
+    sums[j] = sum.value();
     first[j + 1] = count;
   }
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -134,16 +92,7 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   // moves the frame).
   const Eigen::Vector3f ref = mean.cast<float>();
   // Centred x y z into dst (three floats).
-#if defined(__SSE2__)
-  const __m128 vref = _mm_setr_ps(ref.x(), ref.y(), ref.z(), 0.0f);
-  auto centre = [&vref](Xyz v, float* dst) {
-    const __m128 c = _mm_sub_ps(v, vref);
-    _mm_storel_pi(reinterpret_cast<__m64*>(dst), c);
-    _mm_store_ss(dst + 2, _mm_movehl_ps(c, c));
-  };
-#else
-  auto centre = [&ref](const Xyz& v, float* dst) { Eigen::Map<Eigen::Vector3f>(dst) = v - ref; };
-#endif
+  auto centre = [&ref](const Xyz& v, float* dst) { simd::centreTo(v, ref, dst); };
   GridCells grid(params_.cell_size, n, S);
   std::vector<int>& pos = workspace_.cell_of; // cell, then position in cell order, of every finite point
   pos.resize(n);
