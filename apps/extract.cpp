@@ -156,6 +156,7 @@ addExtract(CLI::App& sub)
   sub.add_option("--labels", o->labels, "Write one plane id per input point (-1: none)");
   sub.add_option("--out-dir", o->out_dir, "With several inputs: write DIR/<name>.{pcd,planes.json,labels.txt}");
   addPlaneOptions(sub, o->plane_options);
+  addParamsDocFlag(sub);
   sub.add_flag("--classify", o->classify, "Label the planes as floor, ceiling, wall, door, table, cupboard, window");
   sub.add_option("--up", o->up, "Up direction x,y,z of the cloud for --classify (default 0,0,1)");
   sub.add_flag("--estimate-up", o->estimate_up, "Estimate up from the dominant orthogonal planes (--classify)");

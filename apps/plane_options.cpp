@@ -3,40 +3,29 @@
 #include "plane_options.h"
 
 #include <roomscan/cloud_io.h>
+#include <roomscan/segmentation/grid_plane_params.h>
 
+#include <cstdio>
 #include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <variant>
 
 namespace roomscan::apps {
 
 namespace {
 
-nlohmann::json
-paramsJson(const GridPlaneParams& p)
+/** The option's help: the table's line, its unit, what a special value means, the enum's names. */
+std::string
+optionHelp(const GridPlaneParamInfo& f)
 {
-  return {{"cell_size", p.cell_size},
-          {"min_points_per_cell", p.min_points_per_cell},
-          {"ransac_iterations", p.ransac_iterations},
-          {"inlier_distance", p.inlier_distance},
-          {"merge_angle_deg", p.merge_angle_deg},
-          {"merge_distance", p.merge_distance},
-          {"min_cells", p.min_cells},
-          {"score", toString(p.score)},
-          {"ransac_confidence", p.ransac_confidence},
-          {"adaptive_noise_factor", p.adaptive_noise_factor},
-          {"fit_noise_factor", p.fit_noise_factor},
-          {"refine_passes", p.refine_passes},
-          {"min_plane_gain", p.min_plane_gain},
-          {"ray_noise_factor", p.ray_noise_factor},
-          {"ray_noise_floor", p.ray_noise_floor},
-          {"recess_depth", p.recess_depth},
-          {"max_merge_gap", p.max_merge_gap},
-          {"see_through_ratio", p.see_through_ratio},
-          {"refine", p.refine},
-          {"visibility_merge", p.visibility_merge},
-          {"fit_narrow_cells", p.fit_narrow_cells},
-          {"outline", toString(p.outline)},
-          {"seed", p.seed},
-          {"threads", p.threads}};
+  std::string help = f.help;
+  if (*f.unit)
+    help += std::string(" [") + f.unit + "]";
+  std::string extra = f.note;
+  for (const auto& name : f.choices)
+    extra += (extra.empty() ? "" : ", ") + name;
+  return extra.empty() ? help : help + " (" + extra + ")";
 }
 
 } // namespace
@@ -44,71 +33,55 @@ paramsJson(const GridPlaneParams& p)
 GridPlaneParams
 PlaneOptions::resolved() const
 {
-  GridPlaneParams p = params;
-  p.refine = !no_refine;
-  p.visibility_merge = !no_visibility;
-  p.fit_narrow_cells = !no_narrow_fit;
-  p.outline = outlineTypeFromString(outline);
-  if (score == "msac")
-    p.score = RansacScore::msac;
-  else if (score == "distance_sum")
-    p.score = RansacScore::distance_sum;
-  else
-    throw std::invalid_argument("--score must be msac or distance_sum, got '" + score + "'");
-  p.validate();
-  return p;
+  params.validate();
+  return params;
 }
 
 void
 addPlaneOptions(CLI::App& app, PlaneOptions& o)
 {
-  auto& p = o.params;
-  app.add_option("--cell-size", p.cell_size, "Grid cell edge [m]")->capture_default_str();
-  app.add_option("--min-points", p.min_points_per_cell, "Points a cell needs for a plane")->capture_default_str();
-  app.add_option("--iterations", p.ransac_iterations, "RANSAC hypotheses per cell (at most)")->capture_default_str();
-  app.add_option("--inlier-distance", p.inlier_distance, "RANSAC and refinement inlier distance [m]")
-    ->capture_default_str();
-  app.add_option("--merge-angle", p.merge_angle_deg, "Region growing: max angle between normals [deg]")
-    ->capture_default_str();
-  app.add_option("--merge-distance", p.merge_distance, "Region growing: max centroid-to-plane distance [m]")
-    ->capture_default_str();
-  app.add_option("--min-cells", p.min_cells, "Regions with fewer cells are removed")->capture_default_str();
-  app.add_option("--score", o.score, "RANSAC score: msac or distance_sum (the paper's)")->capture_default_str();
-  app
-    .add_option("--adaptive-noise", p.adaptive_noise_factor,
-                "Widen the inlier distance to this many times the measured range noise sigma (0 = off)")
-    ->capture_default_str();
-  app
-    .add_option("--fit-noise", p.fit_noise_factor,
-                "Refit cell planes from the points within this many measured noise sigmas of them (0 = off)")
-    ->capture_default_str();
-  app
-    .add_option("--refine-passes", p.refine_passes,
-                "Refinement passes (region planes refitted from their unambiguous points in between)")
-    ->capture_default_str();
-  app
-    .add_option("--min-plane-gain", p.min_plane_gain,
-                "Remove regions whose plane brings its points less than this many noise variances closer (0 = off)")
-    ->capture_default_str();
-  app
-    .add_option("--ray-noise", p.ray_noise_factor,
-                "A plane keeps only points within this many noise sigmas along the ray, projected on its normal "
-                "(plus --ray-noise-floor; 0 = off)")
-    ->capture_default_str();
-  app.add_option("--ray-noise-floor", p.ray_noise_floor, "Incidence-independent part of that bound [m]")
-    ->capture_default_str();
-  app
-    .add_option("--recess-depth", p.recess_depth,
-                "Visibility merge: a gap seen into less deep than this is a recess of the surface [m]")
-    ->capture_default_str();
-  app.add_option("--confidence", p.ransac_confidence, "Adaptive RANSAC stop confidence (0 = run all iterations)")
-    ->capture_default_str();
-  app.add_option("--seed", p.seed, "Random seed")->capture_default_str();
-  app.add_option("--threads", p.threads, "Worker threads (0 = all cores)")->capture_default_str();
-  app.add_option("--outline", o.outline, "Outline polygon: bbox, cells or hull")->capture_default_str();
-  app.add_flag("--no-refine", o.no_refine, "Skip the refinement of border points");
-  app.add_flag("--no-visibility-merge", o.no_visibility, "Do not merge coplanar regions across hidden gaps");
-  app.add_flag("--no-narrow-fit", o.no_narrow_fit, "Do not fit too narrow cells with their neighbours' points");
+  GridPlaneParams& p = o.params;
+  for (const GridPlaneParamInfo& f : gridPlaneParamTable()) {
+    const std::string name = std::string("--") + f.option;
+    std::visit(
+      [&](auto member) {
+        using T = std::remove_reference_t<decltype(p.*member)>;
+        if constexpr (std::is_same_v<T, bool>) {
+          app.add_flag(name + ",!--no-" + f.option, p.*member,
+                       optionHelp(f) + (p.*member ? " (default: on)" : " (default: off)"));
+        } else if constexpr (std::is_enum_v<T>) {
+          // By name; a bad name fails the parse (exit 2) with the message of the enum's fromString.
+          app
+            .add_option_function<std::string>(
+              name,
+              [&p, &f, name](const std::string& text) {
+                try {
+                  setFromText(p, f, text);
+                } catch (const std::invalid_argument& e) {
+                  throw CLI::ValidationError(name, e.what());
+                }
+              },
+              optionHelp(f))
+            ->type_name("TEXT")
+            ->default_str(valueText(p, f));
+        } else {
+          app.add_option(name, p.*member, optionHelp(f))->capture_default_str();
+        }
+      },
+      f.member);
+  }
+}
+
+void
+addParamsDocFlag(CLI::App& app)
+{
+  app.add_flag_callback(
+    "--params-doc",
+    [] {
+      std::fputs(gridPlaneParamsMarkdown().c_str(), stdout);
+      throw CLI::Success();
+    },
+    "Print the plane extraction parameters (option, default, unit, valid values) as a Markdown table and exit");
 }
 
 nlohmann::json
@@ -118,7 +91,7 @@ planesDocument(const std::string& input, std::size_t points, const GridPlanePara
   nlohmann::json doc;
   doc["input"] = input;
   doc["points"] = points;
-  doc["parameters"] = paramsJson(params);
+  doc["parameters"] = toJson(params);
   doc["timing_ms"] = {{"grid", t.grid},   {"ransac", t.ransac}, {"grow", t.grow},  {"refine", t.refine},
                       {"merge", t.merge}, {"planes", t.planes}, {"total", t.total}};
   doc["stats"] = {{"finite_points", s.points},

@@ -14,25 +14,23 @@
 
 namespace roomscan::apps {
 
-/** \brief GridPlaneParams as the command line holds them: enums as text, switches negated. */
+/** \brief GridPlaneParams as the command line fills them. */
 struct PlaneOptions
 {
   GridPlaneParams params;
-  std::string outline = "bbox"; ///< bbox, cells or hull
-  std::string score = "msac";   ///< msac or distance_sum
-  bool no_refine = false;
-  bool no_visibility = false;
-  bool no_narrow_fit = false;
 
-  /** \brief params with outline, score and the switches applied, validated. \throws std::invalid_argument */
+  /** \brief params, validated. \throws std::invalid_argument */
   GridPlaneParams resolved() const;
 };
 
-/** \brief --cell-size, --min-points, --iterations, --inlier-distance, --merge-angle, --merge-distance,
-  * --min-cells, --score, --adaptive-noise, --confidence, --seed, --threads, --outline, --no-refine,
-  * --no-visibility-merge (defaults from GridPlaneParams).
+/** \brief One option per row of gridPlaneParamTable() (grid_plane_params.h), with its help, unit and default:
+  * --<option> VALUE for numbers and enums (by name), the pair --<option> / --no-<option> for switches. The
+  * defaults shown are those of options.params. `roomscan extract --params-doc` lists them all.
   */
 void addPlaneOptions(CLI::App& app, PlaneOptions& options);
+
+/** \brief --params-doc: prints the parameter table as Markdown (gridPlaneParamsMarkdown()) and exits 0. */
+void addParamsDocFlag(CLI::App& app);
 
 /** \brief The planes document of `roomscan extract --planes`: input, points, parameters, timing_ms, stats and
   * planes (callers add the classification).

@@ -57,6 +57,8 @@ main(int argc, char** argv)
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::Success& e) { // a flag that did its work during the parse (extract --params-doc)
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "roomscan: error: " << e.what() << " (see roomscan --help)\n";
     return 2;

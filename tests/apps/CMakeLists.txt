@@ -44,6 +44,21 @@ roomscan_expect_failure(cli_eval_not_integer 1 "not an integer label" eval ${SAM
 roomscan_expect_failure(cli_eval_missing_labels 1 "no such file" eval ${SAMPLE}
   --labels /nonexistent_labels.txt --gt ${EVAL_DIR}/gt_two.txt)
 
+# roomscan extract: one option per row of the parameter table (grid_plane_params.h), defaults in --help, the table
+# as Markdown with --params-doc; bad values exit 2 naming the field.
+add_test(NAME cli_extract_params_doc COMMAND ${RS} extract --params-doc)
+set_tests_properties(cli_extract_params_doc PROPERTIES PASS_REGULAR_EXPRESSION
+  "^[|] parameter [|].*\n[|] `inlier_distance` [|] `--inlier-distance` [|] 0.05 [|] m [|] > 0 [|].*[|] `threads` [|]")
+add_test(NAME cli_extract_help_defaults COMMAND ${RS} extract --help)
+set_tests_properties(cli_extract_help_defaults PROPERTIES PASS_REGULAR_EXPRESSION
+  "--min-points INT=10 .*--score TEXT=msac .*--refine,--no-refine.*--max-merge-gap FLOAT=3 .*--no-narrow-fit")
+roomscan_expect_failure(cli_extract_bad_score 2 "--score: .*'ransac' is unknown \\(valid: distance_sum, msac\\)" extract
+  ${SAMPLE} --score ransac)
+roomscan_expect_failure(cli_extract_bad_see_through 2 "Params::see_through_ratio = 0 is invalid: must lie in \\(0, 1\\]"
+  extract ${SAMPLE} --see-through-ratio 0)
+roomscan_expect_failure(cli_extract_switches 0 "^$" extract ${SAMPLE} -q --no-refine --no-visibility-merge
+  --no-narrow-fit --score distance_sum --outline hull --max-merge-gap 1)
+
 # roomscan smooth: parameters are checked before any file is read (exit 2), data and file errors exit 1.
 set(SMOOTH_OUT ${CMAKE_CURRENT_BINARY_DIR}/smooth_out.pcd)
 roomscan_expect_failure(cli_smooth_missing_file 1 "no such file" smooth /nonexistent.pcd -o ${SMOOTH_OUT})

@@ -28,7 +28,11 @@ enum class OutlineType
   hull   ///< the 2D convex hull of the inliers in the plane
 };
 
-/** \brief Parameters of grid-based plane extraction. Defaults are the seed paper's Table 1. */
+/** \brief Parameters of grid-based plane extraction. Defaults are the seed paper's Table 1.
+  *
+  * Every field is described once more, by name, option, unit, range and help, in the table of
+  * roomscan/segmentation/grid_plane_params.h, from which validate(), the JSON form, the tool's options and the
+  * docs are derived: a new field needs a row there (a test checks that every field has one). */
 struct GridPlaneParams
 {
   float cell_size = 0.2f;                  ///< edge of the cubic grid cells [m]
@@ -187,6 +191,8 @@ std::string toString(RansacScore s);
 std::string toString(OutlineType o);
 /** \throws std::invalid_argument */
 OutlineType outlineTypeFromString(const std::string& s);
+/** \brief distance_sum or msac. \throws std::invalid_argument naming the valid names */
+RansacScore ransacScoreFromString(const std::string& s);
 
 /** \brief 2D convex hull (counter-clockwise, no repeated first vertex) of points (Andrew's monotone chain). */
 std::vector<Eigen::Vector2f> convexHull2D(std::vector<Eigen::Vector2f> points);

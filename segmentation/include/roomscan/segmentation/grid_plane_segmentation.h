@@ -93,6 +93,29 @@ public:
   /** \brief Worker threads, 0 = all cores. */
   void setNumberOfThreads(int v) { set(&Params::threads, v); }
   int getNumberOfThreads() const { return params_.threads; }
+  /** \brief Stop a cell's RANSAC early once a better plane is this unlikely, in [0, 1) (0 = run all iterations). */
+  void setRansacConfidence(double v) { set(&Params::ransac_confidence, v); }
+  double getRansacConfidence() const { return params_.ransac_confidence; }
+  /** \brief Coplanar regions farther apart than this are never merged [m]. */
+  void setMaxMergeGap(float v) { set(&Params::max_merge_gap, v); }
+  float getMaxMergeGap() const { return params_.max_merge_gap; } ///< [m]
+  /** \brief Keep coplanar regions apart when at least this share of the rays crossing their gap ended behind
+    * the plane, in (0, 1]. */
+  void setSeeThroughRatio(float v) { set(&Params::see_through_ratio, v); }
+  float getSeeThroughRatio() const { return params_.see_through_ratio; }
+  /** \brief Rays ending less than this behind the plane saw a recess of the same surface, not a gap [m]. */
+  void setRecessDepth(float v) { set(&Params::recess_depth, v); }
+  float getRecessDepth() const { return params_.recess_depth; } ///< [m]
+  /** \brief Fit too narrow cells with the plane of their 26 neighbours' points. */
+  void setFitNarrowCells(bool v) { set(&Params::fit_narrow_cells, v); }
+  bool getFitNarrowCells() const { return params_.fit_narrow_cells; }
+  /** \brief A plane keeps only points within this many noise sigmas along the ray, projected on its normal, plus
+    * the ray noise floor (0 = off). */
+  void setRayNoiseFactor(float v) { set(&Params::ray_noise_factor, v); }
+  float getRayNoiseFactor() const { return params_.ray_noise_factor; }
+  /** \brief The part of the ray-noise bound that does not shrink with the incidence [m]. */
+  void setRayNoiseFloor(float v) { set(&Params::ray_noise_floor, v); }
+  float getRayNoiseFloor() const { return params_.ray_noise_floor; } ///< [m]
 
   /** \brief PCL's form: one (a, b, c, d) with a x + b y + c z + d = 0 and one inlier list per plane,
     * largest plane first. Empty when nothing is found (PCL_WARN says why).
