@@ -57,8 +57,8 @@ parseUp(const std::string& text)
 }
 
 void
-extractOne(const ExtractOptions& o, const std::string& in, const std::string& out, const std::string& planes_path,
-           const std::string& labels_path)
+extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, const std::string& in,
+           const std::string& out, const std::string& planes_path, const std::string& labels_path)
 {
   pcl::PCLPointCloud2 blob;
   Eigen::Vector4f origin;
@@ -72,8 +72,6 @@ extractOne(const ExtractOptions& o, const std::string& in, const std::string& ou
   }
   cloud->sensor_origin_ = origin;
   cloud->sensor_orientation_ = orientation;
-  GridPlaneSegmentation<pcl::PointXYZ> seg;
-  seg.setParams(o.params);
   seg.setInputCloud(cloud);
   std::vector<Plane> planes;
   seg.extract(planes);
@@ -127,6 +125,10 @@ runExtract(ExtractOptions& o)
   o.params = o.plane_options.resolved();
   if (o.inputs.size() > 1 && o.out_dir.empty())
     throw std::invalid_argument("several inputs need --out-dir DIR (outputs are named after the inputs)");
+  // One segmenter for all the files: its buffers, sized by the first, are reused by the next (fresh memory costs a
+  // page fault per 4 KiB when first touched).
+  GridPlaneSegmentation<pcl::PointXYZ> seg;
+  seg.setParams(o.params);
   if (!o.out_dir.empty()) {
     struct stat st
     {};
@@ -135,12 +137,12 @@ runExtract(ExtractOptions& o)
     ProgressBar progress("extract", o.inputs.size());
     for (const auto& in : o.inputs) {
       const std::string base = o.out_dir + "/" + stem(in);
-      extractOne(o, in, base + ".pcd", base + ".planes.json", base + ".labels.txt");
+      extractOne(o, seg, in, base + ".pcd", base + ".planes.json", base + ".labels.txt");
       progress.step(in);
     }
     return 0;
   }
-  extractOne(o, o.inputs[0], o.out, o.planes, o.labels);
+  extractOne(o, seg, o.inputs[0], o.out, o.planes, o.labels);
   return 0;
 }
 

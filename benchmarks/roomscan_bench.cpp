@@ -292,7 +292,7 @@ struct Variant
 
 double
 runRoomscan(const Sample& s, std::vector<int>& labels, int threads, bool fresh = false,
-            const Variant* variant = nullptr)
+            const Variant* variant = nullptr, bool cold = false)
 {
   // One segmenter per thread count (and variant), reused from sweep to sweep as a robot would (its buffers stay
   // allocated); `fresh` makes a new one per sweep.
@@ -305,6 +305,8 @@ runRoomscan(const Sample& s, std::vector<int>& labels, int threads, bool fresh =
     variant->change(params);
     seg.setParams(params);
   }
+  if (cold) // the first call of a process: the heap's free pages go back to the system (touched again they fault)
+    malloc_trim(0);
   const auto t0 = Clock::now();
   seg.setNumberOfThreads(threads);
   seg.setInputCloud(s.organized);
@@ -312,7 +314,7 @@ runRoomscan(const Sample& s, std::vector<int>& labels, int threads, bool fresh =
   std::vector<pcl::PointIndices> inliers;
   seg.segment(coefficients, inliers);
   const double ms = msSince(t0);
-  if (threads == 1 && !variant)
+  if (threads == 1 && !variant && !cold)
     g_stage_times.push_back(seg.getTiming());
   labels.assign(s.organized->size(), -1);
   for (std::size_t k = 0; k < inliers.size(); ++k)
@@ -685,6 +687,8 @@ main(int argc, char** argv)
      [](const Sample& s, std::vector<int>& l) { return runRoomscan(s, l, 1); }, fast_runs},
     {"roomscan GridPlaneSegmentation, 1 thread, new object per sweep",
      [](const Sample& s, std::vector<int>& l) { return runRoomscan(s, l, 1, true); }, fast_runs},
+    {"roomscan GridPlaneSegmentation, 1 thread, first call (new object, fresh heap pages)",
+     [](const Sample& s, std::vector<int>& l) { return runRoomscan(s, l, 1, true, nullptr, true); }, fast_runs},
     {"roomscan GridPlaneSegmentation, 2 threads",
      [](const Sample& s, std::vector<int>& l) { return runRoomscan(s, l, 2); }, fast_runs},
     {"pcl::SACSegmentation loop (RANSAC 0.05 m)", runSac, slow_runs},

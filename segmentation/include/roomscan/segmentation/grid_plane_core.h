@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The PCL-free core of grid-based plane extraction (Weingarten et al. 2003, as in Wettach & Berns).
+// The core of grid-based plane extraction (Weingarten et al. 2003, as in Wettach & Berns): plain functions over
+// Eigen arrays. Of PCL it uses only types (Plane's pcl::Indices) and the console (PCL_DEBUG); no PCL algorithm.
 #pragma once
 
 #include <roomscan/plane.h>

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Template body of GridPlaneSegmentation: adapts input_/indices_ to the PCL-free core.
+// Template body of GridPlaneSegmentation: adapts input_/indices_ to the core (grid_plane_core.h), which knows no
+// point types.
 #pragma once
 
 #include <roomscan/segmentation/grid_plane_segmentation.h>
