@@ -7,6 +7,7 @@
 #include <roomscan/exceptions.h>
 
 #ifdef ROOMSCAN_HAVE_RENDER
+#include <roomscan/plane_labels.h>
 #include <roomscan/render/offscreen_renderer.h>
 
 #include <pcl/PCLPointField.h>

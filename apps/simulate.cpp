@@ -3,8 +3,8 @@
 #include "command.h"
 
 #include <roomscan/cloud_io.h>
-#include <roomscan/io/device_streams.h>
-#include <roomscan/io/virtual_tilt_scanner.h>
+#include <roomscan/sim/device_streams.h>
+#include <roomscan/sim/virtual_tilt_scanner.h>
 
 #include <nlohmann/json.hpp>
 

@@ -3,7 +3,7 @@
 # when present, is the peer-comparison tool that prints a table (build/bin/roomscan_bench).
 find_package(benchmark REQUIRED)
 set(ROOMSCAN_BENCH_LIBS roomscan::core)
-foreach(module filters segmentation io)
+foreach(module filters segmentation io sim)
   if(TARGET roomscan_${module})
     list(APPEND ROOMSCAN_BENCH_LIBS roomscan::${module})
   endif()

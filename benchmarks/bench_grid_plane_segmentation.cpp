@@ -2,8 +2,8 @@
 // CPU time of GridPlaneSegmentation on one simulated sweep of each default scene, 1 thread (target <= 5 ms).
 // roomscan_bench measures wall time next to the peers; this one counts CPU time, which another process on the
 // machine does not inflate, so that changes can be compared while the machine is busy.
-#include <roomscan/io/scene.h>
-#include <roomscan/io/virtual_tilt_scanner.h>
+#include <roomscan/sim/scene.h>
+#include <roomscan/sim/virtual_tilt_scanner.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
 
 #include <benchmark/benchmark.h>

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Benchmarks of the simulator: one default office sweep (target <= 20 ms, one thread) and rays/s against a
 // 100k-triangle mesh (target >= 2M rays/s, one thread).
-#include <roomscan/io/ray_caster.h>
-#include <roomscan/io/scene.h>
-#include <roomscan/io/virtual_tilt_scanner.h>
+#include <roomscan/sim/ray_caster.h>
+#include <roomscan/sim/scene.h>
+#include <roomscan/sim/virtual_tilt_scanner.h>
 
 #include <benchmark/benchmark.h>
 

@@ -6,10 +6,12 @@
 // hall scenes, each moved into random orientations (transformSweep), at 1 cm and 3 cm range noise. Every
 // method is timed on its own work only (cloud preparation such as NaN removal is done beforehand) and scored
 // with SegComp (tolerance 0.8) against the simulator's ground-truth labels.
-#include <roomscan/io/scene.h>
-#include <roomscan/io/virtual_tilt_scanner.h>
+#include <roomscan/sim/scene.h>
+#include <roomscan/sim/virtual_tilt_scanner.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
 #include <roomscan/segmentation/segcomp.h>
+
+#include "evaluation_sweeps.h"
 
 #include <pcl/common/io.h>
 #include <pcl/console/print.h>
@@ -224,36 +226,20 @@ struct Sample
   std::vector<int> gt;      // ground-truth label per organized point
 };
 
-Eigen::Isometry3f
-randomPose(std::mt19937& rng, const Eigen::Vector3f& pivot)
-{
-  std::normal_distribution<float> n(0.0f, 1.0f);
-  std::uniform_real_distribution<float> angle(0.3f, 3.0f);
-  const Eigen::Vector3f axis = Eigen::Vector3f(n(rng), n(rng), n(rng)).normalized();
-  // rotate about the sensor position, then move by up to a few metres
-  return Eigen::Translation3f(2.0f * n(rng), 2.0f * n(rng), 2.0f * n(rng)) * Eigen::Translation3f(pivot) *
-         Eigen::AngleAxisf(angle(rng), axis) * Eigen::Translation3f(-pivot);
-}
-
+/** The benchmark input of one sweep of the evaluation set (evaluation_sweeps.h). */
 Sample
-makeSample(const roomscan::Scene& scene, double noise, int pose, std::uint64_t seed, std::mt19937& rng)
+makeSample(roomscan::evaluation::Sweep&& e)
 {
-  roomscan::VirtualTiltScanner::Params p;
-  p.noise_sigma = noise;
-  p.seed = seed;
-  const roomscan::VirtualTiltScanner sim(scene, p);
-  roomscan::SimulatedSweep sweep = sim.simulate(1)[0];
-  std::vector<roomscan::GroundTruthPlane> planes;
-  if (pose > 0)
-    roomscan::transformSweep(randomPose(rng, sweep.cloud.sensor_origin_.head<3>()), sweep, planes);
+  roomscan::SimulatedSweep& sweep = e.sweep;
+  const std::vector<roomscan::GroundTruthPlane>& planes = e.gt_planes;
   Sample s;
-  s.scene = scene.name();
-  s.noise = noise;
-  s.pose = pose;
-  sim.groundTruth(sweep, s.gt, planes); // in the frame the extractors see
-  if (!g_dump_dir.empty()) {            // the sweep as `roomscan simulate` writes it, for `roomscan extract` / `eval`
+  s.scene = e.scene;
+  s.noise = e.noise;
+  s.pose = e.pose;
+  s.gt = std::move(e.gt_labels);
+  if (!g_dump_dir.empty()) { // the sweep as `roomscan simulate` writes it, for `roomscan extract` / `eval`
     char base[64];
-    std::snprintf(base, sizeof(base), "/%s_%d_%.2f", s.scene.c_str(), pose, noise);
+    std::snprintf(base, sizeof(base), "/%s_%d_%.2f", s.scene.c_str(), s.pose, s.noise);
     const std::string stem = g_dump_dir + base;
     pcl::io::savePCDFileBinary(stem + ".pcd", sweep.cloud);
     std::ofstream gt(stem + ".gt");
@@ -713,14 +699,14 @@ main(int argc, char** argv)
   std::printf("roomscan_bench%s: %d orientation(s) per scene, %d runs (roomscan) / %d runs (PCL) per sweep\n",
               o.quick ? " --quick" : "", poses, fast_runs, slow_runs);
   printLoad();
-  std::mt19937 rng(2024);
-  for (double noise : {0.01, 0.03}) {
-    std::vector<Sample> samples;
-    for (const auto& scene : scenes)
-      for (int pose = 0; pose < poses; ++pose)
-        samples.push_back(makeSample(scene, noise, pose, 7 + samples.size(), rng));
-    compare(samples, rows);
-  }
+  std::vector<Sample> samples; // one noise level at a time
+  roomscan::evaluation::forEachSweep(poses, [&](roomscan::evaluation::Sweep&& e) {
+    samples.push_back(makeSample(std::move(e)));
+    if (samples.size() == 3 * static_cast<std::size_t>(poses)) {
+      compare(samples, rows);
+      samples.clear();
+    }
+  });
   printLoad();
   if (o.scale) {
     std::vector<std::size_t> targets = {1000000};

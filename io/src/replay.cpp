@@ -5,6 +5,7 @@
 #include "fd_wait.h"
 
 #include <roomscan/exceptions.h>
+#include <roomscan/io/tilt_can_codec.h>
 
 #include <algorithm>
 #include <cerrno>

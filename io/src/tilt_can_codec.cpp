@@ -141,15 +141,6 @@ parseFrame(const std::string& token, CanFrame& frame)
 } // namespace
 
 bool
-CanFrame::operator==(const CanFrame& other) const
-{
-  if (id != other.id || dlc != other.dlc)
-    return false;
-  const std::size_t n = std::min<std::size_t>(dlc, 8);
-  return std::equal(data.begin(), data.begin() + static_cast<std::ptrdiff_t>(n), other.data.begin());
-}
-
-bool
 AngleTag::operator==(const AngleTag& o) const
 {
   return telegram_index == o.telegram_index && increasing == o.increasing && moving == o.moving &&

@@ -2,7 +2,7 @@
 // TiltScannerGrabber end to end: recordings, a pseudo-terminal + socketpair CAN "device", errors, stop.
 #include <roomscan/exceptions.h>
 #include <roomscan/io/can_transports.h>
-#include <roomscan/io/device_streams.h>
+#include <roomscan/sim/device_streams.h>
 #include <roomscan/io/serial_port.h>
 #include <roomscan/io/tilt_scanner_grabber.h>
 

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // TiltSweepAssembler on the simulator's device streams: exact sweeps, faults, wraps, truncation.
-#include <roomscan/io/device_streams.h>
+#include <roomscan/sim/device_streams.h>
 #include <roomscan/io/tilt_sweep_assembler.h>
-#include <roomscan/io/virtual_tilt_scanner.h>
+#include <roomscan/sim/virtual_tilt_scanner.h>
 
 #include <gtest/gtest.h>
 

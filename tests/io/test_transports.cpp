@@ -2,6 +2,7 @@
 // Transports: pty serial round trips and baud rates, socketpair CAN, SocketCAN skip, replay files and pacing.
 #include <roomscan/exceptions.h>
 #include <roomscan/io/lms2xx_codec.h>
+#include <roomscan/io/tilt_can_codec.h>
 #include <roomscan/io/transports.h>
 
 #include <gtest/gtest.h>

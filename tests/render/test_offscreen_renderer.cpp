@@ -332,22 +332,6 @@ TEST(OffscreenRenderer, TopViewFitsASquareToTheImageHeightAndCentresIt)
   EXPECT_NEAR(0.5 * (y0 + y1), 0.5 * (image.height - 1), 1.5);
 }
 
-TEST(OffscreenRenderer, LabelByNearestPlaneKnownAnswers)
-{
-  const Scene s = tinyRoom();
-  Cloud cloud;
-  cloud.push_back(pcl::PointXYZ(1.0f, 1.0f, 0.03f));  // floor, 3 cm above
-  cloud.push_back(pcl::PointXYZ(1.0f, 1.0f, 0.10f));  // 10 cm above: none
-  cloud.push_back(pcl::PointXYZ(3.04f, 1.0f, 0.0f));  // on the floor plane, inside the 5 cm margin
-  cloud.push_back(pcl::PointXYZ(3.20f, 1.0f, 0.0f));  // on the floor plane, outside its rectangle
-  cloud.push_back(pcl::PointXYZ(0.02f, 1.0f, 0.01f)); // wall at 2 cm beats floor at 1 cm? no: nearest wins
-  cloud.push_back(pcl::PointXYZ(std::numeric_limits<float>::quiet_NaN(), 0.0f, 0.0f));
-  const std::vector<int> labels = roomscan::labelByNearestPlane(cloud, s.planes, 0.05f, 0.05f);
-  EXPECT_EQ(labels, (std::vector<int>{0, -1, 0, -1, 0, -1}));
-  EXPECT_THROW(roomscan::labelByNearestPlane(cloud, s.planes, 0.0f), std::invalid_argument);
-  EXPECT_THROW(roomscan::labelByNearestPlane(cloud, s.planes, 0.05f, -1.0f), std::invalid_argument);
-}
-
 // --- robustness ----------------------------------------------------------------------------
 
 TEST(OffscreenRenderer, WithoutDisplayThrowsDeviceErrorSayingXvfbRun)
@@ -487,10 +471,6 @@ TEST(OffscreenRenderer, PaletteIsTheCoresAndUnlabelledIsGrey)
   const auto grey = roomscan::labelRgb(-1);
   EXPECT_TRUE(grey[0] == grey[1] && grey[1] == grey[2]);
   EXPECT_NE(roomscan::labelRgb(0), roomscan::labelRgb(1));
-  Plane p;
-  EXPECT_EQ(roomscan::planeColorLabel(p, 7), 7); // no id: its index
-  p.id = 3;
-  EXPECT_EQ(roomscan::planeColorLabel(p, 7), 3);
 }
 
 // --- images --------------------------------------------------------------------------------

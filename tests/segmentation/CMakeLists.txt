@@ -1,8 +1,15 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# One executable per tests/segmentation/test_*.cpp, linked against roomscan::segmentation (and roomscan::io:
+# One executable per tests/segmentation/test_*.cpp, linked against roomscan::segmentation (and roomscan::sim:
 # the known-answer scenes come from the virtual scanner).
 file(GLOB ROOMSCAN_SEGMENTATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(source ${ROOMSCAN_SEGMENTATION_TESTS})
   get_filename_component(name ${source} NAME_WE)
-  roomscan_add_test(${name} ${source} LIBS roomscan::segmentation roomscan::io ${PCL_SEGMENTATION_LIBRARIES})
+  set(labels "")
+  if(name STREQUAL "test_accuracy")
+    set(labels accuracy) # `ctest -L accuracy`: the floors of the evaluation set
+  endif()
+  roomscan_add_test(${name} ${source} LIBS roomscan::segmentation roomscan::io roomscan::sim ${PCL_SEGMENTATION_LIBRARIES}
+                    LABELS ${labels})
 endforeach()
+# The accuracy test shares its sweeps with roomscan_bench.
+target_include_directories(test_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)

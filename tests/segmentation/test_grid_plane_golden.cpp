@@ -6,8 +6,8 @@
 //   ROOMSCAN_GOLDEN_PRINT=1 build/bin/test_grid_plane_golden --gtest_filter='*Golden*'
 // prints one `{"name", 0x..., 0x...},` line per case; paste them into kGolden below.
 #include <roomscan/cloud_io.h>
-#include <roomscan/io/scene.h>
-#include <roomscan/io/virtual_tilt_scanner.h>
+#include <roomscan/sim/scene.h>
+#include <roomscan/sim/virtual_tilt_scanner.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
 
 #include <gtest/gtest.h>

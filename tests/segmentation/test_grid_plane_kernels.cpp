@@ -12,6 +12,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -338,6 +339,53 @@ TEST(GridPlaneKernels, PointLoadsAgree)
     sum_b.add(vb);
     for (int a = 0; a < 3; ++a)
       EXPECT_EQ(bits(sum_a.value()[a]), bits(sum_b.value()[a])) << "case " << n;
+  }
+}
+
+TEST(GridPlaneKernels, BandsAreOpenAndBoundsClosedAtTheirThreshold)
+{
+  // On the plane z = 0 the residual of a point is its z exactly: 0 x + (0 y + 1 z) - 0.
+  const Eigen::Vector3f up = Eigen::Vector3f::UnitZ(), origin = Eigen::Vector3f::Zero();
+  const float band = 0.05f, below = std::nextafter(band, 0.0f), above = std::nextafter(band, 1.0f);
+  for (int n : {4, 5}) { // through the four lanes, and through the tail
+    for (const auto& [z, in_band] : {std::pair{band, false}, {below, true}, {-band, false}, {-below, true}}) {
+      std::vector<Eigen::Vector3f> pts(n, Eigen::Vector3f(0.1f, -0.2f, 0.0f));
+      pts[n - 1].z() = z; // the last one is the tail's when n = 5
+      const int expected = n - 1 + (in_band ? 1 : 0);
+      EXPECT_EQ(static_cast<int>(kernels::sse2::bandSums(pts.data(), n, origin, up, 0.0f, band).v[0]), expected);
+      EXPECT_EQ(static_cast<int>(kernels::scalar::bandSums(pts.data(), n, origin, up, 0.0f, band).v[0]), expected);
+      EXPECT_EQ(kernels::sse2::bandCount(pts.data(), n, origin, up, 0.0f, band), expected) << "z = " << z;
+      EXPECT_EQ(kernels::scalar::bandCount(pts.data(), n, origin, up, 0.0f, band), expected) << "z = " << z;
+    }
+    // A plane's bounds keep the points at max_dist (closed), not those one ulp beyond.
+    for (const auto& [z, kept] : {std::pair{band, true}, {above, false}, {-band, true}, {-above, false}}) {
+      std::vector<Eigen::Vector3f> pts(n, Eigen::Vector3f(0.1f, -0.2f, 0.0f));
+      pts[n - 1].z() = z;
+      std::vector<int> in(n);
+      for (int k = 0; k < n; ++k)
+        in[k] = k;
+      const kernels::PlaneFrame f{up, Eigen::Vector3f::UnitX(), Eigen::Vector3f::UnitY(), origin, 0.0f};
+      std::vector<int> in_b = in;
+      kernels::InlierBounds a, b;
+      EXPECT_EQ(kernels::sse2::boundInliers(pts.data(), f, band, in.data(), in.size(), a), n - 1 + (kept ? 1u : 0u));
+      EXPECT_EQ(kernels::scalar::boundInliers(pts.data(), f, band, in_b.data(), in_b.size(), b),
+                n - 1 + (kept ? 1u : 0u));
+    }
+  }
+  // A hypothesis holds a point strictly within t (the inlier count of the adaptive termination).
+  kernels::ScoreSet s;
+  s.n = 5;
+  for (int i = 0; i < 5; ++i) {
+    s.x[i] = 0.1f * static_cast<float>(i);
+    s.y[i] = 0.0f;
+    s.z[i] = i < 2 ? band : below;
+  }
+  for (bool msac : {true, false}) {
+    int in_a = 0, in_b = 0;
+    kernels::sse2::scoreHypothesis(s, up, 0.0f, band, msac, in_a);
+    kernels::scalar::scoreHypothesis(s, up, 0.0f, band, msac, in_b);
+    EXPECT_EQ(in_a, 3) << (msac ? "msac" : "distance sum");
+    EXPECT_EQ(in_b, 3) << (msac ? "msac" : "distance sum");
   }
 }
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include <roomscan/io/virtual_tilt_scanner.h>
+#include <roomscan/sim/virtual_tilt_scanner.h>
 #include <roomscan/point_types.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
 #include <roomscan/segmentation/impl/grid_plane_segmentation.hpp> // for a point type of the test's own

@@ -2,6 +2,7 @@
 // GridPlaneSegmentation on the real scans of ../shared/data (skipped when absent), with the facts their README states.
 #include <roomscan/cloud_io.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
+#include <roomscan/segmentation/plane_classifier.h>
 
 #include <gtest/gtest.h>
 
@@ -168,6 +169,48 @@ TEST(GridPlaneSegmentationRealScans, PclRoomFloorAndCeilingAtTheirDocumentedHeig
     };
     EXPECT_TRUE(findHorizontal(-1.26f)) << "no floor";
     EXPECT_TRUE(findHorizontal(1.66f)) << "no ceiling";
+  }
+}
+
+TEST(GridPlaneSegmentationRealScans, PclRoomHasOneFloorItsCeilingAndWallsClassifiedSo)
+{
+  if (!haveData())
+    GTEST_SKIP() << "real scans not found in " << dataDir();
+  // z up (the data's README): the classifier's default up. Floor near z = -1.26, ceiling near z = +1.66.
+  for (const std::string name : {"room_scan1.pcd", "room_scan2.pcd"}) {
+    SCOPED_TRACE(name);
+    Result r = extractFile(dataDir() + "/pcl_rooms/" + name);
+    roomscan::PlaneClassifier classifier;
+    classifier.setSensorOrigin(r.cloud->sensor_origin_.head<3>());
+    classifier.classify(r.planes);
+    int floors = 0, ceilings = 0;
+    std::size_t ceiling_points = 0;
+    for (const auto& pl : r.planes) {
+      if (pl.label == roomscan::PlaneClass::floor) {
+        ++floors;
+        EXPECT_NEAR(pl.centroid.z(), -1.26f, 0.06f) << "a floor off the floor's height";
+        EXPECT_GT(pl.area(), 10.0f);
+      } else if (pl.label == roomscan::PlaneClass::ceiling) {
+        ++ceilings;
+        ceiling_points += pl.inliers.size();
+        EXPECT_NEAR(pl.centroid.z(), 1.66f, 0.1f) << "a ceiling off the ceiling's height";
+      }
+    }
+    EXPECT_EQ(floors, 1);
+    // (room_scan1's ceiling comes out as three planes: two 2.6 deg apart whose centroids lie 8 cm off each other's
+    // plane, too far for the merge distance, and a lower part at 1.60 m. A known gap, see the README.)
+    EXPECT_GE(ceilings, 1);
+    EXPECT_LE(ceilings, 3);
+    EXPECT_GT(ceiling_points, 20000u);
+    // The large vertical planes (4 m^2 and more) are walls.
+    int walls = 0;
+    for (const auto& pl : r.planes)
+      if (std::abs(pl.normal.z()) < std::sin(5 * kDeg) && pl.area() >= 4.0f) {
+        EXPECT_EQ(pl.label, roomscan::PlaneClass::wall)
+          << "plane " << pl.id << " (" << pl.area() << " m^2) is " << roomscan::toString(pl.label);
+        ++walls;
+      }
+    EXPECT_GE(walls, 3);
   }
 }
 

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // End to end: simulated sweeps of the built-in scenes -> GridPlaneSegmentation -> PlaneClassifier, scored
-// against the classes the scene files give every face. Prints the confusion table the README shows.
-#include <roomscan/io/virtual_tilt_scanner.h>
+// against the classes the scene files give every face. Prints the confusion table the README shows, and holds
+// every class to its diagonal.
+#include <roomscan/sim/virtual_tilt_scanner.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
 #include <roomscan/segmentation/plane_classifier.h>
 
@@ -101,12 +102,24 @@ TEST(RoomPrimitives, ClassifiesFloorCeilingWallsTablesAndCupboardsOfTheBuiltInSc
   }
   std::printf("%s", table.c_str());
   std::ofstream(std::string(ROOMSCAN_TEST_OUTPUT_DIR) + "/confusion.md") << table;
-  for (auto cls : {roomscan::PlaneClass::table, roomscan::PlaneClass::cupboard}) {
-    const int t = static_cast<int>(cls);
-    int total = 0;
+  // Every class is held to the diagonal of the table as it stood when these floors were set (the README shows that
+  // table), and the confusions to their number then: a class that vanishes, or one more plane taken for another
+  // class, fails. When the classifier improves, raise the floors to the new diagonal in the same commit.
+  const int kDiagonalFloor[kClasses] = {0,
+                                        /*floor*/ 9,
+                                        /*ceiling*/ 9,
+                                        /*wall*/ 25,
+                                        /*door*/ 3,
+                                        /*table*/ 12,
+                                        /*cupboard*/ 20,
+                                        /*window*/ 3,
+                                        /*other*/ 12};
+  constexpr int kMaxConfusions = 8;
+  int confusions = 0;
+  for (int t = 1; t < kClasses; ++t) {
+    EXPECT_GE(confusion[t][t], kDiagonalFloor[t]) << names[t] << " planes classified as " << names[t];
     for (int c = 0; c < kClasses; ++c)
-      total += confusion[t][c];
-    ASSERT_GT(total, 0);
-    EXPECT_GE(static_cast<double>(confusion[t][t]) / total, 0.9) << names[t];
+      confusions += c != t ? confusion[t][c] : 0;
   }
+  EXPECT_LE(confusions, kMaxConfusions) << "planes classified as another class than their face's";
 }

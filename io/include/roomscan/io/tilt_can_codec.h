@@ -3,30 +3,13 @@
 #pragma once
 
 // Pure codec: no I/O, no threads, no PCL (the fuzzers compile this file alone).
-#include <array>
-#include <cstddef>
+#include <roomscan/io/can_frame.h>
+
 #include <cstdint>
 #include <string>
 #include <variant>
 
 namespace roomscan {
-
-constexpr std::uint32_t kCanEffFlag = 0x80000000u; ///< 29-bit identifier (SocketCAN CAN_EFF_FLAG)
-constexpr std::uint32_t kCanRtrFlag = 0x40000000u; ///< remote request (CAN_RTR_FLAG)
-constexpr std::uint32_t kCanErrFlag = 0x20000000u; ///< error frame (CAN_ERR_FLAG)
-constexpr std::uint32_t kCanSffMask = 0x000007FFu; ///< 11-bit identifier mask
-constexpr std::uint32_t kCanEffMask = 0x1FFFFFFFu; ///< 29-bit identifier mask
-
-/** \brief A classic CAN frame as SocketCAN's struct can_frame carries it. */
-struct CanFrame
-{
-  std::uint32_t id = 0;               ///< identifier with the kCan*Flag bits, like can_frame::can_id
-  std::uint8_t dlc = 0;               ///< payload length 0..8
-  std::array<std::uint8_t, 8> data{}; ///< payload; bytes from dlc on are zero in frames this codec makes
-
-  bool operator==(const CanFrame& other) const;
-  bool operator!=(const CanFrame& other) const { return !(*this == other); }
-};
 
 constexpr double kTiltTickDegrees = 0.09;           ///< one encoder tick [deg]
 constexpr std::uint32_t kTiltDefaultBaseId = 0x300; ///< default base identifier of the tilt unit

@@ -2,7 +2,7 @@
 // Byte and CAN-frame transports: the interfaces a grabber thread reads with a timeout and interrupts to stop.
 #pragma once
 
-#include <roomscan/io/tilt_can_codec.h>
+#include <roomscan/io/can_frame.h>
 
 #include <chrono>
 #include <cstddef>

@@ -3,7 +3,7 @@
 #pragma once
 
 #include <roomscan/io/scanner_model.h>
-#include <roomscan/io/scene.h>
+#include <roomscan/sim/scene.h>
 #include <roomscan/plane.h>
 #include <roomscan/point_types.h>
 

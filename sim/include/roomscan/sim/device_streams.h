@@ -3,8 +3,9 @@
 #pragma once
 
 #include <roomscan/io/lms2xx_codec.h>
+#include <roomscan/io/tilt_can_codec.h>
 #include <roomscan/io/transport.h>
-#include <roomscan/io/virtual_tilt_scanner.h>
+#include <roomscan/sim/virtual_tilt_scanner.h>
 
 #include <atomic>
 #include <cstdint>

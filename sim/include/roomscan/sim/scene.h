@@ -2,7 +2,7 @@
 // A 3D scene for the virtual tilting scanner, read from JSON.
 #pragma once
 
-#include <roomscan/io/ray_caster.h>
+#include <roomscan/sim/ray_caster.h>
 #include <roomscan/plane.h>
 
 #include <Eigen/Geometry>

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
-#include <roomscan/io/scene.h>
+#include <roomscan/sim/scene.h>
 
 #include <nlohmann/json.hpp>
 #include <pcl/PolygonMesh.h>

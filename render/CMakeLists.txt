@@ -2,7 +2,7 @@
 # roomscan::render: the VTK off-screen renderer, a target of its own so the rest of roomscan never links VTK.
 find_package(X11 REQUIRED)  # XOpenDisplay: detect a missing display before VTK would abort
 roomscan_add_module(render
-  SOURCES offscreen_renderer.cpp
+  SOURCES src/offscreen_renderer.cpp
   DEPS roomscan::core ${PCL_VISUALIZATION_LIBRARIES})
 target_include_directories(roomscan_render SYSTEM PRIVATE ${X11_INCLUDE_DIR})
 target_link_libraries(roomscan_render PRIVATE ${X11_X11_LIB})

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include <roomscan/io/ray_caster.h>
+#include <roomscan/sim/ray_caster.h>
 
 #include <algorithm>
 #include <array>

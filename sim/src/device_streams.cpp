@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Device byte streams of the simulator: LMS200 B0 telegrams and the tilt DSP's CAN frames (TILT_UNIT.md).
-#include <roomscan/io/device_streams.h>
+#include <roomscan/sim/device_streams.h>
 
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
+#include <roomscan/io/tilt_can_codec.h>
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <roomscan/exceptions.h>
-#include <roomscan/io/virtual_tilt_scanner.h>
+#include <roomscan/sim/virtual_tilt_scanner.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
