@@ -39,24 +39,24 @@ public:
       p_(p),
       noise_sigma_(noise_sigma),
       label_(label),
-      R_(regions.size()),
-      C_(grid.cells()),
+      region_count_(regions.size()),
+      cell_count_(grid.cells()),
       cos_merge_(std::cos(p.merge_angle_deg * static_cast<float>(M_PI) / 180.0f)),
       t2_(p.inlier_distance * p.inlier_distance)
   {
     out_.planes = std::move(planes);
-    out_.clear.resize(R_);
-    out_.all.resize(R_);
-    out_.samples.resize(R_);
-    out_.support.resize(R_);
+    out_.clear.resize(region_count_);
+    out_.all.resize(region_count_);
+    out_.samples.resize(region_count_);
+    out_.support.resize(region_count_);
     if (p_.refine)
       listNearRegions();
-    one_slot_.assign(C_, -1);
+    one_slot_.assign(cell_count_, -1);
     gain_.assign(near_.size(), 0.0f);
-    alias_.resize(R_);
+    alias_.resize(region_count_);
     std::iota(alias_.begin(), alias_.end(), 0);
     for (auto& buf : parts_)
-      buf.resize(std::min(C_, kPartBlock));
+      buf.resize(std::min(cell_count_, kPartBlock));
   }
 
   RefinedRegions run()
@@ -94,12 +94,12 @@ private:
   void listNearRegions()
   {
     constexpr int kNearBlock = 2048;
-    const int blocks = (C_ + kNearBlock - 1) / kNearBlock;
+    const int blocks = (cell_count_ + kNearBlock - 1) / kNearBlock;
     std::vector<std::vector<int>> block_near(blocks), block_count(blocks);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(grid_.threads)
     for (int b = 0; b < blocks; ++b) {
       std::vector<int>& out = block_near[b];
-      for (int c = b * kNearBlock; c < std::min(C_, (b + 1) * kNearBlock); ++c) {
+      for (int c = b * kNearBlock; c < std::min(cell_count_, (b + 1) * kNearBlock); ++c) {
         const std::size_t first = out.size();
         int nbs[27];
         const int count = grid_.neighbourhood(c, nbs);
@@ -113,7 +113,7 @@ private:
       }
     }
     near_start_.assign(1, 0);
-    near_start_.reserve(C_ + 1);
+    near_start_.reserve(cell_count_ + 1);
     for (int b = 0; b < blocks; ++b) {
       near_.insert(near_.end(), block_near[b].begin(), block_near[b].end());
       for (int n : block_count[b])
@@ -146,7 +146,7 @@ private:
   void labelPoints()
   {
 #pragma omp parallel for schedule(dynamic, 16) num_threads(grid_.threads)
-    for (int c = 0; c < C_; ++c) {
+    for (int c = 0; c < cell_count_; ++c) {
       one_slot_[c] = -1;
       if (p_.refine) {
         int cand[27], slot[27]; // slot: where a candidate's gain is kept
@@ -255,7 +255,7 @@ private:
   {
     const double min_support = std::max(3, p_.min_points_per_cell / 2);
     const std::vector<std::vector<CellPart>>& buf = parts_[b % 2];
-    for (int c = b * kPartBlock; c < std::min(C_, (b + 1) * kPartBlock); ++c)
+    for (int c = b * kPartBlock; c < std::min(cell_count_, (b + 1) * kPartBlock); ++c)
       for (const CellPart& e : buf[c - b * kPartBlock]) {
         const int r = e.region;
         out_.clear[r].add(e.clear);
@@ -274,18 +274,18 @@ private:
     * count. */
   void sumRegions(bool last_pass)
   {
-    for (int r = 0; r < R_; ++r) {
+    for (int r = 0; r < region_count_; ++r) {
       out_.clear[r] = Moments{};
       out_.samples[r].clear();
       out_.support[r].clear();
     }
     std::fill(out_.all.begin(), out_.all.end(), Moments{});
-    const int blocks = (C_ + kPartBlock - 1) / kPartBlock;
+    const int blocks = (cell_count_ + kPartBlock - 1) / kPartBlock;
 #pragma omp parallel num_threads(grid_.threads)
     for (int b = 0; b <= blocks; ++b) {
       if (b < blocks) {
 #pragma omp for schedule(dynamic, 16) nowait
-        for (int c = b * kPartBlock; c < std::min(C_, (b + 1) * kPartBlock); ++c)
+        for (int c = b * kPartBlock; c < std::min(cell_count_, (b + 1) * kPartBlock); ++c)
           cellParts(c, last_pass, parts_[b % 2][c - b * kPartBlock]);
       }
       if (b > 0) {
@@ -302,7 +302,7 @@ private:
     * unambiguous points (a surface that is all border): the plane of all of them. */
   void refitPlanes()
   {
-    for (int i = 0; i < R_; ++i) {
+    for (int i = 0; i < region_count_; ++i) {
       PlaneFit f = p_.refine && out_.clear[i].n >= 0.25 * out_.all[i].n ? fitPca(out_.clear[i]) : PlaneFit{};
       if (!f.ok) {
         out_.clear[i] = out_.all[i];
@@ -317,7 +317,7 @@ private:
   std::vector<int> heirsOf(const std::vector<char>& weak) const
   {
     std::map<std::pair<int, int>, int> votes;
-    for (int c = 0; c < C_; ++c) {
+    for (int c = 0; c < cell_count_; ++c) {
       int cand[27], slot[27];
       const int nc = candidatesOf(c, cand, slot);
       if (nc < 2 || std::none_of(cand, cand + nc, [&](int r) { return weak[r] != 0; }))
@@ -340,7 +340,7 @@ private:
           ++votes[{l & ~kAmbiguous, who}];
       }
     }
-    std::vector<int> heir(R_, -1), heir_votes(R_, 0);
+    std::vector<int> heir(region_count_, -1), heir_votes(region_count_, 0);
     for (const auto& [pair, n] : votes)
       if (n > heir_votes[pair.first]) {
         heir[pair.first] = pair.second;
@@ -352,13 +352,13 @@ private:
   /** The weak regions give their cells to a coplanar heir or are dropped; returns how many there were. */
   int absorbWeakRegions()
   {
-    std::vector<double> saved(R_, 0.0);
+    std::vector<double> saved(region_count_, 0.0);
     for (std::size_t j = 0; j < near_.size(); ++j)
       saved[alias_[near_[j]]] += gain_[j];
     const double min_gain = static_cast<double>(p_.min_plane_gain) * noise_sigma_ * noise_sigma_;
-    std::vector<char> weak(R_, 0);
+    std::vector<char> weak(region_count_, 0);
     int n_weak = 0;
-    for (int i = 0; i < R_; ++i) {
+    for (int i = 0; i < region_count_; ++i) {
       weak[i] = out_.planes[i].ok && out_.all[i].n > 0 && saved[i] < min_gain * out_.all[i].n;
       n_weak += weak[i];
     }
@@ -366,7 +366,7 @@ private:
       return 0;
     const std::vector<int> heir = heirsOf(weak);
     std::vector<PlaneFit>& planes = out_.planes;
-    for (int i = 0; i < R_; ++i) {
+    for (int i = 0; i < region_count_; ++i) {
       if (!weak[i])
         continue;
       const PlaneFit& f = planes[i];
@@ -376,7 +376,7 @@ private:
         alias_[i] = h; // coplanar: a piece of the heir's surface
       planes[i].ok = false;
     }
-    for (int i = 0; i < R_; ++i) {
+    for (int i = 0; i < region_count_; ++i) {
       int a = i;
       while (alias_[a] != a)
         a = alias_[a];
@@ -391,7 +391,7 @@ private:
   const GridPlaneParams& p_;
   const float noise_sigma_;
   std::vector<int>& label_; ///< region of every point (with kAmbiguous until the end)
-  const int R_, C_;
+  const int region_count_, cell_count_;
   const float cos_merge_, t2_;
   RefinedRegions out_;
   std::vector<int> near_start_{0}, near_; ///< the regions near every cell: near_[near_start_[c], near_start_[c + 1])

@@ -86,11 +86,11 @@ coplanarPairs(const RefinedRegions& refined, const RegionShapes& shapes, const G
       if (box_a.isEmpty() || box_b.isEmpty() || box_a.exteriorDistance(box_b) > p.max_merge_gap)
         continue; // too far apart to be one surface broken up by shadows
       const bool a_larger = refined.clear[a].n >= refined.clear[b].n;
-      const PlaneFit& A = refined.planes[a_larger ? a : b];
-      const PlaneFit& B = refined.planes[a_larger ? b : a];
-      if (!A.ok || !B.ok || std::abs(A.normal.dot(B.normal)) < cos_merge)
+      const PlaneFit& larger = refined.planes[a_larger ? a : b];
+      const PlaneFit& smaller = refined.planes[a_larger ? b : a];
+      if (!larger.ok || !smaller.ok || std::abs(larger.normal.dot(smaller.normal)) < cos_merge)
         continue;
-      const float offset = std::abs(A.normal.dot(B.centroid) - A.d);
+      const float offset = std::abs(larger.normal.dot(smaller.centroid) - larger.d);
       if (offset > p.merge_distance) {
         if (offset < 4 * p.merge_distance)
           PCL_DEBUG("[roomscan::GridPlaneSegmentation] regions %d and %d: parallel, %.3f m apart\n", a, b, offset);
@@ -137,13 +137,13 @@ gapView(int a, int b, const RefinedRegions& refined, const RegionShapes& shapes,
 {
   Moments both = refined.clear[a];
   both.add(refined.clear[b]);
-  const PlaneFit P = fitPca(both);
-  if (!P.ok || P.eigenvalues[0] > 0.25f * p.inlier_distance * p.inlier_distance)
+  const PlaneFit joint = fitPca(both);
+  if (!joint.ok || joint.eigenvalues[0] > 0.25f * p.inlier_distance * p.inlier_distance)
     return std::nullopt;
-  const Eigen::Vector3f u = P.major, v = P.normal.cross(P.major);
-  const float view_d = P.d - P.normal.dot(viewpoint);
+  const Eigen::Vector3f u = joint.major, v = joint.normal.cross(joint.major);
+  const float view_d = joint.d - joint.normal.dot(viewpoint);
   GapView g{
-    P, u, v, viewpoint, view_d, view_d < 0 ? 1.0f : -1.0f, ConvexPolygon({}), ConvexPolygon({}), ConvexPolygon({})};
+    joint, u, v, viewpoint, view_d, view_d < 0 ? 1.0f : -1.0f, ConvexPolygon({}), ConvexPolygon({}), ConvexPolygon({})};
   std::vector<Eigen::Vector2f> sa, sb;
   for (const auto& x : shapes.hull[a])
     sa.push_back(g.to2(x));
@@ -234,7 +234,7 @@ castVotes(const CellGrid& grid, const Regions& regions, const GapView& g, int a,
   }
   std::sort(near_gap.begin(), near_gap.end());
   const float half = 0.5f * p.cell_size; // the hulls come from cell centroids: grown by half a cell
-  const PlaneFit& P = g.plane;
+  const PlaneFit& joint = g.plane;
   Votes v;
   v.ok = true;
   for (int c : near_gap) {
@@ -250,7 +250,7 @@ castVotes(const CellGrid& grid, const Regions& regions, const GapView& g, int a,
       // Depth of the ray's end behind the plane along the normal (along the ray a far wall's own noise would look
       // deep for grazing rays), and along the ray (a recess is entered at a moderate angle, while a surface seen
       // through a gap and lying a little lower, such as a wall behind two desks, is reached far beyond it).
-      const float behind = g.view_side * (P.d - P.normal.dot(x_end));
+      const float behind = g.view_side * (joint.d - joint.normal.dot(x_end));
       const float behind_ray = (1.0f - s) * (x_end - g.viewpoint).norm();
       if (behind > std::max(p.recess_depth, p.inlier_distance) ||
           (behind > p.inlier_distance && behind_ray > 2.0f * p.recess_depth))
@@ -329,9 +329,10 @@ mergeHiddenGaps(const CellGrid& grid, const Regions& regions, const RefinedRegio
     std::vector<Moments> group_moments(refined.clear.begin(), refined.clear.end()); // at every group's root
     auto coplanarGroups = [&](int ra, int rb) {
       const bool a_larger = group_moments[ra].n >= group_moments[rb].n;
-      const PlaneFit A = fitPca(group_moments[a_larger ? ra : rb]), B = fitPca(group_moments[a_larger ? rb : ra]);
-      return A.ok && B.ok && std::abs(A.normal.dot(B.normal)) >= cos_merge &&
-             std::abs(A.normal.dot(B.centroid) - A.d) <= p.merge_distance;
+      const PlaneFit larger = fitPca(group_moments[a_larger ? ra : rb]),
+                     smaller = fitPca(group_moments[a_larger ? rb : ra]);
+      return larger.ok && smaller.ok && std::abs(larger.normal.dot(smaller.normal)) >= cos_merge &&
+             std::abs(larger.normal.dot(smaller.centroid) - larger.d) <= p.merge_distance;
     };
     for (const auto& [a, b] : merge_pairs) {
       const int ra = root(a), rb = root(b);
