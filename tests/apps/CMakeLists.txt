@@ -1,19 +1,87 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# Command-line behaviour of build/bin/roomscan: exit codes and messages.
+# Command-line behaviour of build/bin/roomscan and the numbered examples: exit codes, messages, values and the files
+# written. Every test runs through run_cli.cmake, which checks the exit code (0 included) and the checks named below.
 set(RS $<TARGET_FILE:roomscan>)
 set(SAMPLE ${PROJECT_SOURCE_DIR}/data/sample/office_sweep_small.pcd)
+set(RUN_CLI ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake --)
 
-add_test(NAME cli_help COMMAND ${RS} --help)
-add_test(NAME cli_version COMMAND ${RS} --version)
-set_tests_properties(cli_version PROPERTIES PASS_REGULAR_EXPRESSION "roomscan ${PROJECT_VERSION}")
-add_test(NAME cli_info_sample COMMAND ${RS} info ${SAMPLE})
-set_tests_properties(cli_info_sample PROPERTIES PASS_REGULAR_EXPRESSION "points +[0-9]+ \\([0-9]+ x [0-9]+, organized\\)")
-
-# roomscan_expect_failure(<name> <exit code> <stderr regex> args...)
-function(roomscan_expect_failure name code regex)
-  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} -DEXPECT_CODE=${code} -DEXPECT_REGEX=${regex}
-    "-DCOMMAND=${RS};${ARGN}" -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake)
+# roomscan_check(<name> EXIT <code> <checks>... RUN <program> <args>...): the checks of run_cli.cmake, as they are.
+# Every argument passes through CMake lists: no ';', and [ ] balanced in each (match a lone bracket with '.').
+function(roomscan_check name)
+  add_test(NAME ${name} COMMAND ${RUN_CLI} ${ARGN})
 endfunction()
+
+# roomscan_success(<name> <checks>... RUN <program> <args>...): exits 0 with nothing on stderr, and the checks.
+function(roomscan_success name)
+  roomscan_check(${name} EXIT 0 LINES STDERR 0 ${ARGN})
+endfunction()
+
+# roomscan_expect_failure(<name> <exit code> <stderr regex> <roomscan args>...): exits with the code, prints one
+# stderr line matching the regex and nothing on stdout, and leaves nothing at the path after -o, --output, --out-dir
+# or --record ("no partial file on failure"; the path is removed before the run).
+function(roomscan_expect_failure name code regex)
+  set(absent "")
+  set(next_is_output OFF)
+  foreach(arg IN LISTS ARGN)
+    if(next_is_output)
+      list(APPEND absent ABSENT ${arg})
+    endif()
+    set(next_is_output OFF)
+    if(arg MATCHES "^(-o|--output|--out-dir|--record)$")
+      set(next_is_output ON)
+    endif()
+  endforeach()
+  roomscan_check(${name} EXIT ${code} MATCHES STDERR "${regex}" LINES STDERR 1 LINES STDOUT 0 ${absent}
+    RUN ${RS} ${ARGN})
+endfunction()
+
+# plane_is(<var> <planes JSON> <index> <x|y|z> <+|-> <d lo> <d hi>): appends to <var> the checks that plane <index>
+# of the file faces +axis or -axis (the normal's component beyond 0.9995, i.e. within 1.8 deg) and has its offset d
+# (points x of the plane have <normal, x> = d) in [lo, hi] m.
+function(plane_is var json index axis sign lo hi)
+  string(FIND "xyz" ${axis} component)
+  if(sign STREQUAL "+")
+    set(range 0.9995 1)
+  else()
+    set(range -1 -0.9995)
+  endif()
+  set(${var} ${${var}} JSON_NUMBER ${json} planes.${index}.normal.${component} ${range}
+    JSON_NUMBER ${json} planes.${index}.d ${lo} ${hi} PARENT_SCOPE)
+endfunction()
+
+# example_plane_is(<var> <index> <x|y|z> <+|-> <d lo> <d hi>): the same on stdout lines of examples 2 and 3,
+# "plane 0: normal (-0.000 1.000 0.000), d -3.500 m, ..." (three decimals).
+function(example_plane_is var index axis sign lo hi)
+  set(number "(-?[0-9.]+)")
+  set(before_x "plane ${index}: normal \\(")
+  set(before_y "${before_x}[^ ]+ ")
+  set(before_z "${before_y}[^ ]+ ")
+  if(sign STREQUAL "+")
+    set(range 0.999 1)
+  else()
+    set(range -1 -0.999)
+  endif()
+  set(${var} ${${var}} NUMBER STDOUT "${before_${axis}}${number}" ${range}
+    NUMBER STDOUT "plane ${index}: normal [^,]*, d ${number} m" ${lo} ${hi} PARENT_SCOPE)
+endfunction()
+
+# Ground truth of the office scene (data/scenes/office.json) in the scanner's frame: the scanner stands at
+# (-1.5, 0.5, 1.4), yaw 0, in a room x [-4, 4], y [-3, 3], z [0, 3]. So the walls lie at y = -3.5 and y = 2.5, the
+# floor at z = -1.4, the ceiling at z = 1.6, the front wall at x = 5.5 (the window recess at 5.65, the door's at
+# y = 2.6), the front of cupboard2 at y = 1.9. Both the sample and `roomscan simulate` scan this room.
+
+string(REPLACE "." "[.]" VERSION_REGEX ${PROJECT_VERSION})
+roomscan_success(cli_help MATCHES STDOUT "^roomscan: .*Usage: roomscan \\[OPTIONS\\] SUBCOMMAND"
+  COUNT STDOUT "  (info|render|eval|extract|simulate|replay|record|grab|smooth) +[A-Z]" 9 9 RUN ${RS} --help)
+roomscan_success(cli_version MATCHES STDOUT "^roomscan ${VERSION_REGEX}\n$" RUN ${RS} --version)
+# The sample: 48 lines of 361 beams of the office with 1 cm range noise; its bounds are the room's (+- the noise).
+roomscan_success(cli_info_sample MATCHES STDOUT "points +17328 \\(361 x 48, organized\\)"
+  MATCHES STDOUT "fields +x:f32 y:f32 z:f32 .*range:f32 tilt:f32 beam:u16 .*line:u32\n"
+  MATCHES STDOUT "invalid +0 NaN/inf, 0 at \\(0,0,0\\)"
+  NUMBER STDOUT " y \\[(-?[0-9.]+), [-0-9.]+\\]" -3.55 -3.5 NUMBER STDOUT " y \\[[^,]+, (-?[0-9.]+)\\]" 2.6 2.65
+  NUMBER STDOUT " z \\[(-?[0-9.]+), [-0-9.]+\\]" -1.45 -1.4 NUMBER STDOUT " z \\[[^,]+, (-?[0-9.]+)\\]" 1.6 1.65
+  RUN ${RS} info ${SAMPLE})
+
 roomscan_expect_failure(cli_no_subcommand 2 "subcommand")
 roomscan_expect_failure(cli_unknown_option 2 "--bogus" info --bogus ${SAMPLE})
 roomscan_expect_failure(cli_missing_file 1 "no such file" info /nonexistent.pcd)
@@ -27,11 +95,21 @@ file(WRITE ${EVAL_DIR}/gt_two.txt "${EVAL_HALF0}${EVAL_HALF1}")
 file(WRITE ${EVAL_DIR}/pred_one.txt "${EVAL_HALF0}${EVAL_HALF0}")
 file(WRITE ${EVAL_DIR}/three.txt "0\n0\n1\n")
 file(WRITE ${EVAL_DIR}/not_int.txt "0\nwall\n")
-add_test(NAME cli_eval_perfect COMMAND ${RS} eval ${SAMPLE} --labels ${EVAL_DIR}/gt_two.txt --gt ${EVAL_DIR}/gt_two.txt)
-set_tests_properties(cli_eval_perfect PROPERTIES PASS_REGULAR_EXPRESSION "correct +2.*F1 1.0000")
-add_test(NAME cli_eval_under_json
-  COMMAND ${RS} eval ${SAMPLE} --labels ${EVAL_DIR}/pred_one.txt --gt ${EVAL_DIR}/gt_two.txt --tolerance 0.9 --json)
-set_tests_properties(cli_eval_under_json PROPERTIES PASS_REGULAR_EXPRESSION "\"under_segmented\": 1")
+roomscan_success(cli_eval_perfect NUMBER STDOUT "ground-truth regions +([0-9]+)" 2 2
+  NUMBER STDOUT "detected regions +([0-9]+)" 2 2 NUMBER STDOUT "correct +([0-9]+)" 2 2
+  NUMBER STDOUT "over-segmented +([0-9]+)" 0 0 NUMBER STDOUT "under-segmented +([0-9]+)" 0 0
+  NUMBER STDOUT "missed +([0-9]+)" 0 0 NUMBER STDOUT "noise +([0-9]+)" 0 0
+  MATCHES STDOUT "precision 1[.]0000  recall 1[.]0000  F1 1[.]0000\n" MATCHES STDOUT "mean angle +0[.]000 deg over 2 "
+  RUN ${RS} eval ${SAMPLE} --labels ${EVAL_DIR}/gt_two.txt --gt ${EVAL_DIR}/gt_two.txt)
+# One region covering both halves of the ground truth: under-segmented once, nothing else.
+roomscan_success(cli_eval_under_json JSON_NUMBER STDOUT counts.under_segmented 1 1 JSON_NUMBER STDOUT counts.correct 0 0
+  JSON_NUMBER STDOUT counts.over_segmented 0 0 JSON_NUMBER STDOUT counts.missed 0 0 JSON_NUMBER STDOUT counts.noise 0 0
+  JSON_LENGTH STDOUT under_segmented 1 1 JSON_NUMBER STDOUT under_segmented.0.detected 0 0
+  JSON_LENGTH STDOUT under_segmented.0.ground_truth 2 2 JSON_NUMBER STDOUT under_segmented.0.ground_truth.0 0 0
+  JSON_NUMBER STDOUT under_segmented.0.ground_truth.1 1 1
+  JSON_NUMBER STDOUT f1 0 0 JSON_NUMBER STDOUT tolerance 0.9 0.9 JSON_NUMBER STDOUT ground_truth_regions 2 2
+  JSON_NUMBER STDOUT detected_regions 1 1
+  RUN ${RS} eval ${SAMPLE} --labels ${EVAL_DIR}/pred_one.txt --gt ${EVAL_DIR}/gt_two.txt --tolerance 0.9 --json)
 roomscan_expect_failure(cli_eval_missing_gt 2 "--gt" eval ${SAMPLE} --labels ${EVAL_DIR}/gt_two.txt)
 roomscan_expect_failure(cli_eval_bad_tolerance 2 "roomscan::SegComp::tolerance" eval ${SAMPLE}
   --labels ${EVAL_DIR}/gt_two.txt --gt ${EVAL_DIR}/gt_two.txt --tolerance 0.5)
@@ -46,37 +124,75 @@ roomscan_expect_failure(cli_eval_missing_labels 1 "no such file" eval ${SAMPLE}
 
 # roomscan extract: one option per row of the parameter table (grid_plane_params.h), defaults in --help, the table
 # as Markdown with --params-doc; bad values exit 2 naming the field.
-add_test(NAME cli_extract_params_doc COMMAND ${RS} extract --params-doc)
-set_tests_properties(cli_extract_params_doc PROPERTIES PASS_REGULAR_EXPRESSION
-  "^[|] parameter [|].*\n[|] `inlier_distance` [|] `--inlier-distance` [|] 0.05 [|] m [|] > 0 [|].*[|] `threads` [|]")
-add_test(NAME cli_extract_help_defaults COMMAND ${RS} extract --help)
-set_tests_properties(cli_extract_help_defaults PROPERTIES PASS_REGULAR_EXPRESSION
-  "--min-points INT=10 .*--score TEXT=msac .*--refine,--no-refine.*--max-merge-gap FLOAT=3 .*--no-narrow-fit")
+roomscan_success(cli_extract_params_doc MATCHES STDOUT
+  "^[|] parameter [|].*\n[|] `inlier_distance` [|] `--inlier-distance` [|] 0.05 [|] m [|] > 0 [|].*[|] `threads` [|]"
+  COUNT STDOUT "\n[|] `[a-z_]+` [|] `--" 24 24 RUN ${RS} extract --params-doc)
+roomscan_success(cli_extract_help_defaults MATCHES STDOUT
+  "--min-points INT=10 .*--score TEXT=msac .*--refine,--no-refine.*--max-merge-gap FLOAT=3 .*--no-narrow-fit"
+  RUN ${RS} extract --help)
 roomscan_expect_failure(cli_extract_bad_score 2 "--score: .*'ransac' is unknown \\(valid: distance_sum, msac\\)" extract
   ${SAMPLE} --score ransac)
-roomscan_expect_failure(cli_extract_bad_see_through 2 "Params::see_through_ratio = 0 is invalid: must lie in \\(0, 1\\]"
+roomscan_expect_failure(cli_extract_bad_see_through 2 "Params::see_through_ratio = 0 is invalid: must lie in \\(0, 1."
   extract ${SAMPLE} --see-through-ratio 0)
-roomscan_expect_failure(cli_extract_switches 0 "^$" extract ${SAMPLE} -q --no-refine --no-visibility-merge
-  --no-narrow-fit --score distance_sum --outline hull --max-merge-gap 1)
+# Quiet, and every switch lands in the parameters of the planes JSON.
+set(EXTRACT_DIR ${CMAKE_CURRENT_BINARY_DIR}/extract)
+file(MAKE_DIRECTORY ${EXTRACT_DIR})
+set(SWITCHES_JSON ${EXTRACT_DIR}/switches.json)
+roomscan_success(cli_extract_switches LINES STDOUT 0 WRITES ${SWITCHES_JSON}
+  JSON_MATCHES ${SWITCHES_JSON} parameters.refine "^OFF$"
+  JSON_MATCHES ${SWITCHES_JSON} parameters.visibility_merge "^OFF$"
+  JSON_MATCHES ${SWITCHES_JSON} parameters.fit_narrow_cells "^OFF$"
+  JSON_MATCHES ${SWITCHES_JSON} parameters.score "^distance_sum$"
+  JSON_MATCHES ${SWITCHES_JSON} parameters.outline "^hull$"
+  JSON_NUMBER ${SWITCHES_JSON} parameters.max_merge_gap 1 1 JSON_LENGTH ${SWITCHES_JSON} parameters 24 24
+  RUN ${RS} extract ${SAMPLE} -q --no-refine --no-visibility-merge --no-narrow-fit --score distance_sum
+  --outline hull --max-merge-gap 1 --planes ${SWITCHES_JSON})
+# The sample's planes: 9 today (allowed 8 to 10); the five largest are the room's walls, cupboard front, floor and
+# ceiling, in this order (largest first); one label per point, as many 0 labels as plane 0 has points (3675 today).
+set(SAMPLE_PLANES ${EXTRACT_DIR}/sample_planes.json)
+set(SAMPLE_LABELS ${EXTRACT_DIR}/sample_labels.txt)
+set(SAMPLE_CLOUD ${EXTRACT_DIR}/sample_labelled.pcd)
+set(SAMPLE_TRUTH "")
+plane_is(SAMPLE_TRUTH ${SAMPLE_PLANES} 0 y + -3.51 -3.49)
+plane_is(SAMPLE_TRUTH ${SAMPLE_PLANES} 1 y - -1.91 -1.89)
+plane_is(SAMPLE_TRUTH ${SAMPLE_PLANES} 2 y - -2.51 -2.49)
+plane_is(SAMPLE_TRUTH ${SAMPLE_PLANES} 3 z + -1.41 -1.39)
+plane_is(SAMPLE_TRUTH ${SAMPLE_PLANES} 4 z - -1.61 -1.59)
+roomscan_success(cli_extract_sample NUMBER STDOUT "([0-9]+) planes from 17328 points" 8 10
+  WRITES ${SAMPLE_PLANES} WRITES ${SAMPLE_LABELS} WRITES ${SAMPLE_CLOUD} JSON_LENGTH ${SAMPLE_PLANES} planes 8 10
+  JSON_NUMBER ${SAMPLE_PLANES} points 17328 17328 JSON_NUMBER ${SAMPLE_PLANES} planes.0.points 3600 3750 ${SAMPLE_TRUTH}
+  LINES ${SAMPLE_LABELS} 17328 COUNT ${SAMPLE_LABELS} "0\n" 3600 3750
+  RUN ${RS} extract ${SAMPLE} --planes ${SAMPLE_PLANES} --labels ${SAMPLE_LABELS} -o ${SAMPLE_CLOUD})
+set_tests_properties(cli_extract_sample PROPERTIES FIXTURES_SETUP extract_sample)
+roomscan_success(cli_extract_sample_cloud MATCHES STDOUT "points +17328 \\(361 x 48, organized\\)"
+  MATCHES STDOUT "fields +x:f32 y:f32 z:f32 .* label:i32 rgb:f32\n" RUN ${RS} info ${SAMPLE_CLOUD})
+set_tests_properties(cli_extract_sample_cloud PROPERTIES FIXTURES_REQUIRED extract_sample)
 
 # roomscan smooth: parameters are checked before any file is read (exit 2), data and file errors exit 1.
-set(SMOOTH_OUT ${CMAKE_CURRENT_BINARY_DIR}/smooth_out.pcd)
-roomscan_expect_failure(cli_smooth_missing_file 1 "no such file" smooth /nonexistent.pcd -o ${SMOOTH_OUT})
-roomscan_expect_failure(cli_smooth_even_window 2 "window_size = 4" smooth /nonexistent.pcd -o ${SMOOTH_OUT} --window 4)
-roomscan_expect_failure(cli_smooth_negative_jump 2 "max_range_jump" smooth /nonexistent.pcd -o ${SMOOTH_OUT} --max-jump -0.1)
+set(SMOOTH_DIR ${CMAKE_CURRENT_BINARY_DIR}/smooth)
+file(MAKE_DIRECTORY ${SMOOTH_DIR})
+roomscan_expect_failure(cli_smooth_missing_file 1 "no such file" smooth /nonexistent.pcd -o ${SMOOTH_DIR}/missing.pcd)
+roomscan_expect_failure(cli_smooth_even_window 2 "window_size = 4" smooth /nonexistent.pcd -o ${SMOOTH_DIR}/even.pcd
+  --window 4)
+roomscan_expect_failure(cli_smooth_negative_jump 2 "max_range_jump" smooth /nonexistent.pcd -o ${SMOOTH_DIR}/jump.pcd
+  --max-jump -0.1)
 roomscan_expect_failure(cli_smooth_needs_output 2 "output" smooth /nonexistent.pcd)
-roomscan_expect_failure(cli_smooth_not_a_pcd 1 "not a valid PCD" smooth ${PROJECT_SOURCE_DIR}/README.md -o ${SMOOTH_OUT})
+roomscan_expect_failure(cli_smooth_not_a_pcd 1 "not a valid PCD" smooth ${PROJECT_SOURCE_DIR}/README.md
+  -o ${SMOOTH_DIR}/not_a_pcd.pcd)
 if(EXISTS ${ROOMSCAN_SHARED_DATA_DIR}/pcl_rooms/room_scan1.pcd)
   roomscan_expect_failure(cli_smooth_unorganized 1 "not organized" smooth
-    ${ROOMSCAN_SHARED_DATA_DIR}/pcl_rooms/room_scan1.pcd -o ${SMOOTH_OUT})
+    ${ROOMSCAN_SHARED_DATA_DIR}/pcl_rooms/room_scan1.pcd -o ${SMOOTH_DIR}/unorganized.pcd)
 endif()
 if(EXISTS ${ROOMSCAN_SHARED_DATA_DIR}/dlut/A601.pcd)
-  add_test(NAME cli_smooth_dlut COMMAND ${RS} smooth ${ROOMSCAN_SHARED_DATA_DIR}/dlut/A601.pcd
-    -o ${CMAKE_CURRENT_BINARY_DIR}/smooth_A601.pcd --window 7 --max-jump inf)
+  set(SMOOTH_A601 ${SMOOTH_DIR}/smooth_A601.pcd)
+  roomscan_success(cli_smooth_dlut LINES STDOUT 0 WRITES ${SMOOTH_A601}
+    RUN ${RS} smooth ${ROOMSCAN_SHARED_DATA_DIR}/dlut/A601.pcd -o ${SMOOTH_A601} --window 7 --max-jump inf)
   set_tests_properties(cli_smooth_dlut PROPERTIES FIXTURES_SETUP smooth_dlut)
-  add_test(NAME cli_smooth_dlut_info COMMAND ${RS} info ${CMAKE_CURRENT_BINARY_DIR}/smooth_A601.pcd)
-  set_tests_properties(cli_smooth_dlut_info PROPERTIES FIXTURES_REQUIRED smooth_dlut
-    PASS_REGULAR_EXPRESSION "361 x 144, organized.*1805 at \\(0,0,0\\)")
+  # Same grid and invalid returns as the input; a 7-beam average pulls in the farthest point (x 8.368 m in A601).
+  roomscan_success(cli_smooth_dlut_info MATCHES STDOUT "points +51984 \\(361 x 144, organized\\)"
+    MATCHES STDOUT "0 NaN/inf, 1805 at \\(0,0,0\\)" NUMBER STDOUT " x \\[[^,]+, ([0-9.]+)\\]" 8.15 8.21
+    RUN ${RS} info ${SMOOTH_A601})
+  set_tests_properties(cli_smooth_dlut_info PROPERTIES FIXTURES_REQUIRED smooth_dlut)
 endif()
 
 # roomscan render (needs X: `make test` runs ctest under xvfb-run). Quiet on success when stderr is piped.
@@ -88,113 +204,182 @@ if(TARGET roomscan_render)
     \"rect_max\": [1.25, 1.5], \"box\": {\"min\": [0, -1.5, -1.01], \"max\": [2.5, 1.5, -0.99]}, \"outline\": [],
     \"class\": \"floor\"}]}\n")
   file(WRITE ${RENDER_DIR}/three_labels.txt "0\n0\n1\n")
-  roomscan_expect_failure(cli_render_sample 0 "^$" render ${SAMPLE} -o ${RENDER_DIR}/sample.png --size 320x240)
-  roomscan_expect_failure(cli_render_planes_top 0 "^$" render ${SAMPLE} --planes ${RENDER_DIR}/floor.json
+  roomscan_success(cli_render_sample LINES STDOUT 0 WRITES ${RENDER_DIR}/sample.png PNG ${RENDER_DIR}/sample.png 320 240
+    RUN ${RS} render ${SAMPLE} -o ${RENDER_DIR}/sample.png --size 320x240)
+  roomscan_success(cli_render_planes_top LINES STDOUT 0 WRITES ${RENDER_DIR}/sample_planes.png
+    PNG ${RENDER_DIR}/sample_planes.png 320 240 RUN ${RS} render ${SAMPLE} --planes ${RENDER_DIR}/floor.json
     -o ${RENDER_DIR}/sample_planes.png --view top --size 320x240)
-  roomscan_expect_failure(cli_render_two_inputs_quiet 0 "^$" render ${SAMPLE} ${RENDER_DIR}/second_room.pcd
-    --out-dir ${RENDER_DIR}/batch --size 160x120)
+  roomscan_success(cli_render_two_inputs_quiet LINES STDOUT 0 WRITES ${RENDER_DIR}/batch
+    PNG ${RENDER_DIR}/batch/office_sweep_small.png 160 120 PNG ${RENDER_DIR}/batch/second_room.png 160 120
+    RUN ${RS} render ${SAMPLE} ${RENDER_DIR}/second_room.pcd --out-dir ${RENDER_DIR}/batch --size 160x120)
   roomscan_expect_failure(cli_render_same_stem 2 "would both be written" render ${SAMPLE} ${SAMPLE}
-    --out-dir ${RENDER_DIR}/batch)
-  roomscan_expect_failure(cli_render_bad_view 2 "--view" render ${SAMPLE} -o ${RENDER_DIR}/x.png --view diagonal)
-  roomscan_expect_failure(cli_render_bad_size 2 "--size '12'" render ${SAMPLE} -o ${RENDER_DIR}/x.png --size 12)
+    --out-dir ${RENDER_DIR}/same_stem)
+  roomscan_expect_failure(cli_render_bad_view 2 "--view" render ${SAMPLE} -o ${RENDER_DIR}/bad_view.png --view diagonal)
+  roomscan_expect_failure(cli_render_bad_size 2 "--size '12'" render ${SAMPLE} -o ${RENDER_DIR}/bad_size.png --size 12)
   roomscan_expect_failure(cli_render_small_size 2 "roomscan::RenderOptions::width = 8" render ${SAMPLE}
-    -o ${RENDER_DIR}/x.png --size 8x100)
+    -o ${RENDER_DIR}/small_size.png --size 8x100)
   roomscan_expect_failure(cli_render_no_output 2 "no output" render ${SAMPLE})
-  roomscan_expect_failure(cli_render_several_with_o 2 "use --out-dir" render ${SAMPLE} ${SAMPLE} -o ${RENDER_DIR}/x.png)
-  roomscan_expect_failure(cli_render_missing_file 1 "no such file" render /nonexistent.pcd -o ${RENDER_DIR}/x.png)
-  roomscan_expect_failure(cli_render_no_intensity 1 "no intensity field" render ${SAMPLE} -o ${RENDER_DIR}/x.png
-    --color intensity)
+  roomscan_expect_failure(cli_render_several_with_o 2 "use --out-dir" render ${SAMPLE} ${SAMPLE}
+    -o ${RENDER_DIR}/several.png)
+  roomscan_expect_failure(cli_render_missing_file 1 "no such file" render /nonexistent.pcd -o ${RENDER_DIR}/missing.png)
+  roomscan_expect_failure(cli_render_no_intensity 1 "no intensity field" render ${SAMPLE}
+    -o ${RENDER_DIR}/no_intensity.png --color intensity)
   roomscan_expect_failure(cli_render_label_count 1 "has 3 labels but .* has 17328 points" render ${SAMPLE}
-    --labels ${RENDER_DIR}/three_labels.txt -o ${RENDER_DIR}/x.png)
-  add_test(NAME cli_render_no_display COMMAND ${CMAKE_COMMAND} -DEXPECT_CODE=1 "-DEXPECT_REGEX=DISPLAY is not set.*xvfb-run -a"
-    "-DCOMMAND=${CMAKE_COMMAND};-E;env;--unset=DISPLAY;${RS};render;${SAMPLE};-o;${RENDER_DIR}/x.png"
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake)
+    --labels ${RENDER_DIR}/three_labels.txt -o ${RENDER_DIR}/label_count.png)
+  roomscan_check(cli_render_no_display EXIT 1 MATCHES STDERR "DISPLAY is not set.*xvfb-run -a" LINES STDERR 1
+    ABSENT ${RENDER_DIR}/no_display.png
+    RUN ${CMAKE_COMMAND} -E env --unset=DISPLAY ${RS} render ${SAMPLE} -o ${RENDER_DIR}/no_display.png)
 endif()
 
-# roomscan simulate --record / roomscan replay: a recorded noise-free office sweep assembled again.
+# roomscan simulate --record / roomscan replay: a recorded noise-free office sweep assembled again. The lead-in and
+# the sweep take 310 LMS telegrams of 734 bytes and 315 CAN frames (one per log line) today.
 set(RECORD_DIR ${CMAKE_CURRENT_BINARY_DIR}/record)
-add_test(NAME cli_simulate_record COMMAND ${RS} simulate --noise 0 --record ${RECORD_DIR})
-set_tests_properties(cli_simulate_record PROPERTIES FIXTURES_SETUP roomscan_recording
-  PASS_REGULAR_EXPRESSION "recorded 3[0-9][0-9] telegrams")
-add_test(NAME cli_replay_recording COMMAND ${RS} replay --serial ${RECORD_DIR}/serial.bin --can ${RECORD_DIR}/can.log
-  -o ${RECORD_DIR}/sweeps)
-set_tests_properties(cli_replay_recording PROPERTIES FIXTURES_REQUIRED roomscan_recording
-  PASS_REGULAR_EXPRESSION "\"crc_errors\": 0.*\"sweeps\": 1,")
-add_test(NAME cli_replay_keep_partial COMMAND ${RS} replay --serial ${RECORD_DIR}/serial.bin
-  --can ${RECORD_DIR}/can.log -o ${RECORD_DIR}/partial --keep-partial)
-set_tests_properties(cli_replay_keep_partial PROPERTIES FIXTURES_REQUIRED roomscan_recording
-  PASS_REGULAR_EXPRESSION "\"sweeps\": 3,")
+roomscan_success(cli_simulate_record
+  MATCHES STDOUT "sweep 0: 361 x 296 beams, 106856 valid points, 15 significant ground-truth planes\n"
+  MATCHES STDOUT "recorded 310 telegrams \\(227540 bytes\\) and 315 CAN frames"
+  WRITES ${RECORD_DIR} SIZE ${RECORD_DIR}/serial.bin 227540 LINES ${RECORD_DIR}/can.log 315
+  RUN ${RS} simulate --noise 0 --record ${RECORD_DIR})
+set_tests_properties(cli_simulate_record PROPERTIES FIXTURES_SETUP roomscan_recording)
+roomscan_success(cli_replay_recording JSON_NUMBER STDOUT serial.telegrams 310 310
+  JSON_NUMBER STDOUT serial.crc_errors 0 0 JSON_NUMBER STDOUT serial.bytes_skipped 0 0
+  JSON_NUMBER STDOUT can_frames 315 315 JSON_NUMBER STDOUT rows_missing 0 0
+  JSON_NUMBER STDOUT telegrams.used 310 310 JSON_NUMBER STDOUT sweeps 1 1 JSON_NUMBER STDOUT sweeps_partial_dropped 2 2
+  WRITES ${RECORD_DIR}/sweeps/sweep_0000.pcd ABSENT ${RECORD_DIR}/sweeps/sweep_0001.pcd
+  RUN ${RS} replay --serial ${RECORD_DIR}/serial.bin --can ${RECORD_DIR}/can.log -o ${RECORD_DIR}/sweeps)
+set_tests_properties(cli_replay_recording PROPERTIES FIXTURES_REQUIRED roomscan_recording FIXTURES_SETUP replayed_sweep)
+# Noise-free: the replayed sweep's bounds are the room's, to the millimetre.
+roomscan_success(cli_replay_recording_info MATCHES STDOUT "points +106856 \\(361 x 296, organized\\)"
+  MATCHES STDOUT "bounds +x \\[0[.]000, 5[.]650\\]  y \\[-3[.]500, 2[.]600\\]  z \\[-1[.]400, 1[.]600\\] m"
+  RUN ${RS} info ${RECORD_DIR}/sweeps/sweep_0000.pcd)
+set_tests_properties(cli_replay_recording_info PROPERTIES FIXTURES_REQUIRED replayed_sweep)
+# With --keep-partial the lead-in (11 lines) and the tail (3 lines) are written around the full sweep.
+roomscan_success(cli_replay_keep_partial JSON_NUMBER STDOUT sweeps 3 3 JSON_NUMBER STDOUT sweeps_partial_dropped 0 0
+  WRITES ${RECORD_DIR}/partial/sweep_0000.pcd WRITES ${RECORD_DIR}/partial/sweep_0001.pcd
+  WRITES ${RECORD_DIR}/partial/sweep_0002.pcd ABSENT ${RECORD_DIR}/partial/sweep_0003.pcd
+  RUN ${RS} replay --serial ${RECORD_DIR}/serial.bin --can ${RECORD_DIR}/can.log -o ${RECORD_DIR}/partial
+  --keep-partial)
+set_tests_properties(cli_replay_keep_partial PROPERTIES FIXTURES_REQUIRED roomscan_recording)
 roomscan_expect_failure(cli_replay_missing_file 1 "serial.bin" replay --serial /nonexistent/serial.bin
   --can /nonexistent/can.log -o ${RECORD_DIR}/none)
 roomscan_expect_failure(cli_simulate_record_other_scanner 2 "LMS200 device streams only" simulate --scanner s300
   --record ${RECORD_DIR}/s300)
 roomscan_expect_failure(cli_replay_bad_mirror_offset 2 "mirror_offset = 5" replay --serial ${RECORD_DIR}/serial.bin
-  --can ${RECORD_DIR}/can.log -o ${RECORD_DIR}/x --mirror-offset 5)
+  --can ${RECORD_DIR}/can.log -o ${RECORD_DIR}/bad_mirror_offset --mirror-offset 5)
+set_tests_properties(cli_replay_bad_mirror_offset PROPERTIES FIXTURES_REQUIRED roomscan_recording)
 
-# The numbered examples run on the sample sweep and on a fresh recording of the simulator.
+# roomscan simulate with ground truth: one sweep of 361 x 296 points, one ground-truth label per point, 52 planes in
+# the scene's ground truth (15 significant, as simulate prints), the third of them exactly the wall y = -3.5.
+set(SIM_DIR ${CMAKE_CURRENT_BINARY_DIR}/simulate)
+file(MAKE_DIRECTORY ${SIM_DIR})
+roomscan_success(cli_simulate_ground_truth LINES STDOUT 0 WRITES ${SIM_DIR}/sweep.pcd WRITES ${SIM_DIR}/labels.txt
+  WRITES ${SIM_DIR}/planes.json LINES ${SIM_DIR}/labels.txt 106856
+  JSON_LENGTH ${SIM_DIR}/planes.json planes 52 52 COUNT ${SIM_DIR}/planes.json "\"significant\": true" 15 15
+  JSON_MATCHES ${SIM_DIR}/planes.json planes.2.name "^room/wall-y$"
+  JSON_NUMBER ${SIM_DIR}/planes.json planes.2.normal.1 1 1 JSON_NUMBER ${SIM_DIR}/planes.json planes.2.d -3.5 -3.5
+  RUN ${RS} simulate -q -o ${SIM_DIR}/sweep.pcd --gt-labels ${SIM_DIR}/labels.txt --gt-planes ${SIM_DIR}/planes.json)
+set_tests_properties(cli_simulate_ground_truth PROPERTIES FIXTURES_SETUP simulated_sweep)
+roomscan_success(cli_simulate_sweep_info MATCHES STDOUT "points +106856 \\(361 x 296, organized\\)"
+  MATCHES STDOUT "invalid +0 NaN/inf, 0 at \\(0,0,0\\)" RUN ${RS} info ${SIM_DIR}/sweep.pcd)
+set_tests_properties(cli_simulate_sweep_info PROPERTIES FIXTURES_REQUIRED simulated_sweep)
+
+# The numbered examples run on the sample sweep and on a fresh recording of the simulator (1 cm noise).
 set(EX_DIR ${CMAKE_CURRENT_BINARY_DIR}/examples)
-add_test(NAME examples_make_recording COMMAND ${RS} simulate --scene office --sweeps 1 -o ${EX_DIR}/sweep.pcd
-  --record ${EX_DIR}/recording -q)
-set_tests_properties(examples_make_recording PROPERTIES FIXTURES_SETUP example_data)
 file(MAKE_DIRECTORY ${EX_DIR})
-add_test(NAME example_01_extract_planes COMMAND example_01_extract_planes ${SAMPLE})
-set_tests_properties(example_01_extract_planes PROPERTIES PASS_REGULAR_EXPRESSION "plane 0: ")
-add_test(NAME example_02_smooth_then_extract COMMAND example_02_smooth_then_extract ${EX_DIR}/sweep.pcd)
-add_test(NAME example_03_grabber_pipeline COMMAND example_03_grabber_pipeline ${EX_DIR}/recording)
+roomscan_success(examples_make_recording LINES STDOUT 0 WRITES ${EX_DIR}/sweep.pcd WRITES ${EX_DIR}/recording
+  SIZE ${EX_DIR}/recording/serial.bin 227540 LINES ${EX_DIR}/recording/can.log 315
+  RUN ${RS} simulate --scene office --sweeps 1 -o ${EX_DIR}/sweep.pcd --record ${EX_DIR}/recording -q)
+set_tests_properties(examples_make_recording PROPERTIES FIXTURES_SETUP example_data)
+# Example 1 prints PCL coefficients, a x + b y + c z + d = 0, so d is minus the offset: the wall y = -3.5 has d 3.5.
+roomscan_success(example_01_extract_planes COUNT STDOUT "plane [0-9]+: " 8 10
+  NUMBER STDOUT "plane 0: [^ ]+ x [+] (-?[0-9.]+) y" 0.999 1
+  NUMBER STDOUT "plane 0: [^=]* z [+] (-?[0-9.]+) = 0" 3.49 3.51
+  NUMBER STDOUT "plane 0: [^,]*, ([0-9]+) points" 3600 3750
+  NUMBER STDOUT "plane 3: [^ ]+ x [+] [^ ]+ y [+] (-?[0-9.]+) z" 0.999 1
+  NUMBER STDOUT "plane 3: [^=]* z [+] (-?[0-9.]+) = 0" 1.39 1.41
+  RUN $<TARGET_FILE:example_01_extract_planes> ${SAMPLE})
+# Examples 2 and 3 smooth the simulated sweep (5 beams) and extract 16 planes today (allowed 14 to 18); the
+# largest is the wall y = -3.5 with 26788 points; smoothing halves its rms (1 cm noise: 5.0 mm today).
+set(SWEEP_TRUTH "")
+example_plane_is(SWEEP_TRUTH 0 y + -3.51 -3.49)
+example_plane_is(SWEEP_TRUTH 2 y - -2.51 -2.49)
+example_plane_is(SWEEP_TRUTH 3 z - -1.61 -1.59)
+example_plane_is(SWEEP_TRUTH 4 z + -1.41 -1.39)
+example_plane_is(SWEEP_TRUTH 5 x - -5.51 -5.49)
+roomscan_success(example_02_smooth_then_extract COUNT STDOUT "plane [0-9]+: " 14 18 ${SWEEP_TRUTH}
+  NUMBER STDOUT "plane 0: [^,]*, [^,]*, ([0-9]+) points" 26000 27500
+  NUMBER STDOUT "plane 0: [^\n]*, rms ([0-9.]+) mm" 4 6
+  RUN $<TARGET_FILE:example_02_smooth_then_extract> ${EX_DIR}/sweep.pcd)
+roomscan_success(example_03_grabber_pipeline MATCHES STDOUT "^sweep 0: 361 x 296, [0-9]+ planes\n"
+  COUNT STDOUT "sweep [0-9]+: " 1 1 NUMBER STDOUT "sweep 0: 361 x 296, ([0-9]+) planes" 14 18
+  COUNT STDOUT "plane [0-9]+: " 14 18 ${SWEEP_TRUTH} RUN $<TARGET_FILE:example_03_grabber_pipeline> ${EX_DIR}/recording)
 set_tests_properties(example_02_smooth_then_extract example_03_grabber_pipeline PROPERTIES
-  FIXTURES_REQUIRED example_data PASS_REGULAR_EXPRESSION "plane 0: ")
+  FIXTURES_REQUIRED example_data)
 if(TARGET example_04_render)
-  add_test(NAME example_04_render COMMAND example_04_render ${SAMPLE} ${EX_DIR}/example.png)
-  set_tests_properties(example_04_render PROPERTIES PASS_REGULAR_EXPRESSION "planes -> ")
+  roomscan_success(example_04_render NUMBER STDOUT "^([0-9]+) planes -> [^\n]*example[.]png\n$" 8 10
+    WRITES ${EX_DIR}/example.png PNG ${EX_DIR}/example.png 800 600
+    RUN $<TARGET_FILE:example_04_render> ${SAMPLE} ${EX_DIR}/example.png)
 endif()
 
 # roomscan grab / replay with --smooth --extract on a fresh two-sweep recording; record and grab on devices that
 # are not there (no SocketCAN here; a pty master stands in for a serial device that opens) fail in one line and
 # leave no files. rsnocan0 fails with or without SocketCAN in the kernel.
 set(GRAB_DIR ${CMAKE_CURRENT_BINARY_DIR}/grab)
-file(REMOVE_RECURSE ${GRAB_DIR}/record_missing_serial ${GRAB_DIR}/record_no_can ${GRAB_DIR}/grab_missing_serial
-  ${GRAB_DIR}/grab_no_can)
-file(WRITE ${GRAB_DIR}/expect_absent.cmake
-  "if(EXISTS \"\${ABSENT}\")\n  message(FATAL_ERROR \"\${ABSENT} was left behind\")\nendif()\n")
-add_test(NAME cli_grab_make_recording COMMAND ${RS} simulate --record ${GRAB_DIR}/recording --sweeps 2 -q)
+roomscan_success(cli_grab_make_recording LINES STDOUT 0 WRITES ${GRAB_DIR}/recording
+  SIZE ${GRAB_DIR}/recording/serial.bin 444804
+  LINES ${GRAB_DIR}/recording/can.log 613 RUN ${RS} simulate --record ${GRAB_DIR}/recording --sweeps 2 -q)
 set_tests_properties(cli_grab_make_recording PROPERTIES FIXTURES_SETUP grab_recording)
-add_test(NAME cli_grab_recording_extract COMMAND ${RS} grab --recording ${GRAB_DIR}/recording -o ${GRAB_DIR}/out
-  --extract)
-set_tests_properties(cli_grab_recording_extract PROPERTIES FIXTURES_REQUIRED grab_recording FIXTURES_SETUP grab_out
-  PASS_REGULAR_EXPRESSION "\"planes_per_sweep\": \\[\n +[1-9][0-9]*,\n +[1-9][0-9]*\n +\\].*\"sweeps\": 2,")
-add_test(NAME cli_grab_sweep_files COMMAND ${RS} info ${GRAB_DIR}/out/sweep_0000.pcd ${GRAB_DIR}/out/sweep_0001.pcd)
-set_tests_properties(cli_grab_sweep_files PROPERTIES FIXTURES_REQUIRED grab_out
-  PASS_REGULAR_EXPRESSION "sweep_0000.pcd\n +points +106856 \\(361 x 296, organized\\)\n +fields .*label:i32.*sweep_0001.pcd")
-add_test(NAME cli_grab_planes_json COMMAND ${CMAKE_COMMAND} -E cat ${GRAB_DIR}/out/sweep_0000_planes.json
-  ${GRAB_DIR}/out/sweep_0001_planes.json)
-set_tests_properties(cli_grab_planes_json PROPERTIES FIXTURES_REQUIRED grab_out
-  PASS_REGULAR_EXPRESSION "\"input\": \"[^\"]*sweep_0000.pcd\".*\"planes\": \\[\n +{\n +\"area\".*\"input\": \"[^\"]*sweep_0001.pcd\"")
-add_test(NAME cli_grab_recording_one_sweep_smooth COMMAND ${RS} grab --recording ${GRAB_DIR}/recording
-  -o ${GRAB_DIR}/one --sweeps 1 --smooth)
-set_tests_properties(cli_grab_recording_one_sweep_smooth PROPERTIES FIXTURES_REQUIRED grab_recording
-  PASS_REGULAR_EXPRESSION "\"sweeps\": 1,")
-add_test(NAME cli_replay_smooth_extract COMMAND ${RS} replay --serial ${GRAB_DIR}/recording/serial.bin
-  --can ${GRAB_DIR}/recording/can.log -o ${GRAB_DIR}/replayed --smooth --extract --cell-size 0.25)
-set_tests_properties(cli_replay_smooth_extract PROPERTIES FIXTURES_REQUIRED grab_recording
-  PASS_REGULAR_EXPRESSION "\"planes_per_sweep\": \\[\n +[1-9][0-9]*,\n +[1-9][0-9]*\n +\\].*\"sweeps\": 2,")
+roomscan_success(cli_grab_recording_extract JSON_NUMBER STDOUT sweeps 2 2 JSON_LENGTH STDOUT planes_per_sweep 2 2
+  JSON_NUMBER STDOUT planes_per_sweep.0 14 18 JSON_NUMBER STDOUT planes_per_sweep.1 14 18
+  JSON_NUMBER STDOUT serial.crc_errors 0 0 JSON_NUMBER STDOUT rows_missing 0 0
+  WRITES ${GRAB_DIR}/out/sweep_0000.pcd WRITES ${GRAB_DIR}/out/sweep_0001.pcd
+  WRITES ${GRAB_DIR}/out/sweep_0000_planes.json WRITES ${GRAB_DIR}/out/sweep_0001_planes.json
+  ABSENT ${GRAB_DIR}/out/sweep_0002.pcd
+  RUN ${RS} grab --recording ${GRAB_DIR}/recording -o ${GRAB_DIR}/out --extract)
+set_tests_properties(cli_grab_recording_extract PROPERTIES FIXTURES_REQUIRED grab_recording FIXTURES_SETUP grab_out)
+roomscan_success(cli_grab_sweep_files
+  COUNT STDOUT "points +106856 \\(361 x 296, organized\\)\n +fields [^\n]*label:i32" 2 2
+  MATCHES STDOUT "sweep_0000.pcd\n.*sweep_0001.pcd\n"
+  RUN ${RS} info ${GRAB_DIR}/out/sweep_0000.pcd ${GRAB_DIR}/out/sweep_0001.pcd)
+set_tests_properties(cli_grab_sweep_files PROPERTIES FIXTURES_REQUIRED grab_out)
+set(GRAB_TRUTH "")
+foreach(sweep 0000 0001)
+  set(planes ${GRAB_DIR}/out/sweep_${sweep}_planes.json)
+  list(APPEND GRAB_TRUTH JSON_MATCHES ${planes} input "sweep_${sweep}[.]pcd$" JSON_NUMBER ${planes} points 106856 106856
+    JSON_LENGTH ${planes} planes 14 18)
+  plane_is(GRAB_TRUTH ${planes} 0 y + -3.51 -3.49)
+endforeach()
+roomscan_success(cli_grab_planes_json ${GRAB_TRUTH}
+  RUN ${CMAKE_COMMAND} -E cat ${GRAB_DIR}/out/sweep_0000_planes.json ${GRAB_DIR}/out/sweep_0001_planes.json)
+set_tests_properties(cli_grab_planes_json PROPERTIES FIXTURES_REQUIRED grab_out)
+roomscan_success(cli_grab_recording_one_sweep_smooth JSON_NUMBER STDOUT sweeps 1 1
+  WRITES ${GRAB_DIR}/one/sweep_0000.pcd ABSENT ${GRAB_DIR}/one/sweep_0001.pcd
+  ABSENT ${GRAB_DIR}/one/sweep_0000_planes.json
+  RUN ${RS} grab --recording ${GRAB_DIR}/recording -o ${GRAB_DIR}/one --sweeps 1 --smooth)
+set_tests_properties(cli_grab_recording_one_sweep_smooth PROPERTIES FIXTURES_REQUIRED grab_recording)
+set(REPLAYED ${GRAB_DIR}/replayed)
+roomscan_success(cli_replay_smooth_extract JSON_NUMBER STDOUT sweeps 2 2 JSON_LENGTH STDOUT planes_per_sweep 2 2
+  JSON_NUMBER STDOUT planes_per_sweep.0 12 18 JSON_NUMBER STDOUT planes_per_sweep.1 12 18
+  WRITES ${REPLAYED}/sweep_0000.pcd WRITES ${REPLAYED}/sweep_0001.pcd WRITES ${REPLAYED}/sweep_0000_planes.json
+  WRITES ${REPLAYED}/sweep_0001_planes.json
+  JSON_NUMBER ${REPLAYED}/sweep_0000_planes.json parameters.cell_size 0.2499 0.2501
+  JSON_NUMBER ${REPLAYED}/sweep_0001_planes.json parameters.cell_size 0.2499 0.2501
+  RUN ${RS} replay --serial ${GRAB_DIR}/recording/serial.bin --can ${GRAB_DIR}/recording/can.log -o ${REPLAYED}
+  --smooth --extract --cell-size 0.25)
+set_tests_properties(cli_replay_smooth_extract PROPERTIES FIXTURES_REQUIRED grab_recording)
 roomscan_expect_failure(cli_grab_bad_window 2 "window_size = 4" grab --recording ${GRAB_DIR}/recording
-  -o ${GRAB_DIR}/x --smooth --window 4)
-roomscan_expect_failure(cli_grab_needs_a_source 2 "--recording DIR" grab -o ${GRAB_DIR}/x)
+  -o ${GRAB_DIR}/bad_window --smooth --window 4)
+roomscan_expect_failure(cli_grab_needs_a_source 2 "--recording DIR" grab -o ${GRAB_DIR}/needs_a_source)
 roomscan_expect_failure(cli_grab_recording_excludes_serial 2 "excludes" grab --recording ${GRAB_DIR}/recording
-  --serial /dev/ttyUSB0 -o ${GRAB_DIR}/x)
-roomscan_expect_failure(cli_grab_missing_recording 1 "serial.bin" grab --recording /nonexistent -o ${GRAB_DIR}/x)
+  --serial /dev/ttyUSB0 -o ${GRAB_DIR}/excludes_serial)
+roomscan_expect_failure(cli_grab_missing_recording 1 "serial.bin" grab --recording /nonexistent
+  -o ${GRAB_DIR}/missing_recording)
+# These four also check that no output directory is left (formerly the separate cli_*_leaves_nothing tests).
 foreach(cmd record grab)
   roomscan_expect_failure(cli_${cmd}_missing_serial 1 "SerialPort::open\\(/nonexistent/ttyUSB0\\)" ${cmd}
     --serial /nonexistent/ttyUSB0 --can can0 -o ${GRAB_DIR}/${cmd}_missing_serial)
   roomscan_expect_failure(cli_${cmd}_no_can 1 "SocketCanTransport\\(rsnocan0\\)" ${cmd} --serial /dev/ptmx
     --can rsnocan0 -o ${GRAB_DIR}/${cmd}_no_can)
-  foreach(case missing_serial no_can)
-    set_tests_properties(cli_${cmd}_${case} PROPERTIES FIXTURES_SETUP ${cmd}_${case})
-    add_test(NAME cli_${cmd}_${case}_leaves_nothing COMMAND ${CMAKE_COMMAND} -DABSENT=${GRAB_DIR}/${cmd}_${case}
-      -P ${GRAB_DIR}/expect_absent.cmake)
-    set_tests_properties(cli_${cmd}_${case}_leaves_nothing PROPERTIES FIXTURES_REQUIRED ${cmd}_${case})
-  endforeach()
 endforeach()
 roomscan_expect_failure(cli_record_bad_duration 2 "--duration must be >= 0" record --serial /dev/ptmx --can can0
-  -o ${GRAB_DIR}/x --duration -1)
-roomscan_expect_failure(cli_record_needs_can 2 "--can" record --serial /dev/ptmx -o ${GRAB_DIR}/x)
+  -o ${GRAB_DIR}/bad_duration --duration -1)
+roomscan_expect_failure(cli_record_needs_can 2 "--can" record --serial /dev/ptmx -o ${GRAB_DIR}/needs_can)

@@ -173,20 +173,37 @@ TEST(TiltSweepAssembler, ParamsValidateNamesField)
 
 TEST(TiltSweepAssembler, BeamTimingFollowsTiltUnitSpec)
 {
+  // TILT_UNIT.md, "Timing of one measurement": value j of the 361 is beam angle a = j * 0.5 deg; the whole degrees
+  // (j even) fire in the first mirror rotation at (a / 360) T, the half degrees (j odd) in the second at
+  // T + (a / 360) T; one measurement lasts 2T. Written out here, not taken from ScannerModel, for every beam and
+  // for the LMS200's period as well as another one (the period is a parameter of the assembler).
+  for (const double T : {0.01332, 0.02}) {
+    SCOPED_TRACE("T = " + std::to_string(T));
+    for (int j = 0; j < 361; ++j) {
+      const double a = 0.5 * j;
+      const double expected = (j % 2 == 0 ? 0.0 : T) + a / 360.0 * T;
+      double t = -1, d = -1, angle = -1;
+      ASSERT_TRUE(TiltSweepAssembler::beamTiming(361, j, T, t, d, angle)) << "j = " << j;
+      EXPECT_DOUBLE_EQ(angle, a) << "j = " << j;
+      EXPECT_DOUBLE_EQ(t, expected) << "j = " << j;
+      EXPECT_DOUBLE_EQ(d, 2 * T) << "j = " << j;
+    }
+  }
+  // Spot values a reader can check by hand (T = 13.32 ms): 90 deg at T / 4, 0.5 deg just after T, 180 deg at T / 2,
+  // and 179.5 deg, the last beam to fire, at T + 0.4986 T.
   double t = 0, d = 0, a = 0;
   ASSERT_TRUE(TiltSweepAssembler::beamTiming(361, 180, 0.01332, t, d, a));
-  EXPECT_DOUBLE_EQ(a, 90.0);
-  EXPECT_DOUBLE_EQ(t, 0.25 * 0.01332);
-  EXPECT_DOUBLE_EQ(d, 2 * 0.01332);
+  EXPECT_DOUBLE_EQ(t, 0.00333);
   ASSERT_TRUE(TiltSweepAssembler::beamTiming(361, 1, 0.01332, t, d, a));
-  EXPECT_DOUBLE_EQ(t, 0.01332 + 0.5 / 360 * 0.01332);
+  EXPECT_DOUBLE_EQ(t, 0.01332 + 0.0000185);
+  ASSERT_TRUE(TiltSweepAssembler::beamTiming(361, 360, 0.01332, t, d, a));
+  EXPECT_DOUBLE_EQ(t, 0.00666);
+  ASSERT_TRUE(TiltSweepAssembler::beamTiming(361, 359, 0.01332, t, d, a));
+  EXPECT_DOUBLE_EQ(t, 0.01332 + 0.0066415);
+  // Out of range: no LMS2xx sends 360 values, and there is no value 361 or -1.
   EXPECT_FALSE(TiltSweepAssembler::beamTiming(360, 0, 0.01332, t, d, a));
-  // Same model as the simulator.
-  const ScannerModel sc = ScannerModel::lms200();
-  for (int j = 0; j < 361; ++j) {
-    ASSERT_TRUE(TiltSweepAssembler::beamTiming(361, j, sc.period, t, d, a));
-    EXPECT_DOUBLE_EQ(t, sc.beamTime(j));
-  }
+  EXPECT_FALSE(TiltSweepAssembler::beamTiming(361, 361, 0.01332, t, d, a));
+  EXPECT_FALSE(TiltSweepAssembler::beamTiming(361, -1, 0.01332, t, d, a));
 }
 
 TEST(TiltSweepAssembler, EndToEndMatchesSimulatorWithin1mm)
@@ -305,9 +322,20 @@ TEST(TiltSweepAssembler, LostAndDuplicatedTagsStillGiveCompleteSweeps)
   ASSERT_GT(duplicated, 2u);
   TiltSweepStatistics st;
   const auto got = assemble(s, s.serial, can, {}, &st);
-  expectSweepsMatch(got, sim.simulate(2), 5e-3);
-  for (const auto& g : got)
-    EXPECT_EQ(g.rows_missing, 0u);
+  // The simulated tilt is linear in time (3 encoder ticks per measurement), so a lost tag's ticks interpolated from
+  // its neighbours are exact: every point is as close as with all tags (measured: 1 um, float rounding), and 1 mm
+  // holds for every point, not only for 99.9 % of them. A tilt error of 0.3 tick (0.027 deg) is 2.4 mm at 5 m: it
+  // passed the 5 mm this used to allow, and fails here.
+  const auto truth = sim.simulate(2);
+  ASSERT_EQ(got.size(), truth.size());
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    const Match m = compare(*got[k].cloud, truth[k].cloud, 1e-3);
+    EXPECT_EQ(m.truth, 361u * 296u) << "sweep " << k;
+    EXPECT_EQ(m.matched, m.truth) << "sweep " << k;
+    EXPECT_EQ(m.extra, 0u) << "sweep " << k;
+    EXPECT_FALSE(got[k].partial);
+    EXPECT_EQ(got[k].rows_missing, 0u);
+  }
   EXPECT_EQ(st.tags_duplicate, duplicated);
   EXPECT_GT(st.telegrams_interpolated, lost / 2);
   EXPECT_EQ(st.turns_lost, 0u);

@@ -16,6 +16,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -218,6 +219,32 @@ expectMatchesReference(const RgbImage& actual, const std::string& name)
   }
   ASSERT_TRUE(std::filesystem::exists(ref)) << ref << " is missing; create it with ROOMSCAN_UPDATE_REFERENCES=1";
   EXPECT_TRUE(matches(actual, roomscan::loadPNG(ref), name));
+}
+
+/// The w x h pixels of image from (x0, y0) on.
+RgbImage
+cropOf(const RgbImage& image, int x0, int y0, int w, int h)
+{
+  RgbImage out;
+  out.width = w;
+  out.height = h;
+  out.pixels.reserve(static_cast<std::size_t>(w) * h * 3);
+  for (int y = y0; y < y0 + h; ++y)
+    for (int x = x0; x < x0 + w; ++x)
+      for (const std::uint8_t v : image.at(x, y))
+        out.pixels.push_back(v);
+  return out;
+}
+
+/// Copies tile into image with its top left corner at (x0, y0).
+void
+pasteInto(RgbImage& image, const RgbImage& tile, int x0, int y0)
+{
+  for (int y = 0; y < tile.height; ++y)
+    for (int x = 0; x < tile.width; ++x)
+      for (int ch = 0; ch < 3; ++ch)
+        image.pixels[((static_cast<std::size_t>(y0 + y) * image.width) + x0 + x) * 3 + ch] =
+          tile.pixels[((static_cast<std::size_t>(y) * tile.width) + x) * 3 + ch];
 }
 
 } // namespace
@@ -518,20 +545,29 @@ TEST(RenderImage, PngRoundTripIsExactAndBadFilesAreReported)
 
 // --- real scans ----------------------------------------------------------------------------
 
-TEST(OffscreenRendererRealScans, EveryKindOfScanGivesANonTrivialPicture)
+TEST(OffscreenRendererRealScans, EveryKindOfScanMatchesItsReference)
 {
   const std::string dir = ROOMSCAN_SHARED_DATA_DIR;
   if (!std::filesystem::exists(dir + "/pcl_rooms/room_scan1.pcd"))
     GTEST_SKIP() << "real scans not found in " << dir;
-  // unorganized binary_compressed; organized DLUT with (0, 0, 0) holes; organized Kinect with NaN; intensity
-  for (const std::string name : {"pcl_rooms/room_scan1.pcd", "dlut/A601.pcd", "kinect/office1.pcd",
-                                 "lms400/table_scene_lms400_downsampled_voxel_ascii.pcd"}) {
+  // unorganized binary_compressed; organized DLUT with (0, 0, 0) holes; organized Kinect with NaN; intensity.
+  // Each is drawn at 160 x 120 into one quarter of references/real_scans.png (320 x 240 like the other references;
+  // 31 KB against their 3-4 KB, as the height and intensity colours of a real scan compress less well) and compared
+  // with its quarter by the same oracle as the other screenshots: at most 0.2 % of the quarter's pixels may differ
+  // by more than the channel tolerance.
+  const std::string names[] = {"pcl_rooms/room_scan1.pcd", "dlut/A601.pcd", "kinect/office1.pcd",
+                               "lms400/table_scene_lms400_downsampled_voxel_ascii.pcd"};
+  constexpr int kTileWidth = 160, kTileHeight = 120;
+  std::vector<RgbImage> tiles;
+  for (const std::string& name : names) {
     SCOPED_TRACE(name);
     pcl::PCLPointCloud2 blob;
     roomscan::loadPCD(dir + "/" + name, blob);
     auto cloud = std::make_shared<Cloud>();
     roomscan::blobToXYZ(blob, *cloud);
     RenderOptions o = smallOptions(RenderView::iso, RenderColoring::height);
+    o.width = kTileWidth;
+    o.height = kTileHeight;
     o.point_size = 1.0f;
     o.fit_fraction = 0.98f;
     OffscreenRenderer r;
@@ -548,9 +584,35 @@ TEST(OffscreenRendererRealScans, EveryKindOfScanGivesANonTrivialPicture)
     r.setInputCloud(cloud);
     RgbImage image;
     r.render(image);
+    ASSERT_EQ(image.width, kTileWidth);
+    ASSERT_EQ(image.height, kTileHeight);
+    // Not a picture of nothing (or of everything): flags a reference recorded off a broken render.
     const double share = static_cast<double>(nonBackground(image)) / (image.width * image.height);
     EXPECT_GT(share, 0.05) << "almost only background";
     EXPECT_LT(share, 0.95) << "almost no background";
     roomscan::savePNG(outputPath("real_" + std::filesystem::path(name).stem().string() + ".png"), image);
+    tiles.push_back(std::move(image));
+  }
+  ASSERT_EQ(tiles.size(), 4u);
+  const std::string ref = referencePath("real_scans");
+  if (updatingReferences()) {
+    RgbImage mosaic;
+    mosaic.width = 2 * kTileWidth;
+    mosaic.height = 2 * kTileHeight;
+    mosaic.pixels.assign(static_cast<std::size_t>(mosaic.width) * mosaic.height * 3, 255);
+    for (std::size_t k = 0; k < tiles.size(); ++k)
+      pasteInto(mosaic, tiles[k], static_cast<int>(k % 2) * kTileWidth, static_cast<int>(k / 2) * kTileHeight);
+    roomscan::savePNG(ref, mosaic);
+    std::printf("updated reference %s\n", ref.c_str());
+  }
+  ASSERT_TRUE(std::filesystem::exists(ref)) << ref << " is missing; create it with ROOMSCAN_UPDATE_REFERENCES=1";
+  const RgbImage reference = roomscan::loadPNG(ref);
+  ASSERT_EQ(reference.width, 2 * kTileWidth);
+  ASSERT_EQ(reference.height, 2 * kTileHeight);
+  for (std::size_t k = 0; k < tiles.size(); ++k) {
+    const std::string stem = std::filesystem::path(names[k]).stem().string();
+    const RgbImage expected = cropOf(reference, static_cast<int>(k % 2) * kTileWidth,
+                                     static_cast<int>(k / 2) * kTileHeight, kTileWidth, kTileHeight);
+    EXPECT_TRUE(matches(tiles[k], expected, "real_" + stem)) << names[k];
   }
 }

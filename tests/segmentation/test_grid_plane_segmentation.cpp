@@ -683,7 +683,28 @@ TEST(GridPlaneSegmentation, ADoorJambNarrowerThanACellIsFoundUntilted)
   // A door 15 cm deep in its recess, seen at an angle: the right jamb, a 15 cm x 2.1 m strip narrower than a
   // cell, meets the wall behind it on one border and the door in front of it on the other. Within the inlier
   // band of a jamb cell lie strips of both, on opposite sides of the jamb and at opposite ends, which tilt a
-  // plain fit of it. The jamb must come out as one plane, untilted, with most of its points.
+  // plain fit of it. The jamb should come out as one plane, untilted, with most of its points; today it does
+  // so in only 2 of the 6 poses. Measured (seeded, deterministic: the golden tests guard the output), the plane
+  // holding most of the jamb's 507 points, default fit against the plain one:
+  //   pose 0 (identity) 62.8 deg, 28 % (plain 45.1 deg, 26 %): BAD, the jamb is not found. The one plane with
+  //                     a majority of jamb points is a 257-point plane cutting across it (144 jamb, 61 wall,
+  //                     47 door, 5 head points); the wall behind takes 95 jamb points, the door 42, and 224
+  //                     are in no plane. The plain fit is as bad (two such planes, 45 and 54 deg off).
+  //   pose 1             4.9 deg, 75 % (plain 7.6 deg, 51 %): bad, tilted and short of points
+  //   pose 2             3.6 deg, 79 % (plain 9.5 deg, 50 %): bad, tilted beyond 3 deg
+  //   pose 3             3.2 deg, 84 % (plain 11.8 deg, 62 %): bad, just beyond 3 deg
+  //   pose 4             2.3 deg, 87 % (plain 6.2 deg, 70 %): good
+  //   pose 5             0.5 deg, 85 % (plain 7.6 deg, 67 %): good
+  // Each pose is bounded on its own, a little beyond today's value (0.25 deg, 2 points of share), so a change
+  // that makes any one pose worse fails even where a median over the six would not move. Good means within
+  // 3 deg with at least 78 % of the jamb's points.
+  struct PoseBound
+  {
+    float max_angle_deg; ///< [deg]
+    float min_share;     ///< of the jamb's points
+  };
+  constexpr PoseBound kBounds[6] = {{63.05f, 0.26f}, {5.20f, 0.73f}, {3.90f, 0.77f},
+                                    {3.50f, 0.82f},  {2.60f, 0.85f}, {0.80f, 0.83f}};
   const char* kJambRoom = R"({
     "name": "jamb",
     "scanner": {"position": [-2.0, 0.3, 1.0], "yaw_deg": 45},
@@ -702,7 +723,7 @@ TEST(GridPlaneSegmentation, ADoorJambNarrowerThanACellIsFoundUntilted)
   const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(kJambRoom), "jamb");
   std::mt19937 rng(7);
   std::vector<float> angles, shares, plain_angles, plain_shares;
-  int good = 0, plain_good = 0; // within 3 deg, with at least 78 % of the jamb's points
+  int good = 0, plain_good = 0;
   for (int trial = 0; trial < 6; ++trial) {
     const Eigen::Isometry3f T = trial == 0 ? Eigen::Isometry3f::Identity() : randomPose(rng, 3.0f);
     const Sweep s = simulate(scene, 0.01, T, 40 + trial);
@@ -727,27 +748,31 @@ TEST(GridPlaneSegmentation, ADoorJambNarrowerThanACellIsFoundUntilted)
     plain.fit_noise_factor = 0;
     plain.refine_passes = 1;
     measure(plain, plain_angle, plain_share);
-    SCOPED_TRACE("trial " + std::to_string(trial));
-    std::printf("jamb: angle %.2f deg, %.0f %% of its points (plain fit: %.2f deg, %.0f %%)\n", angle, 100 * share,
-                plain_angle, 100 * plain_share);
+    SCOPED_TRACE("pose " + std::to_string(trial));
+    const bool is_good = angle < 3.0f && share >= 0.78f;
+    std::printf("jamb, pose %d: angle %.2f deg (bound %.2f), %.1f %% of its points (bound %.0f %%), %s; plain fit: "
+                "%.2f deg, %.1f %%\n",
+                trial, angle, kBounds[trial].max_angle_deg, 100 * share, 100 * kBounds[trial].min_share,
+                is_good ? "good" : "bad", plain_angle, 100 * plain_share);
+    EXPECT_LE(angle, kBounds[trial].max_angle_deg);
+    EXPECT_GE(share, kBounds[trial].min_share);
     angles.push_back(angle);
     shares.push_back(share);
     plain_angles.push_back(plain_angle);
     plain_shares.push_back(plain_share);
-    good += angle < 3.0f && share >= 0.78f;
+    good += is_good;
     plain_good += plain_angle < 3.0f && plain_share >= 0.78f;
   }
+  EXPECT_GE(good, 2); // poses 4 and 5
+  EXPECT_EQ(plain_good, 0);
+  // The default fit against the plain one (no noise band, one refinement pass), over the six poses: medians
+  // 3.4 deg / 82 % against 8.6 deg / 57 %.
   auto median = [](std::vector<float> v) {
     std::sort(v.begin(), v.end());
     return 0.5f * (v[v.size() / 2 - 1] + v[v.size() / 2]);
   };
-  // Measured (seeded): medians 4.0 deg / 70 % against 8.9 deg / 56 %; 4 of 6 poses good against none.
-  EXPECT_LT(median(angles), 6.0f);
-  EXPECT_GT(median(plain_angles), median(angles) + 3.0f);
-  EXPECT_GT(median(shares), 0.65f);
-  EXPECT_GT(median(shares), median(plain_shares) + 0.08f);
-  EXPECT_GE(good, 2);
-  EXPECT_EQ(plain_good, 0);
+  EXPECT_GT(median(plain_angles), median(angles) + 4.5f);
+  EXPECT_GT(median(shares), median(plain_shares) + 0.2f);
 }
 
 TEST(GridPlaneSegmentation, PiecesThatNoPlaneExplainsTogetherStayApart)

@@ -170,11 +170,17 @@ TEST(VirtualTiltScanner, DefaultOfficeSweepLooksLikeThePapers)
   const Scene scene = Scene::load("office");
   const VirtualTiltScanner sim(scene, VirtualTiltScanner::Params{});
   const auto s = sim.simulate(1)[0];
+  // The count is exact, not a range: the office is a closed room (the holes for its door and window are closed by
+  // the door leaf and the window pane 10 and 15 cm behind them) whose farthest corner is 6.7 m from the scanner,
+  // within the LMS's 8.183 m, so every beam of every measurement hits a surface and gives a point, with noise or
+  // without: 361 beams x 296 measurements (888 ticks of tilt at 3 per measurement) = 106,856. Losing one beam in
+  // every measurement (296 points) would pass the range 90,000-107,000 this used to check.
+  ASSERT_EQ(s.cloud.width, 361u);
+  ASSERT_EQ(s.cloud.height, 296u);
   std::size_t valid = 0;
   for (const auto& p : s.cloud)
     valid += std::isfinite(p.x) ? 1 : 0;
-  EXPECT_GE(valid, 90000u);
-  EXPECT_LE(valid, 107000u);
+  EXPECT_EQ(valid, 106856u);
   std::vector<int> labels;
   std::vector<roomscan::GroundTruthPlane> planes;
   sim.groundTruth(s, labels, planes);

@@ -124,6 +124,24 @@ namespace detail {
 /** \brief The k-th smallest of v (0-based: the value std::nth_element would put at v.begin() + k; k < v.size()).
   * v is overwritten; scratch is resized to v's size. */
 float kthSmallest(std::vector<float>& v, std::size_t k, std::vector<float>& scratch);
+
+/** \brief Maps the pages of the buffer [data, data + bytes) in one call (Linux' MADV_POPULATE_WRITE; elsewhere
+  * nothing). Fresh memory otherwise costs a page fault per 4 KiB when first written, about 4 us each on a VM; one
+  * call maps it in about 60 % of that time. Only whole pages inside the buffer are touched; errors are ignored. */
+void populatePages(void* data, std::size_t bytes);
+
+/** \brief Gives v room for at least n elements; fresh room is mapped at once (populatePages). The elements v held
+  * are dropped when it has to grow. */
+template<typename Vector>
+void
+reserveMapped(Vector& v, std::size_t n)
+{
+  if (v.capacity() >= n)
+    return;
+  Vector().swap(v); // (the old buffer goes first: the peak stays one buffer)
+  v.reserve(n);
+  populatePages(v.data(), n * sizeof(*v.data()));
+}
 } // namespace detail
 
 /** \brief The occupied cubic cells of a regular grid (edge cell_size, a corner at the origin of the relative frame),

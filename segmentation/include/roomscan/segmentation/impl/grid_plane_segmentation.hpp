@@ -96,6 +96,11 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   auto centre = [&ref](const Xyz& v, float* dst) { simd::centreTo(v, ref, dst); };
   GridCells grid(params_.cell_size, n, S);
   std::vector<int>& pos = workspace_.cell_of; // cell, then position in cell order, of every finite point
+  // The segmenter's buffers, sized once for the cloud (the labels at the end need one per input point) and mapped at
+  // once: a first call otherwise pays a page fault per 4 KiB of them.
+  detail::reserveMapped(pos, input_->size());
+  detail::reserveMapped(points_, n);
+  detail::reserveMapped(source_, n);
   pos.resize(n);
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
   for (int j = 0; j < S; ++j) {
