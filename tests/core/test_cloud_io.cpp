@@ -4,9 +4,13 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <limits>
 
@@ -129,4 +133,51 @@ TEST(CloudIo, LabelsRoundTripAndRejectGarbage)
   EXPECT_EQ(roomscan::loadLabels(out("labels.txt")), (std::vector<int>{-1, 0, 5, 2}));
   writeText(out("bad_labels.txt"), "1\nfoo\n");
   EXPECT_THROW(roomscan::loadLabels(out("bad_labels.txt")), roomscan::DataError);
+}
+
+TEST(CloudIo, LabelledCloudsKeepTheirFieldsAndReadBackInPcl)
+{
+  // A cloud with x y z intensity and an old label field: the output replaces the label, adds rgb, and every value
+  // reads back through PCL's own reader (by field name, so a field written at the wrong offset fails).
+  pcl::PointCloud<pcl::PointXYZL> in;
+  for (int i = 0; i < 5; ++i) {
+    pcl::PointXYZL p;
+    p.x = 0.5f * static_cast<float>(i);
+    p.y = -1.0f;
+    p.z = 2.0f + static_cast<float>(i);
+    p.label = 99;
+    in.push_back(p);
+  }
+  pcl::PCLPointCloud2 blob;
+  pcl::toPCLPointCloud2(in, blob);
+  const std::vector<int> labels = {0, -1, 1, 1, 0};
+  const std::vector<std::uint32_t> colors = {0x112233, 0x445566};
+  pcl::PCLPointCloud2 labelled;
+  roomscan::withLabelFields(blob, labels, labelled, &colors);
+  const std::string path = out("labelled.pcd");
+  roomscan::savePCD(path, labelled, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity());
+  pcl::PCLPointCloud2 back;
+  ASSERT_EQ(pcl::io::loadPCDFile(path, back), 0);
+  int label_fields = 0;
+  for (const auto& f : back.fields)
+    label_fields += f.name == "label" ? 1 : 0;
+  EXPECT_EQ(label_fields, 1) << "the old label field is replaced, not kept beside the new one";
+  pcl::PointCloud<pcl::PointXYZRGB> colored;
+  pcl::fromPCLPointCloud2(back, colored);
+  ASSERT_EQ(colored.size(), 5u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(colored[i].getVector3fMap(), in[i].getVector3fMap()) << "point " << i;
+    const std::uint32_t expected = labels[i] >= 0 ? colors[labels[i]] : roomscan::labelColor(-1);
+    EXPECT_EQ(colored[i].rgba & 0xFFFFFFu, expected & 0xFFFFFFu) << "point " << i;
+  }
+  // The label as PCL's int32 field, read through its offset in the file's own field list.
+  const auto label =
+    std::find_if(back.fields.begin(), back.fields.end(), [](const auto& f) { return f.name == "label"; });
+  ASSERT_NE(label, back.fields.end());
+  EXPECT_EQ(label->datatype, pcl::PCLPointField::INT32);
+  for (std::size_t i = 0; i < 5; ++i) {
+    std::int32_t l = 0;
+    std::memcpy(&l, back.data.data() + i * back.point_step + label->offset, 4);
+    EXPECT_EQ(l, labels[i]) << "point " << i;
+  }
 }
