@@ -20,7 +20,8 @@ namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
-/** The default sweep of a built-in scene (seed 11, as roomscan_bench's first pose) at the given noise [m]. */
+/** The default sweep of a built-in scene at the given noise [m], noise seed 11 (not one of roomscan_bench's sweeps, which
+  * are seeded 7 + their index in evaluation_sweeps.h). */
 Cloud::ConstPtr
 sweep(const std::string& scene_name, double noise)
 {

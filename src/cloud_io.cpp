@@ -60,8 +60,42 @@ vec2(const nlohmann::json& j, const char* key)
   return {a[0].get<float>(), a[1].get<float>()};
 }
 
-/** Checks a PCD header and the size of its data before PCL parses it: PCL 1.13's reader crashes on
-  * some malformed headers and reads past the end of truncated binary files. Throws DataError. */
+/** The rows of an ASCII PCD's data, from in's position: each a number per value the header declares
+  * (values_per_row), and as many rows as points. \throws DataError naming the line (1-based, in the file) */
+void
+validateAsciiRows(std::istream& in, const std::string& path, int first_line, long long values_per_row, long long points)
+{
+  std::string line;
+  long long rows = 0;
+  for (int number = first_line; std::getline(in, line); ++number) {
+    if (!line.empty() && line.back() == '\r')
+      line.pop_back();
+    if (line.find_first_not_of(" \t") == std::string::npos)
+      continue; // (blank lines are no rows)
+    ++rows;
+    const std::string where = "'" + path + "' line " + std::to_string(number) + ": ";
+    if (rows > points)
+      throw DataError(where + "more data rows than the " + std::to_string(points) + " points the header declares");
+    std::istringstream ls(line);
+    long long values = 0;
+    for (std::string token; ls >> token; ++values) {
+      char* end = nullptr;
+      std::strtod(token.c_str(), &end);
+      if (end == token.c_str() || *end != '\0')
+        throw DataError(where + "'" + token.substr(0, 20) + "' is not a number");
+    }
+    if (values != values_per_row)
+      throw DataError(where + std::to_string(values) + " values, the header declares " +
+                      std::to_string(values_per_row) + " per point");
+  }
+  if (rows < points)
+    throw DataError("'" + path + "' is truncated: " + std::to_string(rows) + " data rows of the " +
+                    std::to_string(points) + " points the header declares");
+}
+
+/** Checks a PCD header and the size of its data before PCL parses it: PCL 1.13's reader crashes on some malformed
+  * headers, reads past the end of truncated binary files, and reads ASCII rows that are no numbers as zeros.
+  * \throws DataError */
 void
 validatePCD(const std::string& path)
 {
@@ -144,7 +178,14 @@ validatePCD(const std::string& path)
       throw DataError("'" + path + "' is truncated (compressed data shorter than its header says)");
     if (static_cast<long long>(sz[1]) != points * step)
       throw bad("compressed size does not match the point count");
-  } else if (data != "ascii") {
+  } else if (data == "ascii") {
+    long long values = 0;
+    for (int c : counts)
+      values += c;
+    in.clear();
+    in.seekg(offset);
+    validateAsciiRows(in, path, lines + 1, values, points);
+  } else {
     throw bad("unknown DATA encoding '" + data + "'");
   }
 }
@@ -178,20 +219,85 @@ loadPCD(const std::string& path, pcl::PCLPointCloud2& blob, Eigen::Vector4f* ori
     *orientation = q;
 }
 
+namespace {
+
+/** The value of a field of one point as float, whatever numeric type PCD stores it in. */
+float
+fieldValue(const std::uint8_t* at, std::uint8_t datatype)
+{
+  auto as = [at](auto v) {
+    std::memcpy(&v, at, sizeof v);
+    return static_cast<float>(v);
+  };
+  switch (datatype) {
+    case pcl::PCLPointField::INT8:
+      return as(std::int8_t{});
+    case pcl::PCLPointField::UINT8:
+      return as(std::uint8_t{});
+    case pcl::PCLPointField::INT16:
+      return as(std::int16_t{});
+    case pcl::PCLPointField::UINT16:
+      return as(std::uint16_t{});
+    case pcl::PCLPointField::INT32:
+      return as(std::int32_t{});
+    case pcl::PCLPointField::UINT32:
+      return as(std::uint32_t{});
+    case pcl::PCLPointField::INT64:
+      return as(std::int64_t{});
+    case pcl::PCLPointField::UINT64:
+      return as(std::uint64_t{});
+    case pcl::PCLPointField::FLOAT32:
+      return as(float{});
+    case pcl::PCLPointField::FLOAT64:
+      return as(double{});
+    default:
+      return std::numeric_limits<float>::quiet_NaN();
+  }
+}
+
+} // namespace
+
 void
 blobToXYZ(const pcl::PCLPointCloud2& blob, pcl::PointCloud<pcl::PointXYZ>& cloud, bool zero_is_invalid)
 {
-  for (const char* name : {"x", "y", "z"}) {
-    if (pcl::getFieldIndex(blob, name) < 0)
-      throw DataError(std::string("cloud has no '") + name + "' field (fields: " + pcl::getFieldsList(blob) + ")");
+  // x, y, z are read field by field in whatever numeric type they are stored (pcl::fromPCLPointCloud2 matches
+  // float32 only, and fills the others with zeros).
+  const pcl::PCLPointField* xyz[3] = {nullptr, nullptr, nullptr};
+  const char* names[3] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a) {
+    const int k = pcl::getFieldIndex(blob, names[a]);
+    if (k < 0)
+      throw DataError(std::string("cloud has no '") + names[a] + "' field (fields: " + pcl::getFieldsList(blob) + ")");
+    xyz[a] = &blob.fields[static_cast<std::size_t>(k)];
+    const std::size_t size = pcl::getFieldSize(xyz[a]->datatype);
+    const std::uint8_t zeros[8] = {};
+    if (size == 0 || std::isnan(fieldValue(zeros, xyz[a]->datatype)))
+      throw DataError(std::string("field '") + names[a] + "' has a type that is not a number PCL reads (datatype " +
+                      std::to_string(xyz[a]->datatype) + "; float16 is not: store x, y, z as float32 or float64)");
+    if (xyz[a]->count > 1)
+      throw DataError(std::string("field '") + names[a] + "' has " + std::to_string(xyz[a]->count) +
+                      " values per point; x, y and z take one each");
+    if (xyz[a]->offset + size > blob.point_step)
+      throw DataError(std::string("field '") + names[a] + "' lies beyond the point's " +
+                      std::to_string(blob.point_step) + " bytes");
   }
-  const auto level = pcl::console::getVerbosityLevel();
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  pcl::fromPCLPointCloud2(blob, cloud);
-  pcl::console::setVerbosityLevel(level);
+  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+  if (blob.data.size() < n * blob.point_step)
+    throw DataError("the cloud declares " + std::to_string(n) + " points of " + std::to_string(blob.point_step) +
+                    " bytes but holds " + std::to_string(blob.data.size()) + " bytes");
+  cloud.clear();
+  cloud.resize(n);
+  cloud.width = blob.width;
+  cloud.height = blob.height;
+  cloud.header = blob.header;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   bool dense = true;
-  for (auto& p : cloud.points) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* point = blob.data.data() + i * blob.point_step;
+    pcl::PointXYZ& p = cloud[i];
+    p.x = fieldValue(point + xyz[0]->offset, xyz[0]->datatype);
+    p.y = fieldValue(point + xyz[1]->offset, xyz[1]->datatype);
+    p.z = fieldValue(point + xyz[2]->offset, xyz[2]->datatype);
     if (zero_is_invalid && p.x == 0.0f && p.y == 0.0f && p.z == 0.0f)
       p.x = p.y = p.z = nan;
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {

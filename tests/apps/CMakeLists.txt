@@ -82,6 +82,39 @@ roomscan_success(cli_info_sample MATCHES STDOUT "points +17328 \\(361 x 48, orga
   NUMBER STDOUT " z \\[(-?[0-9.]+), [-0-9.]+\\]" -1.45 -1.4 NUMBER STDOUT " z \\[[^,]+, (-?[0-9.]+)\\]" 1.6 1.65
   RUN ${RS} info ${SAMPLE})
 
+# Coordinates stored as float64, int16 or float16 (ASCII PCDs written at configure time): the numbers are read, not
+# zeros; a type PCL cannot read is refused naming the field.
+set(TYPES_DIR ${CMAKE_CURRENT_BINARY_DIR}/types)
+foreach(type "F 8" "I 2" "F 2")
+  string(REPLACE " " "" tag "${type}")
+  string(REPLACE " " ";" parts "${type}")
+  list(GET parts 1 size)
+  list(GET parts 0 letter)
+  file(WRITE ${TYPES_DIR}/xyz_${tag}.pcd "VERSION 0.7\nFIELDS x y z\nSIZE ${size} ${size} ${size}\nTYPE ${letter} ${letter} ${letter}\n"
+    "COUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n1 2 3\n4 5 6\n-7 8 9\n")
+endforeach()
+roomscan_success(cli_info_float64 MATCHES STDOUT "x .-7.000, 4.000.  y .2.000, 8.000.  z .3.000, 9.000." RUN ${RS} info
+  ${TYPES_DIR}/xyz_F8.pcd)
+roomscan_success(cli_info_int16 MATCHES STDOUT "x .-7.000, 4.000.  y .2.000, 8.000.  z .3.000, 9.000." RUN ${RS} info
+  ${TYPES_DIR}/xyz_I2.pcd)
+roomscan_expect_failure(cli_info_float16 1 "field 'x' has a type that is not a number PCL reads" info
+  ${TYPES_DIR}/xyz_F2.pcd)
+
+# ASCII rows that are no numbers, short rows, and more or fewer rows than the header declares: an error naming the
+# line, never zeros.
+set(ASCII_HEAD "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n")
+file(WRITE ${TYPES_DIR}/not_a_number.pcd "${ASCII_HEAD}1 2 3\n4 abc 6\n7 8 9\n")
+file(WRITE ${TYPES_DIR}/short_row.pcd "${ASCII_HEAD}1 2 3\n4 5\n7 8 9\n")
+file(WRITE ${TYPES_DIR}/extra_row.pcd "${ASCII_HEAD}1 2 3\n4 5 6\n7 8 9\n1 1 1\n")
+file(WRITE ${TYPES_DIR}/missing_row.pcd "${ASCII_HEAD}1 2 3\n4 5 6\n")
+roomscan_expect_failure(cli_ascii_not_a_number 1 "line 11: 'abc' is not a number" info ${TYPES_DIR}/not_a_number.pcd)
+roomscan_expect_failure(cli_ascii_short_row 1 "line 11: 2 values, the header declares 3 per point" extract
+  ${TYPES_DIR}/short_row.pcd -o ${TYPES_DIR}/short_row_out.pcd)
+roomscan_expect_failure(cli_ascii_extra_row 1 "line 13: more data rows than the 3 points" info
+  ${TYPES_DIR}/extra_row.pcd)
+roomscan_expect_failure(cli_ascii_missing_row 1 "truncated: 2 data rows of the 3 points" info
+  ${TYPES_DIR}/missing_row.pcd)
+
 roomscan_expect_failure(cli_no_subcommand 2 "subcommand")
 roomscan_expect_failure(cli_unknown_option 2 "--bogus" info --bogus ${SAMPLE})
 roomscan_expect_failure(cli_missing_file 1 "no such file" info /nonexistent.pcd)

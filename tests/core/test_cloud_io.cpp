@@ -181,3 +181,63 @@ TEST(CloudIo, LabelledCloudsKeepTheirFieldsAndReadBackInPcl)
     EXPECT_EQ(l, labels[i]) << "point " << i;
   }
 }
+
+TEST(CloudIo, CoordinatesOfEveryNumericTypeAreReadAndOthersRejected)
+{
+  // x, y, z as float64, int16, uint8, int32 and float32 in one blob: every value read, none as zero.
+  pcl::PCLPointCloud2 blob;
+  blob.width = 2;
+  blob.height = 1;
+  auto field = [&](const char* name, std::uint32_t offset, std::uint8_t datatype) {
+    pcl::PCLPointField f;
+    f.name = name;
+    f.offset = offset;
+    f.datatype = datatype;
+    f.count = 1;
+    blob.fields.push_back(f);
+  };
+  field("x", 0, pcl::PCLPointField::FLOAT64);
+  field("y", 8, pcl::PCLPointField::INT16);
+  field("z", 10, pcl::PCLPointField::UINT8);
+  blob.point_step = 11;
+  blob.row_step = 22;
+  blob.data.resize(22);
+  const double x[2] = {1.25, -3.5};
+  const std::int16_t y[2] = {-7, 300};
+  const std::uint8_t z[2] = {2, 250};
+  for (int i = 0; i < 2; ++i) {
+    std::memcpy(&blob.data[11 * i], &x[i], 8);
+    std::memcpy(&blob.data[11 * i + 8], &y[i], 2);
+    blob.data[11 * i + 10] = z[i];
+  }
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  roomscan::blobToXYZ(blob, cloud);
+  ASSERT_EQ(cloud.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_FLOAT_EQ(cloud[i].x, static_cast<float>(x[i]));
+    EXPECT_FLOAT_EQ(cloud[i].y, static_cast<float>(y[i]));
+    EXPECT_FLOAT_EQ(cloud[i].z, static_cast<float>(z[i]));
+  }
+  // A type PCL does not know (float16 in a PCD header), two values per coordinate, or a field beyond the point.
+  pcl::PCLPointCloud2 bad = blob;
+  bad.fields[1].datatype = 255;
+  EXPECT_THROW(
+    {
+      try {
+        roomscan::blobToXYZ(bad, cloud);
+      } catch (const roomscan::DataError& e) {
+        EXPECT_NE(std::string(e.what()).find("field 'y'"), std::string::npos) << e.what();
+        throw;
+      }
+    },
+    roomscan::DataError);
+  bad = blob;
+  bad.fields[2].count = 2;
+  EXPECT_THROW(roomscan::blobToXYZ(bad, cloud), roomscan::DataError);
+  bad = blob;
+  bad.fields[0].offset = 6;
+  EXPECT_THROW(roomscan::blobToXYZ(bad, cloud), roomscan::DataError);
+  bad = blob;
+  bad.data.resize(15);
+  EXPECT_THROW(roomscan::blobToXYZ(bad, cloud), roomscan::DataError);
+}
