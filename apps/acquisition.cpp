@@ -76,6 +76,30 @@ statisticsJson(const TiltScannerGrabber& grabber, const SweepWriter& writer)
   return j;
 }
 
+/** Why a stream that held data gave no sweep, from the grabber's counters: what was decoded, what was skipped, and
+  * the first missing piece (telegrams, angle tags, a turning point, or their pairing). */
+std::string
+noSweepReason(const TiltScannerGrabber& grabber)
+{
+  const auto d = grabber.getDecoderStatistics();
+  const auto s = grabber.getStatistics();
+  const std::uint64_t turns = s.turns + s.turns_lost;
+  std::string why;
+  if (d.telegrams_ok == 0)
+    why = "no LMS telegram was decoded";
+  else if (s.tags == 0)
+    why = "no tilt angle tag was read from the CAN log";
+  else if (turns == 0)
+    why = "no turning point was seen (a sweep ends at one)";
+  else
+    why = "the telegrams and the angle tags did not pair up";
+  return "no sweep: " + why + " (serial: " + std::to_string(d.bytes_fed) + " bytes, " + std::to_string(d.telegrams_ok) +
+         " telegrams, " + std::to_string(d.bytes_skipped) + " bytes skipped, " + std::to_string(d.crc_failures) +
+         " with a bad CRC; CAN: " + std::to_string(grabber.getCanFramesRead()) + " frames, " + std::to_string(s.tags) +
+         " angle tags, " + std::to_string(turns) + " turns; " + std::to_string(s.telegrams_dropped_no_tag) +
+         " telegrams without a tag)";
+}
+
 } // namespace
 
 // --- StopOnSignal ------------------------------------------------------------------------------
@@ -142,12 +166,20 @@ SweepWriter::SweepWriter(const SweepOutputOptions& options, double mirror_offset
 }
 
 void
-SweepWriter::createDirectory() const
+SweepWriter::createDirectory()
 {
   std::error_code ec;
-  std::filesystem::create_directories(options_.out_dir, ec);
+  created_directory_ = std::filesystem::create_directories(options_.out_dir, ec);
   if (ec)
     throw IOError("cannot create output directory '" + options_.out_dir + "': " + ec.message());
+}
+
+void
+SweepWriter::removeDirectoryIfUnused() const
+{
+  std::error_code ec;
+  if (created_directory_ && written_ == 0 && std::filesystem::is_empty(options_.out_dir, ec))
+    std::filesystem::remove(options_.out_dir, ec);
 }
 
 void
@@ -278,6 +310,12 @@ runSweepPipeline(TiltScannerGrabber& grabber, SweepWriter& writer, std::size_t m
   grabber.stop();
   if (!grabber.getLastError().empty())
     throw IOError(grabber.getLastError());
+  // A stream that held data but gave no sweep is an error that says what was missing (unless the user stopped it).
+  if (writer.written() == 0 && !StopOnSignal::requested() &&
+      (grabber.getDecoderStatistics().bytes_fed > 0 || grabber.getCanFramesRead() > 0)) {
+    writer.removeDirectoryIfUnused();
+    throw DataError(noSweepReason(grabber));
+  }
   std::printf("%s\n", statisticsJson(grabber, writer).dump(2).c_str());
   return 0;
 }

@@ -60,7 +60,10 @@ public:
   SweepWriter(const SweepOutputOptions& options, double mirror_offset);
 
   /** \brief Creates the output directory when missing. \throws IOError */
-  void createDirectory() const;
+  void createDirectory();
+  /** \brief Removes the output directory again when createDirectory() made it and nothing was written into it (a
+    * run that fails leaves nothing behind). */
+  void removeDirectoryIfUnused() const;
   /** \brief Writes the next sweep. \throws IOError, DataError */
   void write(const pcl::PointCloud<PointScan>::ConstPtr& sweep);
 
@@ -74,6 +77,7 @@ private:
   ScanSmoothingParams smoothing_;
   GridPlaneParams planes_;
   std::size_t written_ = 0;
+  bool created_directory_ = false; ///< createDirectory() made the output directory
   std::vector<std::size_t> planes_per_sweep_;
 };
 

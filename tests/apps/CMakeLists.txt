@@ -115,6 +115,13 @@ roomscan_expect_failure(cli_ascii_extra_row 1 "line 13: more data rows than the 
 roomscan_expect_failure(cli_ascii_missing_row 1 "truncated: 2 data rows of the 3 points" info
   ${TYPES_DIR}/missing_row.pcd)
 
+# A recording that holds data but no sweep (no LMS telegram in it): exit 1 saying what was missing, no output left.
+string(REPEAT "not an LMS stream " 300 NOT_LMS)
+file(WRITE ${TYPES_DIR}/garbage_serial.bin "${NOT_LMS}")
+file(WRITE ${TYPES_DIR}/garbage_can.log "(1.000000) can0 123#00\n")
+roomscan_expect_failure(cli_replay_garbage 1 "no sweep: no LMS telegram was decoded .serial: 5400 bytes, 0 telegrams"
+  replay --serial ${TYPES_DIR}/garbage_serial.bin --can ${TYPES_DIR}/garbage_can.log -o ${TYPES_DIR}/garbage_out)
+
 roomscan_expect_failure(cli_no_subcommand 2 "subcommand")
 roomscan_expect_failure(cli_unknown_option 2 "--bogus" info --bogus ${SAMPLE})
 roomscan_expect_failure(cli_missing_file 1 "no such file" info /nonexistent.pcd)
