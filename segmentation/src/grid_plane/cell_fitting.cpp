@@ -15,11 +15,11 @@ namespace {
 void
 fitEveryCell(const CellGrid& grid, const GridPlaneParams& p, std::vector<CellResult>& cells)
 {
-  const int C = grid.cells();
+  const int cell_count = grid.cells();
   const int threads = grid.threads;
   (void)threads; // (without OpenMP)
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
-  for (int c = 0; c < C; ++c) {
+  for (int c = 0; c < cell_count; ++c) {
     const int n = grid.count(c);
     cells[c] = CellResult{};
     if (n < p.min_points_per_cell)
@@ -56,11 +56,11 @@ refitInNoiseBand(const CellGrid& grid, const GridPlaneParams& p, float noise_sig
     std::min(p.inlier_distance, std::max(0.1f * p.inlier_distance, p.fit_noise_factor * noise_sigma));
   if (!(p.fit_noise_factor > 0 && noise_sigma > 0 && fit_band < p.inlier_distance))
     return;
-  const int C = grid.cells();
+  const int cell_count = grid.cells();
   const int threads = grid.threads;
   (void)threads;
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
-  for (int c = 0; c < C; ++c) {
+  for (int c = 0; c < cell_count; ++c) {
     PlaneFit& f = cells[c].fit;
     double last = -1;
     const Eigen::Vector3f* pts = grid.cellPoints(c);

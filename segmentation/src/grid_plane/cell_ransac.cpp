@@ -126,13 +126,13 @@ estimateNoise(const CellGrid& grid, const std::vector<CellResult>& cells)
   const Eigen::Vector3f& viewpoint = grid.viewpoint;
   const int threads = grid.threads;
   (void)threads; // (without OpenMP)
-  const int C = static_cast<int>(cells.size());
-  std::vector<float> cell_sigma(C, -1.0f); // -1: the cell does not take part
+  const int cell_count = static_cast<int>(cells.size());
+  std::vector<float> cell_sigma(cell_count, -1.0f); // -1: the cell does not take part
 #pragma omp parallel num_threads(threads)
   {
     std::vector<float> r, scratch;
 #pragma omp for schedule(dynamic, 64)
-    for (int c = 0; c < C; ++c) {
+    for (int c = 0; c < cell_count; ++c) {
       const PlaneFit& f = cells[c].fit;
       if (!f.ok)
         continue;

@@ -120,8 +120,8 @@ GridCells::assign(int stream, const Eigen::Vector3f* points, int n, int* cell)
 void
 GridCells::order(int* cell, const std::vector<int>& begin, int threads)
 {
-  const int S = static_cast<int>(streams_.size());
-  if (ordered_ || static_cast<int>(begin.size()) != S + 1)
+  const int stream_count = static_cast<int>(streams_.size());
+  if (ordered_ || static_cast<int>(begin.size()) != stream_count + 1)
     throw std::logic_error("GridCells::order: needs the begin of every stream and its end, once");
   ordered_ = true;
   (void)threads;
@@ -131,8 +131,8 @@ GridCells::order(int* cell, const std::vector<int>& begin, int threads)
   // Global numbers: the first stream's cells keep theirs, the others' new cells follow in stream order.
   CellMap& map = streams_[0]->map; // (needed only to join the streams; freed with them below)
   keys_ = std::move(streams_[0]->keys);
-  std::vector<std::vector<int>> global(S); // cell number of every cell of stream j (j > 0)
-  for (int j = 1; j < S; ++j) {
+  std::vector<std::vector<int>> global(stream_count); // cell number of every cell of stream j (j > 0)
+  for (int j = 1; j < stream_count; ++j) {
     const Stream& st = *streams_[j];
     global[j].resize(st.keys.size());
     for (std::size_t l = 0; l < st.keys.size(); ++l) {
@@ -143,16 +143,16 @@ GridCells::order(int* cell, const std::vector<int>& begin, int threads)
     }
   }
   auto globalOf = [&](int j, std::size_t l) { return j == 0 ? static_cast<int>(l) : global[j][l]; };
-  const int C = size();
-  start_.assign(static_cast<std::size_t>(C) + 1, 0);
-  for (int j = 0; j < S; ++j)
+  const int cell_count = size();
+  start_.assign(static_cast<std::size_t>(cell_count) + 1, 0);
+  for (int j = 0; j < stream_count; ++j)
     for (std::size_t l = 0; l < streams_[j]->count.size(); ++l)
       start_[globalOf(j, l) + 1] += streams_[j]->count[l];
   std::partial_sum(start_.begin(), start_.end(), start_.begin());
   // Counting sort: the first position of each stream's points in each cell, then of its points outside the range.
-  std::vector<int> fill(start_.begin(), start_.end() - 1), tail(S);
-  int outside = start_[C];
-  for (int j = 0; j < S; ++j) {
+  std::vector<int> fill(start_.begin(), start_.end() - 1), tail(stream_count);
+  int outside = start_[cell_count];
+  for (int j = 0; j < stream_count; ++j) {
     Stream& st = *streams_[j];
     for (std::size_t l = 0; l < st.count.size(); ++l) {
       int& f = fill[globalOf(j, l)];
@@ -164,7 +164,7 @@ GridCells::order(int* cell, const std::vector<int>& begin, int threads)
     outside += st.outside;
   }
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
-  for (int j = 0; j < S; ++j) {
+  for (int j = 0; j < stream_count; ++j) {
     std::vector<int>& next = streams_[j]->count;
     int t = tail[j];
     for (int i = begin[j]; i < begin[j + 1]; ++i)

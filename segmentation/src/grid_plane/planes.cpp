@@ -25,10 +25,10 @@ struct Groups
 Groups
 keptGroups(const RefinedRegions& refined, const MergedRegions& merged, int min_cells)
 {
-  const int R = static_cast<int>(refined.planes.size());
+  const int region_count = static_cast<int>(refined.planes.size());
   Groups all_groups;
-  std::vector<int> group(R, -1);
-  for (int i = 0; i < R; ++i) {
+  std::vector<int> group(region_count, -1);
+  for (int i = 0; i < region_count; ++i) {
     const int root = merged.root[i];
     if (group[root] < 0) {
       group[root] = static_cast<int>(all_groups.clear.size());
@@ -59,8 +59,8 @@ keptGroups(const RefinedRegions& refined, const MergedRegions& merged, int min_c
       kept.all.push_back(all_groups.all[g]);
       kept.cells.push_back(std::move(all_groups.cells[g]));
     }
-  kept.of_region.resize(R);
-  for (int i = 0; i < R; ++i)
+  kept.of_region.resize(region_count);
+  for (int i = 0; i < region_count; ++i)
     kept.of_region[i] = keep[group[i]];
   return kept;
 }
@@ -123,9 +123,9 @@ buildPlanes(const CellGrid& grid, const RefinedRegions& refined, const MergedReg
       pl.support_cells.push_back(unpackKey(grid.keys[c]));
   }
   // Until the end, the inliers are positions in cell order (sequential access to the points).
-  const int N = static_cast<int>(label.size());
+  const int point_count = static_cast<int>(label.size());
 #pragma omp parallel for schedule(static) num_threads(grid.threads)
-  for (int k = 0; k < N; ++k)
+  for (int k = 0; k < point_count; ++k)
     label[k] = label[k] >= 0 ? groups.of_region[label[k]] : -1;
   collectInliers(label.data(), label.size(), planes, grid.threads);
 #pragma omp parallel num_threads(grid.threads)

@@ -48,11 +48,11 @@ struct RegionShapes
 RegionShapes
 regionShapes(const RefinedRegions& refined)
 {
-  const int R = static_cast<int>(refined.planes.size());
+  const int region_count = static_cast<int>(refined.planes.size());
   RegionShapes out;
-  out.box.resize(R);
-  out.hull.resize(R);
-  for (int r = 0; r < R; ++r) {
+  out.box.resize(region_count);
+  out.hull.resize(region_count);
+  for (int r = 0; r < region_count; ++r) {
     for (const auto& x : refined.samples[r])
       out.box[r].extend(x);
     const PlaneFit& f = refined.planes[r];
@@ -76,10 +76,10 @@ regionShapes(const RefinedRegions& refined)
 std::vector<std::pair<int, int>>
 coplanarPairs(const RefinedRegions& refined, const RegionShapes& shapes, const GridPlaneParams& p, float cos_merge)
 {
-  const int R = static_cast<int>(refined.planes.size());
+  const int region_count = static_cast<int>(refined.planes.size());
   std::vector<std::pair<int, int>> pairs;
-  for (int a = 0; a < R; ++a)
-    for (int b = a + 1; b < R; ++b) {
+  for (int a = 0; a < region_count; ++a)
+    for (int b = a + 1; b < region_count; ++b) {
       if (static_cast<int>(refined.support[a].size() + refined.support[b].size()) < p.min_cells)
         continue; // both pieces too small to ever form a plane
       const Eigen::AlignedBox3f &box_a = shapes.box[a], &box_b = shapes.box[b];
@@ -293,17 +293,17 @@ voteOnPairs(const CellGrid& grid, const Regions& regions, const RefinedRegions& 
 MergedRegions
 mergeHiddenGaps(const CellGrid& grid, const Regions& regions, const RefinedRegions& refined, const GridPlaneParams& p)
 {
-  const int R = static_cast<int>(refined.planes.size());
+  const int region_count = static_cast<int>(refined.planes.size());
   MergedRegions out;
   std::vector<int>& parent = out.root;
-  parent.resize(R);
+  parent.resize(region_count);
   std::iota(parent.begin(), parent.end(), 0);
   auto root = [&](int a) {
     while (parent[a] != a)
       a = parent[a] = parent[parent[a]];
     return a;
   };
-  if (p.visibility_merge && R > 1) {
+  if (p.visibility_merge && region_count > 1) {
     const float cos_merge = std::cos(p.merge_angle_deg * static_cast<float>(M_PI) / 180.0f);
     const RegionShapes shapes = regionShapes(refined);
     const std::vector<std::pair<int, int>> pairs = coplanarPairs(refined, shapes, p, cos_merge);
@@ -349,7 +349,7 @@ mergeHiddenGaps(const CellGrid& grid, const Regions& regions, const RefinedRegio
       group_moments[ra].add(group_moments[rb]);
     }
   }
-  for (int i = 0; i < R; ++i)
+  for (int i = 0; i < region_count; ++i)
     parent[i] = root(i);
   return out;
 }
