@@ -151,6 +151,21 @@ boundOne(const Eigen::Vector3f* points, const PlaneFrame& f, float max_dist, int
   b.box_max = b.box_max.cwiseMax(x);
 }
 
+/** The score of the points i.. of s (see scoreHypothesis()): point k into part[k mod 4], the SSE2 lane it would
+  * take; inliers counts those within t. (min(v, t2) as SSE2's minps: v unless t2 is smaller.) */
+inline void
+scoreFrom(const ScoreSet& s, int i, const Eigen::Vector3f& nrm, float dd, float t, bool msac, float part[4],
+          int& inliers)
+{
+  const float t2 = t * t;
+  for (; i < s.n; ++i) {
+    const float e = dot3(nrm, s.x[i], s.y[i], s.z[i]) - dd;
+    const float v = msac ? e * e : std::abs(e);
+    part[i & 3] += msac ? (v < t2 ? v : t2) : v;
+    inliers += v < (msac ? t2 : t);
+  }
+}
+
 /** Whether the trimmed refit keeps x (the form of the scalar loop of the refit). */
 inline bool
 trimKeep(const Eigen::Vector3f& x, const TrimBound& t, bool& in_cap)
@@ -251,22 +266,9 @@ bandCount(const Eigen::Vector3f* pts, int n, const Eigen::Vector3f& ref, const E
 inline double
 scoreHypothesis(const ScoreSet& s, const Eigen::Vector3f& nrm, float dd, float t, bool msac, int& inliers)
 {
-  const float t2 = t * t;
   float part[4] = {0, 0, 0, 0};
-  int inl = 0;
-  for (int i = 0; i < s.n; ++i) {
-    const float e = tail::dot3(nrm, s.x[i], s.y[i], s.z[i]) - dd;
-    if (msac) {
-      const float e2s = e * e;
-      part[i & 3] += minps(e2s, t2);
-      inl += e2s < t2;
-    } else {
-      const float a = std::abs(e);
-      part[i & 3] += a;
-      inl += a < t;
-    }
-  }
-  inliers = inl;
+  inliers = 0;
+  tail::scoreFrom(s, 0, nrm, dd, t, msac, part, inliers);
   return (part[0] + part[1]) + (part[2] + part[3]);
 }
 

@@ -196,15 +196,8 @@ scoreHypothesis(const ScoreSet& s, const Eigen::Vector3f& nrm, float dd, float t
   }
   alignas(16) float part[4];
   _mm_store_ps(part, acc);
-  int inl = sumLanes(count);
-  const float t2 = t * t;
-  for (; i < s.n; ++i) { // (the scalar twin's loop)
-    const float e = tail::dot3(nrm, s.x[i], s.y[i], s.z[i]) - dd;
-    const float v = msac ? e * e : std::abs(e);
-    part[i & 3] += msac ? (v < t2 ? v : t2) : v;
-    inl += v < (msac ? t2 : t);
-  }
-  inliers = inl;
+  inliers = sumLanes(count);
+  tail::scoreFrom(s, i, nrm, dd, t, msac, part, inliers); // (the scalar twin's loop)
   return (part[0] + part[1]) + (part[2] + part[3]);
 }
 
