@@ -131,6 +131,17 @@ LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
       exerciseB0(t);
     }
   }
+  if (options & 32) { // end of stream: every buffered byte is decided, and only good telegrams come out
+    codec.finish();
+    while (codec.next(event))
+      if (event.type == LmsEvent::Type::Telegram) {
+        const LmsTelegram& t = event.telegram;
+        const std::vector<std::uint8_t> again = encodeLmsTelegram(t.address, t.command, t.data);
+        check(t.data.size() + 1 <= params.max_length &&
+              std::search(data, data + size, again.begin(), again.end()) != data + size);
+      }
+    check(codec.getBufferedSize() == 0);
+  }
   const LmsDecoderStatistics& s = codec.getStatistics();
   check(s.telegram_bytes + s.acks + s.naks + s.bytes_skipped + codec.getBufferedSize() == s.bytes_fed);
   check(s.bytes_fed == size);

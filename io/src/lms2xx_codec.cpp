@@ -196,8 +196,10 @@ Lms2xxCodec::feed(const std::uint8_t* data, std::size_t size)
     buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(pos_));
     pos_ = 0;
   }
-  if (size > 0 && data != nullptr)
+  if (size > 0 && data != nullptr) {
     buffer_.insert(buffer_.end(), data, data + size);
+    end_of_stream_ = false;
+  }
   stats_.bytes_fed += size;
 }
 
@@ -215,43 +217,51 @@ Lms2xxCodec::feed(const std::uint8_t* data, std::size_t size, const std::functio
   return events;
 }
 
+Lms2xxCodec::Candidate
+Lms2xxCodec::matchTelegram(LmsEvent& event)
+{
+  const std::uint8_t* frame = buffer_.data() + pos_;
+  const std::size_t available = buffer_.size() - pos_;
+  if (available < 2)
+    return Candidate::Incomplete;
+  if (!params_.any_address && frame[1] != params_.address)
+    return Candidate::Rejected;
+  if (available < 4)
+    return Candidate::Incomplete;
+  const std::size_t length = readLe16(frame + 2);
+  if (length == 0 || length > params_.max_length) {
+    ++stats_.bad_lengths;
+    return Candidate::Rejected;
+  }
+  const std::size_t total = length + lms::kOverhead;
+  if (available < total)
+    return Candidate::Incomplete;
+  if (lmsCrc16(frame, total - 2) != readLe16(frame + total - 2)) {
+    ++stats_.crc_failures;
+    return Candidate::Rejected;
+  }
+  event.type = LmsEvent::Type::Telegram;
+  event.telegram.address = frame[1];
+  event.telegram.command = frame[4];
+  event.telegram.data.assign(frame + 5, frame + total - 2);
+  pos_ += total;
+  ++stats_.telegrams_ok;
+  stats_.telegram_bytes += total;
+  return Candidate::Telegram;
+}
+
 bool
 Lms2xxCodec::next(LmsEvent& event)
 {
-  const std::uint8_t* buf = buffer_.data();
-  const std::size_t end = buffer_.size();
-  while (pos_ < end) {
-    const std::uint8_t byte = buf[pos_];
+  while (pos_ < buffer_.size()) {
+    const std::uint8_t byte = buffer_[pos_];
     if (byte == lms::kStx) {
-      const std::size_t available = end - pos_;
-      if (available < 2)
-        return false;
-      const std::uint8_t address = buf[pos_ + 1];
-      if (params_.any_address || address == params_.address) {
-        if (available < 4)
-          return false;
-        const std::size_t length = readLe16(buf + pos_ + 2);
-        if (length == 0 || length > params_.max_length) {
-          ++stats_.bad_lengths;
-        } else {
-          const std::size_t total = length + lms::kOverhead;
-          if (available < total)
-            return false; // wait for the rest of this candidate
-          const std::uint8_t* frame = buf + pos_;
-          if (lmsCrc16(frame, total - 2) == readLe16(frame + total - 2)) {
-            event.type = LmsEvent::Type::Telegram;
-            event.telegram.address = address;
-            event.telegram.command = frame[4];
-            event.telegram.data.assign(frame + 5, frame + total - 2);
-            pos_ += total;
-            ++stats_.telegrams_ok;
-            stats_.telegram_bytes += total;
-            return true;
-          }
-          ++stats_.crc_failures;
-        }
-      }
-      // Not a telegram here: drop only the STX; one may start inside the rejected bytes.
+      const Candidate candidate = matchTelegram(event);
+      if (candidate == Candidate::Telegram)
+        return true;
+      if (candidate == Candidate::Incomplete && !end_of_stream_)
+        return false; // wait for the rest of this candidate
+      // Not a telegram here: drop only the STX; one may start inside the rejected (or waited-for) bytes.
       ++stats_.bytes_skipped;
       ++pos_;
       continue;
@@ -283,6 +293,7 @@ Lms2xxCodec::reset()
 {
   buffer_.clear();
   pos_ = 0;
+  end_of_stream_ = false;
   stats_ = LmsDecoderStatistics{};
 }
 

@@ -33,6 +33,64 @@ invalidParam(const char* field, const std::string& value, const char* range)
                               " is out of range (valid: " + range + ")");
 }
 
+/** Signed distance of an 8-bit telegram index from an unwrapped one, -128 .. 127 [measurements]. */
+std::int64_t
+indexAhead(std::uint8_t index, std::int64_t from)
+{
+  const std::int64_t d = (static_cast<std::int64_t>(index) - from) & 0xFF;
+  return d >= 128 ? d - 256 : d;
+}
+
+/** Recording replay: where the serial stream is [measurements], to hold the CAN frames back to it. Its index
+  * is that of the newest decoded telegram plus the bytes consumed since, counted in telegrams of its size, so
+  * lost telegrams advance it too. Before any telegram, the stream is taken to start with the first tag's
+  * measurement. Compared mod 256, as the assembler pairs: by indices, not times, since a clock of decoded
+  * telegrams lags after lost ones and candump may have started before the serial capture (tags held back by
+  * time came after their telegrams had aged out, and those were dropped).
+  */
+class SerialClock
+{
+public:
+  /** \param consumed bytes the decoder consumed, up to the end of this telegram */
+  void onTelegram(std::uint8_t telegram_index, std::size_t size, std::uint64_t consumed)
+  {
+    const std::int64_t expected = started_ ? at(consumed) : telegram_index;
+    index_ = expected + indexAhead(telegram_index, expected);
+    consumed_at_ = consumed;
+    size_ = size;
+    started_ = true;
+  }
+
+  /** Whether a CAN frame may go to the assembler: ANGLE_TAG and TURN frames once the serial stream is less
+    * than `lead` measurements behind their index; other frames at once. */
+  bool admits(const TiltCanMessage& message, std::uint64_t consumed, std::int64_t lead)
+  {
+    std::uint8_t index = 0;
+    if (const auto* tag = std::get_if<AngleTag>(&message))
+      index = tag->telegram_index;
+    else if (const auto* turn = std::get_if<TurnEvent>(&message))
+      index = turn->telegram_index;
+    else
+      return true;
+    if (!started_) {
+      started_ = true;
+      index_ = index;
+    }
+    return indexAhead(index, at(consumed)) < lead;
+  }
+
+private:
+  std::int64_t at(std::uint64_t consumed) const
+  {
+    return index_ + static_cast<std::int64_t>((consumed - consumed_at_) / size_);
+  }
+
+  bool started_ = false;
+  std::int64_t index_ = 0;        ///< unwrapped index of the measurement at consumed_at_
+  std::uint64_t consumed_at_ = 0; ///< [bytes]
+  std::uint64_t size_ = 734;      ///< bytes per measurement: the newest telegram's size (361 values, indices)
+};
+
 /** The start-up sequence's connection to the LMS. */
 struct StartupLink
 {
@@ -347,10 +405,12 @@ TiltScannerGrabber::run()
     LmsEvent event;
     LmsMeasuredValues values;
     bool serial_eof = false, can_eof = false;
-    bool have_index = false, have_can_time = false, have_held = false;
-    std::int64_t first_index = 0, index = 0, first_can_ns = 0;
+    bool have_held = false;
+    SerialClock serial_clock;
+    const auto consumed = [this] { return codec_.getStatistics().bytes_fed - codec_.getBufferedSize(); };
     TimedCanFrame held;
-    const double T2 = 2.0 * params_.assembler.mirror_period;
+    // Recording: tags may lead the telegrams by less than max_wait, so none ages out before its tags come.
+    const std::int64_t can_lead = params_.assembler.max_wait;
     while (!stop_requested_.load()) {
       assembler_.setLineOutput(scan_line_signal_->num_slots() > 0);
       // CAN frames: all that are available (live), or those not ahead of the serial stream (recording).
@@ -364,41 +424,29 @@ TiltScannerGrabber::run()
             break;
           have_held = true;
           ++can_frames_;
-          if (!have_can_time) {
-            have_can_time = true;
-            first_can_ns = held.timestamp_ns;
-          }
         }
-        if (recording_ && !serial_eof) {
-          const double t = (held.timestamp_ns - first_can_ns) * 1e-9;
-          const double serial_t = have_index ? (index - first_index + 2) * T2 : T2;
-          if (t > serial_t)
-            break; // wait until the telegrams caught up
-        }
-        have_held = false;
         TiltCanMessage message;
-        if (can_codec.decode(held.frame, message) == TiltCanError::None)
+        const bool decoded = can_codec.decode(held.frame, message) == TiltCanError::None;
+        if (recording_ && !serial_eof && decoded && !serial_clock.admits(message, consumed(), can_lead))
+          break; // wait until the telegrams caught up
+        have_held = false;
+        if (decoded)
           assembler_.addCanMessage(message);
       }
       // Serial bytes.
       if (!serial_eof && !stop_requested_.load()) {
         std::size_t n = 0;
         const ReadResult r = serial_in_->read(buffer.data(), buffer.size(), n, std::chrono::milliseconds(10));
-        if (r == ReadResult::EndOfStream)
-          serial_eof = true;
-        if (r == ReadResult::Ok) {
+        if (r == ReadResult::Ok || r == ReadResult::EndOfStream) {
           codec_.feed(buffer.data(), n);
+          serial_eof = r == ReadResult::EndOfStream;
+          if (serial_eof)
+            codec_.finish(); // a header waiting for bytes that never come must not hide the telegrams behind it
           while (codec_.next(event)) {
             if (event.type != LmsEvent::Type::Telegram || event.telegram.command != lms::kMeasuredValuesReply ||
                 decodeB0(event.telegram, LmsMeasuringMode::FieldsAndDazzle8m, true, values) != LmsError::None)
               continue;
-            if (!have_index) {
-              have_index = true;
-              first_index = index = values.telegram_index;
-            } else {
-              std::int64_t d = (static_cast<std::int64_t>(values.telegram_index) - index) & 0xFF;
-              index += d >= 128 ? d - 256 : d;
-            }
+            serial_clock.onTelegram(values.telegram_index, event.telegram.data.size() + 1 + lms::kOverhead, consumed());
             assembler_.addTelegram(values, nowNs());
           }
         }

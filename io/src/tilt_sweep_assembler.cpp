@@ -240,6 +240,14 @@ void
 TiltSweepAssembler::flush()
 {
   process(true);
+  // A turn after the last telegram still ends its sweep (rows after that telegram stay NaN), as it does when a
+  // later telegram is finalized: else losing the few telegrams between the last turn and the end loses a sweep.
+  for (auto it = have_frontier_ ? turns_.upper_bound(frontier_) : turns_.begin(); have_final_ && it != turns_.end();
+       it = turns_.upper_bound(frontier_)) {
+    closeSweep(it->second.real ? SweepEnd::Turn : SweepEnd::LostTurn, it->first - 1);
+    frontier_ = it->first;
+    have_frontier_ = true;
+  }
   if (have_final_)
     closeSweep(SweepEnd::EndOfStream, last_final_);
   prune();

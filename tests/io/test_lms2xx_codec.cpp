@@ -4,12 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 using namespace roomscan;
@@ -574,6 +576,35 @@ TEST(Lms2xxCodec, DropPendingHeaderGivesUpOnALongFalseHeader)
   EXPECT_EQ(e.telegram.command, 0xA0);
 }
 
+TEST(Lms2xxCodec, FinishReturnsTheTelegramsBehindAFalseHeaderAtTheEndOfTheStream)
+{
+  const Bytes good = encodeOperatingModeReply({true, 0x10});
+  const Bytes stream = concat({hex("02 80 00 03"), good, hex("02 80 08")}); // false header, reply, cut header
+  Lms2xxCodec codec;
+  codec.feed(stream.data(), stream.size());
+  LmsEvent e;
+  EXPECT_FALSE(codec.next(e)); // the false header waits for the 768 bytes it announces
+  EXPECT_EQ(codec.getBufferedSize(), stream.size());
+  codec.finish();
+  ASSERT_TRUE(codec.next(e));
+  EXPECT_EQ(e.telegram.command, 0xA0);
+  EXPECT_FALSE(codec.next(e)); // the cut header at the end is given up too
+  EXPECT_EQ(codec.getBufferedSize(), 0u);
+  EXPECT_EQ(codec.getStatistics().bytes_skipped, 4u + 3u);
+  expectStatisticsBalance(codec);
+  // Bytes after finish(): waiting for a candidate's bytes is normal again.
+  const Bytes header = hex("02 80 00 03");
+  codec.feed(header.data(), header.size());
+  EXPECT_FALSE(codec.next(e));
+  EXPECT_EQ(codec.getBufferedSize(), 4u);
+  // reset() forgets finish() too.
+  codec.finish();
+  codec.reset();
+  codec.feed(header.data(), header.size());
+  EXPECT_FALSE(codec.next(e));
+  EXPECT_EQ(codec.getBufferedSize(), 4u);
+}
+
 TEST(Lms2xxCodec, HandshakeBytesCanBeTreatedAsGarbage)
 {
   const Bytes stream = concat({hex("06 15 06"), encodeOperatingModeReply({true, 0x10})});
@@ -692,6 +723,128 @@ TEST(Lms2xxCodec, SparseCorruptionLosesOnlyTheTelegramsItHits)
   EXPECT_EQ(all.size() + hit.size(), spans.size());
   EXPECT_EQ(again.getStatistics().telegrams_ok, spans.size() - hit.size());
 }
+
+namespace {
+
+/** A stream of telegrams of mixed sizes with every byte flipped at a rate, and what was hit. */
+struct CorruptedStream
+{
+  Bytes bytes;
+  std::vector<Bytes> telegrams;  ///< as encoded, in stream order
+  std::vector<bool> intact;      ///< no byte of telegram k was flipped
+  std::size_t header_intact = 0; ///< hit telegrams whose STX, address and length survived
+};
+
+/** Telegram k: a 361- or 181-value B0 (random words, flags included, so false "02 80" headers occur), an A0
+  * reply or a power-on telegram (8 and 29 bytes: a corrupted length in front of them announces more than they
+  * have). Every telegram differs from every other (indices, status), so a wrong one cannot pass as a right one.
+  */
+Bytes
+mixedTelegram(int k, std::mt19937& rng)
+{
+  const int kind = std::uniform_int_distribution<int>(0, 3)(rng);
+  if (kind == 2)
+    return encodeOperatingModeReply({true, static_cast<std::uint8_t>(k)});
+  if (kind == 3)
+    return encodePowerOnReply("LMS200;" + std::to_string(100000 + k) + ";V02.10 ");
+  std::vector<std::uint16_t> values(kind == 0 ? 361 : 181);
+  for (auto& v : values)
+    v = static_cast<std::uint16_t>(std::uniform_int_distribution<int>(0, 0xFFFF)(rng));
+  return encodeB0(values, LmsUnit::Millimetre, true, static_cast<std::uint8_t>(k >> 8), static_cast<std::uint8_t>(k));
+}
+
+CorruptedStream
+corruptedStream(std::size_t count, double rate, unsigned seed)
+{
+  CorruptedStream out;
+  std::mt19937 rng(seed);
+  std::vector<std::size_t> begin;
+  for (std::size_t k = 0; k < count; ++k) {
+    out.telegrams.push_back(mixedTelegram(static_cast<int>(k), rng));
+    begin.push_back(out.bytes.size());
+    out.bytes.insert(out.bytes.end(), out.telegrams.back().begin(), out.telegrams.back().end());
+  }
+  out.intact.assign(count, true);
+  std::vector<bool> header_hit(count, false);
+  std::bernoulli_distribution hit(rate);
+  std::uniform_int_distribution<int> flip(1, 255); // never 0: a hit byte always changes
+  for (std::size_t i = 0; i < out.bytes.size(); ++i)
+    if (hit(rng)) {
+      out.bytes[i] = static_cast<std::uint8_t>(out.bytes[i] ^ flip(rng));
+      const std::size_t k =
+        static_cast<std::size_t>(std::upper_bound(begin.begin(), begin.end(), i) - begin.begin()) - 1;
+      out.intact[k] = false;
+      header_hit[k] = header_hit[k] || i - begin[k] < 4;
+    }
+  for (std::size_t k = 0; k < count; ++k)
+    out.header_intact += !out.intact[k] && !header_hit[k] ? 1 : 0;
+  return out;
+}
+
+/** The telegrams a codec returns for the stream fed in chunks of 1 .. max_chunk bytes (1: byte by byte). */
+std::vector<Bytes>
+decodeInChunks(const Bytes& stream, std::size_t max_chunk, unsigned seed, Lms2xxCodec& codec)
+{
+  std::mt19937 rng(seed);
+  std::vector<Bytes> got;
+  for (std::size_t pos = 0; pos < stream.size();) {
+    const std::size_t n = std::min(stream.size() - pos, std::uniform_int_distribution<std::size_t>(1, max_chunk)(rng));
+    codec.feed(stream.data() + pos, n, [&](const LmsEvent& e) {
+      got.push_back(encodeLmsTelegram(e.telegram.address, e.telegram.command, e.telegram.data));
+    });
+    pos += n;
+  }
+  codec.finish();
+  LmsEvent e;
+  while (codec.next(e))
+    got.push_back(encodeLmsTelegram(e.telegram.address, e.telegram.command, e.telegram.data));
+  return got;
+}
+
+} // namespace
+
+class Lms2xxCodecCorruption : public ::testing::TestWithParam<std::tuple<double, unsigned>>
+{};
+
+TEST_P(Lms2xxCodecCorruption, EveryIntactTelegramIsRecoveredAndNoHitOneIsAccepted)
+{
+  const auto [rate, seed] = GetParam();
+  const CorruptedStream s = corruptedStream(600, rate, seed);
+  std::vector<Bytes> expected;
+  std::size_t intact_bytes = 0, hit_bytes = 0;
+  for (std::size_t k = 0; k < s.telegrams.size(); ++k) {
+    (s.intact[k] ? intact_bytes : hit_bytes) += s.telegrams[k].size();
+    if (s.intact[k])
+      expected.push_back(s.telegrams[k]);
+  }
+  // The streams hit some telegrams and leave others (the short ones survive 1e-2).
+  ASSERT_GT(expected.size(), 0u);
+  ASSERT_LT(expected.size(), s.telegrams.size());
+  Lms2xxCodec::Params params;
+  params.report_handshake = false; // continuous output: 06h/15h inside hit telegrams are garbage too
+  for (const std::size_t max_chunk : {std::size_t{1}, std::size_t{97}, std::size_t{1500}, s.bytes.size()}) {
+    Lms2xxCodec codec(params);
+    const std::vector<Bytes> got = decodeInChunks(s.bytes, max_chunk, seed + 17, codec);
+    // Exactly the intact telegrams, byte for byte and in order: none lost, none hit accepted.
+    ASSERT_EQ(got.size(), expected.size()) << "chunks up to " << max_chunk;
+    EXPECT_TRUE(got == expected) << "chunks up to " << max_chunk;
+    const LmsDecoderStatistics& st = codec.getStatistics();
+    EXPECT_EQ(st.telegrams_ok, expected.size());
+    EXPECT_EQ(st.telegram_bytes, intact_bytes);
+    EXPECT_EQ(st.bytes_skipped, hit_bytes); // every byte of a hit telegram, and nothing else
+    EXPECT_EQ(codec.getBufferedSize(), 0u);
+    EXPECT_GE(st.crc_failures, s.header_intact); // each hit telegram with an intact header fails its CRC
+    expectStatisticsBalance(codec);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(RatesAndSeeds, Lms2xxCodecCorruption,
+                         ::testing::Combine(::testing::Values(1e-4, 1e-3, 1e-2), ::testing::Values(1u, 2u, 3u)),
+                         [](const auto& test_info) {
+                           const double rate = std::get<0>(test_info.param);
+                           const std::string r = rate < 5e-4 ? "1e4" : rate < 5e-3 ? "1e3" : "1e2";
+                           return "rate" + r + "_seed" + std::to_string(std::get<1>(test_info.param));
+                         });
 
 // --- requests and replies -----------------------------------------------------------------------
 

@@ -8,11 +8,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <random>
+#include <set>
 #include <thread>
 
 using namespace roomscan;
@@ -251,6 +254,121 @@ TEST(TiltScannerGrabber, TruncatedRecordingEndsCleanly)
   EXPECT_TRUE(g->getLastError().empty()) << g->getLastError();
   ASSERT_EQ(c.scans.size(), 1u);
   EXPECT_GE(matchedFraction(*c.scans[0], simulator().simulate(1)[0].cloud, 1e-3), 0.999);
+}
+
+namespace {
+
+/** Replays a recording of `s` with the given serial bytes; returns the sweeps and the grabber's counters. */
+std::vector<pcl::PointCloud<PointScan>::ConstPtr>
+replay(const DeviceStreams& s, const std::vector<std::uint8_t>& serial, const std::string& name,
+       TiltSweepStatistics& stats, LmsDecoderStatistics& decoder)
+{
+  const std::string dir = recordingDir(name, s);
+  std::ofstream(dir + "/serial.bin", std::ios::binary | std::ios::trunc)
+    .write(reinterpret_cast<const char*>(serial.data()), static_cast<std::streamsize>(serial.size()));
+  auto g = TiltScannerGrabber::fromRecording(dir + "/serial.bin", dir + "/can.log");
+  Collector c;
+  c.connect(*g);
+  g->start();
+  waitUntilStopped(*g);
+  EXPECT_TRUE(g->getLastError().empty()) << g->getLastError();
+  stats = g->getStatistics();
+  decoder = g->getDecoderStatistics();
+  return c.scans;
+}
+
+/** Points of truth in rows whose measurement is not in `lost`, and how many of them `got` has within 1 mm;
+  * a point elsewhere, or off by more, counts as wrong. */
+struct RowMatch
+{
+  std::size_t expected = 0, matched = 0, wrong = 0;
+};
+
+RowMatch
+matchRows(const pcl::PointCloud<PointScan>& got, const pcl::PointCloud<PointScan>& truth, std::int64_t first,
+          const std::set<std::int64_t>& lost)
+{
+  RowMatch m;
+  EXPECT_EQ(got.height, truth.height);
+  for (std::uint32_t r = 0; r < std::min(got.height, truth.height); ++r)
+    for (std::uint32_t c = 0; c < truth.width; ++c) {
+      const bool valid = std::isfinite(truth.at(c, r).x), have = std::isfinite(got.at(c, r).x);
+      if (lost.count(first + r) || !valid) {
+        m.wrong += have ? 1 : 0;
+        continue;
+      }
+      ++m.expected;
+      if (have && (got.at(c, r).getVector3fMap() - truth.at(c, r).getVector3fMap()).norm() <= 1e-3)
+        ++m.matched;
+      else if (have)
+        ++m.wrong;
+    }
+  return m;
+}
+
+} // namespace
+
+TEST(TiltScannerGrabber, CorruptedRecordingKeepsEveryUntouchedTelegram)
+{
+  // 1e-3 of the serial bytes flipped. The replay used to hold the CAN frames back by a clock of decoded
+  // telegrams, which lags after lost ones: tags came after their telegrams had aged out (seed 8: 52 of 273 good
+  // telegrams dropped), and seeds 7 and 10 lose the three telegrams after the last turn, which dropped a sweep.
+  DeviceStreamParams dp;
+  dp.sweeps = 2;
+  const DeviceStreams s = makeDeviceStreams(simulator(), dp);
+  const auto truth = simulator().simulate(2);
+  for (const unsigned seed : {7u, 8u, 10u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::vector<std::uint8_t> serial = s.serial;
+    std::mt19937_64 rng(seed);
+    std::bernoulli_distribution hit(1e-3);
+    std::uniform_int_distribution<int> flip(1, 255);
+    std::set<std::int64_t> lost;
+    for (std::size_t i = 0; i < serial.size(); ++i)
+      if (hit(rng)) {
+        serial[i] ^= static_cast<std::uint8_t>(flip(rng));
+        lost.insert(std::upper_bound(s.telegram_offset.begin(), s.telegram_offset.end(), i) -
+                    s.telegram_offset.begin() - 1);
+      }
+    TiltSweepStatistics st;
+    LmsDecoderStatistics dec;
+    const auto scans = replay(s, serial, "replay_corrupted_" + std::to_string(seed), st, dec);
+    EXPECT_EQ(dec.telegrams_ok, static_cast<std::uint64_t>(s.measurements) - lost.size());
+    EXPECT_EQ(st.telegrams_used, dec.telegrams_ok);
+    EXPECT_EQ(st.telegrams_dropped_no_tag, 0u);
+    ASSERT_EQ(scans.size(), 2u);
+    for (std::size_t k = 0; k < 2; ++k) {
+      const RowMatch m = matchRows(*scans[k], truth[k].cloud, s.turn_boundaries[k], lost);
+      EXPECT_EQ(m.matched, m.expected) << "sweep " << k;
+      EXPECT_EQ(m.wrong, 0u) << "sweep " << k;
+    }
+  }
+}
+
+TEST(TiltScannerGrabber, SerialCaptureStartingAfterTheCanLogStillPairs)
+{
+  // candump ran 40 measurements (1.07 s) before the serial capture began: the time-based hold of the CAN frames
+  // kept the tags 40 measurements behind the telegrams, and 558 of 566 telegrams were dropped for want of a tag.
+  DeviceStreamParams dp;
+  dp.sweeps = 2;
+  const DeviceStreams s = makeDeviceStreams(simulator(), dp);
+  const std::vector<std::uint8_t> serial(s.serial.begin() + static_cast<std::ptrdiff_t>(s.telegram_offset[40]),
+                                         s.serial.end());
+  TiltSweepStatistics st;
+  LmsDecoderStatistics dec;
+  const auto scans = replay(s, serial, "replay_late_serial", st, dec);
+  EXPECT_EQ(dec.telegrams_ok, static_cast<std::uint64_t>(s.measurements - 40));
+  EXPECT_EQ(st.telegrams_used, dec.telegrams_ok);
+  ASSERT_EQ(scans.size(), 2u);
+  std::set<std::int64_t> lost;
+  for (std::int64_t m = 0; m < 40; ++m)
+    lost.insert(m);
+  const auto truth = simulator().simulate(2);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const RowMatch m = matchRows(*scans[k], truth[k].cloud, s.turn_boundaries[k], lost);
+    EXPECT_EQ(m.matched, m.expected) << "sweep " << k;
+    EXPECT_EQ(m.wrong, 0u) << "sweep " << k;
+  }
 }
 
 TEST(TiltScannerGrabber, ParamsValidateNamesField)

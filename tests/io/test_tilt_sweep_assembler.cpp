@@ -85,6 +85,8 @@ assemble(const DeviceStreams& s, const std::vector<std::uint8_t>& serial, TimedF
     if (begin < end_byte)
       feedSerial(begin, std::min(end, end_byte));
   }
+  codec.finish(); // the end of the serial stream: a header waiting for more bytes hides no telegram
+  feedSerial(end_byte, end_byte);
   assembler.flush();
   std::vector<AssembledSweep> out;
   AssembledSweep sweep;
@@ -291,6 +293,105 @@ TEST(TiltSweepAssembler, ByteCorruptionLosesOnlyHitTelegrams)
   EXPECT_EQ(got[0].rows_missing, hit_rows.size());
   EXPECT_EQ(st.telegrams, static_cast<std::uint64_t>(s.measurements) - hit_telegrams.size());
   EXPECT_EQ(st.telegrams_dropped_no_tag, 0u);
+}
+
+/** Flips every byte of the serial stream at `rate`; returns the measurements whose telegram was hit. */
+std::set<std::int64_t>
+flipSerialBytes(const DeviceStreams& s, std::vector<std::uint8_t>& serial, double rate, std::uint64_t seed)
+{
+  std::mt19937_64 rng(seed);
+  std::bernoulli_distribution hit(rate);
+  std::uniform_int_distribution<int> flip(1, 255);
+  std::set<std::int64_t> hit_telegrams;
+  for (std::size_t i = 0; i < serial.size(); ++i)
+    if (hit(rng)) {
+      serial[i] ^= static_cast<std::uint8_t>(flip(rng));
+      const auto it = std::upper_bound(s.telegram_offset.begin(), s.telegram_offset.end(), i);
+      hit_telegrams.insert(static_cast<std::int64_t>(it - s.telegram_offset.begin()) - 1);
+    }
+  return hit_telegrams;
+}
+
+TEST(TiltSweepAssembler, ByteCorruptionKeepsEverySweepAndEveryUntouchedTelegram)
+{
+  // Seeds 7 and 10 hit all three telegrams after the last turn: that sweep used to be dropped as a partial one.
+  const VirtualTiltScanner sim(office(), noiseFree());
+  DeviceStreamParams dp;
+  dp.sweeps = 2;
+  const DeviceStreams s = makeDeviceStreams(sim, dp);
+  const auto truth = sim.simulate(2);
+  for (const std::uint64_t seed : {7u, 8u, 10u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::vector<std::uint8_t> serial = s.serial;
+    const std::set<std::int64_t> hit = flipSerialBytes(s, serial, 1e-3, seed);
+    if (seed != 8) {
+      ASSERT_TRUE(hit.count(s.measurements - 1) && hit.count(s.measurements - 2) && hit.count(s.measurements - 3));
+    }
+    TiltSweepStatistics st;
+    const auto got = assemble(s, serial, relativeFrames(s), {}, &st);
+    ASSERT_EQ(got.size(), 2u);
+    EXPECT_EQ(st.telegrams, static_cast<std::uint64_t>(s.measurements) - hit.size());
+    EXPECT_EQ(st.telegrams_used, st.telegrams);
+    std::size_t rows = 0, rows_hit = 0, points = 0, points_recovered = 0;
+    for (std::size_t k = 0; k < 2; ++k) {
+      EXPECT_EQ(got[k].end, SweepEnd::Turn);
+      const auto& cloud = *got[k].cloud;
+      ASSERT_EQ(cloud.height, truth[k].cloud.height);
+      std::set<std::uint32_t> hit_rows;
+      for (std::uint32_t r = 0; r < cloud.height; ++r)
+        if (hit.count(s.turn_boundaries[k] + r))
+          hit_rows.insert(r);
+      // Every row of an untouched telegram is exact, every hit row NaN.
+      const Match m = compare(cloud, truth[k].cloud, 1e-3, &hit_rows);
+      EXPECT_EQ(m.matched, m.truth);
+      EXPECT_EQ(m.extra, 0u);
+      EXPECT_EQ(got[k].rows_missing, hit_rows.size());
+      for (const std::uint32_t r : hit_rows)
+        for (std::uint32_t c = 0; c < cloud.width; ++c)
+          ASSERT_FALSE(std::isfinite(cloud.at(c, r).x)) << "row " << r;
+      rows += cloud.height;
+      rows_hit += hit_rows.size();
+      points += compare(cloud, truth[k].cloud, 1e-3).truth;
+      points_recovered += m.matched;
+    }
+    // The fraction of rows recovered is the fraction of untouched telegrams; points follow the rows they are in.
+    const double untouched = static_cast<double>(rows - rows_hit) / rows;
+    const double recovered = static_cast<double>(points_recovered) / points;
+    RecordProperty("seed" + std::to_string(seed) + "_untouched_rows", std::to_string(untouched));
+    RecordProperty("seed" + std::to_string(seed) + "_points_recovered", std::to_string(recovered));
+    EXPECT_GT(untouched, 0.4);
+    EXPECT_GT(recovered, 0.4);
+  }
+}
+
+TEST(TiltSweepAssembler, TurnAfterTheLastTelegramStillEndsTheSweep)
+{
+  const VirtualTiltScanner sim(office(), noiseFree());
+  DeviceStreamParams dp;
+  dp.sweeps = 2;
+  const DeviceStreams s = makeDeviceStreams(sim, dp);
+  // The serial stream loses the last 3 telegrams before the final turn and the tail after it; the CAN log has
+  // all frames, the TURN included.
+  const std::int64_t turn = s.turn_boundaries[2];
+  TiltSweepStatistics st;
+  const auto got = assemble(s, s.serial, relativeFrames(s), {}, &st, s.telegram_offset[turn - 3]);
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[1].end, SweepEnd::Turn);
+  EXPECT_FALSE(got[1].partial);
+  const auto truth = sim.simulate(2);
+  ASSERT_EQ(got[1].cloud->height, truth[1].cloud.height);
+  EXPECT_EQ(got[1].rows_missing, 3u);
+  const std::uint32_t h = got[1].cloud->height;
+  const std::set<std::uint32_t> lost{h - 3, h - 2, h - 1};
+  const Match m = compare(*got[1].cloud, truth[1].cloud, 1e-3, &lost);
+  EXPECT_EQ(m.matched, m.truth);
+  EXPECT_EQ(st.sweeps_partial_dropped, 1u); // the lead-in only
+  // Without the TURN frame the sweep is not known to have ended: dropped as partial.
+  TimedFrames can;
+  for (const auto& f : relativeFrames(s).frames)
+    if (f.first < s.telegram_time[turn - 3])
+      can.frames.push_back(f);
+  EXPECT_EQ(assemble(s, s.serial, can, {}, nullptr, s.telegram_offset[turn - 3]).size(), 1u);
 }
 
 TEST(TiltSweepAssembler, LostAndDuplicatedTagsStillGiveCompleteSweeps)

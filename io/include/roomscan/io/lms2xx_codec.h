@@ -145,8 +145,9 @@ struct LmsDecoderStatistics
   * They are meaningful only while a host waits for the answer to a request: the bytes of a rejected
   * telegram are searched again, and a 06h/15h among them is reported too.
   *
-  * A false header with a long length field makes the decoder wait for that many bytes; a driver that sees
-  * the line idle for longer than the LMS's 14 ms inter-byte limit can call dropPendingHeader().
+  * A false header with a long length field makes the decoder wait for that many bytes (so a corrupted length
+  * delays the telegrams after it but never swallows them); a driver that sees the line idle for longer than
+  * the LMS's 14 ms inter-byte limit can call dropPendingHeader(), and at the end of the stream finish().
   *
   * Not thread-safe; one instance per stream. No I/O, no allocation per telegram once the buffers are warm
   * (reuse the LmsEvent passed to next()).
@@ -186,6 +187,13 @@ public:
   /** \brief Gives up on a candidate header that waits for more bytes (its STX counts as skipped). */
   void dropPendingHeader();
 
+  /** \brief The stream has ended: from now on next() rejects every candidate that waits for more bytes (its
+    * STX counts as skipped) and searches on, so the telegrams buffered behind a false header are returned and
+    * getBufferedSize() ends at 0. A telegram cut off by the end is not returned. The next feed() of at least
+    * one byte ends this state.
+    */
+  void finish() { end_of_stream_ = true; }
+
   /** \brief Bytes fed but not yet consumed (a partial telegram or a header waiting for its data). */
   std::size_t getBufferedSize() const { return buffer_.size() - pos_; }
 
@@ -195,9 +203,19 @@ public:
   void reset();
 
 private:
+  /** What the bytes at pos_ (an STX) are. */
+  enum class Candidate : std::uint8_t
+  {
+    Telegram,  ///< a telegram with a good CRC, copied into the event and consumed
+    Rejected,  ///< another address, a bad length or a bad CRC
+    Incomplete ///< plausible so far, more bytes are needed to decide
+  };
+  Candidate matchTelegram(LmsEvent& event);
+
   Params params_;
   std::vector<std::uint8_t> buffer_;
-  std::size_t pos_ = 0; ///< first unconsumed byte of buffer_
+  std::size_t pos_ = 0;        ///< first unconsumed byte of buffer_
+  bool end_of_stream_ = false; ///< finish() was called and no byte came since
   LmsDecoderStatistics stats_;
 };
 

@@ -133,7 +133,8 @@ public:
   void addCanMessage(const TiltCanMessage& message);
 
   /** \brief End of both streams: closes the waiting telegrams with what is known and ends the current
-    * sweep (emitted only when keep_partial).
+    * sweep: at a turn known after its last telegram (a complete sweep whose last rows were lost), else at the
+    * end of the stream (a partial sweep, emitted only when keep_partial).
     */
   void flush();
 
