@@ -66,7 +66,10 @@ Runner
 addEval(CLI::App& sub)
 {
   auto o = std::make_shared<EvalOptions>();
-  sub.add_option("cloud", o->cloud, "PCD file the labels refer to (its x, y, z give the plane normals)")->required();
+  sub
+    .add_option("cloud", o->cloud,
+                "Cloud file the labels refer to (PCD, PLY or text; its x, y, z give the plane normals)")
+    ->required();
   sub.add_option("--labels", o->labels, "Predicted labels: one integer per point in file order, -1 for none")
     ->required();
   sub.add_option("--gt", o->gt, "Ground-truth labels, same form; -1 marks points on no significant plane")->required();
@@ -76,14 +79,21 @@ addEval(CLI::App& sub)
     SegComp::Params params;
     params.tolerance = o->tolerance;
     params.validate(); // before touching any file: a bad value is a usage error
-    pcl::PointCloud<pcl::PointXYZ> cloud;
-    loadXYZ(o->cloud, cloud);
+    // The counts are checked against the cloud's header before its points are read (a large cloud takes long).
+    pcl::PCLPointCloud2 header;
+    loadCloudHeader(o->cloud, header);
+    const std::size_t points = static_cast<std::size_t>(header.width) * header.height;
     const std::vector<int> predicted = loadLabels(o->labels);
     const std::vector<int> gt = loadLabels(o->gt);
     for (const auto& [path, labels] : {std::pair{o->labels, &predicted}, std::pair{o->gt, &gt}})
-      if (labels->size() != cloud.size())
+      if (labels->size() != points)
         throw DataError("'" + path + "' has " + std::to_string(labels->size()) + " labels but '" + o->cloud + "' has " +
-                        std::to_string(cloud.size()) + " points; need one label per point");
+                        std::to_string(points) + " points; need one label per point");
+    pcl::PointCloud<pcl::PointXYZ> cloud;
+    if (header.data.empty())
+      loadXYZ(o->cloud, cloud);
+    else
+      blobToXYZ(header, cloud); // (a text cloud: loadCloudHeader() has read its points already)
     const SegComp::Result r = SegComp(params).compare(cloud, predicted, gt);
     if (o->json)
       std::printf("%s\n", toJson(r).dump(2).c_str());

@@ -3,6 +3,7 @@
 #include "command.h"
 #include "plane_options.h"
 #include "progress.h"
+#include "up_options.h"
 
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
@@ -39,21 +40,62 @@ stem(const std::string& path)
   return dot == std::string::npos ? name : name.substr(0, dot);
 }
 
-Eigen::Vector3f
-parseUp(const std::string& text)
+/** Sets the classifier's up as --up says: given, from the VIEWPOINT, or from the planes (auto); or with
+  * --estimate-up from the dominant orthogonal planes (the older estimate, kept for comparison).
+  */
+std::string
+chooseUp(const ExtractOptions& o, const Eigen::Quaternionf& orientation, PlaneClassifier& classifier)
 {
-  if (text.empty())
-    return Eigen::Vector3f::UnitZ();
-  std::stringstream ss(text);
-  float v[3];
-  char comma = ',';
-  for (int k = 0; k < 3; ++k)
-    if (!(ss >> v[k]) || (k < 2 && (!(ss >> comma) || comma != ',')))
-      throw std::invalid_argument("--up must be x,y,z, got '" + text + "'");
-  const Eigen::Vector3f up(v[0], v[1], v[2]);
-  if (!up.allFinite() || up.norm() < 1e-6f)
-    throw std::invalid_argument("--up must be a non-zero vector, got '" + text + "'");
-  return up.normalized();
+  const UpOption up = parseUpOption(o.up);
+  if (!up.automatic) {
+    classifier.setUp(up.up);
+    classifier.setEstimateUp(o.estimate_up);
+    return o.estimate_up ? "orthogonal" : "given";
+  }
+  if (const auto from_viewpoint = upFromViewpoint(orientation)) {
+    classifier.setUp(*from_viewpoint);
+    return "viewpoint";
+  }
+  classifier.setEstimateUp(o.estimate_up);
+  classifier.setAutoUp(!o.estimate_up);
+  return o.estimate_up ? "orthogonal" : "planes";
+}
+
+/** Whether the planes left up unsure (then the classes that depend on it are unknown). */
+bool
+upUnsure(const std::string& source, const PlaneClassifier& classifier)
+{
+  const auto& est = classifier.getInfo().up_estimate;
+  return source == "planes" && !(est.axis_known && est.sign_known);
+}
+
+void
+warnIfUpUnsure(const std::string& in, const std::string& source, const PlaneClassifier& classifier)
+{
+  if (!upUnsure(source, classifier))
+    return;
+  const auto& est = classifier.getInfo().up_estimate;
+  std::fprintf(stderr,
+               "roomscan: warning: '%s': up is %s (%s); the planes it decides are labelled unknown (give --up x,y,z)\n",
+               in.c_str(), est.axis_known ? "known only up to its sign" : "unknown", est.reason.c_str());
+}
+
+/** The up fields of the planes document: up, where it came from, and how sure the planes made it. */
+void
+upToJson(const std::string& source, const PlaneClassifier& classifier, nlohmann::json& doc)
+{
+  const auto& info = classifier.getInfo();
+  const auto& est = info.up_estimate;
+  doc["up"] = {info.up.x(), info.up.y(), info.up.z()};
+  doc["up_source"] = source == "planes" && !est.axis_known ? "none" : source;
+  doc["up_estimated"] = info.up_estimated;
+  if (source == "planes") {
+    doc["up_confidence"] = est.confidence;
+    doc["up_axis_known"] = est.axis_known;
+    doc["up_sign_known"] = est.sign_known;
+    if (upUnsure(source, classifier))
+      doc["up_reason"] = est.reason;
+  }
 }
 
 void
@@ -75,16 +117,21 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
   seg.setInputCloud(cloud);
   std::vector<Plane> planes;
   seg.extract(planes);
+  if (!o.quiet && seg.getStats().out_of_range_points > 0)
+    std::fprintf(stderr, "warning: '%s': %zu points farther than %.0f m from the cloud's centre were ignored\n",
+                 in.c_str(), seg.getStats().out_of_range_points, static_cast<double>(gridReach(o.params.cell_size)));
   std::vector<int> labels(cloud->size(), -1);
   for (const auto& pl : planes)
     for (auto i : pl.inliers)
       labels[i] = pl.id;
   PlaneClassifier classifier;
+  std::string up_source;
   if (o.classify) {
-    classifier.setUp(parseUp(o.up));
-    classifier.setEstimateUp(o.estimate_up);
+    up_source = chooseUp(o, orientation, classifier);
     classifier.setSensorOrigin(cloud->sensor_origin_.head<3>());
     classifier.classify(planes);
+    if (!o.quiet)
+      warnIfUpUnsure(in, up_source, classifier);
   }
   // Everything is computed: now write (each file atomically).
   if (!out.empty()) {
@@ -100,10 +147,8 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
   if (!planes_path.empty()) {
     nlohmann::json doc = planesDocument(in, cloud->size(), o.params, seg.getTiming(), seg.getStats(), planes);
     if (o.classify) {
-      const auto& info = classifier.getInfo();
-      doc["up"] = {info.up.x(), info.up.y(), info.up.z()};
-      doc["up_estimated"] = info.up_estimated;
-      doc["landmarks"] = landmarksToJson(planes, info.up);
+      upToJson(up_source, classifier, doc);
+      doc["landmarks"] = landmarksToJson(planes, classifier.getInfo().up);
     }
     writeFileAtomic(planes_path, doc.dump(1) + "\n");
   }
@@ -114,14 +159,15 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
                 o.classify ? "class" : "");
     for (const auto& pl : planes)
       std::printf("  %3d  (%7.4f %7.4f %7.4f) %8.3f %8zu %8.2f  %s\n", pl.id, pl.normal.x(), pl.normal.y(),
-                  pl.normal.z(), pl.d, pl.inliers.size(), pl.area(), toString(pl.label).c_str());
+                  pl.normal.z(), pl.d, pl.inliers.size(), pl.area(),
+                  o.classify && pl.label == PlaneClass::unknown ? "unknown" : toString(pl.label).c_str());
   }
 }
 
 int
 runExtract(ExtractOptions& o)
 {
-  parseUp(o.up); // refuse a bad --up before any file is read
+  parseUpOption(o.up); // refuse a bad --up before any file is read
   o.params = o.plane_options.resolved();
   if (o.inputs.size() > 1 && o.out_dir.empty())
     throw std::invalid_argument("several inputs need --out-dir DIR (outputs are named after the inputs)");
@@ -160,8 +206,14 @@ addExtract(CLI::App& sub)
   addPlaneOptions(sub, o->plane_options);
   addParamsDocFlag(sub);
   sub.add_flag("--classify", o->classify, "Label the planes as floor, ceiling, wall, door, table, cupboard, window");
-  sub.add_option("--up", o->up, "Up direction x,y,z of the cloud for --classify (default 0,0,1)");
-  sub.add_flag("--estimate-up", o->estimate_up, "Estimate up from the dominant orthogonal planes (--classify)");
+  sub
+    .add_option("--up", o->up,
+                "Up of the cloud for --classify: auto (the PCD's VIEWPOINT orientation when it is not the identity, "
+                "else the direction under which the planes read best as a room; unknown when they do not tell) or "
+                "x,y,z")
+    ->default_str("auto");
+  sub.add_flag("--estimate-up", o->estimate_up,
+               "Take up from the dominant orthogonal planes instead (the older estimate; --classify)");
   sub.add_flag("--keep-zero", o->keep_zero, "Keep points at exactly (0, 0, 0) (by default they are invalid returns)");
   sub.add_flag("-q,--quiet", o->quiet, "Print nothing");
   return [o] { return runExtract(*o); };

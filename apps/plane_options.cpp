@@ -95,6 +95,7 @@ planesDocument(const std::string& input, std::size_t points, const GridPlanePara
   doc["timing_ms"] = {{"grid", t.grid},   {"ransac", t.ransac}, {"grow", t.grow},  {"refine", t.refine},
                       {"merge", t.merge}, {"planes", t.planes}, {"total", t.total}};
   doc["stats"] = {{"finite_points", s.points},
+                  {"out_of_range_points", s.out_of_range_points},
                   {"cells", s.cells},
                   {"planar_cells", s.planar_cells},
                   {"regions", s.regions},

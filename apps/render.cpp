@@ -2,6 +2,7 @@
 // roomscan render: PNG pictures of clouds and their planes, off screen (needs an X display, e.g. xvfb-run -a).
 #include "command.h"
 #include "progress.h"
+#include "up_options.h"
 
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
@@ -13,6 +14,8 @@
 #include <pcl/PCLPointField.h>
 #include <pcl/common/io.h>
 #include <pcl/conversions.h>
+
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <map>
@@ -44,6 +47,7 @@ struct RenderArgs
   std::string size;
   std::string color; // empty: label when labels are known, else height
   std::string shape = "rectangle";
+  std::string up; // --up: auto or x,y,z
   RenderOptions options;
 };
 
@@ -72,14 +76,38 @@ intensities(const pcl::PCLPointCloud2& blob)
   return out;
 }
 
+/** --up: given; or the VIEWPOINT's up; or the up `extract --classify` found for the planes; or +z. */
+Eigen::Vector3f
+renderUp(const RenderArgs& a, const Eigen::Quaternionf& orientation)
+{
+  const UpOption up = parseUpOption(a.up);
+  if (!up.automatic)
+    return up.up;
+  if (const auto from_viewpoint = upFromViewpoint(orientation))
+    return *from_viewpoint;
+  if (!a.planes.empty()) {
+    const nlohmann::json doc = nlohmann::json::parse(readFile(a.planes), nullptr, false);
+    if (doc.is_object() && doc.contains("up") && doc["up"].is_array() && doc["up"].size() == 3 &&
+        doc.value("up_source", "given") != "none") {
+      const Eigen::Vector3f v(doc["up"][0].get<float>(), doc["up"][1].get<float>(), doc["up"][2].get<float>());
+      if (v.allFinite() && v.norm() > 1e-6f)
+        return v.normalized();
+    }
+  }
+  return Eigen::Vector3f::UnitZ();
+}
+
 void
 renderOne(const RenderArgs& a, const std::string& input, const std::string& output)
 {
   pcl::PCLPointCloud2 blob;
-  loadPCD(input, blob);
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  loadPCD(input, blob, &origin, &orientation);
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   blobToXYZ(blob, *cloud); // (0, 0, 0) returns are invalid, as in the DLUT scans
   RenderOptions options = a.options;
+  options.up = renderUp(a, orientation);
   OffscreenRenderer renderer;
   renderer.setInputCloud(cloud);
 
@@ -112,6 +140,7 @@ renderOne(const RenderArgs& a, const std::string& input, const std::string& outp
 int
 run(RenderArgs& a)
 {
+  parseUpOption(a.up); // a bad --up before anything is read
   a.options.view = renderViewFromString(a.view);
   a.options.plane_shape = planeShapeFromString(a.shape);
   if (!a.color.empty())
@@ -172,6 +201,11 @@ addRender(CLI::App& sub)
              "bounding box. VTK here renders through X: without a display run `xvfb-run -a roomscan render ...`.");
   sub.add_option("inputs", a->inputs, "PCD files (several need --out-dir)")->required();
   sub.add_option("--planes", a->planes, "PLANES.json from `roomscan extract`: draw these planes");
+  sub
+    .add_option("--up", a->up,
+                "Up of the cloud for the views and the height colours: auto (the PCD's VIEWPOINT orientation when "
+                "it is not the identity, else the up in --planes from `extract --classify`, else +z) or x,y,z")
+    ->default_str("auto");
   sub.add_option("--labels", a->labels, "LABELS.txt, one plane label per point (-1 = none)");
   sub.add_option("-o,--output", a->output, "PNG to write (one input)");
   sub.add_option("--out-dir", a->out_dir, "directory for <input stem>.png of every input");

@@ -14,7 +14,7 @@
 namespace roomscan::apps {
 
 const Command kCommands[] = {
-  {"info", "Print point count, fields, bounds, organization and NaN count of PCD files", addInfo},
+  {"info", "Print point count, fields, bounds, organization and NaN count of cloud files (PCD, PLY, text)", addInfo},
   {"render", "Render clouds and their planes to PNG, off screen (needs X: run under xvfb-run -a)", addRender},
   {"eval", "Score a plane labelling against ground truth (SegComp: correct, over, under, missed, noise, F1)", addEval},
   {"extract", "Extract planes (floor, ceiling, walls, desks, ...) by grid-based segmentation", addExtract},

@@ -1,4 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include "cloud_io_detail.h"
+
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
 
@@ -8,6 +10,7 @@
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <cstdio>
@@ -193,11 +196,22 @@ validatePCD(const std::string& path)
 } // namespace
 
 void
+detail::readPCDHeader(const std::string& path, pcl::PCLPointCloud2& blob)
+{
+  validatePCD(path);
+  detail::parsePCDHeader(path, blob);
+}
+
+void
 loadPCD(const std::string& path, pcl::PCLPointCloud2& blob, Eigen::Vector4f* origin, Eigen::Quaternionf* orientation)
 {
-  if (!fileReadable(path))
-    throw IOError("cannot read '" + path + "': no such file or not readable");
-  validatePCD(path);
+  // The format is told by content, not by suffix; PLY and text are read in cloud_formats.cpp.
+  const CloudFormat format = detectCloudFormat(path); // (IOError: missing, a directory, not readable)
+  if (format != CloudFormat::pcd)
+    return detail::loadNonPCD(path, format, blob, origin, orientation);
+  pcl::PCLPointCloud2 header;
+  detail::readPCDHeader(path, header);
+  requireMemory(path, static_cast<std::uint64_t>(header.width) * header.height * header.point_step);
   pcl::PCDReader reader;
   Eigen::Vector4f o;
   Eigen::Quaternionf q;
@@ -356,17 +370,101 @@ readFile(const std::string& path)
   return ss.str();
 }
 
+namespace {
+
+/** The fields of blob that hold data, by offset: PCL names the padding of its point structs "_" (Open3D's reader
+  * and PCL's PLY writer fail on such fields). \throws std::invalid_argument for a field beyond the point */
+std::vector<pcl::PCLPointField>
+dataFields(const pcl::PCLPointCloud2& blob)
+{
+  std::vector<pcl::PCLPointField> fields;
+  for (const auto& f : blob.fields) {
+    if (f.name == "_")
+      continue;
+    const std::size_t bytes = pcl::getFieldSize(f.datatype) * std::max<std::uint32_t>(1, f.count);
+    if (bytes == 0 || f.offset + bytes > blob.point_step)
+      throw std::invalid_argument("roomscan::savePCD: field '" + f.name + "' (type " + std::to_string(f.datatype) +
+                                  ") does not fit in a point of " + std::to_string(blob.point_step) + " bytes");
+    fields.push_back(f);
+    fields.back().count = std::max<std::uint32_t>(1, f.count);
+  }
+  std::stable_sort(fields.begin(), fields.end(), [](const auto& a, const auto& b) { return a.offset < b.offset; });
+  return fields;
+}
+
+/** The points of blob with only these fields, one after the other (the binary layout of PCD, and of nothing more);
+  * the fields' offsets are set to that layout. */
+std::vector<std::uint8_t>
+packedPoints(const pcl::PCLPointCloud2& blob, std::vector<pcl::PCLPointField>& fields)
+{
+  std::vector<std::uint32_t> from;
+  std::uint32_t step = 0;
+  for (auto& f : fields) {
+    from.push_back(f.offset);
+    f.offset = step;
+    step += pcl::getFieldSize(f.datatype) * f.count;
+  }
+  const std::size_t rows = blob.height, cols = blob.width;
+  const std::size_t row_step = std::max<std::size_t>(blob.row_step, cols * blob.point_step);
+  if (rows > 0 && cols > 0 && blob.data.size() < (rows - 1) * row_step + cols * blob.point_step)
+    throw std::invalid_argument("roomscan::savePCD: " + std::to_string(blob.data.size()) + " bytes of data for " +
+                                std::to_string(cols) + " x " + std::to_string(rows) + " points of " +
+                                std::to_string(blob.point_step) + " bytes");
+  std::vector<std::uint8_t> data(rows * cols * step);
+  std::uint8_t* dst = data.data();
+  for (std::size_t r = 0; r < rows; ++r)
+    for (std::size_t c = 0; c < cols; ++c) {
+      const std::uint8_t* src = blob.data.data() + r * row_step + c * blob.point_step;
+      for (std::size_t k = 0; k < fields.size(); ++k)
+        std::memcpy(dst + fields[k].offset, src + from[k], pcl::getFieldSize(fields[k].datatype) * fields[k].count);
+      dst += step;
+    }
+  return data;
+}
+
+/** The header of a binary PCD (v0.7) of these fields. */
+std::string
+pcdHeader(const std::vector<pcl::PCLPointField>& fields, const pcl::PCLPointCloud2& blob, const Eigen::Vector4f& origin,
+          const Eigen::Quaternionf& orientation)
+{
+  std::string names, sizes, types, counts;
+  for (const auto& f : fields) {
+    names += " " + f.name;
+    sizes += " " + std::to_string(pcl::getFieldSize(f.datatype));
+    types += std::string(" ") + pcl::getFieldType(f.datatype);
+    counts += " " + std::to_string(f.count);
+  }
+  char viewpoint[160];
+  std::snprintf(viewpoint, sizeof(viewpoint), "%.9g %.9g %.9g %.9g %.9g %.9g %.9g", origin[0], origin[1], origin[2],
+                orientation.w(), orientation.x(), orientation.y(), orientation.z());
+  const std::size_t points = static_cast<std::size_t>(blob.width) * blob.height;
+  return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS" + names + "\nSIZE" + sizes + "\nTYPE" +
+         types + "\nCOUNT" + counts + "\nWIDTH " + std::to_string(blob.width) + "\nHEIGHT " +
+         std::to_string(blob.height) + "\nVIEWPOINT " + viewpoint + "\nPOINTS " + std::to_string(points) +
+         "\nDATA binary\n";
+}
+
+} // namespace
+
 void
 savePCD(const std::string& path, const pcl::PCLPointCloud2& blob, const Eigen::Vector4f& origin,
         const Eigen::Quaternionf& orientation)
 {
+  // Written by hand rather than by pcl::PCDWriter::writeBinary, which pads the file to the data plus a whole page
+  // (zero bytes after the last point that strict readers refuse) and keeps the "_" padding fields.
+  std::vector<pcl::PCLPointField> fields = dataFields(blob);
+  const std::vector<std::uint8_t> data = packedPoints(blob, fields);
+  const std::string header = pcdHeader(fields, blob, origin, orientation);
   const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  pcl::PCDWriter writer;
-  const auto level = pcl::console::getVerbosityLevel();
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  const int rc = writer.writeBinary(tmp, blob, origin, orientation);
-  pcl::console::setVerbosityLevel(level);
-  if (rc != 0 || std::rename(tmp.c_str(), path.c_str()) != 0) {
+  bool ok = false;
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    out.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size()));
+    out.flush();
+    ok = static_cast<bool>(out);
+  }
+  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());
     throw IOError("cannot write '" + path + "'");
   }
@@ -441,7 +539,7 @@ withLabelFields(const pcl::PCLPointCloud2& blob, const std::vector<int>& labels,
   std::vector<const pcl::PCLPointField*> kept;
   std::uint32_t offset = 0;
   for (const auto& f : blob.fields) {
-    if (f.name == "label" || f.name == "rgb" || f.name == "rgba")
+    if (f.name == "label" || f.name == "rgb" || f.name == "rgba" || f.name == "_") // ("_": PCL's padding)
       continue;
     pcl::PCLPointField g = f;
     g.offset = offset;
@@ -452,7 +550,7 @@ withLabelFields(const pcl::PCLPointCloud2& blob, const std::vector<int>& labels,
   pcl::PCLPointField label;
   label.name = "label";
   label.offset = offset;
-  label.datatype = pcl::PCLPointField::INT32;
+  label.datatype = pcl::PCLPointField::UINT32; // as PCL's PointXYZL and PointXYZRGBL hold it
   label.count = 1;
   pcl::PCLPointField rgb = label;
   rgb.name = "rgb";
@@ -469,10 +567,11 @@ withLabelFields(const pcl::PCLPointCloud2& blob, const std::vector<int>& labels,
     for (std::size_t k = 0; k < kept.size(); ++k)
       std::memcpy(dst + out.fields[k].offset, src + kept[k]->offset,
                   pcl::getFieldSize(kept[k]->datatype) * std::max<std::uint32_t>(1, kept[k]->count));
-    const std::int32_t l = labels[i];
+    const int l = labels[i];
     const std::uint32_t c =
       (label_colors && l >= 0 && l < static_cast<int>(label_colors->size())) ? (*label_colors)[l] : labelColor(l);
-    std::memcpy(dst + offset, &l, 4);
+    const std::uint32_t stored = l >= 0 ? static_cast<std::uint32_t>(l) : kNoPlaneLabel;
+    std::memcpy(dst + offset, &stored, 4);
     std::memcpy(dst + offset + 4, &c, 4);
   }
 }
@@ -503,7 +602,7 @@ toJson(const Plane& p)
     outline.push_back(vec(c));
   j["outline"] = outline;
   j["area"] = p.area();
-  j["class"] = toString(p.label);
+  j["class"] = p.label == PlaneClass::unknown ? "unknown" : toString(p.label); // (toString gives "" for it)
   j["class_confidence"] = p.label_confidence;
   return j;
 }

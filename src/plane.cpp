@@ -22,11 +22,14 @@ toString(PlaneClass c)
 PlaneClass
 planeClassFromString(const std::string& name)
 {
+  if (name == "unknown")
+    return PlaneClass::unknown;
   for (int i = 0; i < static_cast<int>(std::size(kClassNames)); ++i)
     if (name == kClassNames[i])
       return static_cast<PlaneClass>(i);
-  throw std::invalid_argument("roomscan::planeClassFromString: unknown class '" + name +
-                              "' (valid: floor, ceiling, wall, door, table, cupboard, window, other)");
+  throw std::invalid_argument(
+    "roomscan::planeClassFromString: unknown class '" + name +
+    "' (valid: floor, ceiling, wall, door, table, cupboard, window, other, unknown or empty)");
 }
 
 float

@@ -9,22 +9,73 @@
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/point_cloud.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace roomscan {
 
-/** \brief Reads a PCD file of any encoding (ascii, binary, binary_compressed).
-  * \param[in] path file to read
-  * \param[out] blob the cloud with all its fields; sensor origin/orientation in blob-independent form are
-  *             returned through origin and orientation when given
-  * \throws IOError when the file is missing or unreadable, DataError when it is not a valid PCD
-  *         (bad header, truncated data).
+/** \brief The formats loadCloud() reads. */
+enum class CloudFormat
+{
+  pcd,     ///< PCD, any encoding (ascii, binary, binary_compressed)
+  ply,     ///< PLY, ascii or binary of either byte order; the vertex element (faces are skipped)
+  text,    ///< rows of numbers: x y z [more columns] (.xyz, .txt, .csv, .pts)
+  unknown, ///< none of these
+};
+
+/** \brief The format of a file, told by its first bytes, not by its suffix: PCD starts with a "# .PCD" comment
+  * or a VERSION or FIELDS line, PLY with "ply", text with rows of numbers (after an optional names or count line).
+  * \throws IOError when the file is missing, a directory or not readable
   */
+CloudFormat detectCloudFormat(const std::string& path);
+
+/** \brief Reads a point cloud: PCD, PLY or text, chosen by detectCloudFormat().
+  * PCD: every field, sensor origin and orientation (VIEWPOINT). PLY (through pcl::PLYReader): the vertex
+  * element's properties as fields (red, green, blue become a packed rgb), other elements are skipped. Text: x, y, z
+  * and every further column as float32 fields, named from a header line when there is one, c3, c4, ... otherwise.
+  * The memory a cloud needs is checked before it is allocated.
+  * \param[in] path file to read
+  * \param[out] blob the cloud with all its fields
+  * \param[out] origin, orientation the sensor pose when given (zero and identity for text)
+  * \throws IOError when the file is missing, a directory or unreadable; DataError when it is no valid cloud of
+  *         these formats (bad header, truncated data, a row that is no numbers: the message names the line), or
+  *         when it needs more memory than is available ("'<file>': needs N.N GB, have M.M GB").
+  */
+void loadCloud(const std::string& path, pcl::PCLPointCloud2& blob, Eigen::Vector4f* origin = nullptr,
+               Eigen::Quaternionf* orientation = nullptr);
+
+/** \brief The same as loadCloud() (its first name, from when PCD was the only format). */
 void loadPCD(const std::string& path, pcl::PCLPointCloud2& blob, Eigen::Vector4f* origin = nullptr,
              Eigen::Quaternionf* orientation = nullptr);
 
-/** \brief Reads the x, y, z of a PCD file; keeps width/height (organized clouds stay organized).
+/** \brief What a cloud file declares without reading its points: fields, width, height, point_step (blob.data
+  * stays empty). PCD: the header, checked as loadCloud() checks it (an ascii PCD's rows are streamed through, not
+  * stored). PLY: the vertex element's properties as declared (no rgb packing). Text has no header: the whole cloud
+  * is read and blob.data holds it.
+  * \throws IOError, DataError as loadCloud()
+  */
+void loadCloudHeader(const std::string& path, pcl::PCLPointCloud2& blob);
+
+/** \brief Reads a PLY file through pcl::PLYReader, after checking its header, its size and (ascii) its rows,
+  * which PCL 1.13 does not (it crashes without a vertex element, reads words as NaN). \throws IOError, DataError */
+void loadPLY(const std::string& path, pcl::PCLPointCloud2& blob, Eigen::Vector4f* origin = nullptr,
+             Eigen::Quaternionf* orientation = nullptr);
+
+/** \brief Reads a text cloud (see loadCloud()). \throws IOError, DataError naming the line of a bad row */
+void loadTextCloud(const std::string& path, pcl::PCLPointCloud2& blob);
+
+/** \brief Bytes of memory this process can allocate now: MemAvailable of /proc/meminfo (sysconf's available
+  * pages without it), no more than the cgroup's memory.max allows or the address-space limit (ulimit -v). */
+std::uint64_t availableMemory();
+
+/** \brief Throws DataError("'<path>': needs N.N GB, have M.M GB ...") when bytes > available.
+  * \param[in] bytes what reading the cloud will allocate
+  * \param[in] available what can be allocated (default: availableMemory())
+  */
+void requireMemory(const std::string& path, std::uint64_t bytes, std::uint64_t available = availableMemory());
+
+/** \brief Reads the x, y, z of a cloud file (any format loadCloud() reads); keeps width/height (organized clouds stay organized).
   * \param[in] zero_is_invalid points exactly at (0, 0, 0) become NaN (scanners such as the DLUT data
   *            store missing returns that way; a real return never lies exactly on the sensor)
   * \throws IOError, DataError as loadPCD(); DataError when the file has no x, y or z field.
@@ -34,8 +85,11 @@ void loadXYZ(const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, boo
 /** \brief Converts a blob's x, y, z as loadXYZ() does. \throws DataError without x, y, z. */
 void blobToXYZ(const pcl::PCLPointCloud2& blob, pcl::PointCloud<pcl::PointXYZ>& cloud, bool zero_is_invalid = true);
 
-/** \brief Writes a binary PCD atomically (temporary file + rename: no partial file on failure).
-  * \throws IOError
+/** \brief Writes a binary PCD atomically (temporary file + rename: no partial file on failure). The file holds
+  * exactly what its header declares: the fields of blob except PCL's padding (named "_"), packed one after the
+  * other (point_step = the sum of their sizes), and nothing after the last point; the organized layout (width,
+  * height) is kept.
+  * \throws IOError; std::invalid_argument when a field does not fit in blob's points or the data is short
   */
 void savePCD(const std::string& path, const pcl::PCLPointCloud2& blob,
              const Eigen::Vector4f& origin = Eigen::Vector4f::Zero(),
@@ -54,9 +108,14 @@ std::string readFile(const std::string& path);
 /** \brief Fixed colour (0xRRGGBB) of plane label l; grey for l < 0. Same label, same colour, everywhere. */
 std::uint32_t labelColor(int label);
 
-/** \brief A copy of blob with a `label` field (int32, -1 = no plane) and an `rgb` field (packed float) per point
-  * appended; fields of blob named label, rgb or rgba are replaced. The colour of label l is
-  * (*label_colors)[l] when given and in range, labelColor(l) otherwise.
+/** \brief The `label` of a point on no plane in labelled PCDs: 4294967295, the uint32 of -1 (cast to int32 it is -1
+  * again, the "no plane" of label text files). */
+constexpr std::uint32_t kNoPlaneLabel = 0xFFFFFFFFu;
+
+/** \brief A copy of blob with a `label` field (uint32, TYPE U SIZE 4, as pcl::PointXYZL and pcl::PointXYZRGBL hold
+  * it; a negative label, no plane, is stored as kNoPlaneLabel) and an `rgb` field (packed float) per point
+  * appended; fields of blob named label, rgb or rgba are replaced, and PCL's padding fields (named "_") dropped.
+  * The colour of label l is (*label_colors)[l] when given and in range, labelColor(l) otherwise.
   * \throws std::invalid_argument when labels.size() differs from the point count
   */
 void withLabelFields(const pcl::PCLPointCloud2& blob, const std::vector<int>& labels, pcl::PCLPointCloud2& out,

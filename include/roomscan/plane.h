@@ -32,7 +32,7 @@ enum class PlaneClass
 /** \brief Lower-case name of a class ("" for unknown). */
 std::string toString(PlaneClass c);
 
-/** \brief Class of a name as written by toString(); "" gives unknown.
+/** \brief Class of a name as written by toString(); "" and "unknown" give unknown.
   * \throws std::invalid_argument for any other name.
   */
 PlaneClass planeClassFromString(const std::string& name);

@@ -2,6 +2,8 @@
 // OffscreenRenderer: VTK pipeline (points, plane polygons, boxes), camera fitting, PNG I/O, image comparison.
 #include <roomscan/render/offscreen_renderer.h>
 
+#include <Eigen/Geometry>
+
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
 
@@ -229,6 +231,11 @@ fitCamera(vtkCamera* camera, const RenderOptions& o, const Box& box)
       up = Eigen::Vector3d::UnitZ();
     }
   }
+  // The presets are defined for z up; a cloud with another up sees them turned with it.
+  const Eigen::Matrix3d turn =
+    Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), o.up.cast<double>().normalized()).toRotationMatrix();
+  to_eye = turn * to_eye;
+  up = turn * up;
   const Eigen::Vector3d right = (-to_eye).cross(up).normalized();
   const Eigen::Vector3d true_up = right.cross(-to_eye);
   const Eigen::Vector3d centre = 0.5 * (box.lo + box.hi).cast<double>();
@@ -346,6 +353,8 @@ RenderOptions::validate() const
 {
   if (width < 16 || width > 8192)
     throw std::invalid_argument(rangeError("width", width, "[16, 8192] px"));
+  if (!up.allFinite() || up.norm() < 1e-6f)
+    throw std::invalid_argument("roomscan::RenderOptions::up must be a finite non-zero vector");
   if (height < 16 || height > 8192)
     throw std::invalid_argument(rangeError("height", height, "[16, 8192] px"));
   if (!(point_size >= 1.0f && point_size <= 20.0f))
@@ -517,9 +526,11 @@ OffscreenRenderer::render(RgbImage& image) const
       const auto range = trimmedRange(values, o.fit_fraction);
       fit.lo[axis] = range.first;
       fit.hi[axis] = range.second;
-      if (axis == 2)
-        z_range = range;
     }
+    const Eigen::Vector3f up = o.up.normalized();
+    for (std::size_t j = 0; j < valid.size(); ++j)
+      values[j] = up.dot((*cloud_)[valid[j]].getVector3fMap());
+    z_range = trimmedRange(values, o.fit_fraction);
     if (o.coloring == RenderColoring::intensity) {
       std::vector<float> finite_values;
       for (std::size_t i : valid)
@@ -573,7 +584,7 @@ OffscreenRenderer::render(RgbImage& image) const
           break;
         case RenderColoring::height:
         default:
-          c = heightColor(normalised(p.z, z_range));
+          c = heightColor(normalised(o.up.normalized().dot(p.getVector3fMap()), z_range));
       }
       colors->SetTypedTuple(id, c.data());
       verts->InsertNextCell(1, &id);

@@ -75,6 +75,10 @@ PlaneClassifier::Params::validate() const
   checkRange("vertical_max_tilt", vertical_max_tilt, 0.0f, 45.0f, true, true);
   checkRange("parallel_max_angle", parallel_max_angle, 0.0f, 45.0f, true, true);
   checkRange("up_orthogonal_tolerance", up_orthogonal_tolerance, 0.0f, 45.0f, true, true);
+  checkNonNegative("up_sensor_min_height", up_sensor_min_height);
+  checkOrder("up_sensor_min_height", up_sensor_min_height, "up_sensor_max_height", up_sensor_max_height);
+  checkOrder("min_room_height", min_room_height, "up_room_max_height", up_room_max_height);
+  checkRange("up_min_margin", up_min_margin, 0.0f, 1.0f, true, true);
   checkPositive("floor_min_area", floor_min_area);
   checkPositive("ceiling_min_area", ceiling_min_area);
   checkNonNegative("floor_height_tolerance", floor_height_tolerance);
@@ -201,10 +205,16 @@ PlaneClassifier::classify(std::vector<Plane>& planes)
 {
   info_ = Info{};
   info_.up = up_;
-  if (estimate_up_) {
+  if (auto_up_) {
+    info_.up_estimate = estimateUpFromRoom(planes);
+    info_.up_source = info_.up_estimate.axis_known ? UpSource::planes : UpSource::none;
+    info_.up = info_.up_estimate.up;
+    info_.up_estimated = info_.up_estimate.axis_known;
+  } else if (estimate_up_) {
     if (const auto est = estimateUp(planes, up_)) {
       info_.up = *est;
       info_.up_estimated = true;
+      info_.up_source = UpSource::orthogonal;
     } else if (!planes.empty()) {
       PCL_WARN("[roomscan::PlaneClassifier::classify] No mutually orthogonal large planes: up not estimated, "
                "using (%g, %g, %g)\n",
@@ -212,13 +222,21 @@ PlaneClassifier::classify(std::vector<Plane>& planes)
     }
   }
   classifier::RuleResult r = classifier::applyRules(planes, info_.up, sensor_origin_, params_);
+  const bool axis_known = !auto_up_ || info_.up_estimate.axis_known;
+  const bool sign_known = !auto_up_ || info_.up_estimate.sign_known;
   for (std::size_t i = 0; i < planes.size(); ++i) {
-    planes[i].label = r.label[i];
-    planes[i].label_confidence = r.confidence[i];
+    // Without the axis no class is sure; without the sign only walls are (they read the same upside down).
+    const bool sure = axis_known && (sign_known || r.label[i] == PlaneClass::wall);
+    planes[i].label = sure ? r.label[i] : PlaneClass::unknown;
+    planes[i].label_confidence = sure ? r.confidence[i] : 0.0f;
+    if (!sure)
+      r.host[i] = -1;
   }
   info_.host = std::move(r.host);
-  info_.floor_height = r.floor_height;
-  info_.ceiling_height = r.ceiling_height;
+  if (sign_known) {
+    info_.floor_height = r.floor_height;
+    info_.ceiling_height = r.ceiling_height;
+  }
 }
 
 FloorPlanFrame

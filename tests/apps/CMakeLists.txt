@@ -125,7 +125,7 @@ roomscan_expect_failure(cli_replay_garbage 1 "no sweep: no LMS telegram was deco
 roomscan_expect_failure(cli_no_subcommand 2 "subcommand")
 roomscan_expect_failure(cli_unknown_option 2 "--bogus" info --bogus ${SAMPLE})
 roomscan_expect_failure(cli_missing_file 1 "no such file" info /nonexistent.pcd)
-roomscan_expect_failure(cli_not_a_pcd 1 "not a valid PCD" info ${PROJECT_SOURCE_DIR}/README.md)
+roomscan_expect_failure(cli_not_a_pcd 1 "README.md. is not a PCD, PLY or text point cloud" info ${PROJECT_SOURCE_DIR}/README.md)
 
 # roomscan eval: label files for the 17328-point sample (361 x 48), written at configure time.
 set(EVAL_DIR ${CMAKE_CURRENT_BINARY_DIR}/eval)
@@ -205,7 +205,7 @@ roomscan_success(cli_extract_sample NUMBER STDOUT "([0-9]+) planes from 17328 po
   RUN ${RS} extract ${SAMPLE} --planes ${SAMPLE_PLANES} --labels ${SAMPLE_LABELS} -o ${SAMPLE_CLOUD})
 set_tests_properties(cli_extract_sample PROPERTIES FIXTURES_SETUP extract_sample)
 roomscan_success(cli_extract_sample_cloud MATCHES STDOUT "points +17328 \\(361 x 48, organized\\)"
-  MATCHES STDOUT "fields +x:f32 y:f32 z:f32 .* label:i32 rgb:f32\n" RUN ${RS} info ${SAMPLE_CLOUD})
+  MATCHES STDOUT "fields +x:f32 y:f32 z:f32 .* label:u32 rgb:f32\n" RUN ${RS} info ${SAMPLE_CLOUD})
 set_tests_properties(cli_extract_sample_cloud PROPERTIES FIXTURES_REQUIRED extract_sample)
 
 # roomscan smooth: parameters are checked before any file is read (exit 2), data and file errors exit 1.
@@ -217,7 +217,7 @@ roomscan_expect_failure(cli_smooth_even_window 2 "window_size = 4" smooth /nonex
 roomscan_expect_failure(cli_smooth_negative_jump 2 "max_range_jump" smooth /nonexistent.pcd -o ${SMOOTH_DIR}/jump.pcd
   --max-jump -0.1)
 roomscan_expect_failure(cli_smooth_needs_output 2 "output" smooth /nonexistent.pcd)
-roomscan_expect_failure(cli_smooth_not_a_pcd 1 "not a valid PCD" smooth ${PROJECT_SOURCE_DIR}/README.md
+roomscan_expect_failure(cli_smooth_not_a_pcd 1 "README.md. is not a PCD, PLY or text point cloud" smooth ${PROJECT_SOURCE_DIR}/README.md
   -o ${SMOOTH_DIR}/not_a_pcd.pcd)
 if(EXISTS ${ROOMSCAN_SHARED_DATA_DIR}/pcl_rooms/room_scan1.pcd)
   roomscan_expect_failure(cli_smooth_unorganized 1 "not organized" smooth
@@ -377,7 +377,7 @@ roomscan_success(cli_grab_recording_extract JSON_NUMBER STDOUT sweeps 2 2 JSON_L
   RUN ${RS} grab --recording ${GRAB_DIR}/recording -o ${GRAB_DIR}/out --extract)
 set_tests_properties(cli_grab_recording_extract PROPERTIES FIXTURES_REQUIRED grab_recording FIXTURES_SETUP grab_out)
 roomscan_success(cli_grab_sweep_files
-  COUNT STDOUT "points +106856 \\(361 x 296, organized\\)\n +fields [^\n]*label:i32" 2 2
+  COUNT STDOUT "points +106856 \\(361 x 296, organized\\)\n +fields [^\n]*label:u32" 2 2
   MATCHES STDOUT "sweep_0000.pcd\n.*sweep_0001.pcd\n"
   RUN ${RS} info ${GRAB_DIR}/out/sweep_0000.pcd ${GRAB_DIR}/out/sweep_0001.pcd)
 set_tests_properties(cli_grab_sweep_files PROPERTIES FIXTURES_REQUIRED grab_out)
@@ -423,3 +423,170 @@ endforeach()
 roomscan_expect_failure(cli_record_bad_duration 2 "--duration must be >= 0" record --serial /dev/ptmx --can can0
   -o ${GRAB_DIR}/bad_duration --duration -1)
 roomscan_expect_failure(cli_record_needs_can 2 "--can" record --serial /dev/ptmx -o ${GRAB_DIR}/needs_can)
+
+# Far outliers (issue 18, item 1): a floor (60 x 60 points, 5 cm apart, at z = -1) and a wall (60 x 40, at x = 3.5),
+# and the same with 1 point at 1e12 m, 5 at 1e30 m and one at -1e30 m on each axis. The outliers used to move the
+# grid's frame away from every real point (0 planes, exit 0); now they are ignored, counted and reported.
+set(FAR_DIR ${CMAKE_CURRENT_BINARY_DIR}/far)
+function(metres_of_cm var cm) # cm (an integer, >= 0) as metres with two decimals
+  math(EXPR whole "${cm} / 100")
+  math(EXPR part "${cm} % 100")
+  if(part LESS 10)
+    set(part "0${part}")
+  endif()
+  set(${var} "${whole}.${part}" PARENT_SCOPE)
+endfunction()
+set(FAR_ROWS "")
+foreach(i RANGE 0 59)
+  math(EXPR cm "${i} * 5")
+  metres_of_cm(u ${cm})
+  foreach(j RANGE 0 59)
+    math(EXPR cm "${j} * 5")
+    metres_of_cm(v ${cm})
+    string(APPEND FAR_ROWS "${u} ${v} -1\n")
+    if(i LESS 40)
+      string(APPEND FAR_ROWS "3.5 ${v} ${u}\n")
+    endif()
+  endforeach()
+endforeach()
+set(FAR_HEAD "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nHEIGHT 1\n")
+file(WRITE ${FAR_DIR}/clean.pcd "${FAR_HEAD}WIDTH 6000\nPOINTS 6000\nDATA ascii\n${FAR_ROWS}")
+file(WRITE ${FAR_DIR}/far.pcd "${FAR_HEAD}WIDTH 6009\nPOINTS 6009\nDATA ascii\n${FAR_ROWS}1e12 2 1\n1e30 0 -1e30\n"
+  "1e30 1e30 -1e30\n1e30 2e30 -1e30\n1e30 3e30 -1e30\n1e30 4e30 -1e30\n-1e30 0 0\n0 -1e30 0\n0 0 -1e30\n")
+set(FAR_PLANES JSON_LENGTH ${FAR_DIR}/PLANES.json planes 2 2 JSON_NUMBER ${FAR_DIR}/PLANES.json planes.0.points 3600 3600
+  JSON_NUMBER ${FAR_DIR}/PLANES.json planes.1.points 2400 2400
+  JSON_NUMBER ${FAR_DIR}/PLANES.json stats.finite_points 6000 6000)
+string(REPLACE PLANES clean FAR_CLEAN "${FAR_PLANES}")
+string(REPLACE PLANES far FAR_FAR "${FAR_PLANES}")
+roomscan_success(cli_extract_no_far_outliers MATCHES STDOUT "clean.pcd: 2 planes from 6000 points" ${FAR_CLEAN}
+  JSON_NUMBER ${FAR_DIR}/clean.json stats.out_of_range_points 0 0
+  RUN ${RS} extract ${FAR_DIR}/clean.pcd --planes ${FAR_DIR}/clean.json)
+roomscan_check(cli_extract_far_outliers EXIT 0 MATCHES STDOUT "far.pcd: 2 planes from 6000 points" ${FAR_FAR}
+  JSON_NUMBER ${FAR_DIR}/far.json stats.out_of_range_points 9 9 LINES STDERR 1
+  MATCHES STDERR "^warning: '[^']*far.pcd': 9 points farther than 104845 m from the cloud's centre were ignored\n$"
+  RUN ${RS} extract ${FAR_DIR}/far.pcd --planes ${FAR_DIR}/far.json)
+roomscan_success(cli_extract_far_outliers_quiet LINES STDOUT 0 JSON_NUMBER ${FAR_DIR}/far_quiet.json planes.0.points
+  3600 3600 RUN ${RS} extract ${FAR_DIR}/far.pcd -q --planes ${FAR_DIR}/far_quiet.json)
+
+# PCDs hold exactly what their headers declare (issue 18, item 4): no "_" padding fields (Open3D's tensor reader
+# and PCL's PLY writer fail on them), the fields packed, no bytes after the last point (PCL's writer padded the file
+# by a page), the organized layout kept and the label as uint32. Sizes: the header, then 106856 points of 26 bytes
+# (x y z range tilt: 4 each, beam 2, line 4), of 34 with label and rgb.
+set(PACKED_DIR ${CMAKE_CURRENT_BINARY_DIR}/packed)
+file(MAKE_DIRECTORY ${PACKED_DIR})
+roomscan_success(cli_packed_simulate SIZE ${PACKED_DIR}/sim.pcd 2778474
+  RUN ${RS} simulate -q --noise 0 -o ${PACKED_DIR}/sim.pcd)
+set_tests_properties(cli_packed_simulate PROPERTIES FIXTURES_SETUP packed_sim)
+roomscan_success(cli_packed_smooth SIZE ${PACKED_DIR}/smooth.pcd 2778474
+  RUN ${RS} smooth ${PACKED_DIR}/sim.pcd -o ${PACKED_DIR}/smooth.pcd)
+roomscan_success(cli_packed_extract SIZE ${PACKED_DIR}/labelled.pcd 3633344
+  RUN ${RS} extract -q ${PACKED_DIR}/sim.pcd -o ${PACKED_DIR}/labelled.pcd)
+set_tests_properties(cli_packed_smooth cli_packed_extract PROPERTIES FIXTURES_REQUIRED packed_sim)
+set_tests_properties(cli_packed_extract PROPERTIES FIXTURES_SETUP packed_out)
+roomscan_success(cli_packed_replay SIZE ${PACKED_DIR}/replayed/sweep_0000.pcd 3633344
+  RUN ${RS} replay --serial ${RECORD_DIR}/serial.bin --can ${RECORD_DIR}/can.log -o ${PACKED_DIR}/replayed --extract)
+set_tests_properties(cli_packed_replay PROPERTIES FIXTURES_REQUIRED roomscan_recording FIXTURES_SETUP packed_out)
+roomscan_success(cli_packed_fields COUNT STDOUT "points +106856 \\(361 x 296, organized\\)\n +fields +x:f32 y:f32 z:f32 range:f32 tilt:f32 beam:u16 line:u32 label:u32 rgb:f32\n" 2 2
+  NOT_MATCHES STDOUT " _:"
+  RUN ${RS} info ${PACKED_DIR}/labelled.pcd ${PACKED_DIR}/replayed/sweep_0000.pcd)
+set_tests_properties(cli_packed_fields PROPERTIES FIXTURES_REQUIRED packed_out)
+
+# Input formats (issue 18, item 9): the simulated sweep as PLY (pcl::PLYWriter, binary and ascii) and as x y z text
+# gives the same 16 planes as the PCD, the largest the wall y = -3.5 with the same 27105 points.
+add_executable(convert_cloud convert_cloud.cpp)
+target_link_libraries(convert_cloud PRIVATE roomscan::core ${PCL_LIBRARIES})
+roomscan_set_warnings(convert_cloud)
+set(FORMATS_DIR ${CMAKE_CURRENT_BINARY_DIR}/formats)
+file(MAKE_DIRECTORY ${FORMATS_DIR})
+foreach(kind ply-binary ply-ascii xyz)
+  string(REPLACE "ply-" "" stem ${kind})
+  set(ext ply)
+  if(kind STREQUAL "xyz")
+    set(ext xyz)
+  endif()
+  roomscan_success(cli_formats_write_${stem} WRITES ${FORMATS_DIR}/sweep_${stem}.${ext}
+    RUN $<TARGET_FILE:convert_cloud> ${SIM_DIR}/sweep.pcd ${FORMATS_DIR}/sweep_${stem}.${ext} ${kind})
+  set_tests_properties(cli_formats_write_${stem} PROPERTIES FIXTURES_REQUIRED simulated_sweep
+    FIXTURES_SETUP sweep_formats)
+endforeach()
+set(FORMAT_INPUTS pcd ${SIM_DIR}/sweep.pcd binary ${FORMATS_DIR}/sweep_binary.ply ascii ${FORMATS_DIR}/sweep_ascii.ply
+  xyz ${FORMATS_DIR}/sweep_xyz.xyz)
+while(FORMAT_INPUTS)
+  list(POP_FRONT FORMAT_INPUTS tag input)
+  set(planes ${FORMATS_DIR}/planes_${tag}.json)
+  set(truth JSON_LENGTH ${planes} planes 16 16 JSON_NUMBER ${planes} points 106856 106856
+    JSON_NUMBER ${planes} planes.0.points 27105 27105)
+  plane_is(truth ${planes} 0 y + -3.51 -3.49)
+  roomscan_success(cli_formats_extract_${tag} ${truth} WRITES ${planes}
+    RUN ${RS} extract ${input} -o ${FORMATS_DIR}/labelled_${tag}.pcd --planes ${planes})
+  set_tests_properties(cli_formats_extract_${tag} PROPERTIES FIXTURES_REQUIRED "simulated_sweep;sweep_formats")
+endwhile()
+roomscan_success(cli_formats_info_ply MATCHES STDOUT "format +PLY\n +points +106856 \\(361 x 296, organized\\)\n"
+  MATCHES STDOUT "fields +x:f32 y:f32 z:f32 range:f32 tilt:f32 beam:u16 line:u32\n"
+  MATCHES STDOUT "invalid +0 NaN/inf" NUMBER STDOUT " y .(-?[0-9.]+), " -3.55 -3.5
+  RUN ${RS} info ${FORMATS_DIR}/sweep_binary.ply)
+roomscan_success(cli_formats_info_ply_header MATCHES STDOUT "points +106856 \\(106856 x 1, unorganized\\)"
+  MATCHES STDOUT "bounds +not read \\(--header\\)" NOT_MATCHES STDOUT "invalid" RUN ${RS} info --header
+  ${FORMATS_DIR}/sweep_ascii.ply)
+roomscan_success(cli_formats_info_xyz MATCHES STDOUT "format +text\n +points +106856 \\(106856 x 1, unorganized\\)\n"
+  MATCHES STDOUT "fields +x:f32 y:f32 z:f32\n" RUN ${RS} info ${FORMATS_DIR}/sweep_xyz.xyz)
+roomscan_success(cli_formats_eval_xyz MATCHES STDOUT "F1 1[.]0000" RUN ${RS} eval ${FORMATS_DIR}/sweep_xyz.xyz
+  --labels ${SIM_DIR}/labels.txt --gt ${SIM_DIR}/labels.txt)
+set_tests_properties(cli_formats_info_ply cli_formats_info_ply_header cli_formats_info_xyz cli_formats_eval_xyz
+  PROPERTIES FIXTURES_REQUIRED "simulated_sweep;sweep_formats")
+
+# Bad input in the other formats: one line naming the problem, exit 1.
+file(WRITE ${FORMATS_DIR}/bad_row.xyz "1 2 3\n4 five 6\n")
+file(WRITE ${FORMATS_DIR}/bad_row.csv "x,y,z\n1,2,3\n4,,6\n")
+file(WRITE ${FORMATS_DIR}/short.pts "3\n1 2 3 9\n4 5 6 9\n")
+file(WRITE ${FORMATS_DIR}/truncated.ply "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+  "property float y\nproperty float z\nend_header\n0123456789")
+file(WRITE ${FORMATS_DIR}/no_vertex.ply "ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int vertex_indices\n"
+  "end_header\n3 0 1 2\n")
+string(ASCII 1 2 3 4 5 6 7 8 14 15 16 17 18 127 200 255 GARBAGE)
+string(REPEAT "${GARBAGE}" 64 GARBAGE)
+file(WRITE ${FORMATS_DIR}/garbage.pcd "${GARBAGE}")
+roomscan_expect_failure(cli_formats_bad_row 1 "bad_row.xyz' line 2: 'five' is not a number" info
+  ${FORMATS_DIR}/bad_row.xyz)
+roomscan_expect_failure(cli_formats_empty_value 1 "bad_row.csv' line 3: an empty value between two ','" extract
+  ${FORMATS_DIR}/bad_row.csv -o ${FORMATS_DIR}/bad_row_out.pcd)
+roomscan_expect_failure(cli_formats_pts_count 1 "short.pts' has 2 rows, but its first line declares 3 points" info
+  ${FORMATS_DIR}/short.pts)
+roomscan_expect_failure(cli_formats_truncated_ply 1 "truncated.ply' is truncated: 10 of 36 data bytes" extract
+  ${FORMATS_DIR}/truncated.ply -o ${FORMATS_DIR}/truncated_out.pcd)
+roomscan_expect_failure(cli_formats_no_vertex 1 "no_vertex.ply' is not a PLY point cloud: it has no 'vertex' element"
+  info ${FORMATS_DIR}/no_vertex.ply)
+roomscan_expect_failure(cli_formats_garbage 1 "garbage.pcd' is not a PCD, PLY or text point cloud \\([ -~]*\\)\n$"
+  info ${FORMATS_DIR}/garbage.pcd)
+roomscan_expect_failure(cli_formats_directory 1 "cannot read '[^']*formats': is a directory" extract ${FORMATS_DIR}
+  -o ${FORMATS_DIR}/directory_out.pcd)
+
+# Resources (issue 18, item 10): sparse files (no disk used) of 4e9 points of 824 bytes, 3.3 TB: `info` prints their
+# header at once, a read says what memory it needs instead of std::bad_alloc, eval checks the label counts first.
+string(REPEAT " 8" 100 HUGE_PAD_SIZES)
+string(REPEAT "property double p\n" 100 HUGE_PLY_PAD)
+file(WRITE ${FORMATS_DIR}/huge_header.pcd "VERSION 0.7\nFIELDS x y z pad\nSIZE 8 8 8 8\nTYPE F F F F\nCOUNT 1 1 1 100\n"
+  "WIDTH 4000000000\nHEIGHT 1\nPOINTS 4000000000\nDATA binary\n")
+file(WRITE ${FORMATS_DIR}/huge_header.ply "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\n"
+  "property double x\nproperty double y\nproperty double z\n${HUGE_PLY_PAD}end_header\n")
+file(WRITE ${FORMATS_DIR}/three_labels.txt "0\n0\n1\n")
+foreach(ext pcd ply)
+  add_test(NAME cli_huge_make_${ext} COMMAND sh -c
+    "cp ${FORMATS_DIR}/huge_header.${ext} ${FORMATS_DIR}/huge.${ext} && truncate -s 3400G ${FORMATS_DIR}/huge.${ext}")
+  add_test(NAME cli_huge_remove_${ext} COMMAND ${CMAKE_COMMAND} -E rm -f ${FORMATS_DIR}/huge.${ext})
+  set_tests_properties(cli_huge_make_${ext} PROPERTIES FIXTURES_SETUP huge_${ext})
+  set_tests_properties(cli_huge_remove_${ext} PROPERTIES FIXTURES_CLEANUP huge_${ext})
+  roomscan_success(cli_huge_info_${ext} MATCHES STDOUT "points +4000000000 \\(4000000000 x 1, unorganized\\)"
+    MATCHES STDOUT "bounds +not read: 3296[.]0 GB of points \\(--full reads them\\)" RUN ${RS} info
+    ${FORMATS_DIR}/huge.${ext})
+  roomscan_expect_failure(cli_huge_full_${ext} 1 "huge[.]${ext}': needs 3296[.]0 GB, have [0-9.]+ GB" info --full
+    ${FORMATS_DIR}/huge.${ext})
+  roomscan_expect_failure(cli_huge_extract_${ext} 1 "huge[.]${ext}': needs 3296[.]0 GB, have" extract
+    ${FORMATS_DIR}/huge.${ext} -o ${FORMATS_DIR}/huge_out_${ext}.pcd)
+  roomscan_expect_failure(cli_huge_eval_${ext} 1 "three_labels.txt' has 3 labels but .* has 4000000000 points" eval
+    ${FORMATS_DIR}/huge.${ext} --labels ${FORMATS_DIR}/three_labels.txt --gt ${FORMATS_DIR}/three_labels.txt)
+  set_tests_properties(cli_huge_info_${ext} cli_huge_full_${ext} cli_huge_extract_${ext} cli_huge_eval_${ext}
+    PROPERTIES FIXTURES_REQUIRED huge_${ext} TIMEOUT 20)
+endforeach()
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/up.cmake)

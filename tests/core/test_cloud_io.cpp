@@ -9,10 +9,12 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <unistd.h>
 
 namespace {
 
@@ -170,16 +172,161 @@ TEST(CloudIo, LabelledCloudsKeepTheirFieldsAndReadBackInPcl)
     const std::uint32_t expected = labels[i] >= 0 ? colors[labels[i]] : roomscan::labelColor(-1);
     EXPECT_EQ(colored[i].rgba & 0xFFFFFFu, expected & 0xFFFFFFu) << "point " << i;
   }
-  // The label as PCL's int32 field, read through its offset in the file's own field list.
+  // The label as PCL's uint32 field, read through its offset in the file's own field list; cast to int32, no plane
+  // is -1 as in label text files.
   const auto label =
     std::find_if(back.fields.begin(), back.fields.end(), [](const auto& f) { return f.name == "label"; });
   ASSERT_NE(label, back.fields.end());
-  EXPECT_EQ(label->datatype, pcl::PCLPointField::INT32);
+  EXPECT_EQ(label->datatype, pcl::PCLPointField::UINT32);
   for (std::size_t i = 0; i < 5; ++i) {
     std::int32_t l = 0;
     std::memcpy(&l, back.data.data() + i * back.point_step + label->offset, 4);
     EXPECT_EQ(l, labels[i]) << "point " << i;
   }
+}
+
+namespace {
+
+/** What PCL printed on stderr while f ran (its console writes there; the "Failed to find match" of a field that
+  * fromPCLPointCloud2 could not map among it). */
+template<typename F>
+std::string
+stderrOf(F&& f)
+{
+  const std::string path = out("stderr.txt");
+  std::fflush(stderr);
+  const int saved = ::dup(2);
+  std::FILE* file = std::fopen(path.c_str(), "w");
+  ::dup2(::fileno(file), 2);
+  f();
+  std::fflush(stderr);
+  ::dup2(saved, 2);
+  ::close(saved);
+  std::fclose(file);
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+/** The size of a PCD file's header (through "DATA binary\n") and the header's lines. */
+std::size_t
+headerSize(const std::string& path, std::string* header = nullptr)
+{
+  std::ifstream in(path, std::ios::binary);
+  std::string line, text;
+  while (std::getline(in, line)) {
+    text += line + "\n";
+    if (line.rfind("DATA", 0) == 0)
+      break;
+  }
+  if (header)
+    *header = text;
+  return text.size();
+}
+
+/** The size of a file. */
+std::size_t
+fileSize(const std::string& path)
+{
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  return static_cast<std::size_t>(in.tellg());
+}
+
+} // namespace
+
+TEST(CloudIo, LabelledPcdsReadIntoPclLabelTypesWithEveryLabel)
+{
+  // An organized 4 x 3 PointScan cloud (PCL_ADD_POINT4D's padding and a gap before `line`): labelled, written,
+  // and read into PCL's PointXYZL and PointXYZRGBL, whose uint32 label a signed field would not match (PCL prints
+  // "Failed to find match for field 'label'" and reads 0).
+  pcl::PointCloud<roomscan::PointScan> scan(4, 3);
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    scan[i].getVector3fMap() = Eigen::Vector3f(0.25f * static_cast<float>(i), -1.0f, 3.0f);
+    scan[i].range = 1.0f;
+    scan[i].tilt = 0.0f;
+    scan[i].beam = static_cast<std::uint16_t>(i % 4);
+    scan[i].line = static_cast<std::uint32_t>(i / 4);
+  }
+  pcl::PCLPointCloud2 blob, labelled;
+  pcl::toPCLPointCloud2(scan, blob);
+  const std::vector<int> labels = {0, -1, 2, 7, 1, 1, -1, 0, 3, 2, 2, -1};
+  roomscan::withLabelFields(blob, labels, labelled);
+  const std::string path = out("labelled_scan.pcd");
+  roomscan::savePCD(path, labelled);
+  std::string header;
+  const std::size_t header_bytes = headerSize(path, &header);
+  EXPECT_EQ(header.find(" _"), std::string::npos) << header;
+  EXPECT_NE(header.find("FIELDS x y z range tilt beam line label rgb\n"), std::string::npos) << header;
+  EXPECT_NE(header.find("TYPE F F F F F U U U F\n"), std::string::npos) << header;
+  EXPECT_NE(header.find("SIZE 4 4 4 4 4 2 4 4 4\n"), std::string::npos) << header;
+  EXPECT_NE(header.find("COUNT 1 1 1 1 1 1 1 1 1\n"), std::string::npos) << header;
+  EXPECT_NE(header.find("WIDTH 4\nHEIGHT 3\n"), std::string::npos) << header;
+  EXPECT_EQ(fileSize(path), header_bytes + 12 * 34) << "exactly the points the header declares";
+  pcl::PointCloud<pcl::PointXYZL> xyzl;
+  pcl::PointCloud<pcl::PointXYZRGBL> xyzrgbl;
+  const std::string printed = stderrOf([&] {
+    ASSERT_EQ(pcl::io::loadPCDFile(path, xyzl), 0);
+    ASSERT_EQ(pcl::io::loadPCDFile(path, xyzrgbl), 0);
+  });
+  EXPECT_EQ(printed.find("Failed to find match"), std::string::npos) << printed;
+  ASSERT_EQ(xyzl.size(), 12u);
+  ASSERT_EQ(xyzrgbl.size(), 12u);
+  EXPECT_EQ(xyzl.width, 4u);
+  EXPECT_EQ(xyzl.height, 3u);
+  for (std::size_t i = 0; i < 12; ++i) {
+    const std::uint32_t expected = labels[i] >= 0 ? static_cast<std::uint32_t>(labels[i]) : roomscan::kNoPlaneLabel;
+    EXPECT_EQ(xyzl[i].label, expected) << "point " << i;
+    EXPECT_EQ(xyzrgbl[i].label, expected) << "point " << i;
+    EXPECT_EQ(static_cast<std::int32_t>(xyzl[i].label), labels[i]) << "point " << i;
+    EXPECT_EQ(xyzl[i].getVector3fMap(), scan[i].getVector3fMap()) << "point " << i;
+    EXPECT_EQ(xyzrgbl[i].rgba & 0xFFFFFFu, roomscan::labelColor(labels[i])) << "point " << i;
+  }
+  EXPECT_EQ(roomscan::kNoPlaneLabel, 4294967295u);
+}
+
+TEST(CloudIo, SavedPcdsHoldExactlyTheirPointsWithoutPadding)
+{
+  // A PointScan cloud through the typed savePCD (the path of simulate, smooth and replay): no "_" field, the
+  // fields packed, nothing after the last point, and every value read back by PCL into the padded struct.
+  pcl::PointCloud<roomscan::PointScan> scan(361, 3);
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    scan[i].getVector3fMap() = Eigen::Vector3f(static_cast<float>(i), 0.5f, -2.0f);
+    scan[i].range = 0.125f * static_cast<float>(i);
+    scan[i].tilt = -0.5f;
+    scan[i].beam = static_cast<std::uint16_t>(i % 361);
+    scan[i].line = static_cast<std::uint32_t>(i / 361 + 70000);
+  }
+  scan.sensor_origin_ = Eigen::Vector4f(0.1f, -2.0f, 1.5f, 0.0f);
+  scan.sensor_orientation_ = Eigen::Quaternionf(Eigen::AngleAxisf(0.3f, Eigen::Vector3f::UnitZ()));
+  const std::string path = out("scan_packed.pcd");
+  roomscan::savePCD(path, scan);
+  std::string header;
+  const std::size_t header_bytes = headerSize(path, &header);
+  EXPECT_EQ(header.find(" _"), std::string::npos) << header;
+  EXPECT_EQ(fileSize(path), header_bytes + scan.size() * 26) << header;
+  pcl::PointCloud<roomscan::PointScan> back;
+  ASSERT_EQ(pcl::io::loadPCDFile(path, back), 0);
+  ASSERT_EQ(back.width, 361u);
+  ASSERT_EQ(back.height, 3u);
+  EXPECT_TRUE(back.sensor_origin_.isApprox(scan.sensor_origin_));
+  EXPECT_TRUE(back.sensor_orientation_.isApprox(scan.sensor_orientation_));
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    EXPECT_EQ(back[i].getVector3fMap(), scan[i].getVector3fMap()) << "point " << i;
+    EXPECT_EQ(back[i].range, scan[i].range) << "point " << i;
+    EXPECT_EQ(back[i].tilt, scan[i].tilt) << "point " << i;
+    EXPECT_EQ(back[i].beam, scan[i].beam) << "point " << i;
+    EXPECT_EQ(back[i].line, scan[i].line) << "point " << i;
+  }
+  // A blob whose fields do not fit its points, or whose data is short, is refused and leaves no file.
+  pcl::PCLPointCloud2 blob;
+  pcl::toPCLPointCloud2(scan, blob);
+  blob.data.resize(blob.data.size() - 1);
+  const std::string bad = out("short_blob.pcd");
+  std::remove(bad.c_str());
+  EXPECT_THROW(roomscan::savePCD(bad, blob), std::invalid_argument);
+  EXPECT_FALSE(std::ifstream(bad).good());
+  blob.data.resize(blob.data.size() + 1);
+  blob.fields.back().offset = blob.point_step - 2;
+  EXPECT_THROW(roomscan::savePCD(bad, blob), std::invalid_argument);
 }
 
 TEST(CloudIo, CoordinatesOfEveryNumericTypeAreReadAndOthersRejected)

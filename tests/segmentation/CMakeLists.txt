@@ -7,9 +7,12 @@ foreach(source ${ROOMSCAN_SEGMENTATION_TESTS})
   set(labels "")
   if(name STREQUAL "test_accuracy")
     set(labels accuracy) # `ctest -L accuracy`: the floors of the evaluation set
+  elseif(name STREQUAL "test_auto_up")
+    set(labels accuracy)
   endif()
   roomscan_add_test(${name} ${source} LIBS roomscan::segmentation roomscan::io roomscan::sim ${PCL_SEGMENTATION_LIBRARIES}
                     LABELS ${labels})
 endforeach()
 # The accuracy test shares its sweeps with roomscan_bench.
 target_include_directories(test_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
+target_include_directories(test_auto_up PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)

@@ -342,6 +342,49 @@ TEST(GridPlaneKernels, PointLoadsAgree)
   }
 }
 
+TEST(GridPlaneKernels, PointBoundsAndBoxTestsAgree)
+{
+  // The bounds of the finite points (the fourth lane, NaN here, never counts) and the closed box test, the same in
+  // both twins, with the extremes of float and subnormals among the points.
+  using Padded = pcl::PointXYZ;
+  const float big = std::numeric_limits<float>::max(), tiny = std::numeric_limits<float>::denorm_min();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> coord(-50.0f, 50.0f);
+  std::uniform_int_distribution<int> kind(0, 9);
+  const Eigen::Vector3f lo(-20.0f, -big, tiny), hi(20.0f, 30.0f, big);
+  kernels::sse2::PointBounds bounds_a;
+  kernels::scalar::PointBounds bounds_b;
+  Eigen::Vector3f lowest = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()), highest = -lowest;
+  for (int n = 0; n <= kMaxTail; ++n) {
+    Padded p{};
+    for (int a = 0; a < 3; ++a) {
+      const int k = kind(rng);
+      p.data[a] = k == 0 ? big : k == 1 ? -big : k == 2 ? tiny : k == 3 ? -tiny : k == 4 ? lo[a] : coord(rng);
+    }
+    p.data[3] = std::numeric_limits<float>::quiet_NaN();
+    const auto va = kernels::sse2::loadXyz(p);
+    const auto vb = kernels::scalar::loadXyz(p);
+    const Eigen::Vector3f x = p.getVector3fMap();
+    const bool inside = (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all();
+    EXPECT_EQ(kernels::sse2::inBox(va, lo, hi), inside) << "case " << n;
+    EXPECT_EQ(kernels::scalar::inBox(vb, lo, hi), inside) << "case " << n;
+    bounds_a.add(va);
+    bounds_b.add(vb);
+    lowest = lowest.cwiseMin(x);
+    highest = highest.cwiseMax(x);
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_EQ(bits(bounds_a.min()[a]), bits(lowest[a])) << "case " << n;
+      EXPECT_EQ(bits(bounds_b.min()[a]), bits(lowest[a])) << "case " << n;
+      EXPECT_EQ(bits(bounds_a.max()[a]), bits(highest[a])) << "case " << n;
+      EXPECT_EQ(bits(bounds_b.max()[a]), bits(highest[a])) << "case " << n;
+    }
+  }
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const Padded bad(nan, 0.0f, 1.0f);
+  EXPECT_FALSE(kernels::sse2::inBox(kernels::sse2::loadXyz(bad), lo, hi));
+  EXPECT_FALSE(kernels::scalar::inBox(kernels::scalar::loadXyz(bad), lo, hi));
+}
+
 TEST(GridPlaneKernels, BandsAreOpenAndBoundsClosedAtTheirThreshold)
 {
   // On the plane z = 0 the residual of a point is its z exactly: 0 x + (0 y + 1 z) - 0.

@@ -448,6 +448,99 @@ TEST(GridPlaneSegmentation, WorksFarFromTheOrigin)
   }
 }
 
+/** The planes of a sweep and the statistics, with the same parameters at any call. */
+struct Extraction
+{
+  std::vector<Plane> planes;
+  roomscan::GridPlaneStats stats;
+};
+
+template<typename PointT>
+Extraction
+extractWithStats(const typename pcl::PointCloud<PointT>::ConstPtr& cloud, int threads = 1)
+{
+  GridPlaneSegmentation<PointT> seg;
+  roomscan::GridPlaneParams p;
+  p.threads = threads;
+  seg.setParams(p);
+  seg.setInputCloud(cloud);
+  Extraction e;
+  seg.extract(e.planes);
+  e.stats = seg.getStats();
+  return e;
+}
+
+TEST(GridPlaneSegmentation, FarOutliersChangeNothingElse)
+{
+  // One point at 1e12 m, five at 1e30 m and one at -1e30 m on each axis, after an office sweep: the mean of all
+  // points used to lie among the outliers, and every real point fell outside the grid's key range (0 planes).
+  const auto scene = roomscan::Scene::load("office");
+  const Sweep s = simulate(scene, 0.01, Eigen::Isometry3f::Identity());
+  auto clean = std::make_shared<pcl::PointCloud<roomscan::PointScan>>(s.sweep.cloud);
+  auto dirty = std::make_shared<pcl::PointCloud<roomscan::PointScan>>(*clean);
+  std::vector<Eigen::Vector3f> far = {{1e12f, 2.0f, 1.0f}};
+  for (int k = 0; k < 5; ++k)
+    far.emplace_back(1e30f, 1e30f * static_cast<float>(k), -1e30f);
+  for (int a = 0; a < 3; ++a)
+    far.push_back(-1e30f * Eigen::Vector3f::Unit(a));
+  for (const auto& x : far) {
+    roomscan::PointScan q = clean->front();
+    q.getVector3fMap() = x;
+    dirty->push_back(q);
+  }
+  for (int threads : {1, 2}) {
+    SCOPED_TRACE("threads " + std::to_string(threads));
+    const Extraction a = extractWithStats<roomscan::PointScan>(clean, threads);
+    const Extraction b = extractWithStats<roomscan::PointScan>(dirty, threads);
+    ASSERT_GE(a.planes.size(), 10u);
+    EXPECT_EQ(a.stats.out_of_range_points, 0u);
+    EXPECT_EQ(b.stats.out_of_range_points, far.size());
+    EXPECT_EQ(b.stats.points, a.stats.points);
+    ASSERT_EQ(b.planes.size(), a.planes.size());
+    for (std::size_t k = 0; k < a.planes.size(); ++k) { // bit for bit, and the outliers in no plane (label -1)
+      EXPECT_EQ(b.planes[k].normal, a.planes[k].normal) << "plane " << k;
+      EXPECT_EQ(b.planes[k].d, a.planes[k].d) << "plane " << k;
+      EXPECT_EQ(b.planes[k].centroid, a.planes[k].centroid) << "plane " << k;
+      EXPECT_EQ(b.planes[k].inliers, a.planes[k].inliers) << "plane " << k;
+    }
+  }
+}
+
+TEST(GridPlaneSegmentation, ExtremeAndSubnormalCoordinatesDoNotCrash)
+{
+  const auto scene = roomscan::Scene::fromJson(nlohmann::json::parse(kRoom), "known");
+  const Sweep s = simulate(scene, 0.005, Eigen::Isometry3f::Identity());
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  pcl::copyPointCloud(s.sweep.cloud, *cloud);
+  const Extraction clean = extractWithStats<pcl::PointXYZ>(cloud);
+  const float big = std::numeric_limits<float>::max(), tiny = std::numeric_limits<float>::denorm_min();
+  const std::vector<pcl::PointXYZ> extremes = {{big, big, big},    {-big, -big, -big},  {big, -big, 0.0f},
+                                               {0.0f, 0.0f, -big}, {tiny, -tiny, tiny}, {-tiny, 0.0f, tiny}};
+  for (const auto& q : extremes)
+    cloud->push_back(q);
+  const Extraction e = extractWithStats<pcl::PointXYZ>(cloud);
+  EXPECT_EQ(e.stats.out_of_range_points, 4u); // the subnormal ones lie at the sensor, within reach
+  EXPECT_EQ(e.planes.size(), clean.planes.size());
+  // Only extreme points: no plane, no crash; the ones at +FLT_MAX are the median and are kept.
+  cloud->clear();
+  for (int k = 0; k < 300; ++k)
+    cloud->push_back(k % 3 == 0 ? pcl::PointXYZ(-big, -big, -big) : pcl::PointXYZ(big, big, big));
+  const Extraction only = extractWithStats<pcl::PointXYZ>(cloud);
+  EXPECT_TRUE(only.planes.empty());
+  EXPECT_EQ(only.stats.out_of_range_points, 100u);
+}
+
+TEST(GridPlaneSegmentation, TheReachOfTheGridIsAQuarterOfItsKeys)
+{
+  // 2^19 cells less a margin of 64: about 5 km at 1 cm, 105 km at the default 20 cm.
+  EXPECT_FLOAT_EQ(roomscan::gridReach(0.01f), (524288.0f - 64.0f) * 0.01f);
+  EXPECT_FLOAT_EQ(roomscan::gridReach(0.2f), (524288.0f - 64.0f) * 0.2f);
+  std::vector<Eigen::Vector3f> v = {{3, -1, 7}, {1, 5, 2}, {2, 0, 9}, {1e30f, 1e30f, -1e30f}};
+  EXPECT_EQ(roomscan::detail::medianPoint(v), Eigen::Vector3f(3, 5, 7)); // the upper median of an even count
+  std::vector<Eigen::Vector3f> none;
+  EXPECT_EQ(roomscan::detail::medianPoint(none), Eigen::Vector3f::Zero());
+}
+
 TEST(GridPlaneSegmentation, InvalidParametersNameTheField)
 {
   auto expectInvalid = [](auto mutate, const char* field) {

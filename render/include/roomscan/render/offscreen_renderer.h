@@ -105,6 +105,8 @@ struct RenderOptions
   int width = 1280;                                 ///< image width [px], in [16, 8192]
   int height = 960;                                 ///< image height [px], in [16, 8192]
   RenderView view = RenderView::iso;                ///< camera preset
+  Eigen::Vector3f up = Eigen::Vector3f::UnitZ();    ///< the cloud's up (any length > 0): the presets and the
+                                                    ///< height colours are taken along it
   RenderColoring coloring = RenderColoring::height; ///< point colours
   PlaneShape plane_shape = PlaneShape::rectangle;   ///< what is drawn of each plane
   bool draw_points = true;                          ///< draw the cloud

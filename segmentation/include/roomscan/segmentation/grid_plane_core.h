@@ -99,17 +99,19 @@ struct GridPlaneTiming
 /** \brief Statistics of one extraction. */
 struct GridPlaneStats
 {
-  std::size_t points = 0;            ///< finite input points
-  std::size_t cells = 0;             ///< occupied grid cells
-  std::size_t planar_cells = 0;      ///< cells that got a plane
-  std::size_t regions = 0;           ///< regions after growing (before removal of small ones)
-  std::size_t visibility_merges = 0; ///< coplanar region pairs merged because their gap was hidden
-  std::size_t kept_apart = 0;        ///< coplanar region pairs kept apart because the sensor saw through the gap
-  std::size_t weak_regions = 0;      ///< regions removed by the refinement (see GridPlaneParams::min_plane_gain)
-  float noise_sigma = 0;             ///< measured range noise sigma of the sensor (along the rays) [m]
-  float inlier_distance = 0;         ///< inlier distance used (widened to the noise, see adaptive_noise_factor) [m]
-  float merge_distance = 0;          ///< merge distance used [m]
-  float merge_angle_deg = 0;         ///< merge angle used [deg]
+  std::size_t points = 0;              ///< finite input points used (the out_of_range_points are not)
+  std::size_t out_of_range_points = 0; ///< finite points ignored: farther than gridReach(cell_size) from the
+                                       ///< cloud's robust centre along an axis (absurd coordinates)
+  std::size_t cells = 0;               ///< occupied grid cells
+  std::size_t planar_cells = 0;        ///< cells that got a plane
+  std::size_t regions = 0;             ///< regions after growing (before removal of small ones)
+  std::size_t visibility_merges = 0;   ///< coplanar region pairs merged because their gap was hidden
+  std::size_t kept_apart = 0;          ///< coplanar region pairs kept apart because the sensor saw through the gap
+  std::size_t weak_regions = 0;        ///< regions removed by the refinement (see GridPlaneParams::min_plane_gain)
+  float noise_sigma = 0;               ///< measured range noise sigma of the sensor (along the rays) [m]
+  float inlier_distance = 0;           ///< inlier distance used (widened to the noise, see adaptive_noise_factor) [m]
+  float merge_distance = 0;            ///< merge distance used [m]
+  float merge_angle_deg = 0;           ///< merge angle used [deg]
 };
 
 /** \brief Buffers of extractGridPlanes that can be kept between calls. Fresh memory costs a page fault per 4 KiB
@@ -120,7 +122,29 @@ struct GridPlaneWorkspace
   std::vector<int> cell_of; ///< cell, then position in cell order, then label of every point
 };
 
+/** \brief How far [m] from a cloud's robust centre (the per-axis median of a sample of its finite points) a point
+  * may lie along any axis to be keyed by a grid of this cell size: a quarter of the key range of 2^21 cells less a
+  * margin (about 5 km at 1 cm, 105 km at the default 20 cm). GridPlaneSegmentation ignores the finite points
+  * beyond it (GridPlaneStats::out_of_range_points), so that a few absurd points cannot move the grid's frame
+  * away from all others. */
+float gridReach(float cell_size);
+
 namespace detail {
+/** \brief The per-axis median of points (of an even count the upper one); zero for none. points is reordered. */
+Eigen::Vector3f medianPoint(std::vector<Eigen::Vector3f>& points);
+
+/** \brief The points GridPlaneSegmentation keeps, within gridReach(cell_size) of the robust centre. */
+struct CentreReach
+{
+  Eigen::Vector3f lo, hi;          ///< the box of the points kept (within reach of the centre, inclusive) [m]
+  std::vector<int> streams_beyond; ///< the streams whose points leave it, ascending
+};
+
+/** \brief The box within reach of the per-axis median of the samples of all streams (see gridReach), and the
+  * streams whose bounds [lows[j], highs[j]] leave it. The samples are reordered. */
+CentreReach centreReach(std::vector<std::vector<Eigen::Vector3f>>& samples, const std::vector<Eigen::Vector3f>& lows,
+                        const std::vector<Eigen::Vector3f>& highs, float cell_size);
+
 /** \brief The k-th smallest of v (0-based: the value std::nth_element would put at v.begin() + k; k < v.size()).
   * v is overwritten; scratch is resized to v's size. */
 float kthSmallest(std::vector<float>& v, std::size_t k, std::vector<float>& scratch);

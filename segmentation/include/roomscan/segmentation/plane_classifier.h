@@ -8,6 +8,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace roomscan {
@@ -137,20 +138,46 @@ public:
     // up estimation
     float up_min_area = 0.5f;              ///< planes smaller than this are ignored by estimateUp() [m^2]
     float up_orthogonal_tolerance = 10.0f; ///< max deviation from 90 deg of "orthogonal" normals, (0, 45) [deg]
+    float up_sensor_min_height = 0.2f;     ///< estimateUpFromRoom(): plausible sensor heights above the floor ... [m]
+    float up_sensor_max_height = 2.5f;     ///< ... (robots, tripods, people carry sensors at 0.3-2 m) [m]
+    float up_room_max_height = 8.0f;       ///< a ceiling higher above the floor is implausible (halls excepted) [m]
+    float up_min_margin = 0.1f;            ///< the best reading must beat the others by this fraction, (0, 1)
 
     /** \brief \throws std::invalid_argument naming the field, its value and the valid range. */
     void validate() const;
+  };
+
+  /** \brief Where the up direction of a classify() call came from. */
+  enum class UpSource
+  {
+    given,      ///< setUp() (or the default +z)
+    orthogonal, ///< estimateUp(): the dominant orthogonal planes (setEstimateUp(true))
+    planes,     ///< estimateUpFromRoom(): the room read best with it (setAutoUp(true))
+    none        ///< setAutoUp(true) and the planes do not tell up: every plane is unknown
+  };
+
+  /** \brief The result of estimateUpFromRoom(). */
+  struct UpEstimate
+  {
+    Eigen::Vector3f up = Eigen::Vector3f::UnitZ(); ///< unit; meaningful when axis_known
+    bool axis_known = false; ///< the vertical axis is clear (walls can be told from floor and ceiling)
+    bool sign_known = false; ///< which way along it is up is clear too (floor from ceiling)
+    float confidence = 0.0f; ///< 1 - (score of the best other reading) / (score of the best), in [0, 1]
+    float score = 0.0f;      ///< the best reading's score (area of planes it explains, weighted) [m^2]
+    std::string reason;      ///< when not both known: why (for the warning and the JSON)
   };
 
   /** \brief What the classifier found besides the labels, for the last classify() call. */
   struct Info
   {
     Eigen::Vector3f up = Eigen::Vector3f::UnitZ(); ///< up direction used (unit)
-    bool up_estimated = false;                     ///< up came from estimateUp()
-    std::optional<float> floor_height;             ///< <up, x> of the floor [m]
-    std::optional<float> ceiling_height;           ///< <up, x> of the ceiling [m]
-    std::vector<int> host; ///< per plane: index (in the classified vector) of the wall a door, window,
-                           ///< cupboard or wall piece belongs to, -1 otherwise
+    bool up_estimated = false;                     ///< up came from estimateUp() or estimateUpFromRoom()
+    UpSource up_source = UpSource::given;
+    UpEstimate up_estimate;              ///< with setAutoUp(true): the estimate
+    std::optional<float> floor_height;   ///< <up, x> of the floor [m]
+    std::optional<float> ceiling_height; ///< <up, x> of the ceiling [m]
+    std::vector<int> host;               ///< per plane: index (in the classified vector) of the wall a door, window,
+                                         ///< cupboard or wall piece belongs to, -1 otherwise
   };
 
   PlaneClassifier() = default;
@@ -171,6 +198,13 @@ public:
     */
   void setEstimateUp(bool estimate) { estimate_up_ = estimate; }
   bool getEstimateUp() const { return estimate_up_; }
+
+  /** \brief When true, classify() takes up from estimateUpFromRoom() (and overrides setEstimateUp()). When the
+    * vertical axis is unclear every plane is unknown; when only its sign is, walls are labelled and every other
+    * class is unknown (which side is the floor decides them).
+    */
+  void setAutoUp(bool automatic) { auto_up_ = automatic; }
+  bool getAutoUp() const { return auto_up_; }
 
   /** \brief Sensor position in the planes' frame [m] (default origin): the floor lies below it, the
     * ceiling above it.
@@ -195,9 +229,22 @@ public:
   std::optional<Eigen::Vector3f> estimateUp(const std::vector<Plane>& planes,
                                             const Eigen::Vector3f& prior = Eigen::Vector3f::UnitZ()) const;
 
+  /** \brief Up as the direction under which the planes read best as a room. The candidates are both signs of
+    * the normal directions of the largest plane families (planes of at least up_min_area grouped within
+    * parallel_max_angle). Each candidate is scored by applying the rules with it: the area of the planes
+    * labelled as a room primitive (floor, ceiling, wall, door, window, table, cupboard), times a plausibility
+    * factor for the sensor's height above the floor (up_sensor_min/max_height) and the room's height
+    * (min_room_height .. up_room_max_height). The furniture and door rules are what tell the sign: desks stand at
+    * 0.4-1.1 m above the floor, cupboards and doors stand on it; turned upside down they explain nothing.
+    * axis_known / sign_known: the best reading beats every reading of another axis (of the other sign) by the
+    * factor 1 + up_min_margin.
+    */
+  UpEstimate estimateUpFromRoom(const std::vector<Plane>& planes) const;
+
 private:
   Params params_;
   Eigen::Vector3f up_ = Eigen::Vector3f::UnitZ();
+  bool auto_up_ = false;
   Eigen::Vector3f sensor_origin_ = Eigen::Vector3f::Zero();
   bool estimate_up_ = false;
   Info info_;

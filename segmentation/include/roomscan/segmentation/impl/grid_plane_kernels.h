@@ -448,6 +448,30 @@ centreTo(const Xyz& v, const Eigen::Vector3f& ref, float* dst)
   out = v - ref;
 }
 
+/** \brief The smallest and largest x, y, z of the points added (+inf and -inf before the first). */
+class PointBounds
+{
+public:
+  void add(const Xyz& v)
+  {
+    lo_ = lo_.cwiseMin(v);
+    hi_ = hi_.cwiseMax(v);
+  }
+  Eigen::Vector3f min() const { return lo_; }
+  Eigen::Vector3f max() const { return hi_; }
+
+private:
+  Eigen::Vector3f lo_ = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
+  Eigen::Vector3f hi_ = Eigen::Vector3f::Constant(-std::numeric_limits<float>::infinity());
+};
+
+/** \brief Whether lo <= v <= hi on every axis (false for NaN). */
+inline bool
+inBox(const Xyz& v, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi)
+{
+  return (v.array() >= lo.array()).all() && (v.array() <= hi.array()).all();
+}
+
 } // namespace scalar
 } // namespace kernels
 } // namespace roomscan

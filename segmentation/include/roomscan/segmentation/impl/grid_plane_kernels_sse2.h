@@ -409,6 +409,36 @@ centreTo(Xyz v, const Eigen::Vector3f& ref, float* dst)
   _mm_store_ss(dst + 2, _mm_movehl_ps(c, c));
 }
 
+class PointBounds
+{
+public:
+  void add(Xyz v)
+  {
+    lo_ = _mm_min_ps(lo_, v);
+    hi_ = _mm_max_ps(hi_, v);
+  }
+  Eigen::Vector3f min() const { return xyzOf(lo_); }
+  Eigen::Vector3f max() const { return xyzOf(hi_); }
+
+private:
+  static Eigen::Vector3f xyzOf(__m128 v)
+  {
+    alignas(16) float f[4];
+    _mm_store_ps(f, v);
+    return Eigen::Vector3f(f[0], f[1], f[2]);
+  }
+  __m128 lo_ = _mm_set1_ps(std::numeric_limits<float>::infinity());
+  __m128 hi_ = _mm_set1_ps(-std::numeric_limits<float>::infinity());
+};
+
+inline bool
+inBox(Xyz v, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi)
+{
+  const __m128 above = _mm_cmpge_ps(v, _mm_setr_ps(lo.x(), lo.y(), lo.z(), 0.0f));
+  const __m128 below = _mm_cmple_ps(v, _mm_setr_ps(hi.x(), hi.y(), hi.z(), 0.0f));
+  return (_mm_movemask_ps(_mm_and_ps(above, below)) & 7) == 7;
+}
+
 } // namespace sse2
 } // namespace kernels
 } // namespace roomscan

@@ -46,25 +46,72 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   // from PCL_ADD_POINT4D's packed floats).
   namespace simd = kernels::simd;
   using Xyz = simd::Xyz;
-  // f(index, x y z) for every finite point of stream j, in order. (Raw pointers: the compiler cannot know that the
-  // writes of f leave the indices and the cloud alone, and would load them again for every point.)
+  // f(index, x y z) for every point of stream j that keep(x y z) accepts, in order. (Raw pointers: the compiler
+  // cannot know that the writes of f leave the indices and the cloud alone, and would load them again for every
+  // point.)
   const pcl::index_t* const index = indices_->data();
   const PointT* const cloud = input_->points.data();
-  auto forFinite = [&](int j, auto&& f) {
+  auto forEach = [&](int j, auto&& keep, auto&& f) {
     const std::size_t end = std::min(M, (j + 1) * kStream);
     for (std::size_t q = j * kStream; q < end; ++q) {
       const pcl::index_t i = index[q];
       const Xyz v = simd::loadXyz(cloud[i]);
-      if (simd::isFinite(v))
+      if (keep(v))
         f(i, v);
     }
   };
-  // Finite points of the indices, and their mean (summed in double).
+  // The points the core takes: the finite ones, and of those only the ones within reach of the robust centre when
+  // some are not (clip).
+  bool clip = false;
+  Eigen::Vector3f reach_lo, reach_hi;
+  auto finite = [](const Xyz& v) { return simd::isFinite(v); };
+  auto finiteInReach = [&](const Xyz& v) { return simd::isFinite(v) && simd::inBox(v, reach_lo, reach_hi); };
+  auto forFinite = [&](int j, auto&& f) {
+    if (clip)
+      forEach(j, finiteInReach, f);
+    else
+      forEach(j, finite, f);
+  };
+  // Finite points of the indices: per stream their count, sum (in double) and bounds, and every sample_stride-th
+  // of them as a sample for the robust centre (strides by the index count: the same at any thread count).
   std::vector<Eigen::Vector3d> sums(S, Eigen::Vector3d::Zero());
   std::vector<int> first(S + 1, 0); // finite points per stream, then the position of each stream's first
+  std::vector<Eigen::Vector3f> lows(S), highs(S);
+  std::vector<std::vector<Eigen::Vector3f>> samples(S);
+  const std::size_t sample_stride = std::max<std::size_t>(1, M / 4096);
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
   for (int j = 0; j < S; ++j) {
     int count = 0; // (sums are local: the streams' slots share cache lines)
+    std::size_t until_sample = 1;
+    simd::PointSum sum;
+    simd::PointBounds bounds;
+    forFinite(j, [&](pcl::index_t, const Xyz& v) {
+      sum.add(v);
+      bounds.add(v);
+      ++count;
+      if (--until_sample == 0) {
+        until_sample = sample_stride;
+        samples[j].emplace_back();
+        simd::centreTo(v, Eigen::Vector3f::Zero(), samples[j].back().data()); // (v - 0: v itself)
+      }
+    });
+    sums[j] = sum.value();
+    first[j + 1] = count;
+    lows[j] = bounds.min();
+    highs[j] = bounds.max();
+  }
+  // A few points with absurd coordinates must not move the mean (the core's frame) away from all others: the
+  // streams holding points beyond the reach of the robust centre are counted and summed again without them. On
+  // any other cloud nothing is recomputed, and the mean is the same sum as ever.
+  const int finite_count = std::accumulate(first.begin(), first.end(), 0);
+  const detail::CentreReach reach = detail::centreReach(samples, lows, highs, params_.cell_size);
+  clip = !reach.streams_beyond.empty();
+  reach_lo = reach.lo;
+  reach_hi = reach.hi;
+#pragma omp parallel for schedule(static, 1) num_threads(threads)
+  for (int b = 0; b < static_cast<int>(reach.streams_beyond.size()); ++b) {
+    const int j = reach.streams_beyond[b];
+    int count = 0;
     simd::PointSum sum;
     forFinite(j, [&](pcl::index_t, const Xyz& v) {
       sum.add(v);
@@ -78,6 +125,12 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
     mean += v;
   std::partial_sum(first.begin(), first.end(), first.begin());
   const auto n = static_cast<std::size_t>(first[S]);
+  const auto out_of_range = static_cast<std::size_t>(finite_count) - n;
+  stats_.out_of_range_points = out_of_range;
+  if (out_of_range > 0)
+    PCL_WARN("[roomscan::GridPlaneSegmentation::extract] %zu points farther than %g m from the cloud's centre: "
+             "ignored.\n",
+             out_of_range, static_cast<double>(gridReach(params_.cell_size)));
   if (n < static_cast<std::size_t>(params_.min_points_per_cell)) {
     PCL_WARN("[roomscan::GridPlaneSegmentation::extract] %zu finite points: fewer than a cell needs (%d); no plane.\n",
              n, params_.min_points_per_cell);
@@ -137,6 +190,7 @@ GridPlaneSegmentation<PointT>::extract(std::vector<Plane>& planes)
   const Eigen::Vector3f viewpoint =
     (input_->sensor_origin_.template head<3>().template cast<double>() - ref.cast<double>()).template cast<float>();
   extractGridPlanes(points, grid, viewpoint, params_, planes, &timing_, &stats_, &workspace_);
+  stats_.out_of_range_points = out_of_range;
   timing_.grid += grid_ms;
   timing_.total += grid_ms;
   // Back to the cloud's frame and indices (ascending, as PCL's PointIndices).

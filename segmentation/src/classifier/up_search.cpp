@@ -1,0 +1,164 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// PlaneClassifier::estimateUpFromRoom: up as the direction under which the planes read best as a room.
+#include <roomscan/segmentation/plane_classifier.h>
+
+#include "geometry.h"
+#include "rules.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace roomscan {
+
+namespace {
+
+/** Planes of similar normal direction (sign ignored): the area-weighted mean direction and the total area. */
+struct Family
+{
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero(); // area-weighted normals, signs aligned with the first
+  Eigen::Vector3f first = Eigen::Vector3f::UnitZ();
+  float area = 0.0f;
+};
+
+std::vector<Family>
+normalFamilies(const std::vector<Plane>& planes, float min_area, float max_angle_deg)
+{
+  std::vector<std::pair<float, Eigen::Vector3f>> large; // (area, unit normal), largest first
+  for (const auto& p : planes) {
+    const float a = p.area();
+    if (std::isfinite(a) && a >= min_area && p.normal.allFinite() && p.normal.norm() > 1e-6f)
+      large.emplace_back(a, p.normal.normalized());
+  }
+  std::stable_sort(large.begin(), large.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  const float cos_parallel = std::cos(max_angle_deg * classifier::kDegToRad);
+  std::vector<Family> families;
+  for (const auto& [a, n] : large) {
+    auto it = std::find_if(families.begin(), families.end(),
+                           [&](const Family& f) { return std::abs(f.sum.normalized().dot(n)) >= cos_parallel; });
+    if (it == families.end()) {
+      families.push_back(Family{Eigen::Vector3f::Zero(), n, 0.0f});
+      it = families.end() - 1;
+    }
+    it->sum += a * (n.dot(it->first) >= 0.0f ? n : Eigen::Vector3f(-n));
+    it->area += a;
+  }
+  std::stable_sort(families.begin(), families.end(), [](const Family& x, const Family& y) { return x.area > y.area; });
+  return families;
+}
+
+/** 1 inside [lo, hi], falling linearly to `floor_value` at `width` outside it. */
+float
+plausibility(float x, float lo, float hi, float width, float floor_value)
+{
+  const float outside = std::max({0.0f, lo - x, x - hi});
+  return std::max(floor_value, 1.0f - (1.0f - floor_value) * outside / width);
+}
+
+/** How well the planes read as a room with one up direction. */
+struct RoomReading
+{
+  float symmetric = 0.0f;  // area named floor, ceiling or wall: the same upside down [m^2]
+  float asymmetric = 0.0f; // area named door, window, table or cupboard: these need the floor below [m^2]
+  float plausible = 0.5f;  // of the sensor's height above the floor and of the room's height, in (0, 1]
+
+  float score() const { return (symmetric + asymmetric) * plausible; }
+};
+
+/** The rules applied with up: the area of the planes they name a room primitive, and how plausible the sensor's
+  * height above the floor and the room's height are (no floor in view: possible, but less likely than one).
+  */
+RoomReading
+readRoom(const std::vector<Plane>& planes, const Eigen::Vector3f& up, const Eigen::Vector3f& sensor,
+         const PlaneClassifier::Params& P)
+{
+  const classifier::RuleResult r = classifier::applyRules(planes, up, sensor, P);
+  RoomReading reading;
+  for (std::size_t i = 0; i < planes.size(); ++i) {
+    const PlaneClass c = r.label[i];
+    if (c == PlaneClass::floor || c == PlaneClass::ceiling || c == PlaneClass::wall)
+      reading.symmetric += planes[i].area();
+    else if (c != PlaneClass::other && c != PlaneClass::unknown)
+      reading.asymmetric += planes[i].area();
+  }
+  if (r.floor_height)
+    reading.plausible =
+      plausibility(up.dot(sensor) - *r.floor_height, P.up_sensor_min_height, P.up_sensor_max_height, 1.0f, 0.25f);
+  if (r.floor_height && r.ceiling_height)
+    reading.plausible *=
+      plausibility(*r.ceiling_height - *r.floor_height, P.min_room_height, P.up_room_max_height, 4.0f, 0.5f);
+  return reading;
+}
+
+std::string
+degrees(float cos_angle)
+{
+  char text[32];
+  std::snprintf(text, sizeof text, "%.0f", std::acos(std::clamp(cos_angle, -1.0f, 1.0f)) * classifier::kRadToDeg);
+  return text;
+}
+
+} // namespace
+
+PlaneClassifier::UpEstimate
+PlaneClassifier::estimateUpFromRoom(const std::vector<Plane>& planes) const
+{
+  constexpr std::size_t kMaxFamilies = 4; // a room has three axes; a fourth family covers one tilted face
+  constexpr float kMinSignArea = 0.5f;    // furniture area that counts as no evidence either way [m^2]
+  constexpr float kSignRatio = 2.0f;      // one sign must read twice as well as the other
+  UpEstimate est;
+  const std::vector<Family> families = normalFamilies(planes, params_.up_min_area, params_.parallel_max_angle);
+  if (families.empty()) {
+    est.reason = "no plane of at least " + std::to_string(params_.up_min_area) + " m^2 to tell up from";
+    return est;
+  }
+  struct Reading
+  {
+    Eigen::Vector3f up;
+    std::size_t family;
+    RoomReading room;
+  };
+  std::vector<Reading> readings;
+  for (std::size_t f = 0; f < std::min(kMaxFamilies, families.size()); ++f)
+    for (float sign : {1.0f, -1.0f}) {
+      const Eigen::Vector3f up = sign * families[f].sum.normalized();
+      readings.push_back({up, f, readRoom(planes, up, sensor_origin_, params_)});
+    }
+  std::stable_sort(readings.begin(), readings.end(),
+                   [](const Reading& a, const Reading& b) { return a.room.score() > b.room.score(); });
+  const Reading& best = readings[0];
+  const Reading& flipped =
+    *std::find_if(readings.begin() + 1, readings.end(), [&](const Reading& r) { return r.family == best.family; });
+  float other_axis = 0.0f;
+  for (const Reading& r : readings)
+    if (r.family != best.family)
+      other_axis = std::max(other_axis, r.room.score());
+  // The axis by the whole reading; the sign by what reads differently upside down: the furniture, doors and
+  // windows, and how plausible the sensor's height is.
+  const float needed = 1.0f + params_.up_min_margin;
+  const float sign_best = (best.room.asymmetric + kMinSignArea) * best.room.plausible;
+  const float sign_flipped = (flipped.room.asymmetric + kMinSignArea) * flipped.room.plausible;
+  est.up = sign_best >= sign_flipped ? best.up : flipped.up;
+  est.score = best.room.score();
+  est.axis_known = est.score > 0.0f && est.score >= needed * other_axis;
+  est.sign_known =
+    est.axis_known && std::max(sign_best, sign_flipped) >= kSignRatio * std::min(sign_best, sign_flipped);
+  est.confidence = est.score > 0.0f
+                     ? std::min(1.0f - other_axis / est.score,
+                                1.0f - std::min(sign_best, sign_flipped) / std::max(sign_best, sign_flipped))
+                     : 0.0f;
+  if (est.score <= 0.0f)
+    est.reason = "no reading of the planes as a room explains any plane";
+  else if (!est.axis_known) {
+    const Reading& rival =
+      *std::find_if(readings.begin() + 1, readings.end(), [&](const Reading& r) { return r.family != best.family; });
+    est.reason = "two axes " + degrees(std::abs(best.up.dot(rival.up))) + " deg apart read as a room about as well (" +
+                 std::to_string(est.score) + " vs " + std::to_string(rival.room.score()) + " m^2)";
+  } else if (!est.sign_known)
+    est.reason = "the room reads about as well upside down: no furniture, door or window tells the floor from the "
+                 "ceiling (" +
+                 std::to_string(best.room.asymmetric) + " vs " + std::to_string(flipped.room.asymmetric) + " m^2)";
+  return est;
+}
+
+} // namespace roomscan

@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Test helper: writes a cloud (any format roomscan reads) as PLY through pcl::PLYWriter, or as x y z text, so that
+// the CLI tests can feed the same points in every input format.
+//   convert_cloud IN OUT ply-binary|ply-ascii|xyz
+#include <roomscan/cloud_io.h>
+#include <roomscan/exceptions.h>
+
+#include <pcl/io/ply_io.h>
+
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+int
+main(int argc, char** argv)
+{
+  if (argc != 4) {
+    std::cerr << "usage: convert_cloud IN OUT ply-binary|ply-ascii|xyz\n";
+    return 2;
+  }
+  const std::string mode = argv[3];
+  try {
+    pcl::PCLPointCloud2 blob;
+    Eigen::Vector4f origin;
+    Eigen::Quaternionf orientation;
+    roomscan::loadCloud(argv[1], blob, &origin, &orientation);
+    if (mode == "xyz") {
+      pcl::PointCloud<pcl::PointXYZ> cloud;
+      roomscan::blobToXYZ(blob, cloud, /*zero_is_invalid=*/false);
+      std::FILE* out = std::fopen(argv[2], "w");
+      if (!out)
+        throw roomscan::IOError(std::string("cannot write ") + argv[2]);
+      for (const auto& p : cloud) // %.9g: every float comes back exactly
+        std::fprintf(out, "%.9g %.9g %.9g\n", p.x, p.y, p.z);
+      return std::fclose(out) == 0 ? 0 : 1;
+    }
+    if (mode != "ply-binary" && mode != "ply-ascii") {
+      std::cerr << "convert_cloud: unknown mode '" << mode << "'\n";
+      return 2;
+    }
+    pcl::PLYWriter writer;
+    return writer.write(argv[2], blob, origin, orientation, mode == "ply-binary", /*use_camera=*/true) == 0 ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::cerr << "convert_cloud: " << roomscan::describe(e) << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,55 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# --up auto (issue 18, item 3): up from the PCD's VIEWPOINT, from the planes, or "unknown" with a warning, never a
+# guess. A class is counted twice in a planes JSON: in "planes" and in "landmarks". Included from CMakeLists.txt (RS, RUN_CLI, roomscan_check, roomscan_success are defined there).
+set(UP_DIR ${CMAKE_CURRENT_BINARY_DIR}/up)
+file(MAKE_DIRECTORY ${UP_DIR})
+
+# A simulated office turned to a random orientation: the VIEWPOINT holds the turn, and up comes from it.
+roomscan_success(cli_up_make_turned_office WRITES ${UP_DIR}/turned.pcd
+  RUN ${RS} simulate --scene office --random-orientation 3 -o ${UP_DIR}/turned.pcd -q)
+roomscan_success(cli_up_from_viewpoint
+  JSON_MATCHES ${UP_DIR}/turned.json up_source "^viewpoint$"
+  COUNT ${UP_DIR}/turned.json "\"class\": \"floor\"" 2 2
+  COUNT ${UP_DIR}/turned.json "\"class\": \"ceiling\"" 2 2
+  COUNT ${UP_DIR}/turned.json "\"class\": \"wall\"" 6 12
+  RUN ${RS} extract ${UP_DIR}/turned.pcd --classify --planes ${UP_DIR}/turned.json -q)
+set_tests_properties(cli_up_make_turned_office PROPERTIES FIXTURES_SETUP up_turned)
+set_tests_properties(cli_up_from_viewpoint PROPERTIES FIXTURES_REQUIRED up_turned)
+
+# The office with the scanner 0.3 m above the floor (a small robot): up from the planes, floor and ceiling right.
+roomscan_success(cli_up_make_low_office WRITES ${UP_DIR}/low.pcd
+  RUN ${RS} simulate --scene office --pose -1.5,0.5,0.3,0 -o ${UP_DIR}/low.pcd -q)
+roomscan_success(cli_up_from_planes_low_sensor
+  JSON_MATCHES ${UP_DIR}/low.json up_source "^planes$"
+  JSON_MATCHES ${UP_DIR}/low.json up_sign_known "^ON$"
+  JSON_NUMBER ${UP_DIR}/low.json up.2 0.999 1.0
+  COUNT ${UP_DIR}/low.json "\"class\": \"floor\"" 2 2
+  COUNT ${UP_DIR}/low.json "\"class\": \"ceiling\"" 2 2
+  RUN ${RS} extract ${UP_DIR}/low.pcd --classify --planes ${UP_DIR}/low.json -q)
+set_tests_properties(cli_up_make_low_office PROPERTIES FIXTURES_SETUP up_low)
+set_tests_properties(cli_up_from_planes_low_sensor PROPERTIES FIXTURES_REQUIRED up_low)
+
+# An empty box room reads as a room about every one of its axes: up is unknown, every plane is unknown, a warning
+# says why, exit 0 (the planes are right; only their classes are not known). --up 0,0,1 classifies it.
+roomscan_success(cli_up_make_box WRITES ${UP_DIR}/box.pcd
+  RUN ${RS} simulate --scene ${CMAKE_CURRENT_SOURCE_DIR}/data/empty_box_scene.json -o ${UP_DIR}/box.pcd -q)
+roomscan_check(cli_up_unknown_in_an_empty_box EXIT 0
+  MATCHES STDERR "warning: .*box.pcd': up is unknown \\(two axes 90 deg apart read as a room about as well"
+  LINES STDERR 1
+  JSON_MATCHES ${UP_DIR}/box.json up_source "^none$"
+  JSON_MATCHES ${UP_DIR}/box.json up_reason "two axes"
+  COUNT ${UP_DIR}/box.json "\"class\": \"unknown\"" 5 5
+  RUN ${RS} extract ${UP_DIR}/box.pcd --classify --planes ${UP_DIR}/box.json)
+roomscan_success(cli_up_given_in_an_empty_box
+  JSON_MATCHES ${UP_DIR}/box_given.json up_source "^given$"
+  COUNT ${UP_DIR}/box_given.json "\"class\": \"floor\"" 2 2
+  COUNT ${UP_DIR}/box_given.json "\"class\": \"ceiling\"" 2 2
+  COUNT ${UP_DIR}/box_given.json "\"class\": \"wall\"" 6 6
+  RUN ${RS} extract ${UP_DIR}/box.pcd --classify --up 0,0,1 --planes ${UP_DIR}/box_given.json -q)
+set_tests_properties(cli_up_make_box PROPERTIES FIXTURES_SETUP up_box)
+set_tests_properties(cli_up_unknown_in_an_empty_box cli_up_given_in_an_empty_box PROPERTIES FIXTURES_REQUIRED up_box)
+
+roomscan_expect_failure(cli_up_bad_text 2 "--up must be auto or x,y,z, got 'sideways'"
+  extract ${SAMPLE} --classify --up sideways)
+roomscan_expect_failure(cli_up_zero 2 "--up must be a non-zero vector" extract ${SAMPLE} --classify --up 0,0,0)
+roomscan_expect_failure(cli_render_up_bad 2 "--up must be auto or x,y,z" render ${SAMPLE} --up 1,2 -o ${UP_DIR}/x.png)
