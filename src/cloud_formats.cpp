@@ -601,6 +601,24 @@ cgroupHeadroom()
   return limit > used ? limit - used : 0;
 }
 
+/// PCL's datatype of a PCD field of type 'F', 'I' or 'U' and size 1, 2, 4 or 8 bytes. (Float16 and 8-bit floats
+/// have no PCL type: 0, which blobToXYZ() refuses.)
+std::uint8_t
+pcdDatatype(char type, int size)
+{
+  if (type == 'F')
+    return size == 8 ? pcl::PCLPointField::FLOAT64 : size == 4 ? pcl::PCLPointField::FLOAT32 : 0;
+  if (type == 'I')
+    return size == 1   ? pcl::PCLPointField::INT8
+           : size == 2 ? pcl::PCLPointField::INT16
+           : size == 4 ? pcl::PCLPointField::INT32
+                       : pcl::PCLPointField::INT64;
+  return size == 1   ? pcl::PCLPointField::UINT8
+         : size == 2 ? pcl::PCLPointField::UINT16
+         : size == 4 ? pcl::PCLPointField::UINT32
+                     : pcl::PCLPointField::UINT64;
+}
+
 } // namespace
 
 std::uint64_t
@@ -782,61 +800,22 @@ loadNonPCD(const std::string& path, CloudFormat format, pcl::PCLPointCloud2& blo
     *orientation = Eigen::Quaternionf::Identity();
 }
 
-void
-parsePCDHeader(const std::string& path, pcl::PCLPointCloud2& blob)
+pcl::PCLPointCloud2
+pcdHeaderBlob(const PcdHeader& header)
 {
-  std::ifstream in(path, std::ios::binary);
-  blob = pcl::PCLPointCloud2{};
-  std::vector<int> sizes, counts;
-  std::vector<char> types;
-  long long width = 0, height = 1;
-  for (std::string line; std::getline(in, line);) {
-    std::istringstream ls(line);
-    std::string key;
-    ls >> key;
-    if (key == "DATA")
-      break;
-    if (key == "FIELDS") {
-      for (std::string name; ls >> name;)
-        blob.fields.emplace_back().name = name;
-    } else if (key == "SIZE") {
-      for (int v; ls >> v;)
-        sizes.push_back(v);
-    } else if (key == "TYPE") {
-      for (char t; ls >> t;)
-        types.push_back(t);
-    } else if (key == "COUNT") {
-      for (int v; ls >> v;)
-        counts.push_back(v);
-    } else if (key == "WIDTH") {
-      ls >> width;
-    } else if (key == "HEIGHT") {
-      ls >> height;
-    }
-  }
-  counts.resize(blob.fields.size(), 1);
-  for (std::size_t i = 0; i < blob.fields.size() && i < sizes.size() && i < types.size(); ++i) {
-    pcl::PCLPointField& f = blob.fields[i];
+  pcl::PCLPointCloud2 blob;
+  for (std::size_t i = 0; i < header.fields.size(); ++i) {
+    pcl::PCLPointField& f = blob.fields.emplace_back();
+    f.name = header.fields[i];
     f.offset = blob.point_step;
-    f.count = static_cast<std::uint32_t>(counts[i]);
-    const int size = sizes[i];
-    if (types[i] == 'F') // (float16 and 8-bit floats have no PCL type: 0, which blobToXYZ() refuses)
-      f.datatype = size == 8 ? pcl::PCLPointField::FLOAT64 : size == 4 ? pcl::PCLPointField::FLOAT32 : 0;
-    else if (types[i] == 'I')
-      f.datatype = size == 1   ? pcl::PCLPointField::INT8
-                   : size == 2 ? pcl::PCLPointField::INT16
-                   : size == 4 ? pcl::PCLPointField::INT32
-                               : pcl::PCLPointField::INT64;
-    else
-      f.datatype = size == 1   ? pcl::PCLPointField::UINT8
-                   : size == 2 ? pcl::PCLPointField::UINT16
-                   : size == 4 ? pcl::PCLPointField::UINT32
-                               : pcl::PCLPointField::UINT64;
-    blob.point_step += static_cast<std::uint32_t>(size * counts[i]);
+    f.datatype = pcdDatatype(header.types[i], header.sizes[i]);
+    f.count = static_cast<std::uint32_t>(header.counts[i]);
+    blob.point_step += static_cast<std::uint32_t>(header.sizes[i] * header.counts[i]);
   }
-  blob.width = static_cast<std::uint32_t>(width);
-  blob.height = static_cast<std::uint32_t>(height);
+  blob.width = static_cast<std::uint32_t>(header.width);
+  blob.height = static_cast<std::uint32_t>(header.height);
   blob.row_step = blob.width * blob.point_step;
+  return blob;
 }
 
 } // namespace detail

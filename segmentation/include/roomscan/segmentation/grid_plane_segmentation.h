@@ -146,6 +146,29 @@ private:
     setParams(p);
   }
 
+  // The stages of extract(), in its order (impl/grid_plane_segmentation.hpp).
+  class PointStreams; ///< the finite points of indices_, in streams of a fixed length
+  struct StreamSums;  ///< per stream: the points' count, sum, bounds and a sample
+
+  /** \brief Count, sum, bounds and sample of every stream's finite points. */
+  StreamSums sumStreams(const PointStreams& streams, int threads) const;
+  /** \brief Drops the points out of reach of the robust centre from streams, and recounts the streams that had any. */
+  void clipToRobustCentre(PointStreams& streams, StreamSums& per_stream, int threads) const;
+  /** \brief Sizes and maps workspace_.cell_of, points_ and source_ for point_count kept points. */
+  void reserveBuffers(std::size_t point_count);
+  /** \brief The grid cell, then the position in cell order, of every kept point into workspace_.cell_of.
+    * \param[in] first the position of each stream's first point, the point count at the end
+    * \param[in] origin the core's frame in the cloud's [m] */
+  void keyByCell(const PointStreams& streams, const std::vector<int>& first, const Eigen::Vector3f& origin,
+                 GridCells& grid, int threads);
+  /** \brief The kept points centred on origin into points_, in cell order, and their cloud indices into source_. */
+  void writeInCellOrder(const PointStreams& streams, const std::vector<int>& first, const Eigen::Vector3f& origin,
+                        int threads);
+  /** \brief The planes from the core's frame back to the cloud's. */
+  void toCloudFrame(std::vector<Plane>& planes, const Eigen::Vector3f& origin) const;
+  /** \brief The planes' inliers from positions in cell order to ascending cloud indices. */
+  void toCloudIndices(std::vector<Plane>& planes, int threads);
+
   Params params_;
   GridPlaneTiming timing_;
   GridPlaneStats stats_;
