@@ -17,7 +17,9 @@
 #include <csignal>
 #include <cstdio>
 #include <deque>
+#include <algorithm>
 #include <filesystem>
+#include <regex>
 #include <mutex>
 
 namespace roomscan::apps {
@@ -143,6 +145,9 @@ void
 addSweepOutputOptions(CLI::App& app, SweepOutputOptions& o)
 {
   app.add_option("-o,--out-dir", o.out_dir, "Directory for sweep_0000.pcd, ...")->required();
+  app.add_flag("--force", o.force,
+               "Use DIR even when it holds sweeps of an earlier run (they are removed first, so the run's sweeps are "
+               "never mixed with older ones)");
   CLI::App* smoothing = app.add_option_group("Smoothing", "--smooth: edge-aware window average along each scan line");
   smoothing->add_flag("--smooth", o.smooth, "Smooth each sweep (roomscan smooth) before writing it");
   addSmoothingOptions(*smoothing, o.smoothing);
@@ -165,9 +170,34 @@ SweepWriter::SweepWriter(const SweepOutputOptions& options, double mirror_offset
     throw std::invalid_argument("--out-dir must not be empty");
 }
 
+namespace {
+
+/** The files of an earlier run in dir: sweep_NNNN.pcd and sweep_NNNN_planes.json. */
+std::vector<std::filesystem::path>
+earlierSweeps(const std::string& dir)
+{
+  static const std::regex kSweepFile("sweep_[0-9]{4,}(\\.pcd|_planes\\.json)");
+  std::vector<std::filesystem::path> found;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
+    if (std::regex_match(entry.path().filename().string(), kSweepFile))
+      found.push_back(entry.path());
+  std::sort(found.begin(), found.end());
+  return found;
+}
+
+} // namespace
+
 void
 SweepWriter::createDirectory()
 {
+  const std::vector<std::filesystem::path> earlier = earlierSweeps(options_.out_dir);
+  if (!earlier.empty() && !options_.force)
+    throw std::invalid_argument("'" + options_.out_dir + "' already holds " + std::to_string(earlier.size()) +
+                                " sweep file(s) of an earlier run (" + earlier.front().filename().string() +
+                                ", ...); give --force to replace them, or another directory");
+  for (const auto& f : earlier)
+    std::filesystem::remove(f);
   std::error_code ec;
   created_directory_ = std::filesystem::create_directories(options_.out_dir, ec);
   if (ec)

@@ -39,6 +39,7 @@ struct SweepOutputOptions
   std::string out_dir;           ///< DIR of DIR/sweep_0000.pcd, ...
   bool smooth = false;           ///< ScanSmoothing before writing
   bool extract = false;          ///< GridPlaneSegmentation: label field + DIR/sweep_0000_planes.json
+  bool force = false;            ///< DIR may hold sweeps of an earlier run: they are removed first
   ScanSmoothingParams smoothing; ///< mirror_offset is taken from the assembler's
   PlaneOptions planes;
 };

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // roomscan extract: grid-based plane extraction of PCD files.
+#include "batch.h"
 #include "command.h"
+#include "output_paths.h"
 #include "plane_options.h"
 #include "progress.h"
 #include "up_options.h"
@@ -13,8 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
-#include <sys/stat.h>
 
 namespace roomscan::apps {
 
@@ -24,21 +26,12 @@ struct ExtractOptions
 {
   std::vector<std::string> inputs;
   std::string out, planes, labels, out_dir;
-  bool quiet = false, keep_zero = false;
+  bool quiet = false, keep_zero = false, force = false;
   bool classify = false, estimate_up = false;
   std::string up;
   PlaneOptions plane_options;
   GridPlaneParams params; ///< plane_options resolved
 };
-
-std::string
-stem(const std::string& path)
-{
-  const auto slash = path.find_last_of('/');
-  std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
-  const auto dot = name.find_last_of('.');
-  return dot == std::string::npos ? name : name.substr(0, dot);
-}
 
 /** Sets the classifier's up as --up says: given, from the VIEWPOINT, or from the planes (auto); or with
   * --estimate-up from the dominant orthogonal planes (the older estimate, kept for comparison).
@@ -118,7 +111,8 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
   std::vector<Plane> planes;
   seg.extract(planes);
   if (!o.quiet && seg.getStats().out_of_range_points > 0)
-    std::fprintf(stderr, "warning: '%s': %zu points farther than %.0f m from the cloud's centre were ignored\n",
+    std::fprintf(stderr,
+                 "roomscan: warning: '%s': %zu points farther than %.0f m from the cloud's centre were ignored\n",
                  in.c_str(), seg.getStats().out_of_range_points, static_cast<double>(gridReach(o.params.cell_size)));
   std::vector<int> labels(cloud->size(), -1);
   for (const auto& pl : planes)
@@ -164,32 +158,69 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
   }
 }
 
+/** The outputs of every input: -o/--planes/--labels for one input, DIR/<name>.{pcd,planes.json,labels.txt} with
+  * --out-dir (names from batchNames(), so two inputs never write one file).
+  */
+struct ExtractOutputs
+{
+  std::string cloud, planes, labels;
+};
+
+std::vector<ExtractOutputs>
+extractOutputs(const ExtractOptions& o)
+{
+  if (o.out_dir.empty())
+    return {{o.out, o.planes, o.labels}};
+  std::vector<ExtractOutputs> outputs;
+  for (const std::string& name : batchNames(o.inputs)) {
+    const std::string base = o.out_dir + "/" + name;
+    outputs.push_back({base + ".pcd", base + ".planes.json", base + ".labels.txt"});
+  }
+  return outputs;
+}
+
 int
 runExtract(ExtractOptions& o)
 {
   parseUpOption(o.up); // refuse a bad --up before any file is read
+  o.quiet = o.quiet || quiet();
   o.params = o.plane_options.resolved();
   if (o.inputs.size() > 1 && o.out_dir.empty())
     throw std::invalid_argument("several inputs need --out-dir DIR (outputs are named after the inputs)");
+  if (!o.out_dir.empty() && !(o.out.empty() && o.planes.empty() && o.labels.empty()))
+    throw std::invalid_argument("give either --out-dir DIR or -o/--planes/--labels, not both");
+  bool created = false;
+  std::error_code ec;
+  if (!o.out_dir.empty()) {
+    created = std::filesystem::create_directories(o.out_dir, ec);
+    if (ec)
+      throw IOError("cannot create directory '" + o.out_dir + "': " + ec.message());
+  }
+  std::vector<ExtractOutputs> outputs;
+  try {
+    outputs = extractOutputs(o);
+    std::vector<std::string> all;
+    for (const auto& out : outputs)
+      all.insert(all.end(), {out.cloud, out.planes, out.labels});
+    checkOutputs(all, o.inputs, o.force);
+    for (const auto& path : all)
+      o.quiet = o.quiet || path == "-"; // the summary would mix with the output on stdout
+  } catch (...) {
+    if (created)
+      std::filesystem::remove(o.out_dir, ec); // nothing was written: leave nothing behind
+    throw;
+  }
   // One segmenter for all the files: its buffers, sized by the first, are reused by the next (fresh memory costs a
   // page fault per 4 KiB when first touched).
   GridPlaneSegmentation<pcl::PointXYZ> seg;
   seg.setParams(o.params);
-  if (!o.out_dir.empty()) {
-    struct stat st
-    {};
-    if (::stat(o.out_dir.c_str(), &st) != 0 && ::mkdir(o.out_dir.c_str(), 0755) != 0)
-      throw IOError("cannot create directory '" + o.out_dir + "'");
-    ProgressBar progress("extract", o.inputs.size());
-    for (const auto& in : o.inputs) {
-      const std::string base = o.out_dir + "/" + stem(in);
-      extractOne(o, seg, in, base + ".pcd", base + ".planes.json", base + ".labels.txt");
-      progress.step(in);
-    }
+  if (o.inputs.size() == 1) {
+    extractOne(o, seg, o.inputs[0], outputs[0].cloud, outputs[0].planes, outputs[0].labels);
     return 0;
   }
-  extractOne(o, seg, o.inputs[0], o.out, o.planes, o.labels);
-  return 0;
+  return runBatch("extract", o.inputs, [&](std::size_t i) {
+    extractOne(o, seg, o.inputs[i], outputs[i].cloud, outputs[i].planes, outputs[i].labels);
+  });
 }
 
 } // namespace
@@ -199,10 +230,13 @@ addExtract(CLI::App& sub)
 {
   auto o = std::make_shared<ExtractOptions>();
   sub.add_option("inputs", o->inputs, "PCD files (x, y, z; any encoding; organized or not)")->required();
-  sub.add_option("-o,--output", o->out, "Write the cloud with a label and an rgb field per point");
-  sub.add_option("--planes", o->planes, "Write the planes, parameters and timing as JSON");
-  sub.add_option("--labels", o->labels, "Write one plane id per input point (-1: none)");
-  sub.add_option("--out-dir", o->out_dir, "With several inputs: write DIR/<name>.{pcd,planes.json,labels.txt}");
+  sub.add_option("-o,--output", o->out, "Write the cloud with a label and an rgb field per point (- = stdout)");
+  sub.add_option("--planes", o->planes, "Write the planes, parameters and timing as JSON (- = stdout)");
+  sub.add_option("--labels", o->labels, "Write one plane id per input point, -1: none (- = stdout)");
+  sub.add_option("--out-dir", o->out_dir,
+                 "Write DIR/<name>.{pcd,planes.json,labels.txt} per input (inputs of one name get their directories' "
+                 "names in front: a_scan, b_scan); a bad input is reported and the others go on");
+  sub.add_flag("--force", o->force, "Allow an output to replace an input");
   addPlaneOptions(sub, o->plane_options);
   addParamsDocFlag(sub);
   sub.add_flag("--classify", o->classify, "Label the planes as floor, ceiling, wall, door, table, cupboard, window");

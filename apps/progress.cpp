@@ -11,6 +11,22 @@
 namespace roomscan::apps {
 
 namespace {
+bool g_quiet = false; // set once by main() after parsing, read by every command
+} // namespace
+
+void
+setQuiet(bool quiet)
+{
+  g_quiet = quiet;
+}
+
+bool
+quiet()
+{
+  return g_quiet;
+}
+
+namespace {
 
 constexpr int kBarWidth = 30;          // characters between the brackets
 constexpr std::size_t kItemWidth = 40; // longer item names keep their tail
@@ -25,7 +41,7 @@ ProgressBar::stderrIsTerminal()
 }
 
 ProgressBar::ProgressBar(std::string label, std::size_t total)
-  : label_(std::move(label)), total_(total), enabled_(total > 0 && stderrIsTerminal())
+  : label_(std::move(label)), total_(total), enabled_(total > 0 && !quiet() && stderrIsTerminal())
 {}
 
 ProgressBar::~ProgressBar()

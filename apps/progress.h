@@ -13,6 +13,10 @@ namespace roomscan::apps {
   * Draws only when stderr is a terminal (isatty), so piped or redirected output stays clean; redraws at most
   * ten times a second except for the first and last step. The line is cleared by finish() or the destructor.
   */
+/** \brief -q: no progress bars and no warnings from the tool. */
+void setQuiet(bool quiet);
+bool quiet();
+
 class ProgressBar
 {
 public:

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // roomscan render: PNG pictures of clouds and their planes, off screen (needs an X display, e.g. xvfb-run -a).
+#include "batch.h"
 #include "command.h"
+#include "output_paths.h"
 #include "progress.h"
 #include "up_options.h"
 
@@ -78,15 +80,15 @@ intensities(const pcl::PCLPointCloud2& blob)
 
 /** --up: given; or the VIEWPOINT's up; or the up `extract --classify` found for the planes; or +z. */
 Eigen::Vector3f
-renderUp(const RenderArgs& a, const Eigen::Quaternionf& orientation)
+renderUp(const RenderArgs& a, const std::string& planes_path, const Eigen::Quaternionf& orientation)
 {
   const UpOption up = parseUpOption(a.up);
   if (!up.automatic)
     return up.up;
   if (const auto from_viewpoint = upFromViewpoint(orientation))
     return *from_viewpoint;
-  if (!a.planes.empty()) {
-    const nlohmann::json doc = nlohmann::json::parse(readFile(a.planes), nullptr, false);
+  if (!planes_path.empty()) {
+    const nlohmann::json doc = nlohmann::json::parse(readFile(planes_path), nullptr, false);
     if (doc.is_object() && doc.contains("up") && doc["up"].is_array() && doc["up"].size() == 3 &&
         doc.value("up_source", "given") != "none") {
       const Eigen::Vector3f v(doc["up"][0].get<float>(), doc["up"][1].get<float>(), doc["up"][2].get<float>());
@@ -97,8 +99,10 @@ renderUp(const RenderArgs& a, const Eigen::Quaternionf& orientation)
   return Eigen::Vector3f::UnitZ();
 }
 
+/** One picture; planes_path and labels_path are this input's (empty: none). */
 void
-renderOne(const RenderArgs& a, const std::string& input, const std::string& output)
+renderOne(const RenderArgs& a, const std::string& input, const std::string& planes_path, const std::string& labels_path,
+          const std::string& output)
 {
   pcl::PCLPointCloud2 blob;
   Eigen::Vector4f origin;
@@ -107,19 +111,19 @@ renderOne(const RenderArgs& a, const std::string& input, const std::string& outp
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   blobToXYZ(blob, *cloud); // (0, 0, 0) returns are invalid, as in the DLUT scans
   RenderOptions options = a.options;
-  options.up = renderUp(a, orientation);
+  options.up = renderUp(a, planes_path, orientation);
   OffscreenRenderer renderer;
   renderer.setInputCloud(cloud);
 
   std::vector<int> labels;
-  if (!a.labels.empty()) {
-    labels = loadLabels(a.labels);
+  if (!labels_path.empty()) {
+    labels = loadLabels(labels_path);
     if (labels.size() != cloud->size())
-      throw DataError("'" + a.labels + "' has " + std::to_string(labels.size()) + " labels but '" + input + "' has " +
-                      std::to_string(cloud->size()) + " points");
+      throw DataError("'" + labels_path + "' has " + std::to_string(labels.size()) + " labels but '" + input +
+                      "' has " + std::to_string(cloud->size()) + " points");
   }
-  if (!a.planes.empty()) {
-    const std::vector<Plane> planes = loadPlanesJson(a.planes);
+  if (!planes_path.empty()) {
+    const std::vector<Plane> planes = loadPlanesJson(planes_path);
     if (labels.empty())
       labels = labelByNearestPlane(*cloud, planes, kLabelDistance, kLabelMargin);
     renderer.setPlanes(planes);
@@ -156,20 +160,25 @@ run(RenderArgs& a)
   if (several && !a.output.empty())
     throw std::invalid_argument("-o names one picture but " + std::to_string(a.inputs.size()) +
                                 " inputs were given; use --out-dir DIR");
-  if (several && (!a.planes.empty() || !a.labels.empty()))
-    throw std::invalid_argument("--planes and --labels belong to one cloud; give a single input with them");
-
-  std::vector<std::string> outputs;
-  if (!a.output.empty()) {
-    outputs.push_back(a.output);
-  } else {
-    std::map<std::string, std::string> seen;
-    for (const auto& in : a.inputs) {
-      const std::string out = (std::filesystem::path(a.out_dir) / std::filesystem::path(in).stem()).string() + ".png";
-      if (!seen.emplace(out, in).second)
-        throw std::invalid_argument("'" + in + "' and '" + seen[out] + "' would both be written to '" + out + "'");
-      outputs.push_back(out);
-    }
+  // Several inputs: --planes and --labels name directories as `extract --out-dir` writes them.
+  const bool per_input = several && (!a.planes.empty() || !a.labels.empty());
+  for (const std::string* dir : {&a.planes, &a.labels})
+    if (per_input && !dir->empty() && !std::filesystem::is_directory(*dir))
+      throw std::invalid_argument("with several inputs --planes and --labels name directories (as `extract "
+                                  "--out-dir` writes them: DIR/<name>.planes.json, DIR/<name>.labels.txt); '" +
+                                  *dir + "' is none");
+  const std::vector<std::string> names = several ? batchNames(a.inputs) : std::vector<std::string>{""};
+  std::vector<std::string> outputs, planes, labels;
+  for (std::size_t i = 0; i < a.inputs.size(); ++i) {
+    const auto inDir = [&](const std::string& dir, const char* suffix) {
+      return per_input && !dir.empty() ? dir + "/" + names[i] + suffix : dir;
+    };
+    outputs.push_back(a.output.empty()
+                        ? a.out_dir + "/" + (several ? names[i] : std::filesystem::path(a.inputs[i]).stem().string()) +
+                            ".png"
+                        : a.output);
+    planes.push_back(inDir(a.planes, ".planes.json"));
+    labels.push_back(inDir(a.labels, ".labels.txt"));
   }
   OffscreenRenderer::checkDisplay(); // before loading anything: fail fast without X
   if (!a.out_dir.empty()) {
@@ -178,14 +187,13 @@ run(RenderArgs& a)
     if (ec)
       throw IOError("cannot create output directory '" + a.out_dir + "': " + ec.message());
   }
-  ProgressBar progress("render", several ? a.inputs.size() : 0);
-  for (std::size_t i = 0; i < a.inputs.size(); ++i) {
-    progress.update(i, a.inputs[i]);
-    renderOne(a, a.inputs[i], outputs[i]);
+  checkOutputs(outputs, a.inputs, false);
+  if (!several) {
+    renderOne(a, a.inputs[0], planes[0], labels[0], outputs[0]);
+    return 0;
   }
-  progress.update(a.inputs.size());
-  progress.finish();
-  return 0;
+  return runBatch("render", a.inputs,
+                  [&](std::size_t i) { renderOne(a, a.inputs[i], planes[i], labels[i], outputs[i]); });
 }
 
 } // namespace
@@ -200,13 +208,17 @@ addRender(CLI::App& sub)
              "Planes are translucent polygons in their label's colour; floor and ceiling planes also get their\n"
              "bounding box. VTK here renders through X: without a display run `xvfb-run -a roomscan render ...`.");
   sub.add_option("inputs", a->inputs, "PCD files (several need --out-dir)")->required();
-  sub.add_option("--planes", a->planes, "PLANES.json from `roomscan extract`: draw these planes");
+  sub.add_option("--planes", a->planes,
+                 "PLANES.json from `roomscan extract`: draw these planes (several inputs: the directory of `extract "
+                 "--out-dir`, DIR/<name>.planes.json per input)");
   sub
     .add_option("--up", a->up,
                 "Up of the cloud for the views and the height colours: auto (the PCD's VIEWPOINT orientation when "
                 "it is not the identity, else the up in --planes from `extract --classify`, else +z) or x,y,z")
     ->default_str("auto");
-  sub.add_option("--labels", a->labels, "LABELS.txt, one plane label per point (-1 = none)");
+  sub.add_option("--labels", a->labels,
+                 "LABELS.txt, one plane label per point, -1 = none (several inputs: a directory of "
+                 "<name>.labels.txt)");
   sub.add_option("-o,--output", a->output, "PNG to write (one input)");
   sub.add_option("--out-dir", a->out_dir, "directory for <input stem>.png of every input");
   sub.add_option("--view", a->view, "camera preset, fitted to the cloud")

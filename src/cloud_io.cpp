@@ -2,6 +2,7 @@
 #include "cloud_io_detail.h"
 
 #include <roomscan/cloud_io.h>
+#include <roomscan/output_file.h>
 #include <roomscan/exceptions.h>
 
 #include <nlohmann/json.hpp>
@@ -96,24 +97,23 @@ validateAsciiRows(std::istream& in, const std::string& path, int first_line, lon
                     std::to_string(points) + " points the header declares");
 }
 
-/** Checks a PCD header and the size of its data before PCL parses it: PCL 1.13's reader crashes on some malformed
-  * headers, reads past the end of truncated binary files, and reads ASCII rows that are no numbers as zeros.
-  * \throws DataError */
-void
-validatePCD(const std::string& path)
+/// The error for a malformed PCD header: every one names the file and then why.
+DataError
+notValidPCD(const std::string& path, const std::string& why)
 {
-  std::ifstream in(path, std::ios::binary);
+  return DataError("'" + path + "' is not a valid PCD file: " + why);
+}
+
+/** The header lines of a PCD file, read from in up to its DATA line (in is left after it), as they are: only unknown
+  * lines and a missing DATA line are refused. \throws DataError */
+detail::PcdHeader
+readPCDHeaderLines(std::istream& in, const std::string& path)
+{
+  detail::PcdHeader h;
   std::string line;
-  std::vector<std::string> fields;
-  std::vector<int> sizes, counts;
-  std::vector<char> types;
-  long long width = -1, height = -1, points = -1;
-  std::string data;
-  auto bad = [&](const std::string& why) { return DataError("'" + path + "' is not a valid PCD file: " + why); };
-  int lines = 0;
-  while (data.empty() && std::getline(in, line)) {
-    if (++lines > 64)
-      throw bad("no DATA line in the header");
+  while (h.data.empty() && std::getline(in, line)) {
+    if (++h.lines > 64)
+      throw notValidPCD(path, "no DATA line in the header");
     if (!line.empty() && line.back() == '\r')
       line.pop_back();
     if (line.empty() || line[0] == '#')
@@ -123,74 +123,88 @@ validatePCD(const std::string& path)
     ls >> key;
     if (key == "FIELDS") {
       for (std::string f; ls >> f;)
-        fields.push_back(f);
+        h.fields.push_back(f);
     } else if (key == "SIZE") {
       for (int v; ls >> v;)
-        sizes.push_back(v);
+        h.sizes.push_back(v);
     } else if (key == "TYPE") {
       for (std::string t; ls >> t;)
-        types.push_back(t.size() == 1 ? t[0] : '?');
+        h.types.push_back(t.size() == 1 ? t[0] : '?');
     } else if (key == "COUNT") {
       for (int v; ls >> v;)
-        counts.push_back(v);
+        h.counts.push_back(v);
     } else if (key == "WIDTH") {
-      ls >> width;
+      ls >> h.width;
     } else if (key == "HEIGHT") {
-      ls >> height;
+      ls >> h.height;
     } else if (key == "POINTS") {
-      ls >> points;
+      ls >> h.points;
     } else if (key == "DATA") {
-      ls >> data;
+      ls >> h.data;
     } else if (key != "VERSION" && key != "VIEWPOINT") {
-      throw bad("unknown header line '" + line.substr(0, 40) + "'");
+      throw notValidPCD(path, "unknown header line '" + line.substr(0, 40) + "'");
     }
   }
-  if (data.empty())
-    throw bad("no DATA line in the header");
-  if (fields.empty() || sizes.size() != fields.size() || types.size() != fields.size())
+  if (h.data.empty())
+    throw notValidPCD(path, "no DATA line in the header");
+  return h;
+}
+
+/** Checks a PCD header and the size of its data before PCL parses it: PCL 1.13's reader crashes on some malformed
+  * headers, reads past the end of truncated binary files, and reads ASCII rows that are no numbers as zeros.
+  * \return the header, checked (counts filled in where there is no COUNT line, points where there is no POINTS)
+  * \throws DataError */
+detail::PcdHeader
+validatePCD(const std::string& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  detail::PcdHeader h = readPCDHeaderLines(in, path);
+  auto bad = [&](const std::string& why) { return notValidPCD(path, why); };
+  if (h.fields.empty() || h.sizes.size() != h.fields.size() || h.types.size() != h.fields.size())
     throw bad("FIELDS, SIZE and TYPE do not match");
-  if (counts.empty())
-    counts.assign(fields.size(), 1);
-  if (counts.size() != fields.size())
+  if (h.counts.empty())
+    h.counts.assign(h.fields.size(), 1);
+  if (h.counts.size() != h.fields.size())
     throw bad("FIELDS and COUNT do not match");
   long long step = 0;
-  for (std::size_t i = 0; i < fields.size(); ++i) {
-    if ((sizes[i] != 1 && sizes[i] != 2 && sizes[i] != 4 && sizes[i] != 8) ||
-        (types[i] != 'F' && types[i] != 'I' && types[i] != 'U') || counts[i] < 1)
-      throw bad("bad SIZE/TYPE/COUNT for field '" + fields[i] + "'");
-    step += static_cast<long long>(sizes[i]) * counts[i];
+  for (std::size_t i = 0; i < h.fields.size(); ++i) {
+    if ((h.sizes[i] != 1 && h.sizes[i] != 2 && h.sizes[i] != 4 && h.sizes[i] != 8) ||
+        (h.types[i] != 'F' && h.types[i] != 'I' && h.types[i] != 'U') || h.counts[i] < 1)
+      throw bad("bad SIZE/TYPE/COUNT for field '" + h.fields[i] + "'");
+    step += static_cast<long long>(h.sizes[i]) * h.counts[i];
   }
-  if (width < 0 || height < 0 || (height == 0 && width > 0))
+  if (h.width < 0 || h.height < 0 || (h.height == 0 && h.width > 0))
     throw bad("bad WIDTH/HEIGHT");
-  if (points < 0)
-    points = width * height;
-  if (points != width * height)
-    throw bad("POINTS " + std::to_string(points) + " is not WIDTH x HEIGHT");
+  if (h.points < 0)
+    h.points = h.width * h.height;
+  if (h.points != h.width * h.height)
+    throw bad("POINTS " + std::to_string(h.points) + " is not WIDTH x HEIGHT");
   const std::streamoff offset = in.tellg();
   in.seekg(0, std::ios::end);
   const long long available = static_cast<long long>(in.tellg()) - offset;
-  if (data == "binary") {
-    if (available < points * step)
+  if (h.data == "binary") {
+    if (available < h.points * step)
       throw DataError("'" + path + "' is truncated: " + std::to_string(available) + " of " +
-                      std::to_string(points * step) + " data bytes");
-  } else if (data == "binary_compressed") {
+                      std::to_string(h.points * step) + " data bytes");
+  } else if (h.data == "binary_compressed") {
     std::uint32_t sz[2] = {0, 0};
     in.seekg(offset);
     in.read(reinterpret_cast<char*>(sz), sizeof(sz));
     if (!in || available - 8 < static_cast<long long>(sz[0]))
       throw DataError("'" + path + "' is truncated (compressed data shorter than its header says)");
-    if (static_cast<long long>(sz[1]) != points * step)
+    if (static_cast<long long>(sz[1]) != h.points * step)
       throw bad("compressed size does not match the point count");
-  } else if (data == "ascii") {
+  } else if (h.data == "ascii") {
     long long values = 0;
-    for (int c : counts)
+    for (int c : h.counts)
       values += c;
     in.clear();
     in.seekg(offset);
-    validateAsciiRows(in, path, lines + 1, values, points);
+    validateAsciiRows(in, path, h.lines + 1, values, h.points);
   } else {
-    throw bad("unknown DATA encoding '" + data + "'");
+    throw bad("unknown DATA encoding '" + h.data + "'");
   }
+  return h;
 }
 
 } // namespace
@@ -198,8 +212,7 @@ validatePCD(const std::string& path)
 void
 detail::readPCDHeader(const std::string& path, pcl::PCLPointCloud2& blob)
 {
-  validatePCD(path);
-  detail::parsePCDHeader(path, blob);
+  blob = detail::pcdHeaderBlob(validatePCD(path));
 }
 
 void
@@ -341,22 +354,8 @@ loadXYZ(const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, bool zer
 void
 writeFileAtomic(const std::string& path, const std::string& contents)
 {
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw IOError("cannot write '" + path + "'");
-    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw IOError("cannot write '" + path + "' (disk full?)");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw IOError("cannot write '" + path + "'");
-  }
+  writeOutput(path,
+              [&](std::ostream& out) { out.write(contents.data(), static_cast<std::streamsize>(contents.size())); });
 }
 
 std::string
@@ -455,19 +454,10 @@ savePCD(const std::string& path, const pcl::PCLPointCloud2& blob, const Eigen::V
   std::vector<pcl::PCLPointField> fields = dataFields(blob);
   const std::vector<std::uint8_t> data = packedPoints(blob, fields);
   const std::string header = pcdHeader(fields, blob, origin, orientation);
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  bool ok = false;
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+  writeOutput(path, [&](std::ostream& out) {
     out.write(header.data(), static_cast<std::streamsize>(header.size()));
     out.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size()));
-    out.flush();
-    ok = static_cast<bool>(out);
-  }
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw IOError("cannot write '" + path + "'");
-  }
+  });
 }
 
 template<typename PointT>

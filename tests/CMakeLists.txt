@@ -24,6 +24,7 @@ roomscan_add_test(test_point_types core/test_point_types.cpp LIBS roomscan::core
 roomscan_add_test(test_plane core/test_plane.cpp LIBS roomscan::core)
 roomscan_add_test(test_plane_labels core/test_plane_labels.cpp LIBS roomscan::core)
 roomscan_add_test(test_cloud_io core/test_cloud_io.cpp LIBS roomscan::core)
+roomscan_add_test(test_exceptions core/test_exceptions.cpp LIBS roomscan::core)
 roomscan_add_test(test_cloud_formats core/test_cloud_formats.cpp LIBS roomscan::core)
 
 foreach(dir filters segmentation io sim render)

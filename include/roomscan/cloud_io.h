@@ -85,7 +85,8 @@ void loadXYZ(const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, boo
 /** \brief Converts a blob's x, y, z as loadXYZ() does. \throws DataError without x, y, z. */
 void blobToXYZ(const pcl::PCLPointCloud2& blob, pcl::PointCloud<pcl::PointXYZ>& cloud, bool zero_is_invalid = true);
 
-/** \brief Writes a binary PCD atomically (temporary file + rename: no partial file on failure). The file holds
+/** \brief Writes a binary PCD through writeOutput() (output_file.h: no partial file on failure, links followed,
+  * devices written in place, "-" for standard output). The file holds
   * exactly what its header declares: the fields of blob except PCL's padding (named "_"), packed one after the
   * other (point_step = the sum of their sizes), and nothing after the last point; the organized layout (width,
   * height) is kept.
@@ -99,7 +100,7 @@ void savePCD(const std::string& path, const pcl::PCLPointCloud2& blob,
 template<typename PointT>
 void savePCD(const std::string& path, const pcl::PointCloud<PointT>& cloud);
 
-/** \brief Writes text atomically (temporary file + rename). \throws IOError */
+/** \brief Writes text through writeOutput() (output_file.h). \throws IOError */
 void writeFileAtomic(const std::string& path, const std::string& contents);
 
 /** \brief Reads a whole file. \throws IOError */

@@ -37,4 +37,9 @@ public:
   */
 std::string describe(const std::exception& e);
 
+/** \brief text with control bytes and bytes that are no valid UTF-8 written as \xNN, so that a message quoting a
+  * binary file never sends raw bytes to a terminal.
+  */
+std::string printable(const std::string& text);
+
 } // namespace roomscan

@@ -252,7 +252,7 @@ if(TARGET roomscan_render)
   roomscan_success(cli_render_two_inputs_quiet LINES STDOUT 0 WRITES ${RENDER_DIR}/batch
     PNG ${RENDER_DIR}/batch/office_sweep_small.png 160 120 PNG ${RENDER_DIR}/batch/second_room.png 160 120
     RUN ${RS} render ${SAMPLE} ${RENDER_DIR}/second_room.pcd --out-dir ${RENDER_DIR}/batch --size 160x120)
-  roomscan_expect_failure(cli_render_same_stem 2 "would both be written" render ${SAMPLE} ${SAMPLE}
+  roomscan_expect_failure(cli_render_same_stem 2 "is given twice" render ${SAMPLE} ${SAMPLE}
     --out-dir ${RENDER_DIR}/same_stem)
   roomscan_expect_failure(cli_render_bad_view 2 "--view" render ${SAMPLE} -o ${RENDER_DIR}/bad_view.png --view diagonal)
   roomscan_expect_failure(cli_render_bad_size 2 "--size '12'" render ${SAMPLE} -o ${RENDER_DIR}/bad_size.png --size 12)
@@ -463,7 +463,7 @@ roomscan_success(cli_extract_no_far_outliers MATCHES STDOUT "clean.pcd: 2 planes
   RUN ${RS} extract ${FAR_DIR}/clean.pcd --planes ${FAR_DIR}/clean.json)
 roomscan_check(cli_extract_far_outliers EXIT 0 MATCHES STDOUT "far.pcd: 2 planes from 6000 points" ${FAR_FAR}
   JSON_NUMBER ${FAR_DIR}/far.json stats.out_of_range_points 9 9 LINES STDERR 1
-  MATCHES STDERR "^warning: '[^']*far.pcd': 9 points farther than 104845 m from the cloud's centre were ignored\n$"
+  MATCHES STDERR "^roomscan: warning: '[^']*far.pcd': 9 points farther than 104845 m from the cloud's centre were ignored\n$"
   RUN ${RS} extract ${FAR_DIR}/far.pcd --planes ${FAR_DIR}/far.json)
 roomscan_success(cli_extract_far_outliers_quiet LINES STDOUT 0 JSON_NUMBER ${FAR_DIR}/far_quiet.json planes.0.points
   3600 3600 RUN ${RS} extract ${FAR_DIR}/far.pcd -q --planes ${FAR_DIR}/far_quiet.json)
@@ -484,7 +484,7 @@ roomscan_success(cli_packed_extract SIZE ${PACKED_DIR}/labelled.pcd 3633344
 set_tests_properties(cli_packed_smooth cli_packed_extract PROPERTIES FIXTURES_REQUIRED packed_sim)
 set_tests_properties(cli_packed_extract PROPERTIES FIXTURES_SETUP packed_out)
 roomscan_success(cli_packed_replay SIZE ${PACKED_DIR}/replayed/sweep_0000.pcd 3633344
-  RUN ${RS} replay --serial ${RECORD_DIR}/serial.bin --can ${RECORD_DIR}/can.log -o ${PACKED_DIR}/replayed --extract)
+  RUN ${RS} replay --serial ${RECORD_DIR}/serial.bin --can ${RECORD_DIR}/can.log -o ${PACKED_DIR}/replayed --extract --force)
 set_tests_properties(cli_packed_replay PROPERTIES FIXTURES_REQUIRED roomscan_recording FIXTURES_SETUP packed_out)
 roomscan_success(cli_packed_fields COUNT STDOUT "points +106856 \\(361 x 296, organized\\)\n +fields +x:f32 y:f32 z:f32 range:f32 tilt:f32 beam:u16 line:u32 label:u32 rgb:f32\n" 2 2
   NOT_MATCHES STDOUT " _:"
@@ -590,3 +590,5 @@ foreach(ext pcd ply)
 endforeach()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/up.cmake)
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/outputs.cmake)

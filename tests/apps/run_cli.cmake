@@ -15,6 +15,7 @@
 #   PNG <file> <width> <height>          a PNG of that size
 #   WRITES <path>                        removed before the run; afterwards a non-empty file or directory
 #   ABSENT <path>                        removed before the run; must not exist afterwards (no partial output)
+#   SYMLINK <path>                       is a symbolic link afterwards (a write went through it, not over it)
 # Every check runs and every failure is reported. Arguments cannot contain ';' (CMake lists).
 # The JSON checks need CMake >= 3.19 (string(JSON)).
 cmake_minimum_required(VERSION 3.16)
@@ -32,6 +33,7 @@ set(arity_SIZE 2)
 set(arity_PNG 3)
 set(arity_WRITES 1)
 set(arity_ABSENT 1)
+set(arity_SYMLINK 1)
 
 # --- Parse: check<i>_kind and check<i>_arg<j> (kept apart so that no argument is split or dropped).
 set(i 1)
@@ -252,6 +254,10 @@ foreach(c RANGE ${last_check})
   elseif(kind STREQUAL "ABSENT")
     if(EXISTS "${a0}")
       fail("${a0} exists (it must not be written)")
+    endif()
+  elseif(kind STREQUAL "SYMLINK")
+    if(NOT IS_SYMLINK "${a0}")
+      fail("${a0} is not a symbolic link (it was replaced)")
     endif()
   endif()
 endforeach()
