@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -33,25 +34,38 @@ struct ExtractOptions
   GridPlaneParams params; ///< plane_options resolved
 };
 
-/** Sets the classifier's up as --up says: given, from the VIEWPOINT, or from the planes (auto); or with
-  * --estimate-up from the dominant orthogonal planes (the older estimate, kept for comparison).
+/** Classifies the planes with the up --up says: given; or auto: the planes' own reading when they are sure of it,
+  * else the VIEWPOINT orientation's (when it is not the identity), else unknown; or with --estimate-up the dominant
+  * orthogonal planes (the older estimate, kept for comparison). The planes come first because VIEWPOINT
+  * orientations follow no one convention (PCL's Kinect files store a camera's). \return where up came from
   */
 std::string
-chooseUp(const ExtractOptions& o, const Eigen::Quaternionf& orientation, PlaneClassifier& classifier)
+classifyWithUp(const ExtractOptions& o, const std::string& in, const Eigen::Quaternionf& orientation,
+               PlaneClassifier& classifier, std::vector<Plane>& planes)
 {
   const UpOption up = parseUpOption(o.up);
-  if (!up.automatic) {
+  if (!up.automatic || o.estimate_up) {
     classifier.setUp(up.up);
     classifier.setEstimateUp(o.estimate_up);
+    classifier.classify(planes);
     return o.estimate_up ? "orthogonal" : "given";
   }
-  if (const auto from_viewpoint = upFromViewpoint(orientation)) {
-    classifier.setUp(*from_viewpoint);
-    return "viewpoint";
-  }
-  classifier.setEstimateUp(o.estimate_up);
-  classifier.setAutoUp(!o.estimate_up);
-  return o.estimate_up ? "orthogonal" : "planes";
+  classifier.setAutoUp(true);
+  classifier.classify(planes);
+  const auto& est = classifier.getInfo().up_estimate;
+  const auto from_viewpoint = upFromViewpoint(orientation);
+  if (from_viewpoint && est.axis_known && est.sign_known && est.up.dot(*from_viewpoint) < std::cos(0.35f) && !o.quiet)
+    std::fprintf(stderr,
+                 "roomscan: warning: '%s': the VIEWPOINT orientation puts up at (%.2f, %.2f, %.2f), the planes "
+                 "at (%.2f, %.2f, %.2f); the planes are taken (give --up x,y,z to choose)\n",
+                 in.c_str(), from_viewpoint->x(), from_viewpoint->y(), from_viewpoint->z(), est.up.x(), est.up.y(),
+                 est.up.z());
+  if ((est.axis_known && est.sign_known) || !from_viewpoint)
+    return "planes";
+  classifier.setAutoUp(false);
+  classifier.setUp(*from_viewpoint);
+  classifier.classify(planes);
+  return "viewpoint";
 }
 
 /** Whether the planes left up unsure (then the classes that depend on it are unknown). */
@@ -121,9 +135,8 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
   PlaneClassifier classifier;
   std::string up_source;
   if (o.classify) {
-    up_source = chooseUp(o, orientation, classifier);
     classifier.setSensorOrigin(cloud->sensor_origin_.head<3>());
-    classifier.classify(planes);
+    up_source = classifyWithUp(o, in, orientation, classifier, planes);
     if (!o.quiet)
       warnIfUpUnsure(in, up_source, classifier);
   }
@@ -242,9 +255,9 @@ addExtract(CLI::App& sub)
   sub.add_flag("--classify", o->classify, "Label the planes as floor, ceiling, wall, door, table, cupboard, window");
   sub
     .add_option("--up", o->up,
-                "Up of the cloud for --classify: auto (the PCD's VIEWPOINT orientation when it is not the identity, "
-                "else the direction under which the planes read best as a room; unknown when they do not tell) or "
-                "x,y,z")
+                "Up of the cloud for --classify: auto (the direction under which the planes read best as a room when "
+                "they tell it, else the PCD's VIEWPOINT orientation times +z when it is not the identity, else "
+                "unknown) or x,y,z")
     ->default_str("auto");
   sub.add_flag("--estimate-up", o->estimate_up,
                "Take up from the dominant orthogonal planes instead (the older estimate; --classify)");

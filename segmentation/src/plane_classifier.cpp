@@ -79,6 +79,10 @@ PlaneClassifier::Params::validate() const
   checkOrder("up_sensor_min_height", up_sensor_min_height, "up_sensor_max_height", up_sensor_max_height);
   checkOrder("min_room_height", min_room_height, "up_room_max_height", up_room_max_height);
   checkRange("up_min_margin", up_min_margin, 0.0f, 1.0f, true, true);
+  checkRange("up_no_floor_factor", up_no_floor_factor, 0.0f, 1.0f, true, false);
+  checkRange("up_frame_prior", up_frame_prior, 1.0f, 10.0f, false, false);
+  checkRange("up_frame_prior_angle", up_frame_prior_angle, 0.0f, 90.0f, true, true);
+  checkRange("up_frame_veto", up_frame_veto, 1.0f, 100.0f, false, false);
   checkPositive("floor_min_area", floor_min_area);
   checkPositive("ceiling_min_area", ceiling_min_area);
   checkNonNegative("floor_height_tolerance", floor_height_tolerance);

@@ -4,17 +4,18 @@
 set(UP_DIR ${CMAKE_CURRENT_BINARY_DIR}/up)
 file(MAKE_DIRECTORY ${UP_DIR})
 
-# A simulated office turned to a random orientation: the VIEWPOINT holds the turn, and up comes from it.
+# A simulated office turned to a random orientation: the planes tell up (and agree with the VIEWPOINT, which holds
+# the turn).
 roomscan_success(cli_up_make_turned_office WRITES ${UP_DIR}/turned.pcd
   RUN ${RS} simulate --scene office --random-orientation 3 -o ${UP_DIR}/turned.pcd -q)
-roomscan_success(cli_up_from_viewpoint
-  JSON_MATCHES ${UP_DIR}/turned.json up_source "^viewpoint$"
+roomscan_success(cli_up_from_planes_turned
+  JSON_MATCHES ${UP_DIR}/turned.json up_source "^planes$"
   COUNT ${UP_DIR}/turned.json "\"class\": \"floor\"" 2 2
   COUNT ${UP_DIR}/turned.json "\"class\": \"ceiling\"" 2 2
   COUNT ${UP_DIR}/turned.json "\"class\": \"wall\"" 6 12
   RUN ${RS} extract ${UP_DIR}/turned.pcd --classify --planes ${UP_DIR}/turned.json -q)
 set_tests_properties(cli_up_make_turned_office PROPERTIES FIXTURES_SETUP up_turned)
-set_tests_properties(cli_up_from_viewpoint PROPERTIES FIXTURES_REQUIRED up_turned)
+set_tests_properties(cli_up_from_planes_turned PROPERTIES FIXTURES_REQUIRED up_turned)
 
 # The office with the scanner 0.3 m above the floor (a small robot): up from the planes, floor and ceiling right.
 roomscan_success(cli_up_make_low_office WRITES ${UP_DIR}/low.pcd
@@ -46,6 +47,18 @@ roomscan_success(cli_up_given_in_an_empty_box
   COUNT ${UP_DIR}/box_given.json "\"class\": \"ceiling\"" 2 2
   COUNT ${UP_DIR}/box_given.json "\"class\": \"wall\"" 6 6
   RUN ${RS} extract ${UP_DIR}/box.pcd --classify --up 0,0,1 --planes ${UP_DIR}/box_given.json -q)
+# The empty box turned: the planes cannot tell, the VIEWPOINT (which holds the turn) can.
+roomscan_success(cli_up_make_turned_box WRITES ${UP_DIR}/box_turned.pcd
+  RUN ${RS} simulate --scene ${CMAKE_CURRENT_SOURCE_DIR}/data/empty_box_scene.json --random-orientation 5
+  -o ${UP_DIR}/box_turned.pcd -q)
+roomscan_success(cli_up_from_viewpoint
+  JSON_MATCHES ${UP_DIR}/box_turned.json up_source "^viewpoint$"
+  COUNT ${UP_DIR}/box_turned.json "\"class\": \"floor\"" 2 2
+  COUNT ${UP_DIR}/box_turned.json "\"class\": \"ceiling\"" 2 2
+  COUNT ${UP_DIR}/box_turned.json "\"class\": \"wall\"" 6 6
+  RUN ${RS} extract ${UP_DIR}/box_turned.pcd --classify --planes ${UP_DIR}/box_turned.json -q)
+set_tests_properties(cli_up_make_turned_box PROPERTIES FIXTURES_SETUP up_box_turned)
+set_tests_properties(cli_up_from_viewpoint PROPERTIES FIXTURES_REQUIRED up_box_turned)
 set_tests_properties(cli_up_make_box PROPERTIES FIXTURES_SETUP up_box)
 set_tests_properties(cli_up_unknown_in_an_empty_box cli_up_given_in_an_empty_box PROPERTIES FIXTURES_REQUIRED up_box)
 

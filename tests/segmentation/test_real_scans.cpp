@@ -240,3 +240,43 @@ TEST(GridPlaneSegmentationRealScans, Lms400FloorAndTableMatchThePlanesOfPclsTuto
     EXPECT_GT(static_cast<double>(match->inliers.size()), 0.85 * static_cast<double>(ref.size()));
   }
 }
+
+// --up auto on the scans whose frame is documented (the data's README): the floor, the ceiling and the largest wall
+// get their classes from the planes alone. pcl_rooms: z up, floor at -1.26, ceiling at +1.66. Kinect office: a camera
+// frame, y down (its VIEWPOINT orientation, a half turn about x, is no statement of up: the planes decide).
+TEST(GridPlaneSegmentationRealScans, AutoUpFindsFloorCeilingAndWallsInTheirOwnFrames)
+{
+  if (!haveData())
+    GTEST_SKIP() << "real scans not found in " << dataDir();
+  struct Expected
+  {
+    const char* file;
+    Eigen::Vector3f up;
+    bool ceiling_in_view;
+  };
+  const Expected expected[] = {{"pcl_rooms/room_scan1.pcd", Eigen::Vector3f::UnitZ(), true},
+                               {"pcl_rooms/room_scan2.pcd", Eigen::Vector3f::UnitZ(), true},
+                               {"kinect/office1.pcd", -Eigen::Vector3f::UnitY(), false}};
+  for (const Expected& e : expected) {
+    Result r = extractFile(dataDir() + "/" + e.file);
+    roomscan::PlaneClassifier classifier;
+    classifier.setAutoUp(true);
+    classifier.setSensorOrigin(r.cloud->sensor_origin_.head<3>());
+    classifier.classify(r.planes);
+    const auto& est = classifier.getInfo().up_estimate;
+    ASSERT_TRUE(est.axis_known && est.sign_known) << e.file << ": " << est.reason;
+    EXPECT_GT(est.up.dot(e.up), std::cos(5.0 * kDeg)) << e.file;
+    int floors = 0, ceilings = 0;
+    const roomscan::Plane* largest_vertical = nullptr;
+    for (const auto& p : r.planes) {
+      floors += p.label == roomscan::PlaneClass::floor ? 1 : 0;
+      ceilings += p.label == roomscan::PlaneClass::ceiling ? 1 : 0;
+      if (std::abs(p.normal.dot(e.up)) < 0.2f && (!largest_vertical || p.area() > largest_vertical->area()))
+        largest_vertical = &p;
+    }
+    EXPECT_EQ(floors, 1) << e.file << ": the floor as one plane";
+    EXPECT_GE(ceilings, e.ceiling_in_view ? 1 : 0) << e.file;
+    ASSERT_NE(largest_vertical, nullptr) << e.file;
+    EXPECT_EQ(largest_vertical->label, roomscan::PlaneClass::wall) << e.file << ": the largest vertical plane";
+  }
+}

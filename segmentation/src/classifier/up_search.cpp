@@ -60,9 +60,12 @@ struct RoomReading
 {
   float symmetric = 0.0f;  // area named floor, ceiling or wall: the same upside down [m^2]
   float asymmetric = 0.0f; // area named door, window, table or cupboard: these need the floor below [m^2]
-  float plausible = 0.5f;  // of the sensor's height above the floor and of the room's height, in (0, 1]
+  float plausible = 1.0f;  // of the sensor's height above the floor and of the room's height, in (0, 1]
 
-  float score() const { return (symmetric + asymmetric) * plausible; }
+  float prior = 1.0f;  // of the frame: up_frame_prior for a reading close to the cloud's +z, else 1
+  bool near_z = false; // within up_frame_prior_angle of the cloud's +z
+
+  float score() const { return (symmetric + asymmetric) * plausible * prior; }
 };
 
 /** The rules applied with up: the area of the planes they name a room primitive, and how plausible the sensor's
@@ -74,6 +77,7 @@ readRoom(const std::vector<Plane>& planes, const Eigen::Vector3f& up, const Eige
 {
   const classifier::RuleResult r = classifier::applyRules(planes, up, sensor, P);
   RoomReading reading;
+  reading.plausible = P.up_no_floor_factor; // no floor in view: possible (a sensor mounted high), less likely
   for (std::size_t i = 0; i < planes.size(); ++i) {
     const PlaneClass c = r.label[i];
     if (c == PlaneClass::floor || c == PlaneClass::ceiling || c == PlaneClass::wall)
@@ -123,16 +127,23 @@ PlaneClassifier::estimateUpFromRoom(const std::vector<Plane>& planes) const
     for (float sign : {1.0f, -1.0f}) {
       const Eigen::Vector3f up = sign * families[f].sum.normalized();
       readings.push_back({up, f, readRoom(planes, up, sensor_origin_, params_)});
+      // Most clouds are stored z up (ROS REP 103, PCL, laser scanners): a reading close to +z starts ahead.
+      readings.back().room.near_z = up.z() >= std::cos(params_.up_frame_prior_angle * classifier::kDegToRad);
+      if (readings.back().room.near_z)
+        readings.back().room.prior = params_.up_frame_prior;
     }
   std::stable_sort(readings.begin(), readings.end(),
                    [](const Reading& a, const Reading& b) { return a.room.score() > b.room.score(); });
   const Reading& best = readings[0];
   const Reading& flipped =
     *std::find_if(readings.begin() + 1, readings.end(), [&](const Reading& r) { return r.family == best.family; });
-  float other_axis = 0.0f;
+  float other_axis = 0.0f, frame_axis = 0.0f; // best readings of another axis, and of one close to the frame's +z
   for (const Reading& r : readings)
     if (r.family != best.family)
       other_axis = std::max(other_axis, r.room.score());
+  for (const Reading& r : readings)
+    if (r.family != best.family && r.room.near_z)
+      frame_axis = std::max(frame_axis, r.room.score());
   // The axis by the whole reading; the sign by what reads differently upside down: the furniture, doors and
   // windows, and how plausible the sensor's height is.
   const float needed = 1.0f + params_.up_min_margin;
@@ -140,7 +151,10 @@ PlaneClassifier::estimateUpFromRoom(const std::vector<Plane>& planes) const
   const float sign_flipped = (flipped.room.asymmetric + kMinSignArea) * flipped.room.plausible;
   est.up = sign_best >= sign_flipped ? best.up : flipped.up;
   est.score = best.room.score();
-  est.axis_known = est.score > 0.0f && est.score >= needed * other_axis;
+  // Turning a cloud away from the +z it is stored in takes stronger evidence: walls on both sides of a corridor read
+  // as floor and ceiling about as well as the real ones, above all when the floor is out of view.
+  est.axis_known =
+    est.score > 0.0f && est.score >= needed * other_axis && est.score >= params_.up_frame_veto * frame_axis;
   est.sign_known =
     est.axis_known && std::max(sign_best, sign_flipped) >= kSignRatio * std::min(sign_best, sign_flipped);
   est.confidence = est.score > 0.0f

@@ -142,6 +142,12 @@ public:
     float up_sensor_max_height = 2.5f;     ///< ... (robots, tripods, people carry sensors at 0.3-2 m) [m]
     float up_room_max_height = 8.0f;       ///< a ceiling higher above the floor is implausible (halls excepted) [m]
     float up_min_margin = 0.1f;            ///< the best reading must beat the others by this fraction, (0, 1)
+    float up_no_floor_factor = 0.5f;       ///< weight of a reading that finds no floor below the sensor, (0, 1]
+    float up_frame_prior = 1.0f;           ///< weight of a reading within up_frame_prior_angle of the cloud's +z
+                                           ///< (the usual convention of stored clouds), >= 1 (1: none)
+    float up_frame_prior_angle = 20.0f;    ///< [deg], (0, 90)
+    float up_frame_veto = 2.0f;            ///< a reading of another axis must beat the one close to +z this much
+                                           ///< to be taken, >= 1
 
     /** \brief \throws std::invalid_argument naming the field, its value and the valid range. */
     void validate() const;
