@@ -22,7 +22,10 @@ planeColorLabel(const Plane& plane, std::size_t index)
 
 /** \brief Labels every point with the nearest plane (planeColorLabel()) that lies within max_distance of it
   * and whose bounding rectangle, grown by rect_margin on each side, contains the point's projection; -1 when
-  * there is none or the point is not finite. For plane lists read from JSON, which carry no inliers.
+  * there is none or the point is not finite. Of equally near planes the last in the list wins. For plane lists
+  * read from JSON, which carry no inliers. A grid over the planes' regions keeps thousands of planes fast (each
+  * point tries the few whose region holds it); planes with non-finite numbers or a degenerate frame are tried
+  * by every point.
   * \param[in] max_distance [m], > 0
   * \param[in] rect_margin [m], >= 0
   * \throws std::invalid_argument for a bad distance or margin

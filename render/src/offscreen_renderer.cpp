@@ -13,6 +13,7 @@
 #include <vtkAutoInit.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkCommand.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
@@ -157,53 +158,103 @@ makeActor(vtkPolyData* data, VtkErrorObserver* observer)
   return actor;
 }
 
-void
-setColor(vtkActor* actor, const std::array<std::uint8_t, 3>& c)
+/// The planes' polygons in one polydata and their edges and boxes in another, each cell in its plane's colour.
+/// Two actors for all planes instead of two or three per plane: with thousands of planes VTK's cost per actor
+/// dominated the render. Cells keep the order in which the planes' actors were added (edge, then box, plane by
+/// plane), which decides between coincident lines; translucent polygons VTK 9 blends independently of order
+/// (vtkRenderer::UseOIT), so they look as before up to a rounding step.
+class PlaneGeometry
 {
-  actor->GetProperty()->SetColor(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0);
-}
+public:
+  PlaneGeometry()
+  {
+    for (vtkUnsignedCharArray* colors : {fill_colors_.Get(), line_colors_.Get()}) {
+      colors->SetNumberOfComponents(3);
+      colors->SetName("colors");
+    }
+  }
 
-/// Closed polyline (loops) or filled polygon over the given vertices.
-vtkSmartPointer<vtkPolyData>
-polygonData(const std::vector<Eigen::Vector3f>& vertices, bool filled)
-{
-  auto points = vtkSmartPointer<vtkPoints>::New();
-  for (const auto& v : vertices)
-    points->InsertNextPoint(v.x(), v.y(), v.z());
-  auto cells = vtkSmartPointer<vtkCellArray>::New();
-  const auto n = static_cast<vtkIdType>(vertices.size());
-  cells->InsertNextCell(filled ? n : n + 1);
-  for (vtkIdType i = 0; i < n; ++i)
-    cells->InsertCellPoint(i);
-  if (!filled)
-    cells->InsertCellPoint(0);
-  auto data = vtkSmartPointer<vtkPolyData>::New();
-  data->SetPoints(points);
-  if (filled)
-    data->SetPolys(cells);
-  else
-    data->SetLines(cells);
-  return data;
-}
+  /// A filled polygon and its closed edge.
+  void addPolygon(const std::vector<Eigen::Vector3f>& vertices, const std::array<std::uint8_t, 3>& color)
+  {
+    const vtkIdType fill_first = appendPoints(fill_points_, vertices),
+                    line_first = appendPoints(line_points_, vertices);
+    const auto n = static_cast<vtkIdType>(vertices.size());
+    polys_->InsertNextCell(n);
+    for (vtkIdType i = 0; i < n; ++i)
+      polys_->InsertCellPoint(fill_first + i);
+    fill_colors_->InsertNextTypedTuple(color.data());
+    lines_->InsertNextCell(n + 1);
+    for (vtkIdType i = 0; i <= n; ++i)
+      lines_->InsertCellPoint(line_first + i % n);
+    line_colors_->InsertNextTypedTuple(color.data());
+  }
 
-/// The 12 edges of an axis-aligned box.
-vtkSmartPointer<vtkPolyData>
-boxData(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi)
+  /// The 12 edges of an axis-aligned box.
+  void addBox(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, const std::array<std::uint8_t, 3>& color)
+  {
+    const vtkIdType first = line_points_->GetNumberOfPoints();
+    for (int i = 0; i < 8; ++i)
+      line_points_->InsertNextPoint((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z());
+    for (int i = 0; i < 8; ++i)
+      for (int bit = 1; bit < 8; bit <<= 1)
+        if (!(i & bit)) {
+          const vtkIdType edge[2] = {first + i, first + (i | bit)};
+          lines_->InsertNextCell(2, edge);
+          line_colors_->InsertNextTypedTuple(color.data());
+        }
+  }
+
+  bool hasFills() const { return polys_->GetNumberOfCells() > 0; }
+  bool hasLines() const { return lines_->GetNumberOfCells() > 0; }
+
+  /// The polygons as triangles (outlines may be concave), each with its polygon's colour.
+  vtkSmartPointer<vtkPolyData> fills(VtkErrorObserver* observer) const
+  {
+    vtkNew<vtkPolyData> polygons;
+    polygons->SetPoints(fill_points_);
+    polygons->SetPolys(polys_);
+    polygons->GetCellData()->SetScalars(fill_colors_);
+    vtkNew<vtkTriangleFilter> triangulate;
+    triangulate->SetInputData(polygons);
+    observer->watch(triangulate);
+    triangulate->Update();
+    return triangulate->GetOutput();
+  }
+
+  vtkSmartPointer<vtkPolyData> lines() const
+  {
+    auto data = vtkSmartPointer<vtkPolyData>::New();
+    data->SetPoints(line_points_);
+    data->SetLines(lines_);
+    data->GetCellData()->SetScalars(line_colors_);
+    return data;
+  }
+
+private:
+  static vtkIdType appendPoints(vtkPoints* points, const std::vector<Eigen::Vector3f>& vertices)
+  {
+    const vtkIdType first = points->GetNumberOfPoints();
+    for (const auto& v : vertices)
+      points->InsertNextPoint(v.x(), v.y(), v.z());
+    return first;
+  }
+
+  vtkNew<vtkPoints> fill_points_, line_points_;
+  vtkNew<vtkCellArray> polys_, lines_;
+  vtkNew<vtkUnsignedCharArray> fill_colors_, line_colors_;
+};
+
+/// An actor drawing data in its cells' colours.
+vtkSmartPointer<vtkActor>
+makeCellColoredActor(vtkPolyData* data, VtkErrorObserver* observer)
 {
-  auto points = vtkSmartPointer<vtkPoints>::New();
-  for (int i = 0; i < 8; ++i)
-    points->InsertNextPoint((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z());
-  auto lines = vtkSmartPointer<vtkCellArray>::New();
-  for (int i = 0; i < 8; ++i)
-    for (int bit = 1; bit < 8; bit <<= 1)
-      if (!(i & bit)) {
-        const vtkIdType edge[2] = {i, i | bit};
-        lines->InsertNextCell(2, edge);
-      }
-  auto data = vtkSmartPointer<vtkPolyData>::New();
-  data->SetPoints(points);
-  data->SetLines(lines);
-  return data;
+  auto actor = makeActor(data, observer);
+  auto* mapper = static_cast<vtkPolyDataMapper*>(actor->GetMapper());
+  mapper->ScalarVisibilityOn();
+  mapper->SetScalarModeToUseCellData();
+  mapper->SetColorModeToDirectScalars();
+  return actor;
 }
 
 /// Points the camera along the preset and backs it off until every corner of the box is in view.
@@ -603,6 +654,7 @@ OffscreenRenderer::render(RgbImage& image) const
   }
 
   std::size_t skipped = 0;
+  PlaneGeometry geometry;
   for (std::size_t k = 0; k < planes_.size(); ++k) {
     const Plane& plane = planes_[k];
     const auto color = labelRgb(planeColorLabel(plane, k));
@@ -614,32 +666,25 @@ OffscreenRenderer::render(RgbImage& image) const
         const auto corners = plane.rectangleCorners();
         polygon.assign(corners.begin(), corners.end());
       }
-      if (allFinite(polygon) && polygonArea(polygon) > 1e-8f) {
-        vtkNew<vtkTriangleFilter> triangulate; // outlines may be concave
-        triangulate->SetInputData(polygonData(polygon, true));
-        observer->watch(triangulate);
-        triangulate->Update();
-        auto fill = makeActor(triangulate->GetOutput(), observer);
-        setColor(fill, color);
-        fill->GetProperty()->SetOpacity(o.plane_opacity);
-        auto edge = makeActor(polygonData(polygon, false), observer);
-        setColor(edge, color);
-        edge->GetProperty()->SetLineWidth(o.line_width);
-        renderer->AddActor(edge);
-        if (o.plane_opacity > 0.0f)
-          renderer->AddActor(fill);
-      } else {
+      if (allFinite(polygon) && polygonArea(polygon) > 1e-8f)
+        geometry.addPolygon(polygon, color);
+      else
         ++skipped;
-      }
     }
     const bool boxed = plane.label == PlaneClass::floor || plane.label == PlaneClass::ceiling;
     if (o.draw_boxes && boxed && plane.box_min.allFinite() && plane.box_max.allFinite() &&
-        (plane.box_min.array() <= plane.box_max.array()).all()) {
-      auto box = makeActor(boxData(plane.box_min, plane.box_max), observer);
-      setColor(box, color);
-      box->GetProperty()->SetLineWidth(o.line_width);
-      renderer->AddActor(box);
-    }
+        (plane.box_min.array() <= plane.box_max.array()).all())
+      geometry.addBox(plane.box_min, plane.box_max, color);
+  }
+  if (geometry.hasLines()) {
+    auto lines = makeCellColoredActor(geometry.lines(), observer);
+    lines->GetProperty()->SetLineWidth(o.line_width);
+    renderer->AddActor(lines);
+  }
+  if (geometry.hasFills() && o.plane_opacity > 0.0f) {
+    auto fills = makeCellColoredActor(geometry.fills(observer), observer);
+    fills->GetProperty()->SetOpacity(o.plane_opacity);
+    renderer->AddActor(fills);
   }
   if (skipped > 0)
     PCL_WARN("[roomscan::OffscreenRenderer::render] %zu plane(s) with a degenerate or non-finite polygon not drawn\n",
@@ -659,6 +704,7 @@ OffscreenRenderer::render(RgbImage& image) const
   vtkNew<vtkWindowToImageFilter> grab;
   observer->watch(grab);
   grab->SetInput(window);
+  grab->ShouldRerenderOff(); // window->Render() drew it: a second render doubled the rasteriser's work
   grab->SetInputBufferTypeToRGB();
   grab->ReadFrontBufferOff();
   grab->Update();

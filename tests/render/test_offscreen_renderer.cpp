@@ -359,6 +359,75 @@ TEST(OffscreenRenderer, TopViewFitsASquareToTheImageHeightAndCentresIt)
   EXPECT_NEAR(0.5 * (y0 + y1), 0.5 * (image.height - 1), 1.5);
 }
 
+TEST(OffscreenRenderer, TranslucentPlanesBlendIndependentlyOfTheirOrder)
+{
+  // Two overlapping 2 x 2 m planes seen from above at opacity 0.5. VTK 9 draws translucent geometry with weighted
+  // blended order-independent transparency (vtkRenderer::UseOIT, on by default): where they overlap, 1/4 of the
+  // background shows and 3/4 is the mean of the two colours, in either order. So putting all planes into one
+  // actor, whose cells are drawn in one go, cannot change the picture.
+  Scene s;
+  s.planes.push_back(makePlane(0, Eigen::Vector3f::UnitZ(), {0.0f, 0.0f, 0.5f}, Eigen::Vector3f::UnitX(), {1.0f, 1.0f},
+                               PlaneClass::table));
+  s.planes.push_back(makePlane(4, Eigen::Vector3f::UnitZ(), {1.0f, 0.0f, 0.6f}, Eigen::Vector3f::UnitX(), {1.0f, 1.0f},
+                               PlaneClass::table));
+  RenderOptions o = smallOptions(RenderView::top, RenderColoring::label);
+  o.draw_points = false;
+  o.plane_opacity = 0.5f;
+  const auto a = roomscan::labelRgb(0), b = roomscan::labelRgb(4);
+  std::vector<RgbImage> images;
+  for (const bool swapped : {false, true}) {
+    SCOPED_TRACE(swapped ? "id 4 first" : "id 0 first");
+    if (swapped)
+      std::swap(s.planes[0], s.planes[1]);
+    images.push_back(renderScene(s, o)); // the overlap, x in [0, 1], is the middle of the picture
+    const auto centre = images.back().at(images.back().width / 2, images.back().height / 2);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(centre[k], 0.25 * 255.0 + 0.75 * 0.5 * (a[k] + b[k]), 3.0) << "channel " << k;
+  }
+  EXPECT_TRUE(matches(images[1], images[0], "swapped_planes"));
+}
+
+TEST(OffscreenRenderer, ThousandPlanesEachInItsOwnColour)
+{
+  // A 40 x 25 grid of opaque 0.16 m squares seen from above, plane k with label k: each square's middle has its
+  // plane's colour (planes and their edges go into shared actors, coloured per cell).
+  constexpr int kColumns = 40, kRows = 25;
+  constexpr float kPitch = 0.2f, kHalf = 0.08f;
+  Scene s;
+  for (int r = 0; r < kRows; ++r)
+    for (int c = 0; c < kColumns; ++c)
+      s.planes.push_back(makePlane(r * kColumns + c, Eigen::Vector3f::UnitZ(), {kPitch * c, kPitch * r, 0.0f},
+                                   Eigen::Vector3f::UnitX(), {kHalf, kHalf}, PlaneClass::table));
+  RenderOptions o = smallOptions(RenderView::top, RenderColoring::label);
+  o.width = 640;
+  o.height = 480;
+  o.draw_points = false;
+  o.plane_opacity = 1.0f;
+  const RgbImage image = renderScene(s, o); // no points: the camera is fitted to the planes
+  int x0 = image.width, x1 = -1, y0 = image.height, y1 = -1;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x)
+      if (image.at(x, y) != kWhite) {
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
+  ASSERT_GE(x1, 0) << "no plane in the picture";
+  // Pixels per metre from the grid's drawn extent; image rows run against y.
+  const double scale_x = (x1 - x0 + 1) / (kPitch * (kColumns - 1) + 2 * kHalf);
+  const double scale_y = (y1 - y0 + 1) / (kPitch * (kRows - 1) + 2 * kHalf);
+  ASSERT_GT(scale_x, 50.0); // a square is at least 8 px wide
+  int wrong = 0;
+  for (int r = 0; r < kRows; ++r)
+    for (int c = 0; c < kColumns; ++c) {
+      const int x = x0 + static_cast<int>((kHalf + kPitch * c) * scale_x);
+      const int y = y1 - static_cast<int>((kHalf + kPitch * r) * scale_y);
+      wrong += image.at(x, y) != roomscan::labelRgb(r * kColumns + c);
+    }
+  EXPECT_EQ(wrong, 0);
+}
+
 // --- robustness ----------------------------------------------------------------------------
 
 TEST(OffscreenRenderer, WithoutDisplayThrowsDeviceErrorSayingXvfbRun)
