@@ -78,6 +78,8 @@ PlaneClassifier::Params::validate() const
   checkNonNegative("up_sensor_min_height", up_sensor_min_height);
   checkOrder("up_sensor_min_height", up_sensor_min_height, "up_sensor_max_height", up_sensor_max_height);
   checkOrder("min_room_height", min_room_height, "up_room_max_height", up_room_max_height);
+  checkRange("floor_min_share", floor_min_share, 0.0f, 1.0f, false, false);
+  checkNonNegative("floor_patch_max_depth", floor_patch_max_depth);
   checkRange("up_min_margin", up_min_margin, 0.0f, 1.0f, true, true);
   checkRange("up_no_floor_factor", up_no_floor_factor, 0.0f, 1.0f, true, false);
   checkRange("up_frame_prior", up_frame_prior, 1.0f, 10.0f, false, false);

@@ -436,3 +436,33 @@ TEST(PlaneClassifier, FloorPlanLinesOfATiltedRoomKeepLengthAndDistance)
     EXPECT_NEAR(line.normal.dot(line.end - line.start), 0.0f, 1e-4f) << i;
   }
 }
+
+TEST(PlaneClassifier, APatchBelowTheFloorDoesNotTakeItsClass)
+{
+  // A 1.2 m^2 pit 0.25 m below a 20 m^2 floor: larger than floor_min_area, but a small share of the floor.
+  auto planes = boxRoom();
+  planes.push_back(rectPlane({-1.0f, 1.0f, -1.25f}, Eigen::Vector3f::UnitZ(), Eigen::Vector3f::UnitX(), 1.2f, 1.0f));
+  planes.back().id = kCount;
+  PlaneClassifier c;
+  c.classify(planes);
+  EXPECT_EQ(planes[kFloor].label, PlaneClass::floor);
+  EXPECT_EQ(planes[kCount].label, PlaneClass::other);
+  EXPECT_FLOAT_EQ(*c.getInfo().floor_height, -1.0f);
+  // Without the share rule the pit is the lowest plane of floor size and takes the floor (the old behaviour).
+  PlaneClassifier::Params p;
+  p.floor_min_share = 0.0f;
+  PlaneClassifier old(p);
+  old.classify(planes);
+  EXPECT_EQ(planes[kCount].label, PlaneClass::floor);
+  EXPECT_FLOAT_EQ(*old.getInfo().floor_height, -1.25f);
+}
+
+TEST(PlaneClassifier, ScannerAFootAboveTheFloorIsNormal)
+{
+  // The box room seen from 0.3 m above its floor (a small robot).
+  auto planes = boxRoom();
+  PlaneClassifier c;
+  c.setSensorOrigin({0.0f, 0.0f, -0.7f});
+  c.classify(planes);
+  expectLabels(planes, expectedLabels());
+}

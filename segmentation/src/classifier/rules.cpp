@@ -16,8 +16,8 @@ class Rules
 {
 public:
   Rules(const std::vector<Plane>& planes, const Eigen::Vector3f& up, const Eigen::Vector3f& sensor_origin,
-        const PlaneClassifier::Params& params)
-    : P(params), n_(planes.size()), sensor_h_(up.dot(sensor_origin))
+        const PlaneClassifier::Params& params, bool patches)
+    : P(params), n_(planes.size()), sensor_h_(up.dot(sensor_origin)), patches_(patches)
   {
     geo_.reserve(n_);
     for (const auto& p : planes)
@@ -55,6 +55,7 @@ private:
   float tiltMarginV(const Geometry& g) const { return ramp(g.tilt_deg, 90.0f - P.vertical_max_tilt, 90.0f); }
 
   float levelWithPieces(PlaneClass c, std::size_t main, float min_area);
+  bool belowTheFloor(std::size_t i) const;
   void floorAndCeiling();
   std::vector<bool> wallCandidates() const;
   void dropFurnitureInFront(std::vector<bool>& wall) const;
@@ -72,6 +73,7 @@ private:
   const PlaneClassifier::Params& P;
   std::size_t n_;
   float sensor_h_;
+  bool patches_; // rule 1 tells patches below the floor from it
   std::vector<Geometry> geo_;
   std::vector<std::size_t> walls_; // the planes labelled wall by rule 5
   RuleResult r_;
@@ -91,6 +93,19 @@ Rules::levelWithPieces(PlaneClass c, std::size_t main, float min_area)
   return h;
 }
 
+/** A patch just below a much larger horizontal plane (a step down, a drain, a pit): that one is the floor. */
+bool
+Rules::belowTheFloor(std::size_t i) const
+{
+  for (std::size_t j = 0; j < n_; ++j) {
+    const float above = geo_[j].height - geo_[i].height;
+    if (j != i && unlabelled(j) && geo_[j].horizontal && geo_[j].height < sensor_h_ && above > 0.0f &&
+        above <= P.floor_patch_max_depth && geo_[i].area < P.floor_min_share * geo_[j].area)
+      return true;
+  }
+  return false;
+}
+
 // 1., 2. floor and ceiling, each with its pieces
 void
 Rules::floorAndCeiling()
@@ -98,7 +113,7 @@ Rules::floorAndCeiling()
   int floor_idx = -1, ceiling_idx = -1;
   for (std::size_t i = 0; i < n_; ++i)
     if (unlabelled(i) && geo_[i].horizontal && geo_[i].area >= P.floor_min_area && geo_[i].height < sensor_h_ &&
-        (floor_idx < 0 || geo_[i].height < geo_[floor_idx].height))
+        (floor_idx < 0 || geo_[i].height < geo_[floor_idx].height) && !(patches_ && belowTheFloor(i)))
       floor_idx = static_cast<int>(i);
   if (floor_idx >= 0)
     r_.floor_height = levelWithPieces(PlaneClass::floor, floor_idx, P.floor_min_area);
@@ -362,9 +377,9 @@ Rules::rest()
 
 RuleResult
 applyRules(const std::vector<Plane>& planes, const Eigen::Vector3f& up, const Eigen::Vector3f& sensor_origin,
-           const PlaneClassifier::Params& params)
+           const PlaneClassifier::Params& params, bool patches_below_floor)
 {
-  return Rules(planes, up, sensor_origin, params).run();
+  return Rules(planes, up, sensor_origin, params, patches_below_floor).run();
 }
 
 } // namespace roomscan::classifier

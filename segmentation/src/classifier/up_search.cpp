@@ -75,7 +75,7 @@ RoomReading
 readRoom(const std::vector<Plane>& planes, const Eigen::Vector3f& up, const Eigen::Vector3f& sensor,
          const PlaneClassifier::Params& P)
 {
-  const classifier::RuleResult r = classifier::applyRules(planes, up, sensor, P);
+  const classifier::RuleResult r = classifier::applyRules(planes, up, sensor, P, false);
   RoomReading reading;
   reading.plausible = P.up_no_floor_factor; // no floor in view: possible (a sensor mounted high), less likely
   for (std::size_t i = 0; i < planes.size(); ++i) {

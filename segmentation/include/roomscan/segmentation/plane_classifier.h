@@ -23,7 +23,8 @@ namespace roomscan {
   * wall's, or misses it by at most Params::wall_line_gap.
   *
   * The rules, applied in this order (a plane gets the first class whose rule it meets):
-  * 1. floor: the lowest horizontal plane of at least floor_min_area below the sensor; every other
+  * 1. floor: the lowest horizontal plane of at least floor_min_area below the sensor that is no patch below the
+  *    floor (less than floor_min_share of a horizontal plane at most floor_patch_max_depth above it); every other
   *    horizontal plane within floor_height_tolerance of its height is floor too (the floor seen in pieces).
   * 2. ceiling: the highest horizontal plane of at least ceiling_min_area above the sensor, if it is at
   *    least min_room_height above the floor (when there is one); its pieces likewise.
@@ -79,6 +80,8 @@ public:
 
     // floor and ceiling
     float floor_min_area = 1.0f;          ///< min area of the plane that defines the floor [m^2]
+    float floor_min_share = 0.2f;         ///< a horizontal plane smaller than this share of one at most ...
+    float floor_patch_max_depth = 0.5f;   ///< ... this far above it is a patch below the floor, [0, 1] / [m]
     float ceiling_min_area = 1.0f;        ///< min area of the plane that defines the ceiling [m^2]
     float floor_height_tolerance = 0.08f; ///< planes this close to floor (ceiling) height are floor (ceiling) [m]
     float min_room_height = 1.8f;         ///< min height of the ceiling above the floor [m]
