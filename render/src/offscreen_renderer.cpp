@@ -543,55 +543,47 @@ OffscreenRenderer::setOptions(const RenderOptions& options)
   options_ = options;
 }
 
-void
-OffscreenRenderer::render(RgbImage& image) const
-{
-  const RenderOptions& o = options_;
-  o.validate();
-  const std::size_t n = cloud_ ? cloud_->size() : 0;
-  if (!labels_.empty() && labels_.size() != n)
-    throw std::invalid_argument("roomscan::OffscreenRenderer::render: " + std::to_string(labels_.size()) +
-                                " labels for a cloud of " + std::to_string(n) + " points; give one per point or none");
-  if (!intensities_.empty() && intensities_.size() != n)
-    throw std::invalid_argument("roomscan::OffscreenRenderer::render: " + std::to_string(intensities_.size()) +
-                                " intensities for a cloud of " + std::to_string(n) +
-                                " points; give one per point or none");
-  if (o.coloring == RenderColoring::intensity && intensities_.empty())
-    throw std::invalid_argument("roomscan::OffscreenRenderer::render: coloring = intensity but no intensities "
-                                "were set; use setIntensities() or another colouring");
-  const DisplayConnection display; // outlives the window below
+namespace {
 
-  // Finite points, their trimmed bounds (camera) and colour ranges.
-  std::vector<std::size_t> valid;
-  valid.reserve(n);
-  for (std::size_t i = 0; i < n; ++i)
-    if (finite((*cloud_)[i]))
-      valid.push_back(i);
-  Box fit;
-  std::pair<float, float> z_range{0.0f, 0.0f}, intensity_range{0.0f, 0.0f};
+/// What the camera is fitted to and what the colours are scaled to.
+struct Framing
+{
+  Box fit;                                             ///< trimmed bounds of the finite points (or the planes)
+  Eigen::Vector3f up = Eigen::Vector3f::UnitZ();       ///< unit
+  std::pair<float, float> height_range{0.0f, 0.0f};    ///< of <up, p>
+  std::pair<float, float> intensity_range{0.0f, 0.0f}; ///< of the finite intensities
+};
+
+/// The trimmed bounds and colour ranges of the finite points (valid); without any, the planes' corners.
+Framing
+frame(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<std::size_t>& valid,
+      const std::vector<float>& intensities, const std::vector<Plane>& planes, const RenderOptions& o)
+{
+  Framing f;
+  f.up = o.up.normalized();
+  Box& fit = f.fit;
   if (!valid.empty()) {
     std::vector<float> values(valid.size());
     for (int axis = 0; axis < 3; ++axis) {
       for (std::size_t j = 0; j < valid.size(); ++j)
-        values[j] = (*cloud_)[valid[j]].data[axis];
+        values[j] = cloud[valid[j]].data[axis];
       const auto range = trimmedRange(values, o.fit_fraction);
       fit.lo[axis] = range.first;
       fit.hi[axis] = range.second;
     }
-    const Eigen::Vector3f up = o.up.normalized();
     for (std::size_t j = 0; j < valid.size(); ++j)
-      values[j] = up.dot((*cloud_)[valid[j]].getVector3fMap());
-    z_range = trimmedRange(values, o.fit_fraction);
+      values[j] = f.up.dot(cloud[valid[j]].getVector3fMap());
+    f.height_range = trimmedRange(values, o.fit_fraction);
     if (o.coloring == RenderColoring::intensity) {
       std::vector<float> finite_values;
       for (std::size_t i : valid)
-        if (std::isfinite(intensities_[i]))
-          finite_values.push_back(intensities_[i]);
-      intensity_range = trimmedRange(finite_values, o.fit_fraction);
+        if (std::isfinite(intensities[i]))
+          finite_values.push_back(intensities[i]);
+      f.intensity_range = trimmedRange(finite_values, o.fit_fraction);
     }
   } else {
     PCL_WARN("[roomscan::OffscreenRenderer::render] the cloud has no finite point; drawing the planes only\n");
-    for (const Plane& plane : planes_) {
+    for (const Plane& plane : planes) {
       for (const auto& c : plane.rectangleCorners())
         if (c.allFinite())
           fit.extend(c);
@@ -605,58 +597,65 @@ OffscreenRenderer::render(RgbImage& image) const
     ((fit.hi - fit.lo).maxCoeff() < 1e-3f) ? Eigen::Vector3f::Constant(0.5f) : Eigen::Vector3f::Zero();
   fit.lo -= pad;
   fit.hi += pad;
+  return f;
+}
 
-  vtkNew<VtkErrorObserver> observer;
-  vtkNew<vtkRenderer> renderer;
-  observer->watch(renderer);
-  renderer->SetBackground(kBackground[0], kBackground[1], kBackground[2]);
-
-  if (o.draw_points && !valid.empty()) {
-    auto points = vtkSmartPointer<vtkPoints>::New();
-    points->SetDataTypeToFloat();
-    points->SetNumberOfPoints(static_cast<vtkIdType>(valid.size()));
-    auto colors = vtkSmartPointer<vtkUnsignedCharArray>::New();
-    colors->SetNumberOfComponents(3);
-    colors->SetNumberOfTuples(static_cast<vtkIdType>(valid.size()));
-    colors->SetName("colors");
-    auto verts = vtkSmartPointer<vtkCellArray>::New();
-    for (std::size_t j = 0; j < valid.size(); ++j) {
-      const std::size_t i = valid[j];
-      const auto& p = (*cloud_)[i];
-      const auto id = static_cast<vtkIdType>(j);
-      points->SetPoint(id, p.x, p.y, p.z);
-      std::array<std::uint8_t, 3> c;
-      switch (o.coloring) {
-        case RenderColoring::label:
-          c = labelRgb(labels_.empty() ? -1 : labels_[i]);
-          break;
-        case RenderColoring::intensity:
-          c = std::isfinite(intensities_[i]) ? greyColor(normalised(intensities_[i], intensity_range)) : labelRgb(-1);
-          break;
-        case RenderColoring::height:
-        default:
-          c = heightColor(normalised(o.up.normalized().dot(p.getVector3fMap()), z_range));
-      }
-      colors->SetTypedTuple(id, c.data());
-      verts->InsertNextCell(1, &id);
+/// One actor for the finite points, each coloured by label, intensity or height.
+vtkSmartPointer<vtkActor>
+pointsActor(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<std::size_t>& valid,
+            const std::vector<int>& labels, const std::vector<float>& intensities, const Framing& f,
+            const RenderOptions& o, VtkErrorObserver* observer)
+{
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToFloat();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(valid.size()));
+  auto colors = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  colors->SetNumberOfComponents(3);
+  colors->SetNumberOfTuples(static_cast<vtkIdType>(valid.size()));
+  colors->SetName("colors");
+  auto verts = vtkSmartPointer<vtkCellArray>::New();
+  for (std::size_t j = 0; j < valid.size(); ++j) {
+    const std::size_t i = valid[j];
+    const auto& p = cloud[i];
+    const auto id = static_cast<vtkIdType>(j);
+    points->SetPoint(id, p.x, p.y, p.z);
+    std::array<std::uint8_t, 3> c;
+    switch (o.coloring) {
+      case RenderColoring::label:
+        c = labelRgb(labels.empty() ? -1 : labels[i]);
+        break;
+      case RenderColoring::intensity:
+        c = std::isfinite(intensities[i]) ? greyColor(normalised(intensities[i], f.intensity_range)) : labelRgb(-1);
+        break;
+      case RenderColoring::height:
+      default:
+        c = heightColor(normalised(f.up.dot(p.getVector3fMap()), f.height_range));
     }
-    auto data = vtkSmartPointer<vtkPolyData>::New();
-    data->SetPoints(points);
-    data->SetVerts(verts);
-    data->GetPointData()->SetScalars(colors);
-    auto actor = makeActor(data, observer);
-    auto* mapper = static_cast<vtkPolyDataMapper*>(actor->GetMapper());
-    mapper->ScalarVisibilityOn();
-    mapper->SetScalarModeToUsePointData();
-    mapper->SetColorModeToDirectScalars();
-    actor->GetProperty()->SetPointSize(o.point_size);
-    renderer->AddActor(actor);
+    colors->SetTypedTuple(id, c.data());
+    verts->InsertNextCell(1, &id);
   }
+  auto data = vtkSmartPointer<vtkPolyData>::New();
+  data->SetPoints(points);
+  data->SetVerts(verts);
+  data->GetPointData()->SetScalars(colors);
+  auto actor = makeActor(data, observer);
+  auto* mapper = static_cast<vtkPolyDataMapper*>(actor->GetMapper());
+  mapper->ScalarVisibilityOn();
+  mapper->SetScalarModeToUsePointData();
+  mapper->SetColorModeToDirectScalars();
+  actor->GetProperty()->SetPointSize(o.point_size);
+  return actor;
+}
 
+/// Two actors for all the planes (their edges and floor/ceiling boxes, their translucent fills).
+void
+addPlaneActors(vtkRenderer* renderer, const std::vector<Plane>& planes, const RenderOptions& o,
+               VtkErrorObserver* observer)
+{
   std::size_t skipped = 0;
   PlaneGeometry geometry;
-  for (std::size_t k = 0; k < planes_.size(); ++k) {
-    const Plane& plane = planes_[k];
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    const Plane& plane = planes[k];
     const auto color = labelRgb(planeColorLabel(plane, k));
     if (o.draw_planes) {
       std::vector<Eigen::Vector3f> polygon;
@@ -689,10 +688,13 @@ OffscreenRenderer::render(RgbImage& image) const
   if (skipped > 0)
     PCL_WARN("[roomscan::OffscreenRenderer::render] %zu plane(s) with a degenerate or non-finite polygon not drawn\n",
              skipped);
+}
 
-  fitCamera(renderer->GetActiveCamera(), o, fit);
-  renderer->ResetCameraClippingRange();
-
+/// Renders the scene off screen and copies the picture, top row first. \throws DeviceError
+void
+readPicture(vtkRenderer* renderer, const DisplayConnection& display, const RenderOptions& o, VtkErrorObserver* observer,
+            RgbImage& image)
+{
   vtkNew<vtkRenderWindow> window;
   observer->watch(window);
   window->SetDisplayId(display.get());
@@ -726,6 +728,48 @@ OffscreenRenderer::render(RgbImage& image) const
   const std::size_t row = static_cast<std::size_t>(o.width) * 3;
   for (int y = 0; y < o.height; ++y)
     std::memcpy(image.pixels.data() + y * row, src + static_cast<std::size_t>(o.height - 1 - y) * row, row);
+}
+
+} // namespace
+
+void
+OffscreenRenderer::render(RgbImage& image) const
+{
+  const RenderOptions& o = options_;
+  o.validate();
+  const std::size_t n = cloud_ ? cloud_->size() : 0;
+  if (!labels_.empty() && labels_.size() != n)
+    throw std::invalid_argument("roomscan::OffscreenRenderer::render: " + std::to_string(labels_.size()) +
+                                " labels for a cloud of " + std::to_string(n) + " points; give one per point or none");
+  if (!intensities_.empty() && intensities_.size() != n)
+    throw std::invalid_argument("roomscan::OffscreenRenderer::render: " + std::to_string(intensities_.size()) +
+                                " intensities for a cloud of " + std::to_string(n) +
+                                " points; give one per point or none");
+  if (o.coloring == RenderColoring::intensity && intensities_.empty())
+    throw std::invalid_argument("roomscan::OffscreenRenderer::render: coloring = intensity but no intensities "
+                                "were set; use setIntensities() or another colouring");
+  const DisplayConnection display; // outlives the window below
+
+  // Finite points, their trimmed bounds (camera) and colour ranges.
+  std::vector<std::size_t> valid;
+  valid.reserve(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (finite((*cloud_)[i]))
+      valid.push_back(i);
+  const pcl::PointCloud<pcl::PointXYZ> empty;
+  const pcl::PointCloud<pcl::PointXYZ>& cloud = cloud_ ? *cloud_ : empty;
+  const Framing framing = frame(cloud, valid, intensities_, planes_, o);
+
+  vtkNew<VtkErrorObserver> observer;
+  vtkNew<vtkRenderer> renderer;
+  observer->watch(renderer);
+  renderer->SetBackground(kBackground[0], kBackground[1], kBackground[2]);
+  if (o.draw_points && !valid.empty())
+    renderer->AddActor(pointsActor(cloud, valid, labels_, intensities_, framing, o, observer));
+  addPlaneActors(renderer, planes_, o, observer);
+  fitCamera(renderer->GetActiveCamera(), o, framing.fit);
+  renderer->ResetCameraClippingRange();
+  readPicture(renderer, display, o, observer, image);
 }
 
 void
