@@ -150,35 +150,10 @@ PlaneClassifier::setUp(const Eigen::Vector3f& up)
 std::optional<Eigen::Vector3f>
 PlaneClassifier::estimateUp(const std::vector<Plane>& planes, const Eigen::Vector3f& prior) const
 {
-  struct Group
-  {
-    Eigen::Vector3f first;                         // normal of its largest plane
-    Eigen::Vector3f sum = Eigen::Vector3f::Zero(); // area-weighted, sign-aligned normals
-    float area = 0.0f;
-    float largest = 0.0f;
-  };
-  std::vector<std::pair<float, Eigen::Vector3f>> large; // (area, unit normal)
-  for (const auto& p : planes) {
-    const float a = p.area();
-    if (std::isfinite(a) && a >= params_.up_min_area && p.normal.allFinite() && p.normal.norm() > 1e-6f)
-      large.emplace_back(a, p.normal.normalized());
-  }
-  std::stable_sort(large.begin(), large.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
-  const float cos_parallel = std::cos(params_.parallel_max_angle * kDegToRad);
-  std::vector<Group> groups;
-  for (const auto& [a, n] : large) {
-    auto it = std::find_if(groups.begin(), groups.end(),
-                           [&](const Group& g) { return std::abs(g.sum.normalized().dot(n)) >= cos_parallel; });
-    if (it == groups.end()) {
-      groups.push_back(Group{n});
-      it = groups.end() - 1;
-      it->largest = a;
-    }
-    it->sum += a * (n.dot(it->first) >= 0.0f ? n : Eigen::Vector3f(-n));
-    it->area += a;
-  }
+  const std::vector<classifier::Family> groups =
+    classifier::normalFamilies(planes, params_.up_min_area, params_.parallel_max_angle);
   const float sin_orth = std::sin(params_.up_orthogonal_tolerance * kDegToRad);
-  auto orthogonal = [&](const Group& x, const Group& y) {
+  auto orthogonal = [&](const classifier::Family& x, const classifier::Family& y) {
     return std::abs(x.sum.normalized().dot(y.sum.normalized())) <= sin_orth;
   };
   // The dominant group with an orthogonal partner, its largest partner, and a third axis if there is one.

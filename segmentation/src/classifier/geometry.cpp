@@ -122,4 +122,30 @@ relate(const Geometry& wall, const Geometry& g)
   r.gap = std::max(0.0f, std::max(b0 - wall.a1, wall.a0 - b1));
   return r;
 }
+std::vector<Family>
+normalFamilies(const std::vector<Plane>& planes, float min_area, float max_angle_deg)
+{
+  std::vector<std::pair<float, Eigen::Vector3f>> large; // (area, unit normal), largest first
+  for (const auto& p : planes) {
+    const float a = p.area();
+    if (std::isfinite(a) && a >= min_area && p.normal.allFinite() && p.normal.norm() > 1e-6f)
+      large.emplace_back(a, p.normal.normalized());
+  }
+  std::stable_sort(large.begin(), large.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  const float cos_parallel = std::cos(max_angle_deg * classifier::kDegToRad);
+  std::vector<Family> families;
+  for (const auto& [a, n] : large) {
+    auto it = std::find_if(families.begin(), families.end(),
+                           [&](const Family& f) { return std::abs(f.sum.normalized().dot(n)) >= cos_parallel; });
+    if (it == families.end()) {
+      families.push_back(Family{Eigen::Vector3f::Zero(), n, 0.0f, a});
+      it = families.end() - 1;
+    }
+    it->sum += a * (n.dot(it->first) >= 0.0f ? n : Eigen::Vector3f(-n));
+    it->area += a;
+  }
+  std::stable_sort(families.begin(), families.end(), [](const Family& x, const Family& y) { return x.area > y.area; });
+  return families;
+}
+
 } // namespace roomscan::classifier

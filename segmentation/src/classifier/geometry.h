@@ -57,6 +57,20 @@ struct Geometry
 /** \brief The geometry of p for up (invalid when p has non-finite geometry). */
 Geometry measure(const Plane& p, const Eigen::Vector3f& up, const PlaneClassifier::Params& params);
 
+/** \brief Planes of similar normal direction (sign ignored). */
+struct Family
+{
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();    ///< area-weighted normals, signs aligned with first
+  Eigen::Vector3f first = Eigen::Vector3f::UnitZ(); ///< normal of its largest plane
+  float area = 0.0f;                                ///< total [m^2]
+  float largest = 0.0f;                             ///< area of its largest plane [m^2]
+};
+
+/** \brief The planes of at least min_area with a finite normal grouped by direction: a plane joins the first family
+  * whose mean direction is within max_angle_deg of its normal (largest planes first); largest family first.
+  */
+std::vector<Family> normalFamilies(const std::vector<Plane>& planes, float min_area, float max_angle_deg);
+
 /** \brief How a plane lies relative to a (wall) plane. */
 struct Relation
 {

@@ -13,40 +13,6 @@ namespace roomscan {
 
 namespace {
 
-/** Planes of similar normal direction (sign ignored): the area-weighted mean direction and the total area. */
-struct Family
-{
-  Eigen::Vector3f sum = Eigen::Vector3f::Zero(); // area-weighted normals, signs aligned with the first
-  Eigen::Vector3f first = Eigen::Vector3f::UnitZ();
-  float area = 0.0f;
-};
-
-std::vector<Family>
-normalFamilies(const std::vector<Plane>& planes, float min_area, float max_angle_deg)
-{
-  std::vector<std::pair<float, Eigen::Vector3f>> large; // (area, unit normal), largest first
-  for (const auto& p : planes) {
-    const float a = p.area();
-    if (std::isfinite(a) && a >= min_area && p.normal.allFinite() && p.normal.norm() > 1e-6f)
-      large.emplace_back(a, p.normal.normalized());
-  }
-  std::stable_sort(large.begin(), large.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
-  const float cos_parallel = std::cos(max_angle_deg * classifier::kDegToRad);
-  std::vector<Family> families;
-  for (const auto& [a, n] : large) {
-    auto it = std::find_if(families.begin(), families.end(),
-                           [&](const Family& f) { return std::abs(f.sum.normalized().dot(n)) >= cos_parallel; });
-    if (it == families.end()) {
-      families.push_back(Family{Eigen::Vector3f::Zero(), n, 0.0f});
-      it = families.end() - 1;
-    }
-    it->sum += a * (n.dot(it->first) >= 0.0f ? n : Eigen::Vector3f(-n));
-    it->area += a;
-  }
-  std::stable_sort(families.begin(), families.end(), [](const Family& x, const Family& y) { return x.area > y.area; });
-  return families;
-}
-
 /** 1 inside [lo, hi], falling linearly to `floor_value` at `width` outside it. */
 float
 plausibility(float x, float lo, float hi, float width, float floor_value)
@@ -111,7 +77,8 @@ PlaneClassifier::estimateUpFromRoom(const std::vector<Plane>& planes) const
   constexpr float kMinSignArea = 0.5f;    // furniture area that counts as no evidence either way [m^2]
   constexpr float kSignRatio = 2.0f;      // one sign must read twice as well as the other
   UpEstimate est;
-  const std::vector<Family> families = normalFamilies(planes, params_.up_min_area, params_.parallel_max_angle);
+  const std::vector<classifier::Family> families =
+    classifier::normalFamilies(planes, params_.up_min_area, params_.parallel_max_angle);
   if (families.empty()) {
     est.reason = "no plane of at least " + std::to_string(params_.up_min_area) + " m^2 to tell up from";
     return est;
