@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Auto up on simulated sweeps at random sensor orientations: the fraction of floor, ceiling and wall faces the
-// classifier names right when it has to find up from the planes alone (PlaneClassifier::setAutoUp). Shared by
-// `roomscan_bench --up` (the README's table) and tests/segmentation/test_auto_up.cpp (its floors).
+// classifier names right when it has to find up from the planes alone (PlaneClassifier::setAutoUp), for
+// tests/segmentation/test_auto_up.cpp (the README's table and its floors). Its poses and its scoring of faces are
+// those of tests/segmentation/test_room_primitives.cpp too.
 #pragma once
 
 #include <roomscan/segmentation/grid_plane_segmentation.h>
@@ -36,6 +37,29 @@ classifierPoses()
     {"hall", {-1.0, 0.5, 1.0}, 0.0},      {"hall", {0.0, -2.0, 1.2}, 45.0},     {"hall", {-4.0, 2.0, 1.4}, -30.0},
   };
   return poses;
+}
+
+/** The ground-truth face holding most of a plane's inliers; -1 when that is no significant planar face. */
+inline int
+majorityFace(const Plane& plane, const std::vector<int>& gt_labels)
+{
+  std::map<int, int> votes;
+  for (auto i : plane.inliers)
+    ++votes[gt_labels[i]];
+  const auto best =
+    std::max_element(votes.begin(), votes.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+  return best == votes.end() ? -1 : best->first;
+}
+
+/** Whether a plane on a floor, ceiling or wall face is large enough to be told (10 cells each; a wall piece of less
+  * than wall_min_area, e.g. seen only above a cupboard, is not told from furniture).
+  */
+inline bool
+structuralFaceToTell(const GroundTruthPlane& truth, const Plane& plane, const PlaneClassifier::Params& params)
+{
+  return (truth.label == PlaneClass::floor || truth.label == PlaneClass::ceiling || truth.label == PlaneClass::wall) &&
+         truth.cells >= 10 && plane.support_cells.size() >= 10 &&
+         (truth.label != PlaneClass::wall || plane.area() >= params.wall_min_area);
 }
 
 /** Counts of one scene's floor, ceiling and wall faces (those large enough to be told: 10 cells, a wall of
@@ -109,20 +133,10 @@ evaluateAutoUp(int orientations, unsigned seed)
       for (const auto& g : gt)
         by_id[g.id] = &g;
       for (const auto& pl : planes) {
-        std::map<int, int> votes;
-        for (auto i : pl.inliers)
-          ++votes[labels[i]];
-        const auto best = std::max_element(votes.begin(), votes.end(),
-                                           [](const auto& a, const auto& b) { return a.second < b.second; });
-        if (best == votes.end() || best->first < 0)
+        const int face = majorityFace(pl, labels);
+        if (face < 0 || !structuralFaceToTell(*by_id.at(face), pl, classifier.getParams()))
           continue;
-        const GroundTruthPlane& truth = *by_id.at(best->first);
-        const bool scored =
-          (truth.label == PlaneClass::floor || truth.label == PlaneClass::ceiling || truth.label == PlaneClass::wall) &&
-          truth.cells >= 10 && pl.support_cells.size() >= 10 &&
-          (truth.label != PlaneClass::wall || pl.area() >= classifier.getParams().wall_min_area);
-        if (!scored)
-          continue;
+        const GroundTruthPlane& truth = *by_id.at(face);
         ++c.faces;
         c.right += pl.label == truth.label ? 1 : 0;
         c.unknown += pl.label == PlaneClass::unknown ? 1 : 0;

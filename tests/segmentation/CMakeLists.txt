@@ -16,3 +16,4 @@ endforeach()
 # The accuracy test shares its sweeps with roomscan_bench.
 target_include_directories(test_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
 target_include_directories(test_auto_up PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
+target_include_directories(test_room_primitives PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)

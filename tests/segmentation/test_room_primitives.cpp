@@ -2,6 +2,8 @@
 // End to end: simulated sweeps of the built-in scenes -> GridPlaneSegmentation -> PlaneClassifier, scored
 // against the classes the scene files give every face. Prints the confusion table the README shows, and holds
 // every class to its diagonal.
+#include "up_evaluation.h"
+
 #include <roomscan/sim/virtual_tilt_scanner.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
 #include <roomscan/segmentation/plane_classifier.h>
@@ -15,19 +17,6 @@
 
 namespace {
 
-struct Pose
-{
-  const char* scene;
-  Eigen::Vector3d position;
-  double yaw_deg;
-};
-
-const Pose kPoses[] = {
-  {"office", {-1.5, 0.5, 1.4}, 0.0},    {"office", {0.3, -0.6, 1.2}, 25.0},   {"office", {-2.5, -1.0, 1.0}, -20.0},
-  {"corridor", {-8.0, -0.2, 1.0}, 0.0}, {"corridor", {0.0, 0.0, 1.2}, 180.0}, {"corridor", {4.0, -0.3, 1.0}, 170.0},
-  {"hall", {-1.0, 0.5, 1.0}, 0.0},      {"hall", {0.0, -2.0, 1.2}, 45.0},     {"hall", {-4.0, 2.0, 1.4}, -30.0},
-};
-
 constexpr int kClasses = 9; // PlaneClass values
 
 } // namespace
@@ -36,7 +25,7 @@ TEST(RoomPrimitives, ClassifiesFloorCeilingWallsTablesAndCupboardsOfTheBuiltInSc
 {
   std::array<std::array<int, kClasses>, kClasses> confusion{}; // [truth][predicted]
   std::map<std::string, roomscan::Scene> scenes;
-  for (const auto& pose : kPoses) {
+  for (const auto& pose : roomscan::evaluation::classifierPoses()) {
     if (!scenes.count(pose.scene))
       scenes.emplace(pose.scene, roomscan::Scene::load(pose.scene));
     const roomscan::Scene& scene = scenes.at(pose.scene);
@@ -62,24 +51,16 @@ TEST(RoomPrimitives, ClassifiesFloorCeilingWallsTablesAndCupboardsOfTheBuiltInSc
     for (const auto& g : gt)
       by_id[g.id] = &g;
     for (const auto& pl : planes) {
-      std::map<int, int> votes;
-      for (auto i : pl.inliers)
-        ++votes[labels[i]];
-      const auto best =
-        std::max_element(votes.begin(), votes.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
-      if (best == votes.end() || best->first < 0)
+      const int face = roomscan::evaluation::majorityFace(pl, labels);
+      if (face < 0)
         continue; // a plane mostly on no significant planar face (a pillar, clutter): not scored
-      const roomscan::GroundTruthPlane& truth = *by_id.at(best->first);
+      const roomscan::GroundTruthPlane& truth = *by_id.at(face);
       ++confusion[static_cast<int>(truth.label)][static_cast<int>(pl.label)];
       if (truth.label != pl.label)
         std::printf("  %s: %s (%zu cells, z %.2f..%.2f, area %.2f) taken for %s\n", where.c_str(), truth.name.c_str(),
                     pl.support_cells.size(), pl.box_min.z(), pl.box_max.z(), pl.area(),
                     roomscan::toString(pl.label).c_str());
-      if ((truth.label == roomscan::PlaneClass::floor || truth.label == roomscan::PlaneClass::ceiling ||
-           truth.label == roomscan::PlaneClass::wall) &&
-          truth.cells >= 10 && pl.support_cells.size() >= 10 &&
-          (truth.label != roomscan::PlaneClass::wall || pl.area() >= classifier.getParams().wall_min_area)) {
-        // (a wall piece smaller than wall_min_area, e.g. seen only above a cupboard, is not told from furniture)
+      if (roomscan::evaluation::structuralFaceToTell(truth, pl, classifier.getParams())) {
         EXPECT_EQ(pl.label, truth.label) << where << ": " << truth.name << " (" << pl.support_cells.size()
                                          << " cells) taken for " << roomscan::toString(pl.label);
       }
