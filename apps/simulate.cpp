@@ -1,9 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// roomscan simulate: sweeps of the virtual tilting scanner, with ground truth and device byte streams.
+// roomscan simulate: sweeps of the virtual tilting scanner, with ground truth and device byte streams; along a
+// trajectory (--trajectory, --path), one sweep per pose with the poses and a drifting odometry.
 #include "command.h"
+#include "output_paths.h"
+#include "progress.h"
 
 #include <roomscan/cloud_io.h>
+#include <roomscan/exceptions.h>
 #include <roomscan/sim/device_streams.h>
+#include <roomscan/sim/random_walk.h>
+#include <roomscan/sim/trajectory.h>
 #include <roomscan/sim/virtual_tilt_scanner.h>
 
 #include <nlohmann/json.hpp>
@@ -11,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 #include <sstream>
 
@@ -29,7 +36,16 @@ struct SimulateOptions
   bool keep_partial = false;
   bool quiet = false;
   VirtualTiltScanner::Params params;
+  // Trajectories: --trajectory FILE or --path N (a random walk), both into the directory -o.
+  std::string trajectory;
+  int path = -1; ///< stops of the random walk; -1: no --path
+  std::string odometry_noise;
+  RandomWalkParams walk;
 };
+
+constexpr double kDeg = M_PI / 180.0;
+/** A --trajectory pose may be tilted this much [rad] (rounding); it is simulated upright. */
+constexpr double kTrajectoryUprightTolerance = 1e-3;
 
 /** "stem.ext" -> "stem_0003.ext" when there are several sweeps. */
 std::string
@@ -62,9 +78,191 @@ groundTruthJson(const std::vector<GroundTruthPlane>& planes)
   return {{"planes", list}};
 }
 
+/** The output files of a trajectory run in DIR: per sweep the cloud and its ground truth, then the two TUM files. */
+struct TrajectoryOutputs
+{
+  std::vector<std::string> cloud, labels, planes;
+  std::string poses_gt, odometry;
+
+  TrajectoryOutputs(const std::string& dir, std::size_t sweeps)
+  {
+    char stem[32];
+    for (std::size_t k = 0; k < sweeps; ++k) {
+      std::snprintf(stem, sizeof(stem), "/sweep_%04zu", k);
+      cloud.push_back(dir + stem + ".pcd");
+      labels.push_back(dir + stem + ".gt_labels.txt");
+      planes.push_back(dir + stem + ".gt_planes.json");
+    }
+    poses_gt = dir + "/poses_gt.tum";
+    odometry = dir + "/odometry.tum";
+  }
+
+  std::vector<std::string> all() const
+  {
+    std::vector<std::string> out;
+    for (std::size_t k = 0; k < cloud.size(); ++k)
+      out.insert(out.end(), {cloud[k], labels[k], planes[k]});
+    out.insert(out.end(), {poses_gt, odometry});
+    return out;
+  }
+};
+
+/** --odometry-noise FRACTION,DEG. */
+OdometryNoise
+parseOdometryNoise(const std::string& text)
+{
+  std::stringstream ss(text);
+  OdometryNoise noise;
+  char comma = 0;
+  if (!(ss >> noise.translation_fraction >> comma >> noise.yaw_sigma_deg) || comma != ',' || !(ss >> std::ws).eof())
+    throw std::invalid_argument("--odometry-noise must be FRACTION,DEG (e.g. 0.03,1), got '" + text + "'");
+  noise.validate();
+  return noise;
+}
+
+/** Refuses the options of a single-pose run that mean nothing along a trajectory. */
+void
+checkTrajectoryOptions(const SimulateOptions& o)
+{
+  if (!o.trajectory.empty() && o.path != -1)
+    throw std::invalid_argument("give --trajectory FILE or --path N, not both");
+  if (o.path != -1 && o.path < 1)
+    throw std::invalid_argument("--path must be >= 1 stop, got " + std::to_string(o.path));
+  if (o.out.empty())
+    throw std::invalid_argument("--trajectory and --path write a directory of sweeps: give -o DIR");
+  std::string unused;
+  const std::pair<bool, const char*> single[] = {{!o.pose.empty(), "--pose"},
+                                                 {o.sweeps != 1, "--sweeps"},
+                                                 {!o.gt_labels.empty(), "--gt-labels"},
+                                                 {!o.gt_planes.empty(), "--gt-planes"},
+                                                 {o.orientation_seed >= 0, "--random-orientation"},
+                                                 {!o.record.empty(), "--record"},
+                                                 {o.keep_partial, "--keep-partial"}};
+  for (const auto& [given, name] : single)
+    if (given)
+      unused += std::string(unused.empty() ? "" : ", ") + name;
+  if (!unused.empty())
+    throw std::invalid_argument(unused + ": not with --trajectory or --path (one sweep per pose, its ground truth "
+                                         "in -o DIR)");
+}
+
+/** The scanner poses in the scene frame: read from --trajectory (upright within the tolerance, then simulated
+  * upright) or the random walk of --path from the scene's default pose.
+  */
+Trajectory
+scenePoses(const SimulateOptions& o, const Scene& scene)
+{
+  if (o.path != -1) {
+    const Eigen::Isometry3d start =
+      Eigen::Translation3d(scene.defaultPosition()) * Eigen::AngleAxisd(scene.defaultYaw(), Eigen::Vector3d::UnitZ());
+    return randomWalk(scene, start, o.path, o.params.seed, o.walk);
+  }
+  Trajectory poses = readTum(o.trajectory);
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    auto& p = poses[k];
+    if (!isUpright(p.pose, kTrajectoryUprightTolerance)) {
+      const Eigen::Vector3d z = p.pose.linear().col(2);
+      std::ostringstream s;
+      s << "'" << o.trajectory << "' line " << p.line << ": pose " << k << " is tilted by "
+        << std::atan2(z.head<2>().norm(), z.z()) / kDeg
+        << " deg; the simulated scanner stands upright (rotations about z only)";
+      throw DataError(s.str());
+    }
+    p.pose =
+      Eigen::Translation3d(p.pose.translation()) * Eigen::AngleAxisd(headingOf(p.pose), Eigen::Vector3d::UnitZ());
+  }
+  return poses;
+}
+
+/** --trajectory FILE / --path N: one full sweep per pose into -o DIR, with ground truth, poses_gt.tum (each sweep's
+  * pose in the frame of sweep 0) and odometry.tum (the same with drift). Everything that can fail on the input
+  * fails before DIR is created.
+  */
+int
+runTrajectory(SimulateOptions& o)
+{
+  checkTrajectoryOptions(o);
+  o.params.scanner = ScannerModel::preset(o.scanner);
+  o.params.validate();
+  o.walk.validate();
+  const OdometryNoise noise = parseOdometryNoise(o.odometry_noise);
+  const Scene scene = Scene::load(o.scene);
+  const Trajectory poses = scenePoses(o, scene);
+  std::vector<VirtualTiltScanner> scanners;
+  Trajectory simulated = poses; // the poses as the scanners stand (degrees and back), stamped 0, 1, ...
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    VirtualTiltScanner::Params p = o.params;
+    p.position = poses[k].pose.translation();
+    p.yaw_deg = headingOf(poses[k].pose) / kDeg;
+    p.seed = sweepSeed(o.params.seed, k);
+    try {
+      scanners.emplace_back(scene, p);
+    } catch (const DataError& e) {
+      const std::string where = o.trajectory.empty() ? "pose " + std::to_string(k)
+                                                     : "'" + o.trajectory + "' line " + std::to_string(poses[k].line) +
+                                                         ": pose " + std::to_string(k);
+      throw DataError(where + ": " + describe(e));
+    }
+    simulated[k].stamp = static_cast<double>(k);
+    simulated[k].pose =
+      Eigen::Translation3d(p.position) * Eigen::AngleAxisd(p.yaw_deg * kDeg, Eigen::Vector3d::UnitZ());
+  }
+  const Trajectory truth = relativeToFirst(simulated);
+  const Trajectory odometry = simulateOdometry(simulated, noise, o.params.seed);
+
+  const TrajectoryOutputs out(o.out, poses.size());
+  std::error_code ec;
+  const bool created = std::filesystem::create_directories(o.out, ec);
+  if (ec)
+    throw IOError("cannot create directory '" + o.out + "': " + ec.message());
+  try {
+    std::vector<std::string> inputs;
+    if (!o.trajectory.empty())
+      inputs.push_back(o.trajectory);
+    checkOutputs(out.all(), inputs, false);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (std::size_t k = 0; k < scanners.size(); ++k) {
+      const std::vector<SimulatedSweep> sweep = scanners[k].simulate(1);
+      const SimulatedSweep& s = sweep.front();
+      std::vector<int> labels;
+      std::vector<GroundTruthPlane> planes;
+      scanners[k].groundTruth(s, labels, planes);
+      savePCD(out.cloud[k], s.cloud);
+      saveLabels(out.labels[k], labels);
+      writeFileAtomic(out.planes[k], groundTruthJson(planes).dump(2) + "\n");
+      if (!o.quiet) {
+        std::size_t valid = 0, significant = 0;
+        for (const auto& p : s.cloud)
+          valid += std::isfinite(p.x) ? 1 : 0;
+        for (const auto& g : planes)
+          significant += g.significant ? 1 : 0;
+        const Eigen::Vector3d x = truth[k].pose.translation();
+        std::printf("sweep %zu at (%.3f, %.3f, %.3f) m, yaw %.2f deg from sweep 0: %zu valid points, %zu "
+                    "significant ground-truth planes -> %s\n",
+                    k, x.x(), x.y(), x.z(), headingOf(truth[k].pose) / kDeg, valid, significant, out.cloud[k].c_str());
+      }
+    }
+    writeTum(out.poses_gt, truth);
+    writeTum(out.odometry, odometry);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (!o.quiet)
+      std::printf("scene '%s', scanner %s, %zu sweep(s) simulated in %.1f ms; poses -> %s, odometry -> %s\n",
+                  scene.name().c_str(), o.params.scanner.name.c_str(), scanners.size(), ms, out.poses_gt.c_str(),
+                  out.odometry.c_str());
+  } catch (...) {
+    if (created)
+      std::filesystem::remove_all(o.out, ec); // a failed run leaves no partial set behind
+    throw;
+  }
+  return 0;
+}
+
 int
 runSimulate(SimulateOptions& o)
 {
+  o.quiet = o.quiet || quiet();
+  if (!o.trajectory.empty() || o.path != -1)
+    return runTrajectory(o);
   o.params.scanner = ScannerModel::preset(o.scanner);
   if (!o.pose.empty()) {
     std::stringstream ss(o.pose);
@@ -147,7 +345,8 @@ addSimulate(CLI::App& sub)
   sub.add_option("--scene", o->scene, "Built-in scene (office, corridor, hall) or a scene .json file")
     ->capture_default_str();
   sub.add_option("--scanner", o->scanner, "2D scanner preset: lms200, urg04lx, s300")->capture_default_str();
-  sub.add_option("--seed", p.seed, "Noise seed")->capture_default_str();
+  sub.add_option("--seed", p.seed, "Noise seed (and with --path the walk's; sweep k's noise seed is derived from it)")
+    ->capture_default_str();
   sub.add_option("--noise", p.noise_sigma, "Gaussian range noise sigma [m]")->capture_default_str();
   sub.add_option("--sweeps", o->sweeps, "Number of full sweeps")->capture_default_str();
   sub.add_option("--tilt-min", p.tilt_min_deg, "Lower sweep limit [deg]")->capture_default_str();
@@ -159,7 +358,9 @@ addSimulate(CLI::App& sub)
   sub.add_option("--pose", o->pose, "Scanner pose x,y,z,yaw [m, m, m, deg] (default: the scene's)");
   sub.add_option("--mirror-offset", p.mirror_offset, "Mirror centre above the tilt axis [m]")->capture_default_str();
   sub.add_option("--threads", p.threads, "Ray-casting threads (0 = all cores)")->capture_default_str();
-  sub.add_option("-o,--output", o->out, "Write the sweep as a binary PCD (PointScan, organized)");
+  sub.add_option("-o,--output", o->out,
+                 "Write the sweep as a binary PCD (PointScan, organized); with --trajectory or --path the directory "
+                 "of the sweeps");
   sub.add_option("--gt-labels", o->gt_labels, "Write the ground-truth plane id of every point (-1: none)");
   sub.add_option("--gt-planes", o->gt_planes, "Write the ground-truth planes as JSON");
   sub.add_option("--random-orientation", o->orientation_seed,
@@ -168,6 +369,35 @@ addSimulate(CLI::App& sub)
                  "Write the LMS200 serial stream and the tilt unit's CAN frames of the run to DIR/serial.bin and "
                  "DIR/can.log (lead-in included)");
   sub.add_flag("--keep-partial", o->keep_partial, "Also output the partial lead-in sweep");
+  sub.add_option("--trajectory", o->trajectory,
+                 "Simulate one sweep at each pose of this TUM file (lines 'index tx ty tz qx qy qz qw', or a "
+                 "timestamp first; '#' comments): the scanner's tilt axis centre and heading in the scene frame, "
+                 "upright. Writes DIR/sweep_NNNN.pcd, .gt_labels.txt, .gt_planes.json (each sweep in its own "
+                 "sensor frame), DIR/poses_gt.tum (each pose in the frame of sweep 0, numbered by sweep) and "
+                 "DIR/odometry.tum (the same "
+                 "with drift) into -o DIR");
+  {
+    const RandomWalkParams& w = o->walk;
+    std::ostringstream help;
+    help << "Like --trajectory, along a random walk of N stops from the scene's scanner pose (--seed) through free "
+            "space: each step drives "
+         << w.step_min << "-" << w.step_max << " m and turns " << w.turn_min_deg << "-" << w.turn_max_deg
+         << " deg (drive first or turn first)";
+    sub.add_option("--path", o->path, help.str());
+  }
+  sub.add_option("--margin", o->walk.margin, "--path: least distance of the walk from walls and furniture [m]")
+    ->capture_default_str();
+  {
+    const OdometryNoise noise;
+    std::ostringstream def;
+    def << noise.translation_fraction << "," << noise.yaw_sigma_deg;
+    o->odometry_noise = def.str();
+  }
+  sub
+    .add_option("--odometry-noise", o->odometry_noise,
+                "Drift of odometry.tum per step: FRACTION,DEG (translation sigma = FRACTION x step length in x "
+                "and y, heading sigma DEG)")
+    ->capture_default_str();
   sub.add_flag("-q,--quiet", o->quiet, "Print nothing");
   return [o] { return runSimulate(*o); };
 }

@@ -592,3 +592,5 @@ endforeach()
 include(${CMAKE_CURRENT_SOURCE_DIR}/up.cmake)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/outputs.cmake)
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/trajectory.cmake)
