@@ -6,6 +6,7 @@
 #include "plane_options.h"
 #include "progress.h"
 #include "up_options.h"
+#include "viewpoint_option.h"
 
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
@@ -29,7 +30,7 @@ struct ExtractOptions
   std::string out, planes, labels, out_dir;
   bool quiet = false, keep_zero = false, force = false;
   bool classify = false, estimate_up = false;
-  std::string up;
+  std::string up, viewpoint;
   PlaneOptions plane_options;
   GridPlaneParams params; ///< plane_options resolved
 };
@@ -50,22 +51,23 @@ classifyWithUp(const ExtractOptions& o, const std::string& in, const Eigen::Quat
     classifier.classify(planes);
     return o.estimate_up ? "orthogonal" : "given";
   }
-  classifier.setAutoUp(true);
-  classifier.classify(planes);
-  const auto& est = classifier.getInfo().up_estimate;
+  const PlaneClassifier::UpEstimate est = classifier.estimateUpFromRoom(planes);
+  const bool sure = est.axis_known && est.sign_known;
   const auto from_viewpoint = upFromViewpoint(orientation);
-  if (from_viewpoint && est.axis_known && est.sign_known && est.up.dot(*from_viewpoint) < std::cos(0.35f) && !o.quiet)
+  if (from_viewpoint && sure && est.up.dot(*from_viewpoint) < std::cos(0.35f) && !o.quiet)
     std::fprintf(stderr,
                  "roomscan: warning: '%s': the VIEWPOINT orientation puts up at (%.2f, %.2f, %.2f), the planes "
                  "at (%.2f, %.2f, %.2f); the planes are taken (give --up x,y,z to choose)\n",
                  in.c_str(), from_viewpoint->x(), from_viewpoint->y(), from_viewpoint->z(), est.up.x(), est.up.y(),
                  est.up.z());
-  if ((est.axis_known && est.sign_known) || !from_viewpoint)
-    return "planes";
-  classifier.setAutoUp(false);
-  classifier.setUp(*from_viewpoint);
+  if (!sure && from_viewpoint) {
+    classifier.setUp(*from_viewpoint);
+    classifier.classify(planes);
+    return "viewpoint";
+  }
+  classifier.setAutoUp(true); // (finds the same estimate again, and keeps it in getInfo() for the JSON)
   classifier.classify(planes);
-  return "viewpoint";
+  return "planes";
 }
 
 /** Whether the planes left up unsure (then the classes that depend on it are unknown). */
@@ -119,7 +121,16 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
   } catch (const DataError& e) {
     throw DataError("'" + in + "': " + describe(e));
   }
-  cloud->sensor_origin_ = origin;
+  const SensorPosition sensor = resolveViewpoint(o.viewpoint, *cloud, origin.head<3>());
+  if (sensor.source == "rows" && !o.quiet)
+    std::fprintf(stderr,
+                 "roomscan: note: '%s': the rows of this scan put the sensor %.2f m from the VIEWPOINT, at (%.3f, "
+                 "%.3f, %.3f) (--viewpoint file keeps the VIEWPOINT)\n",
+                 in.c_str(), static_cast<double>((sensor.origin - origin.head<3>()).norm()),
+                 static_cast<double>(sensor.origin.x()), static_cast<double>(sensor.origin.y()),
+                 static_cast<double>(sensor.origin.z()));
+  cloud->sensor_origin_.head<3>() = sensor.origin;
+  cloud->sensor_origin_[3] = 0.0f;
   cloud->sensor_orientation_ = orientation;
   seg.setInputCloud(cloud);
   std::vector<Plane> planes;
@@ -136,6 +147,8 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
   std::string up_source;
   if (o.classify) {
     classifier.setSensorOrigin(cloud->sensor_origin_.head<3>());
+    if (sensor.axis && isNodding(*sensor.axis))
+      classifier.setTiltAxis(sensor.axis->direction);
     up_source = classifyWithUp(o, in, orientation, classifier, planes);
     if (!o.quiet)
       warnIfUpUnsure(in, up_source, classifier);
@@ -153,6 +166,8 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
     saveLabels(labels_path, labels);
   if (!planes_path.empty()) {
     nlohmann::json doc = planesDocument(in, cloud->size(), o.params, seg.getTiming(), seg.getStats(), planes);
+    doc["viewpoint"] = {sensor.origin.x(), sensor.origin.y(), sensor.origin.z()};
+    doc["viewpoint_source"] = sensor.source;
     if (o.classify) {
       upToJson(up_source, classifier, doc);
       doc["landmarks"] = landmarksToJson(planes, classifier.getInfo().up);
@@ -195,7 +210,8 @@ extractOutputs(const ExtractOptions& o)
 int
 runExtract(ExtractOptions& o)
 {
-  parseUpOption(o.up); // refuse a bad --up before any file is read
+  parseUpOption(o.up); // refuse a bad --up or --viewpoint before any file is read
+  parseViewpointOption(o.viewpoint);
   o.quiet = o.quiet || quiet();
   o.params = o.plane_options.resolved();
   if (o.inputs.size() > 1 && o.out_dir.empty())
@@ -261,6 +277,12 @@ addExtract(CLI::App& sub)
     ->default_str("auto");
   sub.add_flag("--estimate-up", o->estimate_up,
                "Take up from the dominant orthogonal planes instead (the older estimate; --classify)");
+  sub
+    .add_option("--viewpoint", o->viewpoint,
+                "Where the sensor was, towards which normals point: auto (the PCD's VIEWPOINT, unless the rows of an "
+                "organized scan meet in a tilt axis at least 5 cm from it: then the axis point closest to it), file "
+                "(the VIEWPOINT as it is) or x,y,z [m]")
+    ->default_str("auto");
   sub.add_flag("--keep-zero", o->keep_zero, "Keep points at exactly (0, 0, 0) (by default they are invalid returns)");
   sub.add_flag("-q,--quiet", o->quiet, "Print nothing");
   return [o] { return runExtract(*o); };

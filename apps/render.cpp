@@ -78,24 +78,19 @@ intensities(const pcl::PCLPointCloud2& blob)
   return out;
 }
 
-/** --up: given; or the VIEWPOINT's up; or the up `extract --classify` found for the planes; or +z. */
+/** --up: given; or auto: the up `extract --classify` found for the planes (which had the VIEWPOINT's to fall back
+  * on), else the VIEWPOINT's, else +z.
+  */
 Eigen::Vector3f
-renderUp(const RenderArgs& a, const std::string& planes_path, const Eigen::Quaternionf& orientation)
+renderUp(const RenderArgs& a, const std::optional<Eigen::Vector3f>& planes_up, const Eigen::Quaternionf& orientation)
 {
   const UpOption up = parseUpOption(a.up);
   if (!up.automatic)
     return up.up;
+  if (planes_up)
+    return *planes_up;
   if (const auto from_viewpoint = upFromViewpoint(orientation))
     return *from_viewpoint;
-  if (!planes_path.empty()) {
-    const nlohmann::json doc = nlohmann::json::parse(readFile(planes_path), nullptr, false);
-    if (doc.is_object() && doc.contains("up") && doc["up"].is_array() && doc["up"].size() == 3 &&
-        doc.value("up_source", "given") != "none") {
-      const Eigen::Vector3f v(doc["up"][0].get<float>(), doc["up"][1].get<float>(), doc["up"][2].get<float>());
-      if (v.allFinite() && v.norm() > 1e-6f)
-        return v.normalized();
-    }
-  }
   return Eigen::Vector3f::UnitZ();
 }
 
@@ -110,8 +105,11 @@ renderOne(const RenderArgs& a, const std::string& input, const std::string& plan
   loadPCD(input, blob, &origin, &orientation);
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   blobToXYZ(blob, *cloud); // (0, 0, 0) returns are invalid, as in the DLUT scans
+  PlanesFile planes_file;
+  if (!planes_path.empty())
+    planes_file = loadPlanesFile(planes_path);
   RenderOptions options = a.options;
-  options.up = renderUp(a, planes_path, orientation);
+  options.up = renderUp(a, planes_file.up, orientation);
   OffscreenRenderer renderer;
   renderer.setInputCloud(cloud);
 
@@ -123,10 +121,9 @@ renderOne(const RenderArgs& a, const std::string& input, const std::string& plan
                       "' has " + std::to_string(cloud->size()) + " points");
   }
   if (!planes_path.empty()) {
-    const std::vector<Plane> planes = loadPlanesJson(planes_path);
     if (labels.empty())
-      labels = labelByNearestPlane(*cloud, planes, kLabelDistance, kLabelMargin);
-    renderer.setPlanes(planes);
+      labels = labelByNearestPlane(*cloud, planes_file.planes, kLabelDistance, kLabelMargin);
+    renderer.setPlanes(planes_file.planes);
   }
   renderer.setLabels(labels);
   if (a.color.empty())
@@ -213,8 +210,9 @@ addRender(CLI::App& sub)
                  "--out-dir`, DIR/<name>.planes.json per input)");
   sub
     .add_option("--up", a->up,
-                "Up of the cloud for the views and the height colours: auto (the PCD's VIEWPOINT orientation when "
-                "it is not the identity, else the up in --planes from `extract --classify`, else +z) or x,y,z")
+                "Up of the cloud for the views and the height colours: auto (the up in --planes that `extract "
+                "--classify` was sure of, else the PCD's VIEWPOINT orientation when it is not the identity, else "
+                "+z) or x,y,z")
     ->default_str("auto");
   sub.add_option("--labels", a->labels,
                  "LABELS.txt, one plane label per point, -1 = none (several inputs: a directory of "

@@ -8,22 +8,31 @@
 
 namespace roomscan::apps {
 
+Eigen::Vector3f
+parseXyz(const std::string& text, const std::string& usage)
+{
+  std::stringstream ss(text);
+  float v[3];
+  char comma = ',';
+  for (int k = 0; k < 3; ++k)
+    if (!(ss >> v[k]) || (k < 2 && (!(ss >> comma) || comma != ',')))
+      throw std::invalid_argument(usage + ", got '" + text + "'");
+  if (ss >> comma)
+    throw std::invalid_argument(usage + ", got '" + text + "'");
+  const Eigen::Vector3f p(v[0], v[1], v[2]);
+  if (!p.allFinite())
+    throw std::invalid_argument(usage + " (finite numbers), got '" + text + "'");
+  return p;
+}
+
 UpOption
 parseUpOption(const std::string& text)
 {
   UpOption o;
   if (text.empty() || text == "auto")
     return o;
-  std::stringstream ss(text);
-  float v[3];
-  char comma = ',';
-  for (int k = 0; k < 3; ++k)
-    if (!(ss >> v[k]) || (k < 2 && (!(ss >> comma) || comma != ',')))
-      throw std::invalid_argument("--up must be auto or x,y,z, got '" + text + "'");
-  if (ss >> comma)
-    throw std::invalid_argument("--up must be auto or x,y,z, got '" + text + "'");
-  const Eigen::Vector3f up(v[0], v[1], v[2]);
-  if (!up.allFinite() || up.norm() < 1e-6f)
+  const Eigen::Vector3f up = parseXyz(text, "--up must be auto or x,y,z");
+  if (up.norm() < 1e-6f)
     throw std::invalid_argument("--up must be a non-zero vector, got '" + text + "'");
   o.automatic = false;
   o.up = up.normalized();

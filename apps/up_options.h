@@ -17,6 +17,9 @@ struct UpOption
   Eigen::Vector3f up = Eigen::Vector3f::UnitZ(); ///< unit; when !automatic
 };
 
+/** \brief Parses "x,y,z" (three finite numbers). \throws std::invalid_argument with `usage` and the text */
+Eigen::Vector3f parseXyz(const std::string& text, const std::string& usage);
+
 /** \brief Parses "auto" or "x,y,z" (any non-zero finite vector). \throws std::invalid_argument naming the text */
 UpOption parseUpOption(const std::string& text);
 

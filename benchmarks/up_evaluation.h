@@ -7,6 +7,9 @@
 
 #include <roomscan/segmentation/grid_plane_segmentation.h>
 #include <roomscan/segmentation/plane_classifier.h>
+#include <roomscan/scan_origin.h>
+
+#include <pcl/common/io.h>
 #include <roomscan/sim/scene.h>
 #include <roomscan/sim/virtual_tilt_scanner.h>
 
@@ -88,10 +91,11 @@ randomOrientation(std::mt19937& rng, const Eigen::Vector3f& sensor)
 }
 
 /** Simulates every classifierPoses() pose (1 cm noise), turns it by `orientations` random rotations (the first
-  * one is the identity), extracts, classifies with auto up, and scores per scene.
+  * one is the identity), extracts, classifies with auto up, and scores per scene. With `tilt_axis` the classifier
+  * knows the axis the rows nodded about, as `roomscan extract` finds it (findScanAxis()).
   */
 inline std::map<std::string, UpCounts>
-evaluateAutoUp(int orientations, unsigned seed)
+evaluateAutoUp(int orientations, unsigned seed, bool tilt_axis = true)
 {
   std::mt19937 rng(seed);
   std::map<std::string, UpCounts> counts;
@@ -121,6 +125,13 @@ evaluateAutoUp(int orientations, unsigned seed)
       PlaneClassifier classifier;
       classifier.setAutoUp(true);
       classifier.setSensorOrigin(cloud->sensor_origin_.head<3>());
+      if (tilt_axis) {
+        pcl::PointCloud<pcl::PointXYZ> xyz;
+        pcl::copyPointCloud(*cloud, xyz);
+        const auto axis = findScanAxis(xyz, cloud->sensor_origin_.head<3>());
+        if (axis && isNodding(*axis))
+          classifier.setTiltAxis(axis->direction);
+      }
       classifier.classify(planes);
       UpCounts& c = counts[pose.scene];
       const PlaneClassifier::UpEstimate& est = classifier.getInfo().up_estimate;

@@ -631,8 +631,28 @@ planeFromJson(const nlohmann::json& j)
   }
 }
 
-std::vector<Plane>
-loadPlanesJson(const std::string& path)
+namespace {
+
+/** The up of a planes document when its source was sure of it (not "none", sign known), else nothing. */
+std::optional<Eigen::Vector3f>
+decidedUp(const nlohmann::json& doc)
+{
+  if (!doc.is_object() || !doc.contains("up") || doc.value("up_source", "given") == "none" ||
+      !doc.value("up_sign_known", true))
+    return std::nullopt;
+  const nlohmann::json& up = doc["up"];
+  if (!up.is_array() || up.size() != 3 || !up[0].is_number() || !up[1].is_number() || !up[2].is_number())
+    return std::nullopt;
+  const Eigen::Vector3f v(up[0].get<float>(), up[1].get<float>(), up[2].get<float>());
+  if (!v.allFinite() || v.norm() < 1e-6f)
+    return std::nullopt;
+  return v.normalized();
+}
+
+} // namespace
+
+PlanesFile
+loadPlanesFile(const std::string& path)
 {
   const std::string text = readFile(path);
   nlohmann::json j;
@@ -644,15 +664,22 @@ loadPlanesJson(const std::string& path)
   const nlohmann::json& list = j.is_object() ? j.value("planes", nlohmann::json::array()) : j;
   if (!list.is_array())
     throw DataError("'" + path + "' has no 'planes' array");
-  std::vector<Plane> planes;
+  PlanesFile file;
   for (const auto& e : list) {
     try {
-      planes.push_back(planeFromJson(e));
+      file.planes.push_back(planeFromJson(e));
     } catch (const DataError& err) {
       throw DataError("'" + path + "': " + describe(err));
     }
   }
-  return planes;
+  file.up = decidedUp(j);
+  return file;
+}
+
+std::vector<Plane>
+loadPlanesJson(const std::string& path)
+{
+  return loadPlanesFile(path).planes;
 }
 
 void

@@ -10,6 +10,7 @@
 #include <pcl/point_cloud.h>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -131,7 +132,19 @@ nlohmann::json toJson(const Plane& plane);
 /** \brief Plane from toJson()'s form (inlier indices are not stored in JSON). \throws DataError */
 Plane planeFromJson(const nlohmann::json& j);
 
-/** \brief Reads the planes of a PLANES.json file written by `roomscan extract`. \throws IOError, DataError */
+/** \brief What a PLANES.json file of `roomscan extract` holds for the commands that read it back. */
+struct PlanesFile
+{
+  std::vector<Plane> planes;
+  std::optional<Eigen::Vector3f> up; ///< unit; the up `extract --classify` found, when it was sure of it
+};
+
+/** \brief Reads a PLANES.json file written by `roomscan extract` (or a bare array of planes).
+  * \throws IOError, DataError
+  */
+PlanesFile loadPlanesFile(const std::string& path);
+
+/** \brief The planes of loadPlanesFile(). \throws IOError, DataError */
 std::vector<Plane> loadPlanesJson(const std::string& path);
 
 /** \brief Writes one integer per point, one per line. \throws IOError */

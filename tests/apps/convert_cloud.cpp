@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Test helper: writes a cloud (any format roomscan reads) as PLY through pcl::PLYWriter, or as x y z text, so that
-// the CLI tests can feed the same points in every input format.
-//   convert_cloud IN OUT ply-binary|ply-ascii|xyz
+// the CLI tests can feed the same points in every input format; or as a binary PCD whose VIEWPOINT says nothing (the
+// origin, no turn), as some datasets store scans taken elsewhere.
+//   convert_cloud IN OUT ply-binary|ply-ascii|xyz|pcd-no-viewpoint
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
 
@@ -15,7 +16,7 @@ int
 main(int argc, char** argv)
 {
   if (argc != 4) {
-    std::cerr << "usage: convert_cloud IN OUT ply-binary|ply-ascii|xyz\n";
+    std::cerr << "usage: convert_cloud IN OUT ply-binary|ply-ascii|xyz|pcd-no-viewpoint\n";
     return 2;
   }
   const std::string mode = argv[3];
@@ -33,6 +34,10 @@ main(int argc, char** argv)
       for (const auto& p : cloud) // %.9g: every float comes back exactly
         std::fprintf(out, "%.9g %.9g %.9g\n", p.x, p.y, p.z);
       return std::fclose(out) == 0 ? 0 : 1;
+    }
+    if (mode == "pcd-no-viewpoint") {
+      roomscan::savePCD(argv[2], blob, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity());
+      return 0;
     }
     if (mode != "ply-binary" && mode != "ply-ascii") {
       std::cerr << "convert_cloud: unknown mode '" << mode << "'\n";

@@ -66,3 +66,37 @@ roomscan_expect_failure(cli_up_bad_text 2 "--up must be auto or x,y,z, got 'side
   extract ${SAMPLE} --classify --up sideways)
 roomscan_expect_failure(cli_up_zero 2 "--up must be a non-zero vector" extract ${SAMPLE} --classify --up 0,0,0)
 roomscan_expect_failure(cli_render_up_bad 2 "--up must be auto or x,y,z" render ${SAMPLE} --up 1,2 -o ${UP_DIR}/x.png)
+
+# A scan stored in a frame whose VIEWPOINT is not the sensor (as DLUT's are): the office turned and moved, then
+# written with VIEWPOINT 0 0 0. Its rows show the tilt axis and the beam centre on it (13.846, -1.840, -3.332),
+# which extract takes, with a note; the horizontal tilt axis and the true sensor let the planes tell up. With
+# --viewpoint file the VIEWPOINT is kept as it is, and up is unknown.
+roomscan_success(cli_viewpoint_make_moved_office WRITES ${UP_DIR}/moved.pcd
+  RUN $<TARGET_FILE:convert_cloud> ${UP_DIR}/turned.pcd ${UP_DIR}/moved.pcd pcd-no-viewpoint)
+roomscan_check(cli_viewpoint_from_rows EXIT 0
+  MATCHES STDERR "note: .*moved.pcd': the rows of this scan put the sensor 14.36 m from the VIEWPOINT, at \\(13.846, -1.840, -3.332\\)"
+  JSON_MATCHES ${UP_DIR}/moved.json viewpoint_source "^rows$"
+  JSON_NUMBER ${UP_DIR}/moved.json viewpoint.0 13.84 13.85
+  JSON_NUMBER ${UP_DIR}/moved.json viewpoint.2 -3.34 -3.32
+  JSON_MATCHES ${UP_DIR}/moved.json up_source "^planes$"
+  COUNT ${UP_DIR}/moved.json "\"class\": \"floor\"" 2 2
+  COUNT ${UP_DIR}/moved.json "\"class\": \"ceiling\"" 2 2
+  RUN ${RS} extract ${UP_DIR}/moved.pcd --classify --planes ${UP_DIR}/moved.json)
+roomscan_success(cli_viewpoint_file_keeps_it
+  JSON_MATCHES ${UP_DIR}/moved_file.json viewpoint_source "^file$"
+  JSON_NUMBER ${UP_DIR}/moved_file.json viewpoint.0 0 0
+  JSON_MATCHES ${UP_DIR}/moved_file.json up_source "^none$"
+  RUN ${RS} extract ${UP_DIR}/moved.pcd --classify --viewpoint file --planes ${UP_DIR}/moved_file.json -q)
+roomscan_success(cli_viewpoint_given
+  JSON_MATCHES ${UP_DIR}/moved_given.json viewpoint_source "^given$"
+  JSON_NUMBER ${UP_DIR}/moved_given.json viewpoint.1 -1.5 -1.5
+  RUN ${RS} extract ${UP_DIR}/moved.pcd --viewpoint 1,-1.5,2 --planes ${UP_DIR}/moved_given.json -q)
+set_tests_properties(cli_viewpoint_make_moved_office PROPERTIES FIXTURES_REQUIRED up_turned FIXTURES_SETUP up_moved)
+set_tests_properties(cli_viewpoint_from_rows cli_viewpoint_file_keeps_it cli_viewpoint_given
+  PROPERTIES FIXTURES_REQUIRED up_moved)
+# The sample sweep's VIEWPOINT is its sensor: nothing to say, the VIEWPOINT is taken.
+roomscan_check(cli_viewpoint_sample_is_its_own EXIT 0 LINES STDERR 0
+  JSON_MATCHES ${UP_DIR}/sample_vp.json viewpoint_source "^file$"
+  RUN ${RS} extract ${SAMPLE} --planes ${UP_DIR}/sample_vp.json)
+roomscan_expect_failure(cli_viewpoint_bad_text 2 "--viewpoint must be auto, file or x,y,z, got 'sensor'"
+  extract ${SAMPLE} --viewpoint sensor)

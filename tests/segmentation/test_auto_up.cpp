@@ -22,17 +22,16 @@ TEST(AutoUp, FloorCeilingAndWallsAtRandomSensorOrientations)
     all.unknown += c.unknown;
     all.wrong += c.wrong;
     all.up_off += c.up_off;
-    // The office and the hall have furniture and doors that tell up; the corridor (a 2.2 x 2.6 m tube) often does
-    // not, and then says unknown (the README's table).
-    if (scene != "corridor") {
-      EXPECT_GE(static_cast<double>(c.right) / c.faces, 0.94) << scene;
-    }
+    // The office and the hall have furniture and doors that tell up; in the corridor (a 2.2 x 2.6 m tube) the
+    // walls read as floor and ceiling as well as the real ones unless the scanner nods about the cross axis, and
+    // then it says unknown (the README's table: 62 of 74 right, 12 unknown).
+    EXPECT_GE(static_cast<double>(c.right) / c.faces, scene == "corridor" ? 0.8 : 0.98) << scene;
   }
   ASSERT_GT(all.faces, 200);
   const double right = static_cast<double>(all.right) / all.faces;
   std::printf("all: %.3f right, %.3f unknown, %.3f wrong\n", right, double(all.unknown) / all.faces,
               double(all.wrong) / all.faces);
-  EXPECT_GE(right, 0.85);
+  EXPECT_GE(right, 0.95); // the target
   EXPECT_EQ(all.wrong, 0) << "a floor, ceiling or wall given another class";
   EXPECT_EQ(all.up_off, 0) << "an up direction given as known must be the true one";
 }

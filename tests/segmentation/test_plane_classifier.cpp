@@ -377,6 +377,12 @@ TEST(PlaneClassifier, InvalidParamsThrow)
   q = p;
   q.window_max_depth = 0.01f;
   expectThrowNaming(q, "window_min_depth");
+  q = p;
+  q.up_tilt_axis_angle = 90.0f;
+  expectThrowNaming(q, "up_tilt_axis_angle");
+  q = p;
+  q.up_tilt_axis_factor = 0.0f;
+  expectThrowNaming(q, "up_tilt_axis_factor");
   PlaneClassifier c;
   EXPECT_THROW(c.setUp(Eigen::Vector3f::Zero()), std::invalid_argument);
   EXPECT_THROW(c.setUp(Eigen::Vector3f(NAN, 0, 1)), std::invalid_argument);
@@ -465,4 +471,29 @@ TEST(PlaneClassifier, ScannerAFootAboveTheFloorIsNormal)
   c.setSensorOrigin({0.0f, 0.0f, -0.7f});
   c.classify(planes);
   expectLabels(planes, expectedLabels());
+}
+
+TEST(PlaneClassifier, TheTiltAxisOfANoddingScannerIsNoUpCandidate)
+{
+  // A square corridor, 2.2 x 2.2 m, turned away from +z: its walls read as floor and ceiling as well as the real
+  // ones, so up is unknown. A scanner nodding about the corridor's cross axis (y) has that axis level, which rules
+  // the walls out.
+  const Eigen::Vector3f x = Eigen::Vector3f::UnitX(), y = Eigen::Vector3f::UnitY(), z = Eigen::Vector3f::UnitZ();
+  std::vector<Plane> corridor = {
+    rectPlane({0, 0, -1.1f}, z, x, 12.0f, 2.2f), rectPlane({0, 0, 1.1f}, -z, x, 12.0f, 2.2f),
+    rectPlane({0, -1.1f, 0}, y, x, 12.0f, 2.2f), rectPlane({0, 1.1f, 0}, -y, x, 12.0f, 2.2f)};
+  const Eigen::Affine3f motion = someMotion();
+  for (auto& p : corridor)
+    p = transformed(p, motion);
+  PlaneClassifier c;
+  c.setSensorOrigin(motion * Eigen::Vector3f(0.0f, 0.0f, 0.3f));
+  const auto without = c.estimateUpFromRoom(corridor);
+  EXPECT_FALSE(without.axis_known) << without.reason;
+  c.setTiltAxis(motion.linear() * y);
+  const auto with = c.estimateUpFromRoom(corridor);
+  ASSERT_TRUE(with.axis_known) << with.reason;
+  EXPECT_GT(std::abs(with.up.dot(motion.linear() * z)), std::cos(1.0f * kDeg));
+  // Nodding about x (looking across the corridor) leaves both readings level: unknown again.
+  c.setTiltAxis(motion.linear() * x);
+  EXPECT_FALSE(c.estimateUpFromRoom(corridor).axis_known);
 }

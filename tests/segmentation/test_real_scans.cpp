@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // GridPlaneSegmentation on the real scans of ../shared/data (skipped when absent), with the facts their README states.
 #include <roomscan/cloud_io.h>
+#include <roomscan/scan_origin.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
 #include <roomscan/segmentation/plane_classifier.h>
 
@@ -279,4 +280,51 @@ TEST(GridPlaneSegmentationRealScans, AutoUpFindsFloorCeilingAndWallsInTheirOwnFr
     ASSERT_NE(largest_vertical, nullptr) << e.file;
     EXPECT_EQ(largest_vertical->label, roomscan::PlaneClass::wall) << e.file << ": the largest vertical plane";
   }
+}
+
+// The DLUT scans store VIEWPOINT 0 0 0 in a robot frame below the scanner; their rows show where it was (a tilt axis
+// along y, 0.62 or 0.82 m above the origin: the README of the data), and that axis, being horizontal, rules out the
+// corridor walls as floor and ceiling. Up is then known and right, or unknown: never wrong.
+TEST(GridPlaneSegmentationRealScans, DlutScansFromTheirTiltAxisFindUpOrSayUnknown)
+{
+  if (!haveData())
+    GTEST_SKIP() << "real scans not found in " << dataDir();
+  const Eigen::Vector3f dlut_up = Eigen::Vector3f(-0.2f, 0.0f, 0.98f).normalized(); // the frame is tilted
+  int scans = 0, known = 0;
+  for (const std::string& file : allScans()) {
+    if (file.find("/dlut/") == std::string::npos)
+      continue;
+    ++scans;
+    Cloud::Ptr cloud = std::make_shared<Cloud>();
+    roomscan::loadXYZ(file, *cloud);
+    const auto axis = roomscan::findScanAxis(*cloud);
+    ASSERT_TRUE(axis) << file;
+    EXPECT_GT(std::abs(axis->direction.y()), 0.999f) << file;
+    EXPECT_NEAR(axis->point.x(), 0.0f, 0.02f) << file;
+    EXPECT_TRUE(std::abs(axis->point.z() - 0.622f) < 0.01f || std::abs(axis->point.z() - 0.823f) < 0.01f)
+      << file << ": axis at z = " << axis->point.z();
+    EXPECT_TRUE(roomscan::isNodding(*axis)) << file;
+    cloud->sensor_origin_.head<3>() = axis->point;
+    roomscan::GridPlaneSegmentation<pcl::PointXYZ> seg;
+    seg.setInputCloud(cloud);
+    std::vector<roomscan::Plane> planes;
+    seg.extract(planes);
+    roomscan::PlaneClassifier classifier;
+    classifier.setAutoUp(true);
+    classifier.setSensorOrigin(axis->point);
+    classifier.setTiltAxis(axis->direction);
+    classifier.classify(planes);
+    const auto& est = classifier.getInfo().up_estimate;
+    if (!(est.axis_known && est.sign_known))
+      continue;
+    ++known;
+    EXPECT_GT(est.up.dot(dlut_up), std::cos(10.0 * kDeg)) << file;
+    const auto count = [&](roomscan::PlaneClass c) {
+      return std::count_if(planes.begin(), planes.end(), [&](const roomscan::Plane& p) { return p.label == c; });
+    };
+    EXPECT_EQ(count(roomscan::PlaneClass::floor), 1) << file;
+    EXPECT_GE(count(roomscan::PlaneClass::ceiling), 1) << file;
+  }
+  EXPECT_EQ(scans, 30);
+  EXPECT_GE(known, 24) << "of the 30 DLUT scans, up known (the README's table: 24)";
 }

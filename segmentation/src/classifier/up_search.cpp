@@ -94,6 +94,9 @@ PlaneClassifier::estimateUpFromRoom(const std::vector<Plane>& planes) const
     for (float sign : {1.0f, -1.0f}) {
       const Eigen::Vector3f up = sign * families[f].sum.normalized();
       readings.push_back({up, f, readRoom(planes, up, sensor_origin_, params_)});
+      if (tilt_axis_.norm() > 0.0f &&
+          std::abs(up.dot(tilt_axis_.normalized())) > std::sin(params_.up_tilt_axis_angle * classifier::kDegToRad))
+        readings.back().room.plausible *= params_.up_tilt_axis_factor;
       // Most clouds are stored z up (ROS REP 103, PCL, laser scanners): a reading close to +z starts ahead.
       readings.back().room.near_z = up.z() >= std::cos(params_.up_frame_prior_angle * classifier::kDegToRad);
       if (readings.back().room.near_z)
@@ -113,9 +116,13 @@ PlaneClassifier::estimateUpFromRoom(const std::vector<Plane>& planes) const
       frame_axis = std::max(frame_axis, r.room.score());
   // The axis by the whole reading; the sign by what reads differently upside down: the furniture, doors and
   // windows, and how plausible the sensor's height is.
+  // A cloud stored with +z near up is far more often right side up than upside down: turning it over takes
+  // up_frame_veto times the evidence, as turning it onto another axis does.
   const float needed = 1.0f + params_.up_min_margin;
-  const float sign_best = (best.room.asymmetric + kMinSignArea) * best.room.plausible;
-  const float sign_flipped = (flipped.room.asymmetric + kMinSignArea) * flipped.room.plausible;
+  const float sign_best =
+    (best.room.asymmetric + kMinSignArea) * best.room.plausible * (best.room.near_z ? params_.up_frame_veto : 1.0f);
+  const float sign_flipped = (flipped.room.asymmetric + kMinSignArea) * flipped.room.plausible *
+                             (flipped.room.near_z ? params_.up_frame_veto : 1.0f);
   est.up = sign_best >= sign_flipped ? best.up : flipped.up;
   est.score = best.room.score();
   // Turning a cloud away from the +z it is stored in takes stronger evidence: walls on both sides of a corridor read

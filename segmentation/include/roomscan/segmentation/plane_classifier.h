@@ -151,6 +151,9 @@ public:
     float up_frame_prior_angle = 20.0f;    ///< [deg], (0, 90)
     float up_frame_veto = 2.0f;            ///< a reading of another axis must beat the one close to +z this much
                                            ///< to be taken, >= 1
+    float up_tilt_axis_angle = 30.0f;      ///< with setTiltAxis(): an up further than this from perpendicular to
+                                           ///< the tilt axis is implausible, (0, 90) [deg]
+    float up_tilt_axis_factor = 0.25f;     ///< ... and its reading weighs this much, (0, 1]
 
     /** \brief \throws std::invalid_argument naming the field, its value and the valid range. */
     void validate() const;
@@ -221,6 +224,14 @@ public:
   void setSensorOrigin(const Eigen::Vector3f& origin) { sensor_origin_ = origin; }
   const Eigen::Vector3f& getSensorOrigin() const { return sensor_origin_; }
 
+  /** \brief The axis a nodding scanner tilted about (findScanAxis(); zero: not known, the default). A scanner
+    * nods about a horizontal axis, so estimateUpFromRoom() weighs a reading of up that is not about perpendicular
+    * to it by up_tilt_axis_factor: a pair of walls can no longer pass for floor and ceiling when the axis points
+    * at them.
+    */
+  void setTiltAxis(const Eigen::Vector3f& axis) { tilt_axis_ = axis; }
+  const Eigen::Vector3f& getTiltAxis() const { return tilt_axis_; }
+
   /** \brief Sets label and label_confidence of every plane. Empty input: nothing to do. */
   void classify(std::vector<Plane>& planes);
 
@@ -255,6 +266,7 @@ private:
   Eigen::Vector3f up_ = Eigen::Vector3f::UnitZ();
   bool auto_up_ = false;
   Eigen::Vector3f sensor_origin_ = Eigen::Vector3f::Zero();
+  Eigen::Vector3f tilt_axis_ = Eigen::Vector3f::Zero();
   bool estimate_up_ = false;
   Info info_;
 };
