@@ -18,15 +18,22 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/** The file a path names once its symbolic links are followed (the path itself when it is none or dangles). */
+/** The file a path names once its symbolic links are followed, also when the last one dangles (then the file it
+  * would create); the path itself when it is no link or the links loop.
+  */
 std::string
 resolvedTarget(const std::string& path)
 {
+  constexpr int kMaxHops = 40; // as the kernel's ELOOP limit
   std::error_code ec;
-  if (!fs::is_symlink(fs::symlink_status(path, ec)))
-    return path;
-  const fs::path target = fs::weakly_canonical(fs::path(path), ec);
-  return ec ? path : target.string();
+  fs::path p(path);
+  for (int hops = 0; fs::is_symlink(fs::symlink_status(p, ec)); ++hops) {
+    const fs::path target = fs::read_symlink(p, ec);
+    if (ec || hops == kMaxHops)
+      return path;
+    p = target.is_absolute() ? target : p.parent_path() / target;
+  }
+  return p.lexically_normal().string();
 }
 
 void

@@ -8,6 +8,8 @@ configure_file(${SAMPLE} ${OUT_DIR}/b/scan.pcd COPYONLY)
 file(WRITE ${OUT_DIR}/garbage.pcd "this is no point cloud\n")
 file(WRITE ${OUT_DIR}/target.json "")
 file(CREATE_LINK target.json ${OUT_DIR}/link.json SYMBOLIC)
+file(REMOVE ${OUT_DIR}/not_yet.png)
+file(CREATE_LINK not_yet.png ${OUT_DIR}/dangling.png SYMBOLIC) # its target does not exist yet
 file(SIZE ${SAMPLE} SAMPLE_SIZE)
 
 # Item 5: a link is written through (the link stays), a device is written in place (/dev/full refuses the data and
@@ -15,6 +17,12 @@ file(SIZE ${SAMPLE} SAMPLE_SIZE)
 # checked before the first is written, and '-' is standard output.
 roomscan_success(cli_out_through_symlink SYMLINK ${OUT_DIR}/link.json JSON_LENGTH ${OUT_DIR}/target.json planes 1 99
   RUN ${RS} extract ${SAMPLE} --planes ${OUT_DIR}/link.json -q)
+if(TARGET roomscan_render) # a link whose target is yet to be made: the picture is made there, the link stays
+  roomscan_success(cli_out_through_dangling_symlink SYMLINK ${OUT_DIR}/dangling.png
+    PNG ${OUT_DIR}/not_yet.png 320 240
+    RUN ${RS} render ${SAMPLE} --size 320x240 -o ${OUT_DIR}/dangling.png -q)
+  set_tests_properties(cli_out_through_dangling_symlink PROPERTIES LABELS render)
+endif()
 roomscan_check(cli_out_device_full EXIT 1 MATCHES STDERR "cannot write '/dev/full' \\(the device refused the data"
   LINES STDERR 1 RUN ${RS} extract ${SAMPLE} --planes /dev/full -q)
 roomscan_expect_failure(cli_out_is_the_input 2 "the output '.*input.pcd' is the input .*give --force to replace it"
