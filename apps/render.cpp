@@ -224,8 +224,11 @@ addRender(CLI::App& sub)
     ->capture_default_str();
   sub.add_option("--size", a->size, "picture size WIDTHxHEIGHT [px]")
     ->default_str(std::to_string(defaults.width) + "x" + std::to_string(defaults.height));
-  sub.add_option("--color", a->color, "point colours: label, height or intensity (needs an intensity field)")
-    ->check(CLI::IsMember({"label", "height", "intensity"}))
+  sub
+    .add_option("--color", a->color,
+                "point colours: label, height, intensity (needs an intensity field) or class (points and planes by "
+                "the class `extract --classify` gave their plane)")
+    ->check(CLI::IsMember({"label", "height", "intensity", "class"}))
     ->default_str("label with --labels/--planes, else height");
   sub.add_option("--shape", a->shape, "plane polygon: its bounding rectangle or its outline")
     ->check(CLI::IsMember({"rectangle", "outline"}))

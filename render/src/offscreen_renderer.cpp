@@ -32,6 +32,7 @@
 #include <vtkWindowToImageFilter.h>
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -357,6 +358,8 @@ toString(RenderColoring coloring)
       return "height";
     case RenderColoring::intensity:
       return "intensity";
+    case RenderColoring::plane_class:
+      return "class";
   }
   return "?";
 }
@@ -380,11 +383,12 @@ renderViewFromString(const std::string& name)
 RenderColoring
 renderColoringFromString(const std::string& name)
 {
-  for (RenderColoring c : {RenderColoring::label, RenderColoring::height, RenderColoring::intensity})
+  for (RenderColoring c :
+       {RenderColoring::label, RenderColoring::height, RenderColoring::intensity, RenderColoring::plane_class})
     if (toString(c) == name)
       return c;
   throw std::invalid_argument("roomscan::renderColoringFromString: unknown colouring '" + name +
-                              "'; valid: label, height, intensity");
+                              "'; valid: label, height, intensity, class");
 }
 
 PlaneShape
@@ -422,12 +426,21 @@ RenderOptions::validate() const
 
 // --- colours -------------------------------------------------------------------------------
 
+namespace {
+
+std::array<std::uint8_t, 3>
+rgbOf(std::uint32_t c)
+{
+  return {static_cast<std::uint8_t>((c >> 16) & 0xFF), static_cast<std::uint8_t>((c >> 8) & 0xFF),
+          static_cast<std::uint8_t>(c & 0xFF)};
+}
+
+} // namespace
+
 std::array<std::uint8_t, 3>
 labelRgb(int label)
 {
-  const std::uint32_t c = labelColor(label);
-  return {static_cast<std::uint8_t>((c >> 16) & 0xFF), static_cast<std::uint8_t>((c >> 8) & 0xFF),
-          static_cast<std::uint8_t>(c & 0xFF)};
+  return rgbOf(labelColor(label));
 }
 
 // --- images --------------------------------------------------------------------------------
@@ -604,7 +617,7 @@ frame(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<std::size_t
 vtkSmartPointer<vtkActor>
 pointsActor(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<std::size_t>& valid,
             const std::vector<int>& labels, const std::vector<float>& intensities, const Framing& f,
-            const RenderOptions& o, VtkErrorObserver* observer)
+            const std::map<int, std::uint32_t>& class_colors, const RenderOptions& o, VtkErrorObserver* observer)
 {
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetDataTypeToFloat();
@@ -624,6 +637,11 @@ pointsActor(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<std::
       case RenderColoring::label:
         c = labelRgb(labels.empty() ? -1 : labels[i]);
         break;
+      case RenderColoring::plane_class: {
+        const auto it = labels.empty() ? class_colors.end() : class_colors.find(labels[i]);
+        c = it == class_colors.end() ? labelRgb(-1) : rgbOf(it->second);
+        break;
+      }
       case RenderColoring::intensity:
         c = std::isfinite(intensities[i]) ? greyColor(normalised(intensities[i], f.intensity_range)) : labelRgb(-1);
         break;
@@ -656,7 +674,8 @@ addPlaneActors(vtkRenderer* renderer, const std::vector<Plane>& planes, const Re
   PlaneGeometry geometry;
   for (std::size_t k = 0; k < planes.size(); ++k) {
     const Plane& plane = planes[k];
-    const auto color = labelRgb(planeColorLabel(plane, k));
+    const auto color =
+      o.coloring == RenderColoring::plane_class ? rgbOf(classColor(plane.label)) : labelRgb(planeColorLabel(plane, k));
     if (o.draw_planes) {
       std::vector<Eigen::Vector3f> polygon;
       if (o.plane_shape == PlaneShape::outline && plane.outline.size() >= 3) {
@@ -764,8 +783,11 @@ OffscreenRenderer::render(RgbImage& image) const
   vtkNew<vtkRenderer> renderer;
   observer->watch(renderer);
   renderer->SetBackground(kBackground[0], kBackground[1], kBackground[2]);
+  std::map<int, std::uint32_t> class_colors; // a point's label is its plane's id (or index)
+  for (std::size_t k = 0; k < planes_.size(); ++k)
+    class_colors[planeColorLabel(planes_[k], k)] = classColor(planes_[k].label);
   if (o.draw_points && !valid.empty())
-    renderer->AddActor(pointsActor(cloud, valid, labels_, intensities_, framing, o, observer));
+    renderer->AddActor(pointsActor(cloud, valid, labels_, intensities_, framing, class_colors, o, observer));
   addPlaneActors(renderer, planes_, o, observer);
   fitCamera(renderer->GetActiveCamera(), o, framing.fit);
   renderer->ResetCameraClippingRange();

@@ -685,3 +685,24 @@ TEST(OffscreenRendererRealScans, EveryKindOfScanMatchesItsReference)
     EXPECT_TRUE(matches(tiles[k], expected, "real_" + stem)) << names[k];
   }
 }
+
+TEST(OffscreenRenderer, ClassColouringPaintsPointsAndPlanesByTheirPlanesClass)
+{
+  // Points only, seen from above: what is not background is a floor or ceiling point (the wall is edge-on), in the
+  // class colours of the core instead of the label palette.
+  RenderOptions o = smallOptions(RenderView::top, RenderColoring::plane_class);
+  o.draw_planes = o.draw_boxes = false;
+  const RgbImage image = renderScene(tinyRoom(), o);
+  const auto rgb = [](std::uint32_t c) {
+    return std::array<std::uint8_t, 3>{static_cast<std::uint8_t>(c >> 16), static_cast<std::uint8_t>(c >> 8),
+                                       static_cast<std::uint8_t>(c)};
+  };
+  std::map<std::array<std::uint8_t, 3>, std::size_t> counts;
+  for (std::size_t i = 0; i + 2 < image.pixels.size(); i += 3)
+    ++counts[{image.pixels[i], image.pixels[i + 1], image.pixels[i + 2]}];
+  const std::size_t ceiling = counts[rgb(roomscan::classColor(PlaneClass::ceiling))];
+  EXPECT_GT(ceiling, 100u); // the ceiling is nearest the top camera
+  EXPECT_EQ(counts[roomscan::labelRgb(1)], 0u) << "the ceiling's label colour";
+  EXPECT_EQ(toString(RenderColoring::plane_class), "class");
+  EXPECT_EQ(roomscan::renderColoringFromString("class"), RenderColoring::plane_class);
+}

@@ -72,9 +72,11 @@ enum class RenderView
 /** \brief How points are coloured. */
 enum class RenderColoring
 {
-  label,    ///< by label (labelRgb()), grey when unlabelled or when no labels are set
-  height,   ///< by z through a fixed viridis-like colour map over the cloud's trimmed z range
-  intensity ///< by the given intensities through a grey ramp over their trimmed range
+  label,      ///< by label (labelRgb()), grey when unlabelled or when no labels are set
+  height,     ///< by z through a fixed viridis-like colour map over the cloud's trimmed z range
+  intensity,  ///< by the given intensities through a grey ramp over their trimmed range
+  plane_class ///< points and planes by the class of their plane (classColor(): floor brown, ceiling light blue,
+              ///< walls beige, ...), grey when unlabelled
 };
 
 /** \brief What is drawn of each plane. */
@@ -86,7 +88,7 @@ enum class PlaneShape
 
 /** \brief Name of a view ("iso", "top", "front", "side"). */
 std::string toString(RenderView view);
-/** \brief Name of a colouring ("label", "height", "intensity"). */
+/** \brief Name of a colouring ("label", "height", "intensity", "class"). */
 std::string toString(RenderColoring coloring);
 /** \brief Name of a plane shape ("rectangle", "outline"). */
 std::string toString(PlaneShape shape);
