@@ -85,6 +85,7 @@ PlaneClassifier::Params::validate() const
   checkRange("up_frame_prior", up_frame_prior, 1.0f, 10.0f, false, false);
   checkRange("up_frame_prior_angle", up_frame_prior_angle, 0.0f, 90.0f, true, true);
   checkRange("up_frame_veto", up_frame_veto, 1.0f, 100.0f, false, false);
+  checkRange("up_frame_veto_no_axis", up_frame_veto_no_axis, 1.0f, 100.0f, false, false);
   checkRange("up_tilt_axis_angle", up_tilt_axis_angle, 0.0f, 90.0f, true, true);
   checkRange("up_tilt_axis_factor", up_tilt_axis_factor, 0.0f, 1.0f, true, false);
   checkPositive("floor_min_area", floor_min_area);

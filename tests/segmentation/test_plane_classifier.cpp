@@ -378,6 +378,9 @@ TEST(PlaneClassifier, InvalidParamsThrow)
   q.window_max_depth = 0.01f;
   expectThrowNaming(q, "window_min_depth");
   q = p;
+  q.up_frame_veto_no_axis = 0.5f;
+  expectThrowNaming(q, "up_frame_veto_no_axis");
+  q = p;
   q.up_tilt_axis_angle = 90.0f;
   expectThrowNaming(q, "up_tilt_axis_angle");
   q = p;

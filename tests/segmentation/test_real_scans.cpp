@@ -328,3 +328,26 @@ TEST(GridPlaneSegmentationRealScans, DlutScansFromTheirTiltAxisFindUpOrSayUnknow
   EXPECT_EQ(scans, 30);
   EXPECT_GE(known, 24) << "of the 30 DLUT scans, up known (the README's table: 24)";
 }
+
+// The NavVis rooms are unorganized multi-view clouds (z up) with floor and ceiling cropped away, and a VIEWPOINT that
+// is no sensor position: the planes cannot tell up, and must say so rather than take a wall for the floor.
+TEST(GridPlaneSegmentationRealScans, NavvisRoomsWithoutFloorOrCeilingNeverGetAWrongUp)
+{
+  if (!haveData())
+    GTEST_SKIP() << "real scans not found in " << dataDir();
+  for (const std::string& file : allScans()) {
+    if (file.find("/navvis/") == std::string::npos)
+      continue;
+    Result r = extractFile(file);
+    roomscan::PlaneClassifier classifier;
+    classifier.setAutoUp(true);
+    classifier.setSensorOrigin(r.cloud->sensor_origin_.head<3>());
+    classifier.classify(r.planes);
+    const auto& est = classifier.getInfo().up_estimate;
+    if (est.axis_known && est.sign_known)
+      EXPECT_GT(est.up.z(), std::cos(10.0 * kDeg)) << file << ": a known up must be the true one";
+    else
+      for (const auto& p : r.planes)
+        EXPECT_NE(p.label, roomscan::PlaneClass::floor) << file << ": no floor while up is unknown";
+  }
+}

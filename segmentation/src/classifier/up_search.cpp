@@ -117,18 +117,19 @@ PlaneClassifier::estimateUpFromRoom(const std::vector<Plane>& planes) const
   // The axis by the whole reading; the sign by what reads differently upside down: the furniture, doors and
   // windows, and how plausible the sensor's height is.
   // A cloud stored with +z near up is far more often right side up than upside down: turning it over takes
-  // up_frame_veto times the evidence, as turning it onto another axis does.
+  // the veto's times the evidence, as turning it onto another axis does. A tilt axis is evidence of the mounting
+  // besides the planes; without one the stored frame counts for more.
+  const float veto = tilt_axis_.norm() > 0.0f ? params_.up_frame_veto : params_.up_frame_veto_no_axis;
   const float needed = 1.0f + params_.up_min_margin;
   const float sign_best =
-    (best.room.asymmetric + kMinSignArea) * best.room.plausible * (best.room.near_z ? params_.up_frame_veto : 1.0f);
-  const float sign_flipped = (flipped.room.asymmetric + kMinSignArea) * flipped.room.plausible *
-                             (flipped.room.near_z ? params_.up_frame_veto : 1.0f);
+    (best.room.asymmetric + kMinSignArea) * best.room.plausible * (best.room.near_z ? veto : 1.0f);
+  const float sign_flipped =
+    (flipped.room.asymmetric + kMinSignArea) * flipped.room.plausible * (flipped.room.near_z ? veto : 1.0f);
   est.up = sign_best >= sign_flipped ? best.up : flipped.up;
   est.score = best.room.score();
   // Turning a cloud away from the +z it is stored in takes stronger evidence: walls on both sides of a corridor read
   // as floor and ceiling about as well as the real ones, above all when the floor is out of view.
-  est.axis_known =
-    est.score > 0.0f && est.score >= needed * other_axis && est.score >= params_.up_frame_veto * frame_axis;
+  est.axis_known = est.score > 0.0f && est.score >= needed * other_axis && est.score >= veto * frame_axis;
   est.sign_known =
     est.axis_known && std::max(sign_best, sign_flipped) >= kSignRatio * std::min(sign_best, sign_flipped);
   est.confidence = est.score > 0.0f

@@ -151,6 +151,8 @@ public:
     float up_frame_prior_angle = 20.0f;    ///< [deg], (0, 90)
     float up_frame_veto = 2.0f;            ///< a reading of another axis must beat the one close to +z this much
                                            ///< to be taken, >= 1
+    float up_frame_veto_no_axis = 4.0f;    ///< ... when no tilt axis is set (an unorganized cloud: nothing but the
+                                           ///< planes speaks against the stored frame), >= 1
     float up_tilt_axis_angle = 30.0f;      ///< with setTiltAxis(): an up further than this from perpendicular to
                                            ///< the tilt axis is implausible, (0, 90) [deg]
     float up_tilt_axis_factor = 0.25f;     ///< ... and its reading weighs this much, (0, 1]
