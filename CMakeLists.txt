@@ -40,7 +40,7 @@ if(ROOMSCAN_SANITIZE)
   add_link_options(-fsanitize=${ROOMSCAN_SANITIZE})
 endif()
 
-set(ROOMSCAN_PCL_COMPONENTS common io search kdtree octree sample_consensus features filters segmentation)
+set(ROOMSCAN_PCL_COMPONENTS common io search kdtree octree sample_consensus features filters segmentation registration)
 if(ROOMSCAN_BUILD_RENDER)
   list(APPEND ROOMSCAN_PCL_COMPONENTS visualization)
 endif()
@@ -59,7 +59,7 @@ install(TARGETS roomscan_pcl EXPORT roomscanTargets)
 configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/roomscan/version.h @ONLY)
 
 add_subdirectory(src)
-foreach(module filters segmentation io sim)
+foreach(module filters segmentation registration io sim)
   file(GLOB module_sources ${PROJECT_SOURCE_DIR}/${module}/src/*.cpp)
   if(module_sources)  # modules appear once they have code
     add_subdirectory(${module})

@@ -4,6 +4,8 @@
 #include <roomscan/exceptions.h>
 #include <roomscan/sim/random_walk.h>
 
+#include <roomscan/polygon2d.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -17,65 +19,6 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 /** Poses within this of upright count as upright [rad] (the rounding of a quaternion written with 6 decimals). */
 constexpr double kUprightTolerance = 1e-6;
-
-double
-cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b)
-{
-  return a.x() * b.y() - a.y() * b.x();
-}
-
-/** Convex hull, counter-clockwise, collinear points dropped (Andrew's monotone chain): 1 or 2 points when the
-  * footprint is a point or a segment (a vertical wall seen from above).
-  */
-std::vector<Eigen::Vector2d>
-convexHull(std::vector<Eigen::Vector2d> p)
-{
-  std::sort(p.begin(), p.end(),
-            [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
-  p.erase(std::unique(p.begin(), p.end()), p.end());
-  if (p.size() < 3)
-    return p;
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) { // lower chain
-    while (k >= 2 && cross(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0.0)
-      --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, lower = k + 1; i-- > 0;) { // upper chain
-    while (k >= lower && cross(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0.0)
-      --k;
-    h[k++] = p[i];
-  }
-  h.resize(k - 1); // the last point is the first again
-  return h;
-}
-
-double
-segmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b)
-{
-  const Eigen::Vector2d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - p).norm();
-}
-
-/** Distance from p to a convex polygon (0 inside). */
-double
-polygonDistance(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& hull)
-{
-  if (hull.size() == 1)
-    return (p - hull[0]).norm();
-  bool inside = hull.size() >= 3;
-  double d = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < hull.size(); ++i) {
-    const Eigen::Vector2d& a = hull[i];
-    const Eigen::Vector2d& b = hull[(i + 1) % hull.size()];
-    inside = inside && cross(b - a, p - a) >= 0.0;
-    d = std::min(d, segmentDistance(p, a, b));
-  }
-  return inside ? 0.0 : d;
-}
 
 /** "desk1/+x" -> "desk1": a box or cylinder is named by its primitive, not by the face that carries its id. */
 std::string
@@ -184,7 +127,7 @@ FreeSpace::FreeSpace(const Scene& scene) : scene_(scene)
         f.name = face;
         break;
     }
-    f.hull = convexHull(corners);
+    f.hull = convexHull2d(corners);
     obstacles_.push_back(std::move(f));
   }
 }
@@ -194,7 +137,7 @@ FreeSpace::clearance(const Eigen::Vector2d& xy, std::string* nearest) const
 {
   double best = std::numeric_limits<double>::infinity();
   for (const Footprint& f : obstacles_) {
-    const double d = std::max(0.0, polygonDistance(xy, f.hull) - f.radius);
+    const double d = std::max(0.0, convexPolygonDistance(xy, f.hull) - f.radius);
     if (d < best) {
       best = d;
       if (nearest)
