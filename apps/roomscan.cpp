@@ -19,6 +19,7 @@ const Command kCommands[] = {
   {"render", "Render clouds and their planes to PNG, off screen (needs X: run under xvfb-run -a)", addRender},
   {"eval", "Score a plane labelling against ground truth (SegComp: correct, over, under, missed, noise, F1)", addEval},
   {"extract", "Extract planes (floor, ceiling, walls, desks, ...) by grid-based segmentation", addExtract},
+  {"register", "Find the pose of one sweep in the frame of another from their planes (exit 3: cannot)", addRegister},
   {"simulate", "Simulate sweeps of the tilting scanner in a 3D scene, with ground truth and device streams",
    addSimulate},
   {"replay", "Assemble sweeps from a recording (LMS serial capture + CAN log) and write them as PCD", addReplay},

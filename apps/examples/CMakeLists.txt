@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Numbered example programs: plain PCL pipeline code to copy. Built here and run by the tests.
-foreach(example 01_extract_planes 02_smooth_then_extract 03_grabber_pipeline 04_render)
+foreach(example 01_extract_planes 02_smooth_then_extract 03_grabber_pipeline 04_render 05_register_sweeps)
   if(example STREQUAL "04_render" AND NOT TARGET roomscan_render)
     continue()
   endif()
@@ -8,6 +8,9 @@ foreach(example 01_extract_planes 02_smooth_then_extract 03_grabber_pipeline 04_
   target_link_libraries(example_${example} PRIVATE roomscan::segmentation roomscan::filters roomscan::io)
   if(example STREQUAL "04_render")
     target_link_libraries(example_${example} PRIVATE roomscan::render)
+  endif()
+  if(example STREQUAL "05_register_sweeps")
+    target_link_libraries(example_${example} PRIVATE roomscan::registration)
   endif()
   roomscan_set_warnings(example_${example})
 endforeach()

@@ -594,3 +594,5 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/up.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/outputs.cmake)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/trajectory.cmake)
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/register.cmake)
