@@ -111,27 +111,12 @@ void
 extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, const std::string& in,
            const std::string& out, const std::string& planes_path, const std::string& labels_path)
 {
-  pcl::PCLPointCloud2 blob;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  loadPCD(in, blob, &origin, &orientation);
-  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  try {
-    blobToXYZ(blob, *cloud, !o.keep_zero);
-  } catch (const DataError& e) {
-    throw DataError("'" + in + "': " + describe(e));
-  }
-  const SensorPosition sensor = resolveViewpoint(o.viewpoint, *cloud, origin.head<3>());
-  if (sensor.source == "rows" && !o.quiet)
-    std::fprintf(stderr,
-                 "roomscan: note: '%s': the rows of this scan put the sensor %.2f m from the VIEWPOINT, at (%.3f, "
-                 "%.3f, %.3f) (--viewpoint file keeps the VIEWPOINT)\n",
-                 in.c_str(), static_cast<double>((sensor.origin - origin.head<3>()).norm()),
-                 static_cast<double>(sensor.origin.x()), static_cast<double>(sensor.origin.y()),
-                 static_cast<double>(sensor.origin.z()));
-  cloud->sensor_origin_.head<3>() = sensor.origin;
-  cloud->sensor_origin_[3] = 0.0f;
-  cloud->sensor_orientation_ = orientation;
+  const SensorCloud loaded = loadSensorCloud(in, o.viewpoint, o.keep_zero, o.quiet);
+  const pcl::PCLPointCloud2& blob = loaded.blob;
+  const Eigen::Vector4f& origin = loaded.origin;
+  const Eigen::Quaternionf& orientation = loaded.orientation;
+  const SensorPosition& sensor = loaded.sensor;
+  const auto& cloud = loaded.cloud;
   seg.setInputCloud(cloud);
   std::vector<Plane> planes;
   seg.extract(planes);

@@ -53,31 +53,6 @@ parseInit(const std::string& text)
   return pose;
 }
 
-/** A sweep as the extractor takes it: x, y, z with (0, 0, 0) invalid, the sensor where its rows put it. */
-pcl::PointCloud<pcl::PointXYZ>::Ptr
-loadSweep(const std::string& path, bool quiet)
-{
-  pcl::PCLPointCloud2 blob;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  loadPCD(path, blob, &origin, &orientation);
-  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  try {
-    blobToXYZ(blob, *cloud, true);
-  } catch (const DataError& e) {
-    throw DataError("'" + path + "': " + describe(e));
-  }
-  const SensorPosition sensor = resolveViewpoint("auto", *cloud, origin.head<3>());
-  if (sensor.source == "rows" && !quiet)
-    std::fprintf(stderr, "roomscan: note: '%s': the rows of this scan put the sensor at (%.3f, %.3f, %.3f)\n",
-                 path.c_str(), static_cast<double>(sensor.origin.x()), static_cast<double>(sensor.origin.y()),
-                 static_cast<double>(sensor.origin.z()));
-  cloud->sensor_origin_.head<3>() = sensor.origin;
-  cloud->sensor_origin_[3] = 0.0f;
-  cloud->sensor_orientation_ = orientation;
-  return cloud;
-}
-
 nlohmann::json
 vec(const Eigen::Vector3d& v)
 {
@@ -161,7 +136,8 @@ runRegister(RegisterOptions& o)
       outputs.push_back(path);
   checkOutputs(outputs, {o.source, o.target}, o.force);
   const auto start = std::chrono::steady_clock::now();
-  const auto source = loadSweep(o.source, o.quiet), target = loadSweep(o.target, o.quiet);
+  const auto source = loadSensorCloud(o.source, "auto", false, o.quiet).cloud;
+  const auto target = loadSensorCloud(o.target, "auto", false, o.quiet).cloud;
   PlaneRegistration<pcl::PointXYZ> reg;
   reg.setExtractionParams(params);
   reg.setIdentityIsGuess(have_guess);

@@ -4,7 +4,11 @@
 
 #include "up_options.h"
 
+#include <roomscan/cloud_io.h>
+#include <roomscan/exceptions.h>
 #include <roomscan/scan_origin.h>
+
+#include <cstdio>
 
 #include <optional>
 
@@ -41,6 +45,31 @@ resolveViewpoint(const std::string& text, const pcl::PointCloud<pcl::PointXYZ>& 
     return {centre ? *centre : axis->point, "rows", axis};
   }
   return {stored, "file", axis};
+}
+
+SensorCloud
+loadSensorCloud(const std::string& path, const std::string& viewpoint, bool keep_zero, bool quiet)
+{
+  SensorCloud c;
+  loadPCD(path, c.blob, &c.origin, &c.orientation);
+  c.cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  try {
+    blobToXYZ(c.blob, *c.cloud, !keep_zero);
+  } catch (const DataError& e) {
+    throw DataError("'" + path + "': " + describe(e));
+  }
+  c.sensor = resolveViewpoint(viewpoint, *c.cloud, c.origin.head<3>());
+  if (c.sensor.source == "rows" && !quiet)
+    std::fprintf(stderr,
+                 "roomscan: note: '%s': the rows of this scan put the sensor %.2f m from the VIEWPOINT, at (%.3f, "
+                 "%.3f, %.3f) (--viewpoint file keeps the VIEWPOINT)\n",
+                 printable(path).c_str(), static_cast<double>((c.sensor.origin - c.origin.head<3>()).norm()),
+                 static_cast<double>(c.sensor.origin.x()), static_cast<double>(c.sensor.origin.y()),
+                 static_cast<double>(c.sensor.origin.z()));
+  c.cloud->sensor_origin_.head<3>() = c.sensor.origin;
+  c.cloud->sensor_origin_[3] = 0.0f;
+  c.cloud->sensor_orientation_ = c.orientation;
+  return c;
 }
 
 } // namespace roomscan::apps

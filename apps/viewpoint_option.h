@@ -2,12 +2,14 @@
 // --viewpoint: where the sensor was, for the commands that orient normals towards it (extract).
 #pragma once
 
+#include <pcl/PCLPointCloud2.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
 #include <roomscan/scan_origin.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <optional>
 
@@ -29,6 +31,22 @@ struct SensorPosition
   */
 SensorPosition resolveViewpoint(const std::string& text, const pcl::PointCloud<pcl::PointXYZ>& cloud,
                                 const Eigen::Vector3f& stored);
+
+/** \brief A cloud file as the plane commands take it: its blob (every field, for outputs), x, y, z (with (0, 0, 0)
+  * invalid unless keep_zero), the stored VIEWPOINT, and the sensor position --viewpoint resolves to, which the
+  * cloud's sensor_origin_ is set to (with a note on stderr, unless quiet, when the rows moved it).
+  */
+struct SensorCloud
+{
+  pcl::PCLPointCloud2 blob;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud;
+  Eigen::Vector4f origin = Eigen::Vector4f::Zero();
+  Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
+  SensorPosition sensor;
+};
+
+/** \throws IOError, DataError naming the file, std::invalid_argument for bad --viewpoint text */
+SensorCloud loadSensorCloud(const std::string& path, const std::string& viewpoint, bool keep_zero, bool quiet);
 
 /** \brief Checks the text of --viewpoint before any file is read. \throws std::invalid_argument naming the text */
 void parseViewpointOption(const std::string& text);
