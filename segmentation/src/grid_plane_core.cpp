@@ -7,8 +7,10 @@
 //   4. refinement.h         every point to its nearest region plane; weak regions given up
 //   5. visibility_merge.h   coplanar regions joined where the sensor could not see their gap
 //   6. planes.h             groups with enough cells as planes: trimmed refit, bounds, outlines
+//   7. depth_slabs.h        (depth cameras only) the slabs of one surface that depth quantization made, joined
 // The inner loops are kernels (impl/grid_plane_kernels.h), with a scalar twin for each.
 #include "grid_plane/cell_fitting.h"
+#include "grid_plane/depth_slabs.h"
 #include "grid_plane/grid.h"
 #include "grid_plane/planes.h"
 #include "grid_plane/refinement.h"
@@ -16,6 +18,8 @@
 #include "grid_plane/visibility_merge.h"
 
 #include <roomscan/segmentation/grid_plane_core.h>
+
+#include <pcl/console/print.h>
 
 #include <chrono>
 #include <optional>
@@ -115,6 +119,20 @@ extractGridPlanes(const std::vector<Eigen::Vector3f>& points, const GridCells& c
   // 6. Planes.
   t0 = Clock::now();
   planes = buildPlanes(grid, refined, merged, p, noise_sigma, label);
+
+  // 7. A depth camera's slabs (timed with the planes: the look for a quantization costs microseconds elsewhere).
+  if (p.depth_quantization) {
+    const DepthQuantization quant = detectDepthQuantization(points, grid.viewpoint);
+    st.depth_axis = quant.axis;
+    st.depth_step = quant.step;
+    float band = p.inlier_distance;
+    st.slab_merges = static_cast<std::size_t>(mergeDepthSlabs(grid, quant, p, planes, band));
+    st.inlier_distance = band;
+    if (quant.found())
+      PCL_DEBUG("[roomscan::GridPlaneSegmentation] depth quantization along axis %d: levels %.3g * z^2 apart (%.0f %% "
+                "of the gaps on the lattice); %zu slabs joined\n",
+                quant.axis, quant.step, 100.0 * quant.share, st.slab_merges);
+  }
   tm.planes = msSince(t0);
 
   tm.total = msSince(t_start);

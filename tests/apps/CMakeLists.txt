@@ -166,7 +166,7 @@ roomscan_expect_failure(cli_eval_missing_labels 1 "no such file" eval ${SAMPLE}
 # as Markdown with --params-doc; bad values exit 2 naming the field.
 roomscan_success(cli_extract_params_doc MATCHES STDOUT
   "^[|] parameter [|].*\n[|] `inlier_distance` [|] `--inlier-distance` [|] 0.05 [|] m [|] > 0 [|].*[|] `threads` [|]"
-  COUNT STDOUT "\n[|] `[a-z_]+` [|] `--" 24 24 RUN ${RS} extract --params-doc)
+  COUNT STDOUT "\n[|] `[a-z_]+` [|] `--" 26 26 RUN ${RS} extract --params-doc)
 roomscan_success(cli_extract_help_defaults MATCHES STDOUT
   "--min-points INT=10 .*--score TEXT=msac .*--refine,--no-refine.*--max-merge-gap FLOAT=3 .*--no-narrow-fit"
   RUN ${RS} extract --help)
@@ -184,7 +184,7 @@ roomscan_success(cli_extract_switches LINES STDOUT 0 WRITES ${SWITCHES_JSON}
   JSON_MATCHES ${SWITCHES_JSON} parameters.fit_narrow_cells "^OFF$"
   JSON_MATCHES ${SWITCHES_JSON} parameters.score "^distance_sum$"
   JSON_MATCHES ${SWITCHES_JSON} parameters.outline "^hull$"
-  JSON_NUMBER ${SWITCHES_JSON} parameters.max_merge_gap 1 1 JSON_LENGTH ${SWITCHES_JSON} parameters 24 24
+  JSON_NUMBER ${SWITCHES_JSON} parameters.max_merge_gap 1 1 JSON_LENGTH ${SWITCHES_JSON} parameters 26 26
   RUN ${RS} extract ${SAMPLE} -q --no-refine --no-visibility-merge --no-narrow-fit --score distance_sum
   --outline hull --max-merge-gap 1 --planes ${SWITCHES_JSON})
 # The sample's planes: 9 today (allowed 8 to 10); the five largest are the room's walls, cupboard front, floor and

@@ -121,7 +121,9 @@ const Golden kGolden[] = {
   {"office_3cm_one_pass_no_merge", 0x5918EDFEDB08C5E1ULL, 0x769B08CAC836CAC8ULL},
   {"corridor_1cm_no_refine_distance_sum", 0x897089D8E6070BEAULL, 0x477B1C99967DE0EAULL},
   {"real_dlut_A601", 0xBABEDAA6ED619E29ULL, 0x13608C6F65938C06ULL},
-  {"real_pcl_room_scan1", 0x67800C636C92B1E8ULL, 0xC22A864A631EAB55ULL},
+  // The ceiling, bent by the scanner's calibration into parts 2.5 deg apart, comes out as one plane here
+  // (GridPlaneParams::bent_merge_angle_deg).
+  {"real_pcl_room_scan1", 0x094182A13C0512EEULL, 0x8EC3AE2FDA96D6A1ULL},
 };
 
 const Golden&

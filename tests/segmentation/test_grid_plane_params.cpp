@@ -87,12 +87,12 @@ otherValidText(const GridPlaneParamInfo& f)
 TEST(GridPlaneParams, TableHoldsEveryFieldOnceInTheStructsOrder)
 {
   GridPlaneParams p;
-  // A structured binding of exactly 24 names compiles only while the struct has 24 fields: a new field breaks
+  // A structured binding of exactly 26 names compiles only while the struct has 26 fields: a new field breaks
   // this test until it has a row in the table (and a name here).
   auto& [cell_size, min_points_per_cell, ransac_iterations, inlier_distance, merge_angle_deg, merge_distance, min_cells,
          score, ransac_confidence, refine, refine_passes, visibility_merge, max_merge_gap, see_through_ratio,
-         recess_depth, adaptive_noise_factor, fit_noise_factor, min_plane_gain, fit_narrow_cells, ray_noise_factor,
-         ray_noise_floor, outline, seed, threads] = p;
+         recess_depth, bent_merge_angle_deg, adaptive_noise_factor, fit_noise_factor, min_plane_gain, fit_narrow_cells,
+         ray_noise_factor, ray_noise_floor, depth_quantization, outline, seed, threads] = p;
   const std::vector<const void*> fields = {&cell_size,
                                            &min_points_per_cell,
                                            &ransac_iterations,
@@ -108,12 +108,14 @@ TEST(GridPlaneParams, TableHoldsEveryFieldOnceInTheStructsOrder)
                                            &max_merge_gap,
                                            &see_through_ratio,
                                            &recess_depth,
+                                           &bent_merge_angle_deg,
                                            &adaptive_noise_factor,
                                            &fit_noise_factor,
                                            &min_plane_gain,
                                            &fit_narrow_cells,
                                            &ray_noise_factor,
                                            &ray_noise_floor,
+                                           &depth_quantization,
                                            &outline,
                                            &seed,
                                            &threads};
@@ -131,7 +133,7 @@ TEST(GridPlaneParams, TableHoldsEveryFieldOnceInTheStructsOrder)
   EXPECT_EQ(roomscan::findGridPlaneParam("no_such_field"), nullptr);
   // Names are those of the struct (as in JSON); a few spot checks of the binding above.
   EXPECT_EQ(table[3].name, std::string("inlier_distance"));
-  EXPECT_EQ(table[23].name, std::string("threads"));
+  EXPECT_EQ(table[25].name, std::string("threads"));
 }
 
 TEST(GridPlaneParams, DefaultsAreTheStructsInitializers)
@@ -180,7 +182,7 @@ TEST(GridPlaneParams, EveryOutOfRangeValueIsRejectedNamingTheField)
     roomscan::setFromText(p, f, otherValidText(f));
     EXPECT_NO_THROW(p.validate()) << f.name << " = " << otherValidText(f);
   }
-  EXPECT_EQ(checked, 48u); // 22 ends of 18 bounded ranges, NaN and infinity for each of 13 floating fields
+  EXPECT_EQ(checked, 52u); // 24 ends of 19 bounded ranges, NaN and infinity for each of 14 floating fields
   // Enums out of their range, and the messages as they read.
   GridPlaneParams p;
   p.score = static_cast<roomscan::RansacScore>(7);
@@ -347,12 +349,14 @@ TEST(GridPlaneSegmentation, EverySetterSetsItsField)
     {"max_merge_gap", [](Seg& s) { s.setMaxMergeGap(1.5f); }},
     {"see_through_ratio", [](Seg& s) { s.setSeeThroughRatio(0.4f); }},
     {"recess_depth", [](Seg& s) { s.setRecessDepth(0.2f); }},
+    {"bent_merge_angle_deg", [](Seg& s) { s.setBentMergeAngle(0.0f); }},
     {"adaptive_noise_factor", [](Seg& s) { s.setAdaptiveNoiseFactor(2.5f); }},
     {"fit_noise_factor", [](Seg& s) { s.setFitNoiseFactor(1.5f); }},
     {"min_plane_gain", [](Seg& s) { s.setMinPlaneGain(4.0f); }},
     {"fit_narrow_cells", [](Seg& s) { s.setFitNarrowCells(false); }},
     {"ray_noise_factor", [](Seg& s) { s.setRayNoiseFactor(2.0f); }},
     {"ray_noise_floor", [](Seg& s) { s.setRayNoiseFloor(0.004f); }},
+    {"depth_quantization", [](Seg& s) { s.setDepthQuantization(false); }},
     {"outline", [](Seg& s) { s.setOutline(OutlineType::hull); }},
     {"seed", [](Seg& s) { s.setSeed(42); }},
     {"threads", [](Seg& s) { s.setNumberOfThreads(2); }},
@@ -373,12 +377,14 @@ TEST(GridPlaneSegmentation, EverySetterSetsItsField)
     {"max_merge_gap", [](const Seg& s) { return std::to_string(s.getMaxMergeGap()); }},
     {"see_through_ratio", [](const Seg& s) { return std::to_string(s.getSeeThroughRatio()); }},
     {"recess_depth", [](const Seg& s) { return std::to_string(s.getRecessDepth()); }},
+    {"bent_merge_angle_deg", [](const Seg& s) { return std::to_string(s.getBentMergeAngle()); }},
     {"adaptive_noise_factor", [](const Seg& s) { return std::to_string(s.getAdaptiveNoiseFactor()); }},
     {"fit_noise_factor", [](const Seg& s) { return std::to_string(s.getFitNoiseFactor()); }},
     {"min_plane_gain", [](const Seg& s) { return std::to_string(s.getMinPlaneGain()); }},
     {"fit_narrow_cells", [](const Seg& s) { return std::to_string(s.getFitNarrowCells()); }},
     {"ray_noise_factor", [](const Seg& s) { return std::to_string(s.getRayNoiseFactor()); }},
     {"ray_noise_floor", [](const Seg& s) { return std::to_string(s.getRayNoiseFloor()); }},
+    {"depth_quantization", [](const Seg& s) { return std::to_string(s.getDepthQuantization()); }},
     {"outline", [](const Seg& s) { return roomscan::toString(s.getOutline()); }},
     {"seed", [](const Seg& s) { return std::to_string(s.getSeed()); }},
     {"threads", [](const Seg& s) { return std::to_string(s.getNumberOfThreads()); }},

@@ -1193,3 +1193,99 @@ TEST(GridPlaneSegmentation, AThinSlabSeenAtGrazingIncidenceIsFoundAtOneAndThreeC
                                 << front_held << " of the front face)";
   }
 }
+
+namespace {
+
+/** A depth camera's image (640 x 480, f = 525 px, at the origin looking along +z, y down) of a floor 1.2 m below
+  * it and a wall whose normal is turned tilt_deg about y away from the optical axis, 5 m away on the axis. quantize:
+  * depth on a Kinect's levels (1 / z on a lattice of step 2.85e-3 / m: levels 2.85e-3 * z^2 apart), then rounded to
+  * millimetres as OpenNI stores it; uniform_step > 0 instead rounds depth to multiples of it (levels equally spaced:
+  * no depth camera). on_wall[i] tells the wall's points from the floor's. */
+pcl::PointCloud<pcl::PointXYZ>::Ptr
+depthImageOfAWall(float tilt_deg, bool quantize, float uniform_step, std::vector<bool>& on_wall)
+{
+  constexpr double kStep = 2.85e-3, kF = 525.0, kDepth = 5.0, kFloor = 1.2;
+  const Eigen::Vector3d n(std::sin(tilt_deg * kDeg), 0.0, std::cos(tilt_deg * kDeg));
+  const double d = kDepth * n.z();
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>(640, 480);
+  on_wall.assign(cloud->size(), false);
+  for (int r = 0; r < 480; ++r)
+    for (int c = 0; c < 640; ++c) {
+      const Eigen::Vector3d ray((c - 319.5) / kF, (r - 239.5) / kF, 1.0);
+      double z = d / n.dot(ray);
+      const bool wall = ray.y() * z < kFloor;
+      if (!wall)
+        z = kFloor / ray.y();
+      if (quantize)
+        z = std::round(1000.0 / (std::round(1.0 / z / kStep) * kStep)) / 1000.0;
+      else if (uniform_step > 0)
+        z = std::round(z / uniform_step) * uniform_step;
+      (*cloud)(c, r).getVector3fMap() = (ray * z).cast<float>();
+      on_wall[static_cast<std::size_t>(r) * 640 + c] = wall;
+    }
+  return cloud;
+}
+
+} // namespace
+
+// The known answer: a wall 5 deg off facing the camera spans about seven depth levels, each a slab facing the camera
+// exactly. Detected from the points alone, the quantization joins them into one plane with the wall's true normal.
+TEST(GridPlaneSegmentation, AQuantizedDepthImageOfAnObliqueWallGivesOnePlaneWithItsTrueNormal)
+{
+  for (const float tilt : {5.0f, 10.0f}) {
+    SCOPED_TRACE(tilt);
+    std::vector<bool> on_wall;
+    const auto cloud = depthImageOfAWall(tilt, true, 0, on_wall);
+    const auto wall_points = static_cast<double>(std::count(on_wall.begin(), on_wall.end(), true));
+    const Eigen::Vector3f truth(std::sin(tilt * kDeg), 0.0f, std::cos(tilt * kDeg));
+    GridPlaneSegmentation<pcl::PointXYZ> seg;
+    seg.setInputCloud(cloud);
+    std::vector<Plane> planes;
+    // The largest plane facing the camera, and how many of its points are the wall's.
+    auto wallPlane = [&](std::size_t& of_wall) -> const Plane* {
+      const Plane* best = nullptr;
+      for (const auto& pl : planes)
+        if (std::abs(pl.normal.z()) > 0.9f && (!best || pl.inliers.size() > best->inliers.size()))
+          best = &pl;
+      of_wall = 0;
+      if (best)
+        for (const auto i : best->inliers)
+          of_wall += on_wall[static_cast<std::size_t>(i)] ? 1 : 0;
+      return best;
+    };
+    seg.extract(planes);
+    EXPECT_EQ(seg.getStats().depth_axis, 2);
+    EXPECT_NEAR(seg.getStats().depth_step, 2.85e-3f, 0.1e-3f);
+    std::size_t of_wall = 0;
+    const Plane* wall = wallPlane(of_wall);
+    ASSERT_NE(wall, nullptr);
+    EXPECT_GE(static_cast<double>(of_wall), 0.95 * wall_points) << planes.size() << " planes";
+    EXPECT_GE(static_cast<double>(of_wall), 0.99 * static_cast<double>(wall->inliers.size()));
+    EXPECT_LT(std::acos(std::min(1.0f, std::abs(wall->normal.dot(truth)))) / kDeg, 1.0f);
+
+    // Without the quantization model the wall falls apart into slabs facing the camera (what the test guards).
+    seg.setDepthQuantization(false);
+    seg.extract(planes);
+    wall = wallPlane(of_wall);
+    ASSERT_NE(wall, nullptr);
+    EXPECT_LT(static_cast<double>(of_wall), 0.8 * wall_points);
+  }
+}
+
+// Only depths on a lattice of 1 / depth count: continuous depths and depths rounded to a fixed step (coordinates
+// printed with few decimals) show no depth camera, and the extraction is then the same as with the model off.
+TEST(GridPlaneSegmentation, NoDepthQuantizationInContinuousOrUniformlyRoundedDepths)
+{
+  for (const float uniform : {0.0f, 0.001f, 0.02f, 0.05f}) {
+    SCOPED_TRACE(uniform);
+    std::vector<bool> on_wall;
+    const auto cloud = depthImageOfAWall(20.0f, false, uniform, on_wall);
+    GridPlaneSegmentation<pcl::PointXYZ> seg;
+    seg.setInputCloud(cloud);
+    std::vector<Plane> planes;
+    seg.extract(planes);
+    EXPECT_EQ(seg.getStats().depth_axis, -1);
+    EXPECT_EQ(seg.getStats().depth_step, 0.0f);
+    EXPECT_EQ(seg.getStats().slab_merges, 0u);
+  }
+}

@@ -12,6 +12,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -41,11 +43,14 @@ struct Result
 };
 
 Result
-extractFile(const std::string& path)
+extractFile(const std::string& path,
+            const std::function<void(roomscan::GridPlaneSegmentation<pcl::PointXYZ>&)>& set = {})
 {
   Result r;
   roomscan::loadXYZ(path, *r.cloud);
   roomscan::GridPlaneSegmentation<pcl::PointXYZ> seg;
+  if (set)
+    set(seg);
   seg.setInputCloud(r.cloud);
   seg.setSeed(3);
   seg.extract(r.planes);
@@ -198,10 +203,7 @@ TEST(GridPlaneSegmentationRealScans, PclRoomHasOneFloorItsCeilingAndWallsClassif
       }
     }
     EXPECT_EQ(floors, 1);
-    // (room_scan1's ceiling comes out as three planes: two 2.6 deg apart whose centroids lie 8 cm off each other's
-    // plane, too far for the merge distance, and a lower part at 1.60 m. A known gap, see the README.)
-    EXPECT_GE(ceilings, 1);
-    EXPECT_LE(ceilings, 3);
+    EXPECT_EQ(ceilings, 1); // (PclRoomCeilingIsOnePlaneThoughTheScannerBentIt)
     EXPECT_GT(ceiling_points, 20000u);
     // The large vertical planes (4 m^2 and more) are walls.
     int walls = 0;
@@ -242,6 +244,97 @@ TEST(GridPlaneSegmentationRealScans, Lms400FloorAndTableMatchThePlanesOfPclsTuto
   }
 }
 
+// The Kinect's depth levels lie 2.9e-3 * z^2 apart (7 cm at 5 m). Without the quantization model the back wall, 2.4
+// deg from facing the camera, comes out as slabs facing it exactly, one level each: 4.771, 4.838, 4.906, 4.977 and
+// 5.050 m are the wall, 5.125 and 5.202 m the door leaf in it (the RGB shows a door there, recessed about 12 cm:
+// 1 m wide, 2.2 m tall). With it, the wall is one plane with its true tilt and the door another.
+TEST(GridPlaneSegmentationRealScans, KinectOfficeBackWallIsOnePlaneAndItsDoorAnother)
+{
+  if (!haveData())
+    GTEST_SKIP() << "real scans not found in " << dataDir();
+  const std::string file = dataDir() + "/kinect/office1.pcd";
+  const Result slabs = extractFile(file, [](auto& seg) { seg.setDepthQuantization(false); });
+  std::set<pcl::index_t> wall_points, door_points; // the points of the slabs, by their depth
+  int slab_count = 0;
+  for (const auto& pl : slabs.planes)
+    if (std::abs(pl.normal.z()) > 0.9999f && pl.centroid.z() > 4.7f && pl.centroid.z() < 5.3f &&
+        pl.inliers.size() > 500) {
+      ++slab_count;
+      for (const auto i : pl.inliers)
+        ((*slabs.cloud)[i].z < 5.09f ? wall_points : door_points).insert(i);
+    }
+  EXPECT_GE(slab_count, 6);
+  ASSERT_GT(wall_points.size(), 80000u);
+  ASSERT_GT(door_points.size(), 15000u);
+
+  const Result r = extractFile(file);
+  EXPECT_EQ(r.stats.depth_axis, 2);
+  EXPECT_NEAR(r.stats.depth_step, 2.9e-3f, 0.1e-3f);
+  // The largest plane facing the camera holds nearly all the wall's slabs, and little else.
+  const roomscan::Plane* wall = nullptr;
+  for (const auto& pl : r.planes)
+    if (std::abs(pl.normal.z()) > 0.9f && (!wall || pl.inliers.size() > wall->inliers.size()))
+      wall = &pl;
+  ASSERT_NE(wall, nullptr);
+  std::size_t of_wall = 0;
+  for (const auto i : wall->inliers)
+    of_wall += wall_points.count(i);
+  EXPECT_GE(of_wall, 0.97 * wall_points.size()) << "of " << wall_points.size() << " points of the wall's slabs";
+  EXPECT_GE(of_wall, 0.97 * wall->inliers.size());
+  const double tilt = angleDeg(wall->normal, Eigen::Vector3f::UnitZ());
+  EXPECT_GT(tilt, 1.5) << "the wall still faces the camera exactly: slabs";
+  EXPECT_LT(tilt, 4.0);
+  // The door is one plane of its own, behind the wall's.
+  const roomscan::Plane* door = nullptr;
+  std::size_t of_door = 0;
+  for (const auto& pl : r.planes) {
+    std::size_t n = 0;
+    for (const auto i : pl.inliers)
+      n += door_points.count(i);
+    if (n > of_door) {
+      of_door = n;
+      door = &pl;
+    }
+  }
+  ASSERT_NE(door, nullptr);
+  EXPECT_NE(door, wall);
+  EXPECT_GE(of_door, 0.97 * door_points.size());
+  EXPECT_GT(std::abs(wall->signedDistance(door->centroid)), 0.08f);
+}
+
+// The ceiling of room_scan1 and room_scan2 is bent: in three parts 2.5 deg apart (each flat to 0.7 cm rms), whose
+// planes meet 3 cm apart at their seam; one plane through all has rms 2.1 cm (the scanner's calibration: the walls
+// lean 1-2.6 deg too). A robot wants one ceiling: the large parts whose planes meet within the merge distance join.
+TEST(GridPlaneSegmentationRealScans, PclRoomCeilingIsOnePlaneThoughTheScannerBentIt)
+{
+  if (!haveData())
+    GTEST_SKIP() << "real scans not found in " << dataDir();
+  auto ceilings = [](const Result& r) {
+    std::vector<const roomscan::Plane*> out;
+    for (const auto& pl : r.planes)
+      if (angleDeg(pl.normal, Eigen::Vector3f::UnitZ()) < 5.0 && pl.centroid.z() > 1.5f && pl.inliers.size() > 300)
+        out.push_back(&pl);
+    return out;
+  };
+  for (const std::string name : {"room_scan1.pcd", "room_scan2.pcd"}) {
+    SCOPED_TRACE(name);
+    const std::string file = dataDir() + "/pcl_rooms/" + name;
+    const Result parts = extractFile(file, [](auto& seg) { seg.setBentMergeAngle(0.0f); });
+    std::size_t part_points = 0;
+    for (const auto* pl : ceilings(parts))
+      part_points += pl->inliers.size();
+    EXPECT_GE(ceilings(parts).size(), 2u) << "the ceiling is no longer bent: this test says nothing";
+
+    const Result r = extractFile(file);
+    const auto one = ceilings(r);
+    ASSERT_EQ(one.size(), 1u);
+    EXPECT_GE(one[0]->inliers.size(), part_points);
+    EXPECT_GT(one[0]->inliers.size(), 30000u);
+    EXPECT_NEAR(one[0]->centroid.z(), 1.66f, 0.03f);
+    EXPECT_LT(one[0]->rms, 0.03f);
+  }
+}
+
 // --up auto on the scans whose frame is documented (the data's README): the floor, the ceiling and the largest wall
 // get their classes from the planes alone. pcl_rooms: z up, floor at -1.26, ceiling at +1.66. Kinect office: a camera
 // frame, y down (its VIEWPOINT orientation, a half turn about x, is no statement of up: the planes decide).
@@ -263,6 +356,11 @@ TEST(GridPlaneSegmentationRealScans, AutoUpFindsFloorCeilingAndWallsInTheirOwnFr
     roomscan::PlaneClassifier classifier;
     classifier.setAutoUp(true);
     classifier.setSensorOrigin(r.cloud->sensor_origin_.head<3>());
+    // As `roomscan extract` does: an organized cloud's rows may show the level axis it was scanned about (the
+    // Kinect's image rows share the horizontal line through its optical centre).
+    if (const auto axis = roomscan::findScanAxis(*r.cloud, r.cloud->sensor_origin_.head<3>());
+        axis && roomscan::isNodding(*axis))
+      classifier.setTiltAxis(axis->direction);
     classifier.classify(r.planes);
     const auto& est = classifier.getInfo().up_estimate;
     ASSERT_TRUE(est.axis_known && est.sign_known) << e.file << ": " << est.reason;

@@ -65,8 +65,8 @@ keptGroups(const RefinedRegions& refined, const MergedRegions& merged, int min_c
   return kept;
 }
 
-/** The rectangle, box, rms and outline of pl from its inliers within max_dist of it (the others are dropped), and
-  * its normal oriented towards the sensor. */
+} // namespace
+
 void
 boundPlane(const CellGrid& grid, const GridPlaneParams& p, Plane& pl)
 {
@@ -101,8 +101,6 @@ boundPlane(const CellGrid& grid, const GridPlaneParams& p, Plane& pl)
   for (const auto& q : poly)
     pl.outline.push_back(pl.fromPlane(q));
 }
-
-} // namespace
 
 std::vector<Plane>
 buildPlanes(const CellGrid& grid, const RefinedRegions& refined, const MergedRegions& merged, const GridPlaneParams& p,

@@ -20,5 +20,9 @@ namespace grid_plane {
 std::vector<Plane> buildPlanes(const CellGrid& grid, const RefinedRegions& refined, const MergedRegions& merged,
                                const GridPlaneParams& params, float noise_sigma, std::vector<int>& label);
 
+/** The rectangle, box, rms and outline of pl from its inliers within params.inlier_distance of it (the others are
+  * dropped), and its normal oriented towards the sensor. pl's normal, d, centroid and axes are set. */
+void boundPlane(const CellGrid& grid, const GridPlaneParams& params, Plane& pl);
+
 } // namespace grid_plane
 } // namespace roomscan

@@ -71,6 +71,24 @@ regionShapes(const RefinedRegions& refined)
   return out;
 }
 
+/** True for two parts of one surface that a scanner's calibration bent (a rotating scanner's ceiling comes out as
+  * parts a few degrees apart, each flat within the noise): both large enough to be planes on their own (cells_a,
+  * cells_b support cells), less than bent_merge_angle_deg apart, and where they meet (taken halfway between their
+  * centroids) within merge_distance of each other. The larger plane extrapolated to the smaller one's centroid,
+  * metres away, is off by sin(angle) times that distance. Whether one plane then explains both is gapView()'s test. */
+bool
+bentParts(const PlaneFit& fa, std::size_t cells_a, const PlaneFit& fb, std::size_t cells_b, const GridPlaneParams& p)
+{
+  if (!(p.bent_merge_angle_deg > 0) || !fa.ok || !fb.ok || static_cast<int>(std::min(cells_a, cells_b)) < p.min_cells)
+    return false;
+  const float cos_ab = fa.normal.dot(fb.normal);
+  if (std::abs(cos_ab) < std::cos(p.bent_merge_angle_deg * static_cast<float>(M_PI) / 180.0f))
+    return false;
+  const Eigen::Vector3f mid = 0.5f * (fa.centroid + fb.centroid);
+  const float ra = fa.normal.dot(mid) - fa.d, rb = fb.normal.dot(mid) - fb.d;
+  return std::abs(ra - std::copysign(1.0f, cos_ab) * rb) <= p.merge_distance;
+}
+
 /** The coplanar region pairs near each other. Coplanar: the smaller region's centroid lies on the larger one's
   * plane (the small one's own plane is too uncertain to be extrapolated to the large one's centroid metres away). */
 std::vector<std::pair<int, int>>
@@ -91,7 +109,8 @@ coplanarPairs(const RefinedRegions& refined, const RegionShapes& shapes, const G
       if (!larger.ok || !smaller.ok || std::abs(larger.normal.dot(smaller.normal)) < cos_merge)
         continue;
       const float offset = std::abs(larger.normal.dot(smaller.centroid) - larger.d);
-      if (offset > p.merge_distance) {
+      if (offset > p.merge_distance &&
+          !bentParts(refined.planes[a], refined.support[a].size(), refined.planes[b], refined.support[b].size(), p)) {
         if (offset < 4 * p.merge_distance)
           PCL_DEBUG("[roomscan::GridPlaneSegmentation] regions %d and %d: parallel, %.3f m apart\n", a, b, offset);
         continue;
@@ -327,12 +346,16 @@ mergeHiddenGaps(const CellGrid& grid, const Regions& regions, const RefinedRegio
     // wall and a door recessed behind it) can have its centroid on both planes, and would chain them into one.
     // For two single regions the test is the pair's own (a region's plane is the fit of its clear moments).
     std::vector<Moments> group_moments(refined.clear.begin(), refined.clear.end()); // at every group's root
+    std::vector<std::size_t> group_cells(region_count);                             // at every group's root
+    for (int i = 0; i < region_count; ++i)
+      group_cells[i] = refined.support[i].size();
     auto coplanarGroups = [&](int ra, int rb) {
       const bool a_larger = group_moments[ra].n >= group_moments[rb].n;
       const PlaneFit larger = fitPca(group_moments[a_larger ? ra : rb]),
                      smaller = fitPca(group_moments[a_larger ? rb : ra]);
       return larger.ok && smaller.ok && std::abs(larger.normal.dot(smaller.normal)) >= cos_merge &&
-             std::abs(larger.normal.dot(smaller.centroid) - larger.d) <= p.merge_distance;
+             (std::abs(larger.normal.dot(smaller.centroid) - larger.d) <= p.merge_distance ||
+              bentParts(larger, group_cells[a_larger ? ra : rb], smaller, group_cells[a_larger ? rb : ra], p));
     };
     for (const auto& [a, b] : merge_pairs) {
       const int ra = root(a), rb = root(b);
@@ -347,6 +370,7 @@ mergeHiddenGaps(const CellGrid& grid, const Regions& regions, const RefinedRegio
       ++out.merges;
       parent[rb] = ra;
       group_moments[ra].add(group_moments[rb]);
+      group_cells[ra] += group_cells[rb];
     }
   }
   for (int i = 0; i < region_count; ++i)

@@ -56,6 +56,11 @@ struct GridPlaneParams
   float recess_depth = 0.3f;               ///< rays ending less than this behind the plane (along its normal, and
                                            ///< less than twice this along the ray) saw a recess of the same
                                            ///< surface (a door in a wall, a niche), not through a gap [m]
+  float bent_merge_angle_deg = 4.0f;       ///< coplanar also: two regions of min_cells cells or more whose planes
+                                           ///< are less than this apart and meet within merge_distance of each
+                                           ///< other halfway between their centroids (one surface that the
+                                           ///< scanner's calibration bent: a rotating scanner's ceiling in parts a
+                                           ///< few degrees apart) [deg], in [0, 15]; 0 = off
   float adaptive_noise_factor = 3.0f;      ///< widen inlier_distance to this many times the measured range
                                            ///< noise sigma when that is larger (the merge angle by the square root,
                                            ///< up to 30 deg and never below its value; merge_distance, compared with
@@ -82,6 +87,10 @@ struct GridPlaneParams
                                            ///< (the plane's own error, surfaces that are not quite flat); the
                                            ///< bound comes down to it over the refit passes, from half the
                                            ///< trimming threshold [m]
+  bool depth_quantization = true;          ///< look for a depth camera's quantization (depths on discrete levels
+                                           ///< spaced as depth^2: a lattice of 1 / depth) and, where the points
+                                           ///< show it, join the slabs, one level each, that it cuts an oblique
+                                           ///< surface into; data without it (a laser scanner's) is not touched
   OutlineType outline = OutlineType::bbox; ///< outline polygon stored in Plane::outline
   std::uint64_t seed = 0;                  ///< seed of the per-cell random streams
   int threads = 1;                         ///< worker threads (0 = all cores); the result does not depend on it
@@ -109,9 +118,16 @@ struct GridPlaneStats
   std::size_t kept_apart = 0;          ///< coplanar region pairs kept apart because the sensor saw through the gap
   std::size_t weak_regions = 0;        ///< regions removed by the refinement (see GridPlaneParams::min_plane_gain)
   float noise_sigma = 0;               ///< measured range noise sigma of the sensor (along the rays) [m]
-  float inlier_distance = 0;           ///< inlier distance used (widened to the noise, see adaptive_noise_factor) [m]
+  float inlier_distance = 0;           ///< inlier distance used (widened to the noise, see adaptive_noise_factor;
+                                       ///< the widest used: a depth camera's joined slabs keep theirs within two
+                                       ///< depth levels, see depth_quantization) [m]
   float merge_distance = 0;            ///< merge distance used [m]
   float merge_angle_deg = 0;           ///< merge angle used [deg]
+  int depth_axis = -1;                 ///< the depth camera's depth axis (0, 1, 2: x, y, z) when its quantization
+                                       ///< was found (see GridPlaneParams::depth_quantization), else -1
+  float depth_step = 0;                ///< the lattice step of 1 / depth found: levels at depth z lie
+                                       ///< depth_step * z^2 apart [1/m]; 0 when none was found
+  std::size_t slab_merges = 0;         ///< planes of one depth level each joined to a neighbouring level's
 };
 
 /** \brief Buffers of extractGridPlanes that can be kept between calls. Fresh memory costs a page fault per 4 KiB

@@ -106,9 +106,16 @@ public:
   /** \brief Rays ending less than this behind the plane saw a recess of the same surface, not a gap [m]. */
   void setRecessDepth(float v) { set(&Params::recess_depth, v); }
   float getRecessDepth() const { return params_.recess_depth; } ///< [m]
+  /** \brief Large regions whose planes are less than this apart and meet within the merge distance are coplanar
+    * too (a surface the scanner's calibration bent) [deg], in [0, 15]; 0 = off. */
+  void setBentMergeAngle(float v) { set(&Params::bent_merge_angle_deg, v); }
+  float getBentMergeAngle() const { return params_.bent_merge_angle_deg; } ///< [deg]
   /** \brief Fit too narrow cells with the plane of their 26 neighbours' points. */
   void setFitNarrowCells(bool v) { set(&Params::fit_narrow_cells, v); }
   bool getFitNarrowCells() const { return params_.fit_narrow_cells; }
+  /** \brief Detect a depth camera's quantization and join the slabs it cuts an oblique surface into. */
+  void setDepthQuantization(bool v) { set(&Params::depth_quantization, v); }
+  bool getDepthQuantization() const { return params_.depth_quantization; }
   /** \brief A plane keeps only points within this many noise sigmas along the ray, projected on its normal, plus
     * the ray noise floor (0 = off). */
   void setRayNoiseFactor(float v) { set(&Params::ray_noise_factor, v); }
