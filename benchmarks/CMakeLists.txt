@@ -16,7 +16,14 @@ foreach(source ${ROOMSCAN_BENCHES})
   roomscan_set_warnings(${name})
 endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/roomscan_bench.cpp)
-  add_executable(roomscan_bench roomscan_bench.cpp)
-  target_link_libraries(roomscan_bench PRIVATE ${ROOMSCAN_BENCH_LIBS} ${PCL_SEGMENTATION_LIBRARIES} ${PCL_FEATURES_LIBRARIES})
+  # --registration (registration_*.cpp): roomscan's plane registration against PCL's GICP, ICP and NDT.
+  find_package(OpenMP)
+  add_executable(roomscan_bench roomscan_bench.cpp registration_bench.cpp registration_peers.cpp registration_real.cpp)
+  target_link_libraries(roomscan_bench PRIVATE ${ROOMSCAN_BENCH_LIBS} roomscan::registration
+                        ${PCL_SEGMENTATION_LIBRARIES} ${PCL_FEATURES_LIBRARIES} ${PCL_REGISTRATION_LIBRARIES}
+                        ${PCL_FILTERS_LIBRARIES})
+  if(OpenMP_CXX_FOUND)
+    target_link_libraries(roomscan_bench PRIVATE OpenMP::OpenMP_CXX)
+  endif()
   roomscan_set_warnings(roomscan_bench)
 endif()

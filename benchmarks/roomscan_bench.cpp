@@ -2,6 +2,7 @@
 // Peer comparison: GridPlaneSegmentation against PCL's plane extractors on simulated ~96k-point sweeps.
 //
 // Usage: roomscan_bench [--quick] [--runs N] [--no-scale]
+//        roomscan_bench --registration [--registration-pairs N] [--registration-out DIR] (registration_bench.h)
 // Everything runs in one process on the same sweeps: VirtualTiltScanner sweeps of the office, corridor and
 // hall scenes, each moved into random orientations (transformSweep), at 1 cm and 3 cm range noise. Every
 // method is timed on its own work only (cloud preparation such as NaN removal is done beforehand) and scored
@@ -12,6 +13,7 @@
 #include <roomscan/segmentation/segcomp.h>
 
 #include "evaluation_sweeps.h"
+#include "registration_bench.h"
 
 #include <pcl/common/io.h>
 #include <pcl/console/print.h>
@@ -631,6 +633,9 @@ scaleRows(const std::vector<roomscan::Scene>& scenes, const std::vector<std::siz
 int
 main(int argc, char** argv)
 {
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--registration") == 0)
+      return roomscan::bench::registrationMain(argc, argv); // a mode of its own: the registration table
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -660,7 +665,8 @@ main(int argc, char** argv)
       std::fprintf(
         stderr,
         "usage: roomscan_bench [--quick] [--runs N] [--no-scale] [--ablation] [--verbose] [--only NAME] [--dump DIR]\n"
-        "       [--rg SMOOTH_DEG CURV] [--omps DEPTH_CHANGE SMOOTHING ANGLE_DEG DISTANCE]\n");
+        "       [--rg SMOOTH_DEG CURV] [--omps DEPTH_CHANGE SMOOTHING ANGLE_DEG DISTANCE]\n"
+        "       roomscan_bench --registration [--registration-pairs N] [--registration-out DIR]\n");
       return 2;
     }
   }

@@ -1,0 +1,314 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// roomscan_bench --registration: the consecutive pairs of seeded random walks in the three built-in scenes, each
+// registered by roomscan (with the odometry guess and without a guess) and by PCL's GICP, ICP with normals and NDT
+// (with the guess), all in one single-threaded run; one table of errors against the simulator's truth and times.
+#include "registration_bench.h"
+#include "registration_peers.h"
+#include "registration_real.h"
+
+#include <roomscan/registration/plane_registration_pcl.h>
+#include <roomscan/sim/random_walk.h>
+#include <roomscan/sim/scene.h>
+#include <roomscan/sim/trajectory.h>
+#include <roomscan/sim/virtual_tilt_scanner.h>
+
+#include <pcl/common/io.h>
+#include <pcl/console/print.h>
+#include <pcl/filters/filter.h>
+
+#include <sched.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <vector>
+
+namespace roomscan {
+namespace bench {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr std::uint64_t kWalkSeed = 19;    // the random walks (one per scene, the same at both noise levels)
+constexpr std::uint64_t kOdometrySeed = 5; // the odometry drift
+constexpr double kWithinDeg = 0.5;         // the "within 0.5 deg and 2 cm"
+constexpr double kWithinM = 0.02;
+
+using ScanCloud = pcl::PointCloud<PointScan>;
+
+/** One consecutive pair of a walk: sweep k (source) against sweep k-1 (target). */
+struct Pair
+{
+  ScanCloud::Ptr source, target;
+  XyzCloud::Ptr source_xyz, target_xyz; ///< NaN-free copies for the peers
+  Eigen::Isometry3d truth, odometry;    ///< source pose in the target frame: true, and as odometry guesses it
+};
+
+/** Errors and times of one row of the table: errors of the converged pairs only (a failed pair returns its guess,
+  * or the identity without one, which says nothing of the method's accuracy); every pair counts in "within". */
+struct Stats
+{
+  std::vector<double> rot_deg, trans_mm, ms, total_ms;
+  int pairs = 0, within = 0, failed = 0, wrong = 0; ///< wrong: converged, but not within 0.5 deg and 2 cm
+
+  void add(const Eigen::Isometry3d& pose, const Eigen::Isometry3d& truth, bool converged, double ms_, double total)
+  {
+    const double r = Eigen::AngleAxisd(pose.linear().transpose() * truth.linear()).angle() / kDeg;
+    const double t = (pose.translation() - truth.translation()).norm();
+    const bool ok = converged && r <= kWithinDeg && t <= kWithinM;
+    ++pairs;
+    within += ok;
+    failed += !converged;
+    wrong += converged && !ok;
+    ms.push_back(ms_);
+    total_ms.push_back(total);
+    if (!converged)
+      return;
+    rot_deg.push_back(r);
+    trans_mm.push_back(1000.0 * t);
+  }
+};
+
+double
+mean(const std::vector<double>& v)
+{
+  double s = 0;
+  for (double x : v)
+    s += x;
+  return v.empty() ? 0.0 : s / double(v.size());
+}
+
+double
+maxOf(const std::vector<double>& v)
+{
+  return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+}
+
+double
+median(std::vector<double> v)
+{
+  if (v.empty())
+    return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/** Row key: scene, noise [m], guess ("odometry" or "none"), method. */
+using Key = std::tuple<std::string, double, std::string, std::string>;
+
+XyzCloud::Ptr
+finiteXyz(const ScanCloud& cloud)
+{
+  auto xyz = std::make_shared<XyzCloud>();
+  pcl::copyPointCloud(cloud, *xyz);
+  xyz->is_dense = false;
+  std::vector<int> kept;
+  pcl::removeNaNFromPointCloud(*xyz, *xyz, kept);
+  xyz->sensor_origin_ = cloud.sensor_origin_;
+  return xyz;
+}
+
+/** The sweeps of a seeded random walk of `stops` stops in scene at range noise [m] and the odometry of the walk. */
+std::vector<Pair>
+walkPairs(const Scene& scene, double noise, int stops)
+{
+  const Eigen::Isometry3d start =
+    Eigen::Translation3d(scene.defaultPosition()) * Eigen::AngleAxisd(scene.defaultYaw(), Eigen::Vector3d::UnitZ());
+  const Trajectory walk = randomWalk(scene, start, stops, kWalkSeed);
+  Trajectory poses = walk; // as the scanners stand: upright, the heading in degrees and back
+  std::vector<ScanCloud::Ptr> sweeps;
+  for (std::size_t k = 0; k < walk.size(); ++k) {
+    VirtualTiltScanner::Params p;
+    p.position = walk[k].pose.translation();
+    p.yaw_deg = headingOf(walk[k].pose) / kDeg;
+    p.noise_sigma = noise;
+    p.seed = sweepSeed(kWalkSeed, k);
+    p.threads = 1;
+    const VirtualTiltScanner sim(scene, p);
+    sweeps.push_back(std::make_shared<ScanCloud>(sim.simulate(1)[0].cloud));
+    poses[k].pose = Eigen::Translation3d(p.position) * Eigen::AngleAxisd(p.yaw_deg * kDeg, Eigen::Vector3d::UnitZ());
+  }
+  const Trajectory odometry = simulateOdometry(poses, OdometryNoise(), kOdometrySeed);
+  std::vector<Pair> pairs;
+  for (std::size_t k = 1; k < sweeps.size(); ++k) {
+    Pair pair;
+    pair.source = sweeps[k];
+    pair.target = sweeps[k - 1];
+    pair.source_xyz = finiteXyz(*sweeps[k]);
+    pair.target_xyz = finiteXyz(*sweeps[k - 1]);
+    pair.truth = poses[k - 1].pose.inverse() * poses[k].pose;
+    pair.odometry = odometry[k - 1].pose.inverse() * odometry[k].pose;
+    pairs.push_back(std::move(pair));
+  }
+  return pairs;
+}
+
+/** roomscan through its PCL face, a new object per pair: both extractions and registerPlanes() are timed. */
+void
+runRoomscan(const Pair& pair, const std::optional<Eigen::Isometry3d>& guess, Stats& stats)
+{
+  PlaneRegistration<PointScan> reg;
+  GridPlaneParams extraction;
+  extraction.threads = 1;
+  extraction.outline = OutlineType::hull; // as the PCL face extracts by default
+  reg.setExtractionParams(extraction);
+  reg.setIdentityIsGuess(guess.has_value());
+  reg.setInputSource(pair.source);
+  reg.setInputTarget(pair.target);
+  ScanCloud aligned;
+  reg.align(aligned, (guess ? *guess : Eigen::Isometry3d::Identity()).matrix().cast<float>());
+  const PlaneRegistrationTiming& t = reg.getTiming();
+  Eigen::Isometry3d pose;
+  pose.matrix() = reg.getFinalTransformation().cast<double>();
+  stats.add(pose, pair.truth, reg.hasConverged(), t.register_planes,
+            t.extract_source + t.extract_target + t.register_planes);
+}
+
+/** The pairs of a walk the peers run on: `count` of them, evenly spread over the walk. */
+std::vector<bool>
+peerSubset(std::size_t pairs, int count)
+{
+  std::vector<bool> take(pairs, false);
+  const std::size_t n = std::min<std::size_t>(pairs, std::size_t(std::max(count, 0)));
+  for (std::size_t i = 0; i < n; ++i)
+    take[i * pairs / n] = true;
+  return take;
+}
+
+void
+printTable(const std::map<Key, Stats>& rows, const std::vector<std::string>& scenes)
+{
+  std::printf("| scene | noise | guess | method | pairs | failed / wrong | rotation error mean / max [deg] | "
+              "translation error mean / max [mm] | within 0.5 deg and 2 cm | median time per pair [ms] |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::vector<std::string> methods = {"roomscan"};
+  for (const auto& name : peerNames())
+    methods.push_back(name);
+  for (const auto& scene : scenes)
+    for (double noise : {0.01, 0.03})
+      for (const char* guess : {"odometry", "none"})
+        for (const auto& method : methods) {
+          const auto it = rows.find(Key{scene, noise, guess, method});
+          if (it == rows.end())
+            continue;
+          const Stats& s = it->second;
+          const auto roomscan = rows.find(Key{scene, noise, guess, "roomscan"});
+          char time[96];
+          if (method == "roomscan")
+            std::snprintf(time, sizeof time, "register %.2f, total %.1f", median(s.ms), median(s.total_ms));
+          else
+            std::snprintf(time, sizeof time, "%.0f (%.0fx roomscan total)", median(s.ms),
+                          median(s.ms) / median(roomscan->second.total_ms));
+          std::printf(
+            "| %s | %.0f cm | %s | %s | %d | %d / %d | %.4f / %.4f | %.2f / %.2f | %d of %d (%.0f %%) | %s |\n",
+            scene.c_str(), noise * 100.0, guess, method.c_str(), s.pairs, s.failed, s.wrong, mean(s.rot_deg),
+            maxOf(s.rot_deg), mean(s.trans_mm), maxOf(s.trans_mm), s.within, s.pairs,
+            100.0 * s.within / double(s.pairs), time);
+        }
+}
+
+/** One thread: pinned to CPU 0 (the steadier of this VM's two) and OpenMP, where PCL uses it, held to one. */
+void
+singleThread()
+{
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(0, &set);
+  if (sched_setaffinity(0, sizeof set, &set) != 0)
+    std::printf("note: could not pin to CPU 0; running unpinned\n");
+#ifdef _OPENMP
+  omp_set_num_threads(1);
+#endif
+}
+
+} // namespace
+
+int
+runRegistrationBench(const RegistrationBenchOptions& o)
+{
+  singleThread();
+  const auto t0 = std::chrono::steady_clock::now();
+  const PeerParams& peer = o.peer;
+  std::printf("roomscan_bench --registration: random walks of %d stops (seed %llu) in each scene, odometry seed %llu "
+              "(OdometryNoise defaults: 3 %% of each step, 1 deg); PCL peers on %d pair(s) per scene and noise, "
+              "evenly spread; 1 thread\n\n",
+              o.stops, static_cast<unsigned long long>(kWalkSeed), static_cast<unsigned long long>(kOdometrySeed),
+              o.peer_pairs);
+  const std::vector<std::string> scenes = {"office", "hall", "corridor"};
+  std::map<Key, Stats> rows;
+  for (const auto& name : scenes) {
+    const Scene scene = Scene::load(name);
+    for (double noise : {0.01, 0.03}) {
+      const std::vector<Pair> pairs = walkPairs(scene, noise, o.stops);
+      const std::vector<bool> peers = peerSubset(pairs.size(), o.peer_pairs);
+      for (std::size_t k = 0; k < pairs.size(); ++k) {
+        runRoomscan(pairs[k], pairs[k].odometry, rows[Key{name, noise, "odometry", "roomscan"}]);
+        runRoomscan(pairs[k], std::nullopt, rows[Key{name, noise, "none", "roomscan"}]);
+        if (!peers[k])
+          continue;
+        for (int m = 0; m < int(peerNames().size()); ++m) {
+          const PeerResult r = runPeer(m, pairs[k].source_xyz, pairs[k].target_xyz, pairs[k].odometry, peer);
+          rows[Key{name, noise, "odometry", peerNames()[m]}].add(r.pose, pairs[k].truth, r.converged, r.ms, r.ms);
+        }
+      }
+    }
+  }
+  printTable(rows, scenes);
+  std::printf("\nPeers: every cloud NaN-free and VoxelGrid-thinned to %.0f cm; GICP and ICP with normals: max "
+              "correspondence %.2f m, %d iterations; ICP with normals: NormalEstimation k = %d, epsilon %g; NDT: "
+              "resolution %.2f m, step %.2f, epsilon %g, %d iterations. Peer time = thinning + normals + align(). "
+              "Peers need a guess: no \"none\" rows. Errors: of the converged pairs; failed = not converged "
+              "(roomscan: \"cannot register\"), wrong = converged but not within 0.5 deg and 2 cm.\n",
+              peer.voxel * 100, peer.max_correspondence, peer.icp_iterations, peer.normal_k, peer.icp_epsilon,
+              peer.ndt_resolution, peer.ndt_step, peer.ndt_epsilon, peer.ndt_iterations);
+  const int rc = runPclRooms(o.data_dir, o.out_dir);
+  std::printf("\nwhole run: %.1f s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  return rc;
+}
+
+int
+registrationMain(int argc, char** argv)
+{
+  pcl::console::setVerbosityLevel(pcl::console::L_ERROR); // the failures are counted in the table
+  RegistrationBenchOptions o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--registration")
+      continue;
+    if (a == "--registration-pairs" && i + 1 < argc)
+      o.peer_pairs = std::atoi(argv[++i]);
+    else if (a == "--registration-out" && i + 1 < argc)
+      o.out_dir = argv[++i];
+    else if (a == "--registration-data" && i + 1 < argc)
+      o.data_dir = argv[++i];
+    else if (a == "--registration-ndt" && i + 4 < argc) {
+      o.peer.ndt_resolution = std::atof(argv[++i]);
+      o.peer.ndt_step = std::atof(argv[++i]);
+      o.peer.ndt_epsilon = std::atof(argv[++i]);
+      o.peer.ndt_iterations = std::atoi(argv[++i]);
+    } else {
+      std::fprintf(stderr, "usage: roomscan_bench --registration [--registration-pairs N] [--registration-out DIR] "
+                           "[--registration-data DIR]\n"
+                           "       [--registration-ndt RESOLUTION STEP EPSILON ITERATIONS]\n");
+      return 2;
+    }
+  }
+  if (o.peer_pairs < 0) {
+    std::fprintf(stderr, "--registration-pairs must be >= 0\n");
+    return 2;
+  }
+  return runRegistrationBench(o);
+}
+
+} // namespace bench
+} // namespace roomscan
