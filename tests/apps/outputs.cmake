@@ -18,10 +18,10 @@ file(SIZE ${SAMPLE} SAMPLE_SIZE)
 roomscan_success(cli_out_through_symlink SYMLINK ${OUT_DIR}/link.json JSON_LENGTH ${OUT_DIR}/target.json planes 1 99
   RUN ${RS} extract ${SAMPLE} --planes ${OUT_DIR}/link.json -q)
 if(TARGET roomscan_render) # a link whose target is yet to be made: the picture is made there, the link stays
-  roomscan_success(cli_out_through_dangling_symlink SYMLINK ${OUT_DIR}/dangling.png
+  roomscan_success(cli_render_through_dangling_symlink SYMLINK ${OUT_DIR}/dangling.png
     PNG ${OUT_DIR}/not_yet.png 320 240
     RUN ${RS} render ${SAMPLE} --size 320x240 -o ${OUT_DIR}/dangling.png -q)
-  set_tests_properties(cli_out_through_dangling_symlink PROPERTIES LABELS render)
+  set_tests_properties(cli_render_through_dangling_symlink PROPERTIES LABELS render)
 endif()
 roomscan_check(cli_out_device_full EXIT 1 MATCHES STDERR "cannot write '/dev/full' \\(the device refused the data"
   LINES STDERR 1 RUN ${RS} extract ${SAMPLE} --planes /dev/full -q)
