@@ -132,8 +132,7 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
   std::string up_source;
   if (o.classify) {
     classifier.setSensorOrigin(cloud->sensor_origin_.head<3>());
-    if (sensor.axis && isNodding(*sensor.axis))
-      classifier.setTiltAxis(sensor.axis->direction);
+    classifier.setTiltAxis(tiltAxisOf(sensor.axis));
     up_source = classifyWithUp(o, in, orientation, classifier, planes);
     if (!o.quiet)
       warnIfUpUnsure(in, up_source, classifier);

@@ -128,9 +128,7 @@ evaluateAutoUp(int orientations, unsigned seed, bool tilt_axis = true)
       if (tilt_axis) {
         pcl::PointCloud<pcl::PointXYZ> xyz;
         pcl::copyPointCloud(*cloud, xyz);
-        const auto axis = findScanAxis(xyz, cloud->sensor_origin_.head<3>());
-        if (axis && isNodding(*axis))
-          classifier.setTiltAxis(axis->direction);
+        classifier.setTiltAxis(tiltAxisOf(findScanAxis(xyz, cloud->sensor_origin_.head<3>())));
       }
       classifier.classify(planes);
       UpCounts& c = counts[pose.scene];

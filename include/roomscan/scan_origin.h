@@ -30,6 +30,15 @@ isNodding(const ScanAxis& axis)
   return axis.turn < 0.5f;
 }
 
+/** \brief The axis for PlaneClassifier::setTiltAxis(): its direction when the rows nodded about it, else zero (no
+  * axis known).
+  */
+inline Eigen::Vector3f
+tiltAxisOf(const std::optional<ScanAxis>& axis)
+{
+  return axis && isNodding(*axis) ? axis->direction : Eigen::Vector3f::Zero();
+}
+
 /** \brief Finds the line every row plane of an organized scan contains.
   *
   * A row of a tilting (or turning) 2D laser scanner is one profile: its rays leave one mirror centre within one

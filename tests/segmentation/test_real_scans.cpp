@@ -358,9 +358,7 @@ TEST(GridPlaneSegmentationRealScans, AutoUpFindsFloorCeilingAndWallsInTheirOwnFr
     classifier.setSensorOrigin(r.cloud->sensor_origin_.head<3>());
     // As `roomscan extract` does: an organized cloud's rows may show the level axis it was scanned about (the
     // Kinect's image rows share the horizontal line through its optical centre).
-    if (const auto axis = roomscan::findScanAxis(*r.cloud, r.cloud->sensor_origin_.head<3>());
-        axis && roomscan::isNodding(*axis))
-      classifier.setTiltAxis(axis->direction);
+    classifier.setTiltAxis(roomscan::tiltAxisOf(roomscan::findScanAxis(*r.cloud, r.cloud->sensor_origin_.head<3>())));
     classifier.classify(r.planes);
     const auto& est = classifier.getInfo().up_estimate;
     ASSERT_TRUE(est.axis_known && est.sign_known) << e.file << ": " << est.reason;
