@@ -4,6 +4,7 @@
 #include "output_paths.h"
 #include "plane_options.h"
 #include "progress.h"
+#include "up_options.h"
 #include "viewpoint_option.h"
 
 #include <roomscan/cloud_io.h>
@@ -25,7 +26,8 @@ namespace {
 
 struct RegisterOptions
 {
-  std::string source, target, init, out, aligned;
+  std::string source, target, init, out, aligned, up = "0,0,1";
+  double max_tilt_deg = PlaneRegistrationParams().max_tilt_deg;
   bool quiet = false, force = false;
   PlaneOptions plane_options;
 };
@@ -140,6 +142,13 @@ runRegister(RegisterOptions& o)
   const auto target = loadSensorCloud(o.target, "auto", false, o.quiet).cloud;
   PlaneRegistration<pcl::PointXYZ> reg;
   reg.setExtractionParams(params);
+  PlaneRegistrationParams registration;
+  registration.up = parseXyz(o.up, "--up must be x,y,z").cast<double>();
+  if (!(registration.up.norm() > 0))
+    throw std::invalid_argument("--up must not be the zero vector, got '" + o.up + "'");
+  registration.up.normalize();
+  registration.max_tilt_deg = o.max_tilt_deg;
+  reg.setRegistrationParams(registration);
   reg.setIdentityIsGuess(have_guess);
   reg.setInputSource(source);
   reg.setInputTarget(target);
@@ -185,6 +194,12 @@ addRegister(CLI::App& sub)
                  "reason, timing_ms (- = stdout)");
   sub.add_option("--aligned", o->aligned, "Write the source's x, y, z moved into the target frame as PCD");
   sub.add_flag("--force", o->force, "Allow an output to replace an input");
+  sub.add_option("--up", o->up, "Both sensors' up in their own frames, x,y,z (see --max-tilt)")->capture_default_str();
+  sub
+    .add_option("--max-tilt", o->max_tilt_deg,
+                "Without --init: rotations that tilt the source's up more than this from the target's are not "
+                "searched [deg] (a robot's sensor stays upright; 180 searches all)")
+    ->capture_default_str();
   addPlaneOptions(sub, o->plane_options);
   sub.add_flag("-q,--quiet", o->quiet, "Print nothing but errors");
   return [o] { return runRegister(*o); };

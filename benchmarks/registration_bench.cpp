@@ -155,7 +155,7 @@ walkPairs(const Scene& scene, double noise, int stops)
 
 /** roomscan through its PCL face, a new object per pair: both extractions and registerPlanes() are timed. */
 void
-runRoomscan(const Pair& pair, const std::optional<Eigen::Isometry3d>& guess, Stats& stats)
+runRoomscan(const Pair& pair, const std::optional<Eigen::Isometry3d>& guess, Stats& stats, const char* label)
 {
   PlaneRegistration<PointScan> reg;
   GridPlaneParams extraction;
@@ -172,6 +172,27 @@ runRoomscan(const Pair& pair, const std::optional<Eigen::Isometry3d>& guess, Sta
   pose.matrix() = reg.getFinalTransformation().cast<double>();
   stats.add(pose, pair.truth, reg.hasConverged(), t.register_planes,
             t.extract_source + t.extract_target + t.register_planes);
+  if (label == nullptr)
+    return;
+  const PlaneRegistrationResult& r = reg.getResult();
+  const double rot = Eigen::AngleAxisd(pose.linear().transpose() * pair.truth.linear()).angle() / kDeg;
+  const double mm = 1000.0 * (pose.translation() - pair.truth.translation()).norm();
+  std::printf("  %s: %s %.4f deg %.2f mm, %d matched, explained %.2f, rms %.1f mm, %d rotations, %d hypotheses, "
+              "register %.2f ms, extract %.1f + %.1f ms%s%s\n",
+              label, reg.hasConverged() ? "converged" : "FAILED", rot, mm, r.inlier_pairs, r.explained, 1000.0 * r.rms,
+              r.rotations, r.hypotheses, t.register_planes, t.extract_source, t.extract_target,
+              r.reason.empty() ? "" : ": ", r.reason.c_str());
+  std::printf("    matched");
+  for (const auto& [s, tt] : r.matched)
+    std::printf(" %d-%d", s, tt);
+  for (const auto& d : r.unconstrained_translation)
+    std::printf(", free translation (%.2f %.2f %.2f)", d.x(), d.y(), d.z());
+  for (const auto& d : r.unconstrained_rotation)
+    std::printf(", free rotation (%.2f %.2f %.2f)", d.x(), d.y(), d.z());
+  const Eigen::Vector3d dt = pose.translation() - pair.truth.translation();
+  std::printf("; translation error (%.1f %.1f %.1f) mm, sigma (%.1f %.1f %.1f) mm\n", 1e3 * dt.x(), 1e3 * dt.y(),
+              1e3 * dt.z(), 1e3 * std::sqrt(r.covariance(3, 3)), 1e3 * std::sqrt(r.covariance(4, 4)),
+              1e3 * std::sqrt(r.covariance(5, 5)));
 }
 
 /** The pairs of a walk the peers run on: `count` of them, evenly spread over the walk. */
@@ -252,8 +273,11 @@ runRegistrationBench(const RegistrationBenchOptions& o)
       const std::vector<Pair> pairs = walkPairs(scene, noise, o.stops);
       const std::vector<bool> peers = peerSubset(pairs.size(), o.peer_pairs);
       for (std::size_t k = 0; k < pairs.size(); ++k) {
-        runRoomscan(pairs[k], pairs[k].odometry, rows[Key{name, noise, "odometry", "roomscan"}]);
-        runRoomscan(pairs[k], std::nullopt, rows[Key{name, noise, "none", "roomscan"}]);
+        if (o.verbose)
+          std::printf("%s %.0f cm, pair %zu:\n", name.c_str(), noise * 100.0, k);
+        runRoomscan(pairs[k], pairs[k].odometry, rows[Key{name, noise, "odometry", "roomscan"}],
+                    o.verbose ? "odometry" : nullptr);
+        runRoomscan(pairs[k], std::nullopt, rows[Key{name, noise, "none", "roomscan"}], o.verbose ? "none" : nullptr);
         if (!peers[k])
           continue;
         for (int m = 0; m < int(peerNames().size()); ++m) {
@@ -287,6 +311,8 @@ registrationMain(int argc, char** argv)
       continue;
     if (a == "--registration-pairs" && i + 1 < argc)
       o.peer_pairs = std::atoi(argv[++i]);
+    else if (a == "--registration-verbose")
+      o.verbose = true;
     else if (a == "--registration-out" && i + 1 < argc)
       o.out_dir = argv[++i];
     else if (a == "--registration-data" && i + 1 < argc)
@@ -298,7 +324,7 @@ registrationMain(int argc, char** argv)
       o.peer.ndt_iterations = std::atoi(argv[++i]);
     } else {
       std::fprintf(stderr, "usage: roomscan_bench --registration [--registration-pairs N] [--registration-out DIR] "
-                           "[--registration-data DIR]\n"
+                           "[--registration-data DIR] [--registration-verbose]\n"
                            "       [--registration-ndt RESOLUTION STEP EPSILON ITERATIONS]\n");
       return 2;
     }

@@ -17,11 +17,12 @@ struct RegistrationBenchOptions
   int stops = 12;      ///< stops of each random walk: stops - 1 consecutive pairs [stops]
   std::string out_dir; ///< when not empty: the aligned pcl_rooms pair is written there (PCD + labels)
   std::string data_dir = "../shared/data"; ///< holds pcl_rooms/room_scan1.pcd and room_scan2.pcd
-  PeerParams peer; ///< the PCL peers' settings on the simulated pairs (--registration-ndt changes NDT's)
+  PeerParams peer;      ///< the PCL peers' settings on the simulated pairs (--registration-ndt changes NDT's)
+  bool verbose = false; ///< one line per roomscan pair: errors, matches, reason (--registration-verbose)
 };
 
 /** \brief Parses the registration options among argv (--registration, --registration-pairs N, --registration-out
-  * DIR, --registration-data DIR, --registration-ndt RES STEP EPS ITER) and runs the mode.
+  * DIR, --registration-data DIR, --registration-ndt RES STEP EPS ITER, --registration-verbose) and runs the mode.
   * \return the process exit code (2 for a bad option) */
 int registrationMain(int argc, char** argv);
 

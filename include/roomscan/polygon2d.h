@@ -12,6 +12,8 @@ namespace roomscan {
   * distinct points are returned as they are (sorted, duplicates removed).
   */
 std::vector<Eigen::Vector2d> convexHull2d(std::vector<Eigen::Vector2d> points);
+/** \brief The same in float arithmetic (the plane extractor's outlines). */
+std::vector<Eigen::Vector2f> convexHull2d(std::vector<Eigen::Vector2f> points);
 
 /** \brief Distance from p to the segment a-b (a point when a = b). */
 double segmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b);

@@ -92,7 +92,8 @@ refineWithinConstraints(const std::vector<PlaneObservation>& source, const std::
 {
   using Matrix6d = Eigen::Matrix<double, 6, 6>;
   const double weak = 1.0 / (params.unconstrained_sigma * params.unconstrained_sigma);
-  Refinement r = refinePose(source, target, pairs, start, prior, weak * Matrix6d::Identity(), params.refine_iterations);
+  Refinement r = refinePose(source, target, pairs, start, prior, weak * Matrix6d::Identity(), params.refine_iterations,
+                            params.covariance_inflation);
   constraints = analyseConstraints(r.information, params);
   if (constraints.free_rotation.empty() && constraints.free_translation.empty())
     return r;
@@ -109,7 +110,7 @@ refineWithinConstraints(const std::vector<PlaneObservation>& source, const std::
     add(d, 0);
   for (const auto& d : constraints.free_translation)
     add(d, 3);
-  return refinePose(source, target, pairs, start, prior, pin, params.refine_iterations);
+  return refinePose(source, target, pairs, start, prior, pin, params.refine_iterations, params.covariance_inflation);
 }
 
 } // namespace
@@ -129,12 +130,17 @@ PlaneRegistrationParams::validate() const
   require(min_pair_angle_deg > 0 && min_pair_angle_deg < 90, "min_pair_angle_deg", min_pair_angle_deg,
           "in (0, 90) deg");
   require(min_explained > 0 && min_explained <= 1, "min_explained", min_explained, "in (0, 1]");
+  require(min_explained_with_guess > 0 && min_explained_with_guess <= 1, "min_explained_with_guess",
+          min_explained_with_guess, "in (0, 1]");
   require(min_matched >= 2, "min_matched", min_matched, ">= 2");
+  require(min_matched_with_guess >= 2, "min_matched_with_guess", min_matched_with_guess, ">= 2");
   require(refine_iterations >= 0, "refine_iterations", refine_iterations, ">= 0");
   require(translation_information_min > 0, "translation_information_min", translation_information_min, "> 0 1/m^2");
   require(rotation_information_min > 0, "rotation_information_min", rotation_information_min, "> 0 1/rad^2");
   require(window_rotation_deg > 0 && window_rotation_deg <= 180, "window_rotation_deg", window_rotation_deg,
           "in (0, 180] deg");
+  require(max_tilt_deg > 0 && max_tilt_deg <= 180, "max_tilt_deg", max_tilt_deg, "in (0, 180] deg");
+  require(up.allFinite() && std::abs(up.norm() - 1.0) < 1e-6, "|up|", up.norm(), "1 (a finite unit vector)");
   require(window_translation > 0, "window_translation", window_translation, "> 0 m");
   require(unconstrained_sigma > 0, "unconstrained_sigma", unconstrained_sigma, "> 0");
   require(covariance_inflation >= 1, "covariance_inflation", covariance_inflation, ">= 1");
@@ -188,11 +194,13 @@ registerPlanes(const std::vector<Plane>& source_planes, const std::vector<Plane>
   for (const auto& [s, t] : matching.pairs)
     result.matched.emplace_back(source[s].id, target[t].id);
   result.inlier_pairs = static_cast<int>(result.matched.size());
-  if (result.inlier_pairs < params.min_matched || matching.explained < params.min_explained) {
+  const int min_matched = guess ? params.min_matched_with_guess : params.min_matched;
+  const double min_explained = guess ? params.min_explained_with_guess : params.min_explained;
+  if (result.inlier_pairs < min_matched || matching.explained < min_explained) {
     std::ostringstream s;
     s.precision(2);
     s << "no hypothesis explains enough planes (best: " << result.inlier_pairs << " pairs, " << 100 * matching.explained
-      << " % of the plane area; needed " << params.min_matched << " and " << 100 * params.min_explained
+      << " % of the plane area; needed " << min_matched << " and " << 100 * min_explained
       << " %): the sweeps may show different places";
     return failure(result, s.str(), guess);
   }

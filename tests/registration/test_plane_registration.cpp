@@ -4,6 +4,8 @@
 #include <roomscan/registration/plane_registration.h>
 #include <roomscan/registration/plane_registration_pcl.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
+#include <roomscan/sim/random_walk.h>
+#include <roomscan/sim/trajectory.h>
 #include <roomscan/sim/virtual_tilt_scanner.h>
 
 #include <pcl/common/io.h>
@@ -237,6 +239,38 @@ registerPairs(const std::vector<SweepPair>& pairs, const roomscan::PlaneRegistra
   return e;
 }
 
+/** Pair k of the registration bench's walk (seed 19, 12 stops from the scene's scanner pose): sweep k + 1 onto sweep
+  * k, the truth and the odometry guess (OdometryNoise defaults, seed 5), so that what the bench found stays fixed. */
+struct WalkPair
+{
+  SweepPair pair;
+  Eigen::Isometry3d odometry;
+};
+
+WalkPair
+benchWalkPair(const std::string& scene_name, double noise, std::size_t k)
+{
+  constexpr std::uint64_t kWalkSeed = 19;
+  const roomscan::Scene& s = scene(scene_name);
+  const Eigen::Isometry3d start =
+    Eigen::Translation3d(s.defaultPosition()) * Eigen::AngleAxisd(s.defaultYaw(), Eigen::Vector3d::UnitZ());
+  roomscan::Trajectory walk = roomscan::randomWalk(s, start, 12, kWalkSeed);
+  std::vector<ScannerPose> stops;
+  for (auto& stop : walk) {
+    stops.push_back({stop.pose.translation(), roomscan::headingOf(stop.pose) / kDeg});
+    stop.pose = stops.back().matrix();
+  }
+  const roomscan::Trajectory odometry = roomscan::simulateOdometry(walk, roomscan::OdometryNoise(), 5);
+  WalkPair w;
+  w.pair.name = scene_name + " walk pair " + std::to_string(k);
+  w.pair.scene = scene_name;
+  w.pair.target = sweepAt(scene_name, stops[k], noise, roomscan::sweepSeed(kWalkSeed, k));
+  w.pair.source = sweepAt(scene_name, stops[k + 1], noise, roomscan::sweepSeed(kWalkSeed, k + 1));
+  w.pair.truth = walk[k].pose.inverse() * walk[k + 1].pose;
+  w.odometry = odometry[k].pose.inverse() * odometry[k + 1].pose;
+  return w;
+}
+
 // The floors, about three times what the method reaches at 1 cm noise (mean 0.003 deg / 0.25 mm, max 0.008 deg /
 // 0.4 mm when they were set): every pair, and the mean over the pairs.
 constexpr double kMaxRotationDeg = 0.025, kMaxTranslation = 0.0015;
@@ -393,6 +427,7 @@ TEST(PlaneRegistration, CannotRegisterTwoDifferentRooms)
     EXPECT_NE(r.reason.find("no hypothesis explains enough planes"), std::string::npos) << r.reason;
     // A guess does not make them one place.
     const auto g = roomscan::registerPlanes(source->planes, target->planes, {}, Eigen::Isometry3d::Identity());
+    std::printf("different rooms, identity guess: %s\n", g.reason.c_str());
     EXPECT_FALSE(g.converged);
     EXPECT_FALSE(g.reason.empty());
   }
@@ -473,6 +508,49 @@ TEST(PlaneRegistration, SameInputsGiveABitIdenticalPose)
   }
 }
 
+TEST(PlaneRegistration, ARoomAsHighAboveAsBelowTheSensorIsNotTurnedUpsideDown)
+{
+  // The office's floor is 1.4 m below the scanner and its ceiling 1.6 m above: half turned about a horizontal axis,
+  // the floor and the ceiling swap with a 0.2 m shift and explain as much area as the right pose (the bench found it
+  // converged 180 deg off). max_tilt_deg keeps the search upright.
+  const WalkPair w = benchWalkPair("office", 0.01, 4);
+  const auto r = roomscan::registerPlanes(w.pair.source.planes, w.pair.target.planes, {});
+  ASSERT_TRUE(r.converged) << r.reason;
+  EXPECT_LE(rotationErrorDeg(r.pose, w.pair.truth), 0.1);
+  EXPECT_LE(translationError(r.pose, w.pair.truth), 0.005);
+}
+
+TEST(PlaneRegistration, TwoWallsAndAGuessGiveThePoseWithTheGuessAlongWhatTheyLeaveOpen)
+{
+  // Sweep 8 of the office walk stands 0.74 m from a wall and sees three walls of two directions and no floor.
+  const WalkPair w = benchWalkPair("office", 0.01, 7);
+  const auto g = roomscan::registerPlanes(w.pair.source.planes, w.pair.target.planes, {}, w.odometry);
+  ASSERT_TRUE(g.converged) << g.reason;
+  EXPECT_EQ(g.inlier_pairs, 2);
+  EXPECT_LE(rotationErrorDeg(g.pose, w.pair.truth), 0.1);
+  EXPECT_LE(translationError(g.pose, w.pair.truth), 0.005);
+  // The vertical is the one direction the walls leave open: reported, and taken from the guess.
+  ASSERT_EQ(g.unconstrained_translation.size(), 1u);
+  EXPECT_GT(std::abs(g.unconstrained_translation[0].z()), 0.99);
+  EXPECT_NEAR(g.pose.translation().z(), w.odometry.translation().z(), 1e-6);
+  // Without the guess nothing can fill it.
+  const auto n = roomscan::registerPlanes(w.pair.source.planes, w.pair.target.planes, {});
+  EXPECT_FALSE(n.converged);
+  EXPECT_NE(n.reason.find("too few non-parallel planes"), std::string::npos) << n.reason;
+}
+
+TEST(PlaneRegistration, AFloorSeenFarOffDoesNotPullTheHeightAtThreeCentimetreNoise)
+{
+  // Sweep 6 of the office walk sees 0.46 m^2 of floor 2 m away; at 3 cm range noise along the rays its fitted normal
+  // is 1.6 deg off (the points of the true floor fit that tilt too). Extrapolated 0.8 m to the other sweep's floor
+  // centroid, that tilt put the height 21 mm off when each point counted; weighted by the lever, it is not.
+  const WalkPair w = benchWalkPair("office", 0.03, 5);
+  const auto r = roomscan::registerPlanes(w.pair.source.planes, w.pair.target.planes, {}, w.odometry);
+  ASSERT_TRUE(r.converged) << r.reason;
+  EXPECT_LE(rotationErrorDeg(r.pose, w.pair.truth), 0.3);
+  EXPECT_LE(translationError(r.pose, w.pair.truth), 0.005);
+}
+
 TEST(PlaneRegistration, ValidateNamesTheField)
 {
   roomscan::PlaneRegistrationParams p;
@@ -486,6 +564,12 @@ TEST(PlaneRegistration, ValidateNamesTheField)
   p = {};
   p.min_explained = 0.0;
   EXPECT_THROW(roomscan::registerPlanes({}, {}, p), std::invalid_argument);
+  p = {};
+  p.max_tilt_deg = 0.0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  p = {};
+  p.up = Eigen::Vector3d(0, 0, 2);
+  EXPECT_THROW(p.validate(), std::invalid_argument);
 }
 TEST(PlaneRegistrationPcl, AlignGivesThePlaneLevelPoseAndMapsSourcePointsOntoTargetPlanes)
 {

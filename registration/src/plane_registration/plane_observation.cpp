@@ -17,6 +17,8 @@ namespace {
 constexpr double kPointsPerSquareMetreWithoutInliers = 400.0;
 // The extractor's rms can be near zero on noise-free clouds; a floor keeps the weights finite and comparable.
 constexpr double kSigmaFloor = 0.002;
+// A plane narrower than 1 cm (spread 1e-4 m^2 along its minor axis) says nothing of its tilt about its major axis.
+constexpr double kSpreadFloor = 1e-4;
 
 /** Drops, one at a time, the vertex whose triangle with its neighbours is smallest (ties: lower index) until at
   * most max_vertices remain: an inner approximation of the hull losing the least area. */
@@ -77,6 +79,8 @@ observePlanes(const std::vector<Plane>& planes, const PlaneRegistrationParams& p
     o.points = points;
     o.sigma = std::max(kSigmaFloor, double(p.rms));
     o.weight = points / (o.sigma * o.sigma);
+    o.tilt_variance = {o.sigma * o.sigma / (points * std::max(o.spread[1], kSpreadFloor)),
+                       o.sigma * o.sigma / (points * std::max(o.spread[2], kSpreadFloor))};
     o.area = area;
     o.rect_min = p.rect_min.cast<double>();
     o.rect_max = p.rect_max.cast<double>();

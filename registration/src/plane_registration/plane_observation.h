@@ -27,11 +27,14 @@ struct PlaneObservation
   double points = 0.0;                 ///< inliers (or the equivalent of the area when none are given)
   double sigma = 0.0;                  ///< point-to-plane noise of the inliers, the rms floored at 2 mm [m]
   double weight = 0.0;                 ///< points / sigma^2: the information one unit of residual carries [1/m^2]
-  double area = 0.0;                   ///< Plane::area() [m^2]
-  Eigen::Vector3d u, v;                ///< in-plane axes (unit)
-  Eigen::Vector2d rect_min, rect_max;  ///< in-plane rectangle about the centroid along (u, v) [m]
-  std::vector<Eigen::Vector2d> hull;   ///< convex hull of the outline (or the rectangle), (u, v) about the centroid [m]
-  double radius = 0.0;                 ///< largest distance of a hull vertex from the centroid [m]
+  /** \brief Variance of the normal's tilt towards each in-plane axis (v, u): sigma^2 / (points * spread along it);
+    * the plane's height at an in-plane offset (a, b) along (v, u) is then uncertain by a^2 tilt[0] + b^2 tilt[1]. */
+  std::array<double, 2> tilt_variance{};
+  double area = 0.0;                  ///< Plane::area() [m^2]
+  Eigen::Vector3d u, v;               ///< in-plane axes (unit)
+  Eigen::Vector2d rect_min, rect_max; ///< in-plane rectangle about the centroid along (u, v) [m]
+  std::vector<Eigen::Vector2d> hull;  ///< convex hull of the outline (or the rectangle), (u, v) about the centroid [m]
+  double radius = 0.0;                ///< largest distance of a hull vertex from the centroid [m]
 };
 
 /** \brief Most vertices a PlaneObservation::hull has. */

@@ -27,18 +27,31 @@ struct NormalEquations
   }
 };
 
+/** Information of the offset residual between a plane's moved centroid and the other plane: both centroids' noise,
+  * and the other plane's tilt uncertainty times the lever between the centroids (two parts of one floor seen from two
+  * stops lie metres apart, where a tenth of a degree is millimetres). other_v, other_u: its in-plane axes in the frame
+  * of the lever. */
+double
+offsetInformation(const PlaneObservation& moved, const PlaneObservation& other, const Eigen::Vector3d& other_v,
+                  const Eigen::Vector3d& other_u, const Eigen::Vector3d& lever, double bias)
+{
+  const double a = other_v.dot(lever), b = other_u.dot(lever);
+  const double variance = moved.sigma * moved.sigma / moved.points + other.sigma * other.sigma / other.points +
+                          bias * (a * a * other.tilt_variance[0] + b * b * other.tilt_variance[1]);
+  return 1.0 / variance;
+}
+
 /** The source plane's inliers on the target plane: rows for the centroid and for the spread along each axis. */
 void
-addSourceOnTarget(const PlaneObservation& s, const PlaneObservation& t, const Eigen::Isometry3d& pose,
+addSourceOnTarget(const PlaneObservation& s, const PlaneObservation& t, const Eigen::Isometry3d& pose, double bias,
                   NormalEquations& eq)
 {
   const double w = 0.5 / (s.sigma * s.sigma);
   const Eigen::Vector3d rc = pose.linear() * s.centroid;
-  const double root_n = std::sqrt(s.points);
   Vector6d j;
   j << rc.cross(t.normal), t.normal;
   const double r0 = t.normal.dot(rc + pose.translation()) - t.d;
-  eq.add(root_n * j, root_n * r0, w);
+  eq.add(j, r0, 0.5 * offsetInformation(s, t, t.v, t.u, rc + pose.translation() - t.centroid, bias));
   double cost = r0 * r0;
   for (int k = 0; k < 3; ++k) {
     const Eigen::Vector3d m = pose.linear() * s.axes[k];
@@ -54,16 +67,16 @@ addSourceOnTarget(const PlaneObservation& s, const PlaneObservation& t, const Ei
 
 /** The target plane's inliers on the moved source plane. */
 void
-addTargetOnSource(const PlaneObservation& s, const PlaneObservation& t, const Eigen::Isometry3d& pose,
+addTargetOnSource(const PlaneObservation& s, const PlaneObservation& t, const Eigen::Isometry3d& pose, double bias,
                   NormalEquations& eq)
 {
   const double w = 0.5 / (t.sigma * t.sigma);
   const Eigen::Vector3d m = pose.linear() * s.normal;
   const Eigen::Vector3d x = t.centroid - pose.translation();
-  const double root_n = std::sqrt(t.points);
   Vector6d j;
   j << m.cross(x), -m;
-  eq.add(root_n * j, root_n * (m.dot(x) - s.d), w);
+  eq.add(j, m.dot(x) - s.d,
+         0.5 * offsetInformation(t, s, pose.linear() * s.v, pose.linear() * s.u, x - pose.linear() * s.centroid, bias));
   for (int k = 0; k < 3; ++k) {
     const double root = std::sqrt(t.points * t.spread[k]);
     j << m.cross(t.axes[k]), Eigen::Vector3d::Zero();
@@ -80,12 +93,12 @@ rotationLog(const Eigen::Matrix3d& r)
 
 NormalEquations
 linearise(const std::vector<PlaneObservation>& source, const std::vector<PlaneObservation>& target,
-          const std::vector<std::pair<int, int>>& pairs, const Eigen::Isometry3d& pose)
+          const std::vector<std::pair<int, int>>& pairs, const Eigen::Isometry3d& pose, double bias)
 {
   NormalEquations eq;
   for (const auto& [s, t] : pairs) {
-    addSourceOnTarget(source[s], target[t], pose, eq);
-    addTargetOnSource(source[s], target[t], pose, eq);
+    addSourceOnTarget(source[s], target[t], pose, bias, eq);
+    addTargetOnSource(source[s], target[t], pose, bias, eq);
   }
   return eq;
 }
@@ -95,11 +108,11 @@ linearise(const std::vector<PlaneObservation>& source, const std::vector<PlaneOb
 Refinement
 refinePose(const std::vector<PlaneObservation>& source, const std::vector<PlaneObservation>& target,
            const std::vector<std::pair<int, int>>& pairs, const Eigen::Isometry3d& initial,
-           const Eigen::Isometry3d& prior, const Matrix6d& prior_information, int iterations)
+           const Eigen::Isometry3d& prior, const Matrix6d& prior_information, int iterations, double normal_bias)
 {
   Eigen::Isometry3d pose = initial;
   for (int it = 0; it < iterations; ++it) {
-    NormalEquations eq = linearise(source, target, pairs, pose);
+    NormalEquations eq = linearise(source, target, pairs, pose, normal_bias);
     Vector6d prior_residual;
     prior_residual << rotationLog(pose.linear() * prior.linear().transpose()), pose.translation() - prior.translation();
     eq.h += prior_information;
@@ -116,7 +129,7 @@ refinePose(const std::vector<PlaneObservation>& source, const std::vector<PlaneO
     if (angle < 1e-10 && step.tail<3>().norm() < 1e-10)
       break;
   }
-  const NormalEquations eq = linearise(source, target, pairs, pose);
+  const NormalEquations eq = linearise(source, target, pairs, pose, normal_bias);
   Refinement out;
   out.pose = pose;
   out.information = eq.h;

@@ -27,11 +27,14 @@ struct Refinement
   * centroid c and covariance C, so the moments give the exact point-to-plane cost of all inliers.
   * A prior towards `prior` (information prior_information, rotation then translation, [1/rad^2] and [1/m^2]) fills
   * the directions no plane fixes: weak everywhere, strong along the directions found unconstrained.
+  * The centroid rows are weighted by the offset's variance instead of each point's: it grows with the distance
+  * between the two centroids times the other plane's tilt uncertainty (PlaneObservation::normal_variance times
+  * normal_bias).
   * \param[in] pairs (source index, target index) */
 Refinement refinePose(const std::vector<PlaneObservation>& source, const std::vector<PlaneObservation>& target,
                       const std::vector<std::pair<int, int>>& pairs, const Eigen::Isometry3d& initial,
                       const Eigen::Isometry3d& prior, const Eigen::Matrix<double, 6, 6>& prior_information,
-                      int iterations);
+                      int iterations, double normal_bias);
 
 } // namespace plane_registration
 } // namespace roomscan

@@ -85,6 +85,7 @@ rotationHypotheses(const std::vector<PlaneObservation>& source, const std::vecto
       generators.push_back(c);
   const double tol = params.angle_tolerance_deg * kDeg;
   const double max_parallel_cos = std::cos(params.min_pair_angle_deg * kDeg);
+  const double min_up_cos = std::cos(params.max_tilt_deg * kDeg);
   std::vector<Eigen::Matrix3d> rotations;
   for (std::size_t i = 0; i < generators.size(); ++i) {
     const CandidatePair& a = generators[i];
@@ -99,6 +100,8 @@ rotationHypotheses(const std::vector<PlaneObservation>& source, const std::vecto
       const Eigen::Matrix3d r =
         rotationOfTwoPairs(source[a.s].normal, source[b.s].normal, target[a.t].normal, target[b.t].normal);
       if (guess && rotationAngle(r, guess->linear()) > params.window_rotation_deg * kDeg)
+        continue;
+      if (!guess && (r * params.up).dot(params.up) < min_up_cos)
         continue;
       const bool known = std::any_of(rotations.begin(), rotations.end(),
                                      [&](const Eigen::Matrix3d& q) { return rotationAngle(q, r) < 0.5 * tol; });

@@ -4,6 +4,7 @@
 #include "polygon.h"
 #include "trimmed_refit.h"
 
+#include <roomscan/polygon2d.h>
 #include <roomscan/segmentation/impl/grid_plane_kernels.h>
 
 #include <algorithm>
@@ -97,7 +98,7 @@ boundPlane(const CellGrid& grid, const GridPlaneParams& p, Plane& pl)
     for (auto& q : uv)
       q.y() = -q.y();
   const std::vector<Eigen::Vector2f> poly =
-    p.outline == OutlineType::hull ? convexHull2D(uv) : cellOutline(uv, p.cell_size);
+    p.outline == OutlineType::hull ? convexHull2d(uv) : cellOutline(uv, p.cell_size);
   for (const auto& q : poly)
     pl.outline.push_back(pl.fromPlane(q));
 }

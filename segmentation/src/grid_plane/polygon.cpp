@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Convex hulls, convex polygons and cell outlines in 2D.
+// Convex polygons and cell outlines in 2D (the hull itself is the core's convexHull2d).
 #include "polygon.h"
 
 #include <roomscan/segmentation/grid_plane_core.h>
@@ -11,40 +11,6 @@
 #include <utility>
 
 namespace roomscan {
-
-namespace {
-
-float
-cross2(const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b)
-{
-  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-}
-
-} // namespace
-
-std::vector<Eigen::Vector2f>
-convexHull2D(std::vector<Eigen::Vector2f> pts)
-{
-  std::sort(pts.begin(), pts.end(),
-            [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
-  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
-  if (pts.size() < 3)
-    return pts;
-  std::vector<Eigen::Vector2f> h(2 * pts.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    while (k >= 2 && cross2(h[k - 2], h[k - 1], pts[i]) <= 0)
-      --k;
-    h[k++] = pts[i];
-  }
-  for (std::size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross2(h[k - 2], h[k - 1], pts[i - 1]) <= 0)
-      --k;
-    h[k++] = pts[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
 
 namespace grid_plane {
 

@@ -4,6 +4,8 @@
 #include "direction_bins.h"
 #include "polygon.h"
 
+#include <roomscan/polygon2d.h>
+
 #include <pcl/console/print.h>
 
 #include <Eigen/Geometry>
@@ -65,7 +67,7 @@ regionShapes(const RefinedRegions& refined)
     q.reserve(refined.samples[r].size());
     for (const auto& x : refined.samples[r])
       q.emplace_back((x - f.centroid).dot(u), (x - f.centroid).dot(v));
-    for (const auto& h : convexHull2D(std::move(q)))
+    for (const auto& h : convexHull2d(std::move(q)))
       out.hull[r].push_back(f.centroid + h.x() * u + h.y() * v);
   }
   return out;
@@ -170,9 +172,9 @@ gapView(int a, int b, const RefinedRegions& refined, const RegionShapes& shapes,
     sb.push_back(g.to2(x));
   std::vector<Eigen::Vector2f> sab = sa;
   sab.insert(sab.end(), sb.begin(), sb.end());
-  g.ha = ConvexPolygon(convexHull2D(sa));
-  g.hb = ConvexPolygon(convexHull2D(sb));
-  g.hab = ConvexPolygon(convexHull2D(sab));
+  g.ha = ConvexPolygon(convexHull2d(sa));
+  g.hb = ConvexPolygon(convexHull2d(sb));
+  g.hab = ConvexPolygon(convexHull2d(sab));
   return g;
 }
 

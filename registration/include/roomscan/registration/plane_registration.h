@@ -33,14 +33,26 @@ struct PlaneRegistrationParams
     * apart count as one when counting a sweep's directions [deg]. */
   double min_pair_angle_deg = 25.0;
   double min_explained = 0.7; ///< the best hypothesis must explain this share of each sweep's plane area, in (0, 1]
-  int min_matched = 3;        ///< ... and match at least this many planes
+  /** \brief ... with a guess: the search stays near it, so a chance match of another place is far less likely, and a
+    * robot that drove a metre sees new walls (PCL's NDT-tutorial pair explains 62 %). In (0, 1]. */
+  double min_explained_with_guess = 0.6;
+  int min_matched = 3; ///< ... and match at least this many planes (without a guess)
+  /** \brief With a guess, this many matched planes suffice when they are not all parallel: the guess fills the
+    * directions they leave open, and the result names them (a sweep that sees two walls and no floor). */
+  int min_matched_with_guess = 2;
   /** \brief Gauss-Newton iterations of the point-to-plane refinement; 0 keeps the closed form on (n, d) alone. */
   int refine_iterations = 10;
   double translation_information_min = 1e5; ///< translation directions with less information are unconstrained [1/m^2]
   double rotation_information_min = 1e5;    ///< rotation axes with less information are unconstrained [1/rad^2]
   double window_rotation_deg = 10.0;        ///< with a guess: search rotations within this of it [deg]
-  double window_translation = 0.3;          ///< with a guess: search translations within this of it [m]
-  double unconstrained_sigma = 1.0;         ///< covariance given to an unconstrained direction (its sigma) [m] or [rad]
+  /** \brief Without a guess: rotations that tilt the source's up more than this away from the target's up are not
+    * searched [deg]. A robot's sensor stays upright from stop to stop, and a room whose floor and ceiling are about
+    * equally far from the sensor explains as much area upside down as the right way up. 180 searches them all. */
+  double max_tilt_deg = 30.0;
+  Eigen::Vector3d up =
+    Eigen::Vector3d::UnitZ();       ///< both sensors' up in their own frames (unit length), see max_tilt_deg
+  double window_translation = 0.3;  ///< with a guess: search translations within this of it [m]
+  double unconstrained_sigma = 1.0; ///< covariance given to an unconstrained direction (its sigma) [m] or [rad]
   /** \brief The covariance of independent point noise times this (>= 1): plane errors are not independent per point
     * (range noise along the rays, points at the borders); on the known-answer sweeps the errors are about twice the
     * independent-noise sigma. */

@@ -253,7 +253,4 @@ OutlineType outlineTypeFromString(const std::string& s);
 /** \brief distance_sum or msac. \throws std::invalid_argument naming the valid names */
 RansacScore ransacScoreFromString(const std::string& s);
 
-/** \brief 2D convex hull (counter-clockwise, no repeated first vertex) of points (Andrew's monotone chain). */
-std::vector<Eigen::Vector2f> convexHull2D(std::vector<Eigen::Vector2f> points);
-
 } // namespace roomscan
