@@ -26,6 +26,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <optional>
@@ -153,13 +154,21 @@ walkPairs(const Scene& scene, double noise, int stops)
   return pairs;
 }
 
+/** One roomscan registration: the pose (the final transformation, as align() gives it) and what it reported. */
+struct RoomscanRun
+{
+  Eigen::Matrix4f matrix;
+  PlaneRegistrationResult result;
+  PlaneRegistrationTiming timing;
+};
+
 /** roomscan through its PCL face, a new object per pair: both extractions and registerPlanes() are timed. */
-void
-runRoomscan(const Pair& pair, const std::optional<Eigen::Isometry3d>& guess, Stats& stats, const char* label)
+RoomscanRun
+alignPair(const Pair& pair, const std::optional<Eigen::Isometry3d>& guess, int threads)
 {
   PlaneRegistration<PointScan> reg;
   GridPlaneParams extraction;
-  extraction.threads = 1;
+  extraction.threads = threads;
   extraction.outline = OutlineType::hull; // as the PCL face extracts by default
   reg.setExtractionParams(extraction);
   reg.setIdentityIsGuess(guess.has_value());
@@ -167,19 +176,22 @@ runRoomscan(const Pair& pair, const std::optional<Eigen::Isometry3d>& guess, Sta
   reg.setInputTarget(pair.target);
   ScanCloud aligned;
   reg.align(aligned, (guess ? *guess : Eigen::Isometry3d::Identity()).matrix().cast<float>());
-  const PlaneRegistrationTiming& t = reg.getTiming();
+  return {reg.getFinalTransformation(), reg.getResult(), reg.getTiming()};
+}
+
+/** The --registration-verbose lines of one run. */
+void
+printRun(const Pair& pair, const RoomscanRun& run, const char* label)
+{
   Eigen::Isometry3d pose;
-  pose.matrix() = reg.getFinalTransformation().cast<double>();
-  stats.add(pose, pair.truth, reg.hasConverged(), t.register_planes,
-            t.extract_source + t.extract_target + t.register_planes);
-  if (label == nullptr)
-    return;
-  const PlaneRegistrationResult& r = reg.getResult();
+  pose.matrix() = run.matrix.cast<double>();
+  const PlaneRegistrationResult& r = run.result;
+  const PlaneRegistrationTiming& t = run.timing;
   const double rot = Eigen::AngleAxisd(pose.linear().transpose() * pair.truth.linear()).angle() / kDeg;
   const double mm = 1000.0 * (pose.translation() - pair.truth.translation()).norm();
   std::printf("  %s: %s %.4f deg %.2f mm, %d matched, explained %.2f, rms %.1f mm, %d rotations, %d hypotheses, "
               "register %.2f ms, extract %.1f + %.1f ms%s%s\n",
-              label, reg.hasConverged() ? "converged" : "FAILED", rot, mm, r.inlier_pairs, r.explained, 1000.0 * r.rms,
+              label, r.converged ? "converged" : "FAILED", rot, mm, r.inlier_pairs, r.explained, 1000.0 * r.rms,
               r.rotations, r.hypotheses, t.register_planes, t.extract_source, t.extract_target,
               r.reason.empty() ? "" : ": ", r.reason.c_str());
   std::printf("    matched");
@@ -193,6 +205,24 @@ runRoomscan(const Pair& pair, const std::optional<Eigen::Isometry3d>& guess, Sta
   std::printf("; translation error (%.1f %.1f %.1f) mm, sigma (%.1f %.1f %.1f) mm\n", 1e3 * dt.x(), 1e3 * dt.y(),
               1e3 * dt.z(), 1e3 * std::sqrt(r.covariance(3, 3)), 1e3 * std::sqrt(r.covariance(4, 4)),
               1e3 * std::sqrt(r.covariance(5, 5)));
+}
+
+/** Runs roomscan on a pair with one extraction thread (timed, counted in stats) and again with two, which must give
+  * the same bits; returns whether it did. */
+bool
+runRoomscan(const Pair& pair, const std::optional<Eigen::Isometry3d>& guess, Stats& stats, const char* label)
+{
+  const RoomscanRun run = alignPair(pair, guess, 1);
+  Eigen::Isometry3d pose;
+  pose.matrix() = run.matrix.cast<double>();
+  const PlaneRegistrationTiming& t = run.timing;
+  stats.add(pose, pair.truth, run.result.converged, t.register_planes,
+            t.extract_source + t.extract_target + t.register_planes);
+  if (label != nullptr)
+    printRun(pair, run, label);
+  const RoomscanRun two = alignPair(pair, guess, 2);
+  return two.result.converged == run.result.converged &&
+         std::memcmp(two.matrix.data(), run.matrix.data(), sizeof(float) * 16) == 0;
 }
 
 /** The pairs of a walk the peers run on: `count` of them, evenly spread over the walk. */
@@ -267,6 +297,7 @@ runRegistrationBench(const RegistrationBenchOptions& o)
               o.peer_pairs);
   const std::vector<std::string> scenes = {"office", "hall", "corridor"};
   std::map<Key, Stats> rows;
+  int identical = 0, registrations = 0; // roomscan's poses with 2 extraction threads bit-identical to 1 thread's
   for (const auto& name : scenes) {
     const Scene scene = Scene::load(name);
     for (double noise : {0.01, 0.03}) {
@@ -275,9 +306,11 @@ runRegistrationBench(const RegistrationBenchOptions& o)
       for (std::size_t k = 0; k < pairs.size(); ++k) {
         if (o.verbose)
           std::printf("%s %.0f cm, pair %zu:\n", name.c_str(), noise * 100.0, k);
-        runRoomscan(pairs[k], pairs[k].odometry, rows[Key{name, noise, "odometry", "roomscan"}],
-                    o.verbose ? "odometry" : nullptr);
-        runRoomscan(pairs[k], std::nullopt, rows[Key{name, noise, "none", "roomscan"}], o.verbose ? "none" : nullptr);
+        identical += runRoomscan(pairs[k], pairs[k].odometry, rows[Key{name, noise, "odometry", "roomscan"}],
+                                 o.verbose ? "odometry" : nullptr);
+        identical +=
+          runRoomscan(pairs[k], std::nullopt, rows[Key{name, noise, "none", "roomscan"}], o.verbose ? "none" : nullptr);
+        registrations += 2;
         if (!peers[k])
           continue;
         for (int m = 0; m < int(peerNames().size()); ++m) {
@@ -288,6 +321,9 @@ runRegistrationBench(const RegistrationBenchOptions& o)
     }
   }
   printTable(rows, scenes);
+  std::printf("\nDeterminism: %d of %d roomscan registrations give the same pose bits with 2 extraction threads as "
+              "with 1.\n",
+              identical, registrations);
   std::printf("\nPeers: every cloud NaN-free and VoxelGrid-thinned to %.0f cm; GICP and ICP with normals: max "
               "correspondence %.2f m, %d iterations; ICP with normals: NormalEstimation k = %d, epsilon %g; NDT: "
               "resolution %.2f m, step %.2f, epsilon %g, %d iterations. Peer time = thinning + normals + align(). "
