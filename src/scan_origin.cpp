@@ -121,15 +121,26 @@ findBeamCentre(const pcl::PointCloud<pcl::PointXYZ>& cloud, const ScanAxis& scan
       best = s;
       best_value = v;
     }
-  // Golden-section search within the coarse step around the best.
+  // Golden-section search within the coarse step around the best: each step keeps one inner point and its value
+  // (the golden ratio puts it where the next step needs it) and evaluates one new one.
   double lo = best - kCoarseStep, hi = best + kCoarseStep;
   const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+  double m1 = hi - g * (hi - lo), m2 = lo + g * (hi - lo);
+  double f1 = unevenness(m1), f2 = unevenness(m2);
   while (hi - lo > 1e-4) {
-    const double m1 = hi - g * (hi - lo), m2 = lo + g * (hi - lo);
-    if (unevenness(m1) < unevenness(m2))
+    if (f1 < f2) {
       hi = m2;
-    else
+      m2 = m1;
+      f2 = f1;
+      m1 = hi - g * (hi - lo);
+      f1 = unevenness(m1);
+    } else {
       lo = m1;
+      m1 = m2;
+      f1 = f2;
+      m2 = lo + g * (hi - lo);
+      f2 = unevenness(m2);
+    }
   }
   const double s = (lo + hi) / 2.0;
   if (unevenness(s) > kMaxUnevenness)
