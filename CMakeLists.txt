@@ -59,7 +59,7 @@ install(TARGETS roomscan_pcl EXPORT roomscanTargets)
 configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/roomscan/version.h @ONLY)
 
 add_subdirectory(src)
-foreach(module filters segmentation registration io sim)
+foreach(module filters segmentation registration mapping io sim)
   file(GLOB module_sources ${PROJECT_SOURCE_DIR}/${module}/src/*.cpp)
   if(module_sources)  # modules appear once they have code
     add_subdirectory(${module})
@@ -87,6 +87,11 @@ install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_BINARY_DIR}/include/roomscan/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/roomscan)
 set(ROOMSCAN_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/roomscan)
 install(EXPORT roomscanTargets NAMESPACE roomscan:: DESTINATION ${ROOMSCAN_CMAKE_DIR})
+if(TARGET roomscan_mapping)
+  set(ROOMSCAN_HAS_MAPPING TRUE)
+else()
+  set(ROOMSCAN_HAS_MAPPING FALSE)
+endif()
 configure_package_config_file(cmake/roomscanConfig.cmake.in ${PROJECT_BINARY_DIR}/roomscanConfig.cmake
   INSTALL_DESTINATION ${ROOMSCAN_CMAKE_DIR})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/roomscanConfigVersion.cmake

@@ -2,7 +2,7 @@
 find_package(CLI11 REQUIRED)
 file(GLOB ROOMSCAN_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 set(ROOMSCAN_APP_LIBS roomscan::core)
-foreach(module filters segmentation registration io sim render)
+foreach(module filters segmentation registration mapping io sim render)
   if(TARGET roomscan_${module})
     list(APPEND ROOMSCAN_APP_LIBS roomscan::${module})
   endif()

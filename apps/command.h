@@ -32,6 +32,7 @@ Runner addReplay(CLI::App& sub);
 Runner addRecord(CLI::App& sub);
 Runner addGrab(CLI::App& sub);
 Runner addRegister(CLI::App& sub);
+Runner addMap(CLI::App& sub);
 
 /** \brief Every subcommand, in the order --help lists them (defined in roomscan.cpp). */
 extern const Command kCommands[];

@@ -20,6 +20,7 @@ const Command kCommands[] = {
   {"eval", "Score a plane labelling against ground truth (SegComp: correct, over, under, missed, noise, F1)", addEval},
   {"extract", "Extract planes (floor, ceiling, walls, desks, ...) by grid-based segmentation", addExtract},
   {"register", "Find the pose of one sweep in the frame of another from their planes (exit 3: cannot)", addRegister},
+  {"map", "Register sweeps on their planes and fuse them into one map of plane landmarks", addMap},
   {"simulate", "Simulate sweeps of the tilting scanner in a 3D scene, with ground truth and device streams",
    addSimulate},
   {"replay", "Assemble sweeps from a recording (LMS serial capture + CAN log) and write them as PCD", addReplay},

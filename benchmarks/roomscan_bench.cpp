@@ -13,6 +13,7 @@
 #include <roomscan/segmentation/segcomp.h>
 
 #include "evaluation_sweeps.h"
+#include "map_bench.h"
 #include "registration_bench.h"
 
 #include <pcl/common/io.h>
@@ -633,9 +634,12 @@ scaleRows(const std::vector<roomscan::Scene>& scenes, const std::vector<std::siz
 int
 main(int argc, char** argv)
 {
-  for (int i = 1; i < argc; ++i)
+  for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--registration") == 0)
       return roomscan::bench::registrationMain(argc, argv); // a mode of its own: the registration table
+    if (std::strcmp(argv[i], "--map") == 0)
+      return roomscan::bench::mapMain(argc, argv); // the mapping table
+  }
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -666,7 +670,8 @@ main(int argc, char** argv)
         stderr,
         "usage: roomscan_bench [--quick] [--runs N] [--no-scale] [--ablation] [--verbose] [--only NAME] [--dump DIR]\n"
         "       [--rg SMOOTH_DEG CURV] [--omps DEPTH_CHANGE SMOOTHING ANGLE_DEG DISTANCE]\n"
-        "       roomscan_bench --registration [--registration-pairs N] [--registration-out DIR]\n");
+        "       roomscan_bench --registration [--registration-pairs N] [--registration-out DIR]\n"
+        "       roomscan_bench --map [--map-stops N] [--map-seed S]\n");
       return 2;
     }
   }

@@ -9,6 +9,7 @@ PACKAGES=(
   libpcl-dev libeigen3-dev libflann-dev libboost-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
+  libceres-dev
   xvfb xauth
 )
 

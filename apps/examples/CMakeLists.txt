@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Numbered example programs: plain PCL pipeline code to copy. Built here and run by the tests.
-foreach(example 01_extract_planes 02_smooth_then_extract 03_grabber_pipeline 04_render 05_register_sweeps)
+foreach(example 01_extract_planes 02_smooth_then_extract 03_grabber_pipeline 04_render 05_register_sweeps
+        06_map_a_path)
   if(example STREQUAL "04_render" AND NOT TARGET roomscan_render)
     continue()
   endif()
@@ -11,6 +12,9 @@ foreach(example 01_extract_planes 02_smooth_then_extract 03_grabber_pipeline 04_
   endif()
   if(example STREQUAL "05_register_sweeps")
     target_link_libraries(example_${example} PRIVATE roomscan::registration)
+  endif()
+  if(example STREQUAL "06_map_a_path")
+    target_link_libraries(example_${example} PRIVATE roomscan::mapping)
   endif()
   roomscan_set_warnings(example_${example})
 endforeach()

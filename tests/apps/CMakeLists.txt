@@ -596,3 +596,5 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/outputs.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/trajectory.cmake)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/register.cmake)
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/map.cmake)

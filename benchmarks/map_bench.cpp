@@ -1,0 +1,227 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// roomscan_bench --map: see map_bench.h. Single-threaded, one run, deterministic.
+#include "map_bench.h"
+#include "registration_peers.h"
+
+#include <roomscan/mapping/plane_map.h>
+#include <roomscan/segmentation/segcomp.h>
+#include <roomscan/sim/random_walk.h>
+#include <roomscan/sim/scene.h>
+#include <roomscan/sim/trajectory.h>
+#include <roomscan/sim/virtual_tilt_scanner.h>
+
+#include <pcl/common/io.h>
+#include <pcl/console/print.h>
+#include <pcl/filters/filter.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace roomscan {
+namespace bench {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr std::uint64_t kOdometrySeed = 5;
+
+struct Path
+{
+  std::vector<XyzCloud::Ptr> sweeps;   ///< organized, NaN kept (labels index them)
+  std::vector<XyzCloud::Ptr> finite;   ///< NaN-free copies for GICP
+  std::vector<std::vector<int>> faces; ///< per point: significant scene face, -1 none
+  Trajectory truth, odometry;          ///< in the frame of sweep 0
+};
+
+Path
+simulatePath(const std::string& scene_name, int stops, double noise, std::uint64_t seed)
+{
+  const Scene scene = Scene::load(scene_name);
+  const Eigen::Isometry3d start =
+    Eigen::Translation3d(scene.defaultPosition()) * Eigen::AngleAxisd(scene.defaultYaw(), Eigen::Vector3d::UnitZ());
+  const Trajectory walk = randomWalk(scene, start, stops, seed);
+  Trajectory poses = walk;
+  Path path;
+  for (std::size_t k = 0; k < walk.size(); ++k) {
+    VirtualTiltScanner::Params p;
+    p.position = walk[k].pose.translation();
+    p.yaw_deg = headingOf(walk[k].pose) / kDeg;
+    p.noise_sigma = noise;
+    p.seed = sweepSeed(seed, k);
+    const VirtualTiltScanner sim(scene, p);
+    const SimulatedSweep sweep = sim.simulate(1)[0];
+    std::vector<int> labels;
+    std::vector<GroundTruthPlane> planes;
+    sim.groundTruth(sweep, labels, planes);
+    auto xyz = std::make_shared<XyzCloud>();
+    pcl::copyPointCloud(sweep.cloud, *xyz);
+    auto finite = std::make_shared<XyzCloud>();
+    std::vector<int> kept;
+    xyz->is_dense = false;
+    pcl::removeNaNFromPointCloud(*xyz, *finite, kept);
+    path.sweeps.push_back(xyz);
+    path.finite.push_back(finite);
+    path.faces.push_back(labels);
+    poses[k].pose = Eigen::Translation3d(p.position) * Eigen::AngleAxisd(p.yaw_deg * kDeg, Eigen::Vector3d::UnitZ());
+  }
+  path.truth = relativeToFirst(poses);
+  path.odometry = simulateOdometry(poses, OdometryNoise(), kOdometrySeed);
+  return path;
+}
+
+double
+median(std::vector<double> v)
+{
+  if (v.empty())
+    return 0.0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+struct Row
+{
+  int mapped = 0;
+  double ate_mm = 0.0, max_deg = 0.0, f1 = 0.0, ms = 0.0;
+  double gicp_ate_mm = -1.0, gicp_ms = 0.0;
+  std::size_t regions = 0, correct = 0, over = 0, under = 0, missed = 0, noise = 0; ///< SegComp's counts
+};
+
+/** ATE and largest rotation error of the registered poses (skipped sweeps are not in poses). */
+void
+poseErrors(const std::vector<std::optional<Eigen::Isometry3d>>& poses, const Trajectory& truth, Row& row)
+{
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    if (!poses[k])
+      continue;
+    sum += (poses[k]->translation() - truth[k].pose.translation()).squaredNorm();
+    ++n;
+    row.max_deg =
+      std::max(row.max_deg, Eigen::AngleAxisd(poses[k]->linear().transpose() * truth[k].pose.linear()).angle() / kDeg);
+  }
+  row.ate_mm = n ? 1000.0 * std::sqrt(sum / n) : 0.0;
+}
+
+Row
+runMap(const Path& path, bool odometry)
+{
+  Row row;
+  PlaneMapParams params;
+  params.extraction.threads = 1;
+  PlaneMap map(params);
+  std::vector<std::vector<int>> labels;
+  std::vector<double> ms;
+  std::optional<std::size_t> last;
+  for (std::size_t k = 0; k < path.sweeps.size(); ++k) {
+    std::optional<Eigen::Isometry3d> guess;
+    if (odometry && last)
+      guess = *map.getPose(int(*last)) * path.odometry[*last].pose.inverse() * path.odometry[k].pose;
+    const auto start = std::chrono::steady_clock::now();
+    const PlaneMapSweepResult r = map.addSweep(*path.sweeps[k], guess);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    if (r.converged)
+      last = k;
+    labels.push_back(r.labels);
+  }
+  std::vector<std::optional<Eigen::Isometry3d>> poses;
+  std::vector<int> predicted, truth;
+  for (std::size_t k = 0; k < path.sweeps.size(); ++k) {
+    poses.push_back(map.getPose(int(k)));
+    row.mapped += poses.back().has_value();
+    for (int id : labels[k])
+      predicted.push_back(map.resolve(id));
+    truth.insert(truth.end(), path.faces[k].begin(), path.faces[k].end());
+  }
+  poseErrors(poses, path.truth, row);
+  const SegComp::Result score = SegComp().compare(predicted, truth);
+  row.f1 = score.f1;
+  row.regions = score.ground_truth_regions;
+  row.correct = score.correct.size();
+  row.over = score.over.size();
+  row.under = score.under.size();
+  row.missed = score.missed.size();
+  row.noise = score.noise.size();
+  row.ms = median(ms);
+  return row;
+}
+
+/** Each sweep registered by GICP on the previous from the odometry step, the steps composed. */
+void
+runGicpChain(const Path& path, Row& row)
+{
+  const PeerParams peer;
+  std::vector<std::optional<Eigen::Isometry3d>> poses{Eigen::Isometry3d::Identity()};
+  std::vector<double> ms;
+  for (std::size_t k = 1; k < path.sweeps.size(); ++k) {
+    const Eigen::Isometry3d step = path.odometry[k - 1].pose.inverse() * path.odometry[k].pose;
+    const PeerResult r = runPeer(0, path.finite[k], path.finite[k - 1], step, peer);
+    ms.push_back(r.ms);
+    poses.push_back(*poses.back() * (r.converged ? r.pose : step));
+  }
+  Row gicp;
+  poseErrors(poses, path.truth, gicp);
+  row.gicp_ate_mm = gicp.ate_mm;
+  row.gicp_ms = median(ms);
+}
+
+} // namespace
+
+int
+mapMain(int argc, char** argv)
+{
+  int stops = 8;
+  std::uint64_t seed = 6;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--map-stops") == 0 && i + 1 < argc)
+      stops = std::atoi(argv[++i]);
+    else if (std::strcmp(argv[i], "--map-seed") == 0 && i + 1 < argc)
+      seed = std::strtoull(argv[++i], nullptr, 10);
+    else if (std::strcmp(argv[i], "--map") != 0) {
+      std::fprintf(stderr, "usage: roomscan_bench --map [--map-stops N] [--map-seed S]\n");
+      return 2;
+    }
+  }
+  if (stops < 2) {
+    std::fprintf(stderr, "roomscan_bench: --map-stops must be >= 2\n");
+    return 2;
+  }
+  pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
+  std::printf("roomscan_bench --map: random walks of %d stops (seed %llu), odometry drift 3 %% and 1 deg per step "
+              "(seed %llu), one thread\n\n",
+              stops, static_cast<unsigned long long>(seed), static_cast<unsigned long long>(kOdometrySeed));
+  std::printf("| scene | noise | guess | mapped | ATE [mm] | max rot [deg] | map F1 | faces: correct / over / under / "
+              "missed / noise | ms/sweep | GICP chain ATE [mm] | GICP ms/sweep "
+              "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const char* scene : {"office", "hall", "corridor"})
+    for (double noise : {0.01, 0.03}) {
+      const Path path = simulatePath(scene, stops, noise, seed);
+      for (bool odometry : {true, false}) {
+        Row row = runMap(path, odometry);
+        if (odometry)
+          runGicpChain(path, row);
+        char gicp[64] = "-", gicp_ms[32] = "-";
+        if (row.gicp_ate_mm >= 0) {
+          std::snprintf(gicp, sizeof gicp, "%.1f", row.gicp_ate_mm);
+          std::snprintf(gicp_ms, sizeof gicp_ms, "%.0f", row.gicp_ms);
+        }
+        std::printf(
+          "| %s | %.0f cm | %s | %d/%d | %.2f | %.3f | %.3f | %zu: %zu / %zu / %zu / %zu / %zu | %.1f | %s | %s |\n",
+          scene, 100 * noise, odometry ? "odometry" : "none", row.mapped, stops, row.ate_mm, row.max_deg, row.f1,
+          row.regions, row.correct, row.over, row.under, row.missed, row.noise, row.ms, gicp, gicp_ms);
+        std::fflush(stdout);
+      }
+    }
+  std::printf("\nATE and rotation over the mapped sweeps; a skipped sweep counts -1 for all its points in F1.\n");
+  return 0;
+}
+
+} // namespace bench
+} // namespace roomscan

@@ -1,0 +1,240 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// PlaneMap: sweeps registered on their planes and fused into one map of plane landmarks, poses and planes
+// optimized together when a sweep sees planes older sweeps saw.
+#pragma once
+
+#include <roomscan/plane.h>
+#include <roomscan/registration/plane_registration.h>
+#include <roomscan/segmentation/grid_plane_core.h>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace roomscan {
+
+/** \brief Parameters of PlaneMap. Defaults suit the tilting LMS200 in rooms at 1-3 cm range noise. */
+struct PlaneMapParams
+{
+  /** \brief Plane extraction of every sweep; hull outlines by default (they keep coplanar desks apart). */
+  GridPlaneParams extraction = defaultExtraction();
+  /** \brief Registration of a sweep against the map planes (see local_sweeps). */
+  PlaneRegistrationParams registration = defaultRegistration();
+  /** \brief Without a guess the registration target is the map planes seen by this many last registered sweeps
+    * (the whole map fits a sweep of a rectangular room in more ways than its last view does); with a guess, the
+    * search window keeps to the right one and the target is the whole map. >= 1 */
+  int local_sweeps = 1;
+  /** \brief A registered sweep must have this share of its plane area (planes taking part in the registration)
+    * matched to map planes, in (0, 1]; the map side needs no share (it holds more than one sweep sees). */
+  double min_sweep_explained = 0.7;
+  /** \brief ... with a guess: the search stays near it, and a robot that turned sees surfaces the map does not know
+    * yet (as PlaneRegistrationParams::min_explained_with_guess), in (0, 1]. */
+  double min_sweep_explained_with_guess = 0.5;
+  /** \brief Sweep planes with fewer inliers are not mapped (their points get -1): the slivers the extractor finds
+    * at door and window edges mix faces, and one sweep's sliver is no landmark. >= 0 [points] */
+  int min_plane_points = 200;
+  /** \brief A sweep plane joins a map plane when their normals (same orientation) are within this angle [deg] ... */
+  double association_angle_deg = 3.0;
+  /** \brief ... the sweep plane's centroid lies within this distance of the map plane, plus association_sigmas
+    * standard deviations of the map plane's offset there [m] ... */
+  double association_offset = 0.05;
+  double association_sigmas = 3.0; ///< see association_offset [sigma], >= 0
+  /** \brief ... and the convex hulls of their outlines overlap or are at most this far apart [m]. */
+  double max_outline_gap = 0.2;
+  /** \brief Without a guess, a free search and one within this of the last registered pose [m] run, and the result
+    * matching more area within this step of the last pose wins (a rectangular room seen in a corner fits every
+    * corner), > 0 ... */
+  double max_step_translation = 1.0;
+  double max_step_rotation_deg = 60.0; ///< ... and within this rotation [deg], in (0, 180]
+  bool optimize = true;                ///< optimize poses and planes together when a sweep re-observes older planes
+  int optimize_iterations = 30;        ///< Levenberg-Marquardt iterations of one optimization, >= 1
+  /** \brief sigma of the weak prior that keeps each pose near its registration in directions no plane fixes
+    * [m] and [rad], > 0 */
+  double pose_prior_sigma = 1.0;
+
+  /** \brief The extraction defaults with OutlineType::hull. */
+  static GridPlaneParams defaultExtraction();
+  /** \brief The registration defaults, but min_explained (and _with_guess) = 0.01: the local map holds planes a sweep may not see;
+    * min_sweep_explained checks the sweep's side instead. */
+  static PlaneRegistrationParams defaultRegistration();
+  /** \throws std::invalid_argument naming roomscan::PlaneMapParams::<field>, its value and what would be valid */
+  void validate() const;
+};
+
+/** \brief One sweep plane as the map keeps it: its inliers' moments and outline in the sweep's sensor frame, so that
+  * the map plane can be fused again whenever the sweep's pose changes. */
+struct MapObservation
+{
+  int sweep = -1;                                     ///< index of the sweep (addSweep() call, from 0)
+  int plane = -1;                                     ///< Plane::id in that sweep's extraction
+  double points = 0.0;                                ///< inliers
+  double sigma = 0.0;                                 ///< rms point-to-plane residual, floored at 2 mm [m]
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit, towards the sensor (sensor frame)
+  double d = 0.0;                                     ///< <normal, x> = d [m]
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero(); ///< of the inliers (sensor frame) [m]
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();  ///< covariance of the inliers (sensor frame) [m^2]
+  std::vector<Eigen::Vector3d> outline;               ///< convex hull of the outline (sensor frame) [m]
+  double area = 0.0;                                  ///< Plane::area() [m^2]
+};
+
+/** \brief A plane landmark of the map (map frame = the first sweep's sensor frame). */
+struct MapPlane
+{
+  int id = -1;                                       ///< stable id; a merged plane keeps the smaller one
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(); ///< unit, towards the sensors that saw it
+  double d = 0.0;                                    ///< <normal, x> = d [m]
+  /** \brief Covariance of (a, b, d) where the normal is perturbed as normal + a u + b v [rad, rad, m]. */
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();    ///< information-weighted mean of the inliers [m]
+  Eigen::Vector3d u = Eigen::Vector3d::UnitX();          ///< in-plane major axis
+  Eigen::Vector3d v = Eigen::Vector3d::UnitY();          ///< normal x u
+  Eigen::Vector3d eigenvalues = Eigen::Vector3d::Zero(); ///< of the fused inliers' covariance, ascending [m^2]
+  double points = 0.0;                                   ///< inliers of all observations
+  double area = 0.0;                                     ///< of the outline [m^2]
+  std::vector<Eigen::Vector3d> outline;                  ///< convex hull of all outlines, on the plane [m]
+  std::vector<int> sweeps;                               ///< sweeps that saw it, ascending
+  PlaneClass label = PlaneClass::unknown;                ///< set by PlaneMap::classify()
+  float label_confidence = 0.0f;                         ///< in [0, 1]
+  std::vector<MapObservation> observations;              ///< in the order they were added
+};
+
+/** \brief The pose of a registered sweep. */
+struct MapPose
+{
+  int sweep = -1;                                         ///< index of the sweep (addSweep() call, from 0)
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity(); ///< maps the sweep's points into the map frame
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero(); ///< of the registration (see
+                                                                                ///< PlaneRegistrationResult)
+};
+
+/** \brief What addSweep() did with one sweep. */
+struct PlaneMapSweepResult
+{
+  int sweep = -1;         ///< index of the sweep
+  bool converged = false; ///< registered and fused; false: skipped, the map is unchanged
+  std::string reason;     ///< why it was skipped ("" when converged)
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity(); ///< in the map frame (after optimization); the guess
+                                                          ///< (identity without one) when skipped
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero(); ///< of the registration
+  std::vector<int> labels;  ///< per point of the cloud: map plane id at the time of the call, -1 none
+  int planes = 0;           ///< planes extracted from the sweep
+  int joined = 0;           ///< of them, joined to map planes
+  int created = 0;          ///< of them, new map planes
+  int merged = 0;           ///< map planes merged into others because a sweep plane bridged them
+  bool optimized = false;   ///< poses and planes were optimized after this sweep
+  double extract_ms = 0.0;  ///< plane extraction [ms]
+  double register_ms = 0.0; ///< registration against the map [ms]
+  double update_ms = 0.0;   ///< association, fusion and optimization [ms]
+};
+
+/** \brief Counters of a map's history. */
+struct PlaneMapStats
+{
+  int sweeps = 0;                                   ///< addSweep() calls
+  int registered = 0;                               ///< sweeps in the map
+  int optimizations = 0;                            ///< global optimizations run
+  std::vector<std::pair<int, std::string>> skipped; ///< (sweep, reason)
+};
+
+/** \brief A map of plane landmarks built sweep after sweep.
+  *
+  * addSweep() extracts the sweep's planes (GridPlaneSegmentation, oriented towards the cloud's sensor_origin_),
+  * registers them with registerPlanes() against the map planes (fused, in the map frame): with a guess (the previous
+  * pose composed with the odometry step) against all of them, without one against those the last
+  * PlaneMapParams::local_sweeps sweeps saw, searched freely and within a step of the last pose; then it associates
+  * every sweep plane with the map planes it is coplanar with and whose outline it overlaps or touches (joining
+  * several merges them: a wall seen in pieces becomes one), and fuses: each map plane is the information-weighted
+  * fit to the moments of all its observations (1 / sigma^2 per point), its outline the convex hull of theirs.
+  * When a sweep re-observes a plane an older sweep saw, poses and planes are optimized together (Ceres; planes as
+  * infinite-plane landmarks after Kaess, ICRA 2015, normals on the sphere; the cost of an observation is the exact
+  * point-to-plane sum of its inliers, from their moments); the first pose stays fixed.
+  *
+  * The first sweep defines the map frame. A sweep that cannot be registered is skipped and reported; the map is
+  * unchanged. Deterministic: extraction's result does not depend on its threads, Ceres runs on one thread.
+  * Limits of this first version: outlines are convex (a wall's hull covers its door), classification runs on demand
+  * (classify()) on the fused planes.
+  *
+  * Threading: one object must not be used from two threads at once.
+  */
+class PlaneMap
+{
+public:
+  PlaneMap() = default;
+  /** \throws std::invalid_argument (PlaneMapParams::validate) */
+  explicit PlaneMap(const PlaneMapParams& params) { setParams(params); }
+
+  /** \throws std::invalid_argument (PlaneMapParams::validate) */
+  void setParams(const PlaneMapParams& params);
+  const PlaneMapParams& getParams() const { return params_; }
+
+  /** \brief Registers, associates and fuses one sweep (see the class).
+    * \param[in] cloud the sweep in its sensor frame (NaN points allowed, organized or not)
+    * \param[in] guess its pose in the map frame, or none (every hypothesis is searched)
+    */
+  PlaneMapSweepResult addSweep(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                               const std::optional<Eigen::Isometry3d>& guess = {});
+
+  /** \brief As addSweep() with the planes already extracted (oriented towards the sensor); labels are sized
+    * `points`, from the planes' inliers. */
+  PlaneMapSweepResult addPlanes(const std::vector<Plane>& planes, std::size_t points,
+                                const std::optional<Eigen::Isometry3d>& guess = {});
+
+  /** \brief Classifies the map planes (PlaneClassifier on all of them at once, in the map frame, the first sensor
+    * position as the sensor origin). \param[in] up the up direction in the map frame \param[in] automatic estimate
+    * up from the planes instead (PlaneClassifier::setAutoUp) */
+  void classify(const Eigen::Vector3f& up = Eigen::Vector3f::UnitZ(), bool automatic = false);
+
+  const std::vector<MapPlane>& getPlanes() const { return planes_; }
+  const std::vector<MapPose>& getPoses() const { return poses_; }
+  const PlaneMapStats& getStats() const { return stats_; }
+  /** \brief The pose of sweep `sweep`, none when it was skipped or never added. */
+  std::optional<Eigen::Isometry3d> getPose(int sweep) const;
+  /** \brief The id a plane id given out earlier has now (planes merge); -1 for -1 and unknown ids. */
+  int resolve(int id) const;
+  /** \brief The map planes as roomscan::Plane in the map frame (id = map id, inliers sized to the point count). */
+  std::vector<Plane> toPlanes() const;
+
+  /** \brief The whole map as JSON: planes (with observations), poses, merges, stats. */
+  nlohmann::json toJson() const;
+  /** \brief A map from toJson()'s form (parameters are not stored: they stay the defaults or given ones).
+    * \throws DataError naming what is missing or wrong */
+  static PlaneMap fromJson(const nlohmann::json& j, const PlaneMapParams& params = PlaneMapParams());
+  /** \brief Writes toJson() to path (no partial file on failure). \throws IOError */
+  void save(const std::string& path) const;
+  /** \throws IOError (unreadable), DataError (not a map) */
+  static PlaneMap load(const std::string& path, const PlaneMapParams& params = PlaneMapParams());
+
+private:
+  /** \brief The map planes the last local_sweeps registered sweeps saw, as registration targets. */
+  std::vector<Plane> localMap() const;
+  /** \brief addSweep() and addPlanes(); with the cloud a sweep plane spanning map planes seen apart is split. */
+  PlaneMapSweepResult add(const std::vector<Plane>& planes, std::size_t points,
+                          const std::optional<Eigen::Isometry3d>& guess, const pcl::PointCloud<pcl::PointXYZ>* cloud);
+  /** \brief Joins the observation to its matches (merging those no sweep saw apart, splitting it among those seen
+    * apart) or starts a new plane. \return per inlier of source its map id */
+  std::vector<int> fuseObservation(const MapObservation& observation, const std::vector<int>& matches,
+                                   const Plane& source, const pcl::PointCloud<pcl::PointXYZ>* cloud,
+                                   const Eigen::Isometry3d& pose, PlaneMapSweepResult& r);
+  /** \brief Registration of a sweep against the local map without odometry (see max_step_translation). */
+  PlaneRegistrationResult registerWithoutGuess(const std::vector<Plane>& planes) const;
+  /** \brief Refits every map plane from its observations and the current poses. */
+  void refuse();
+
+  PlaneMapParams params_;
+  std::vector<MapPlane> planes_; ///< ascending id
+  std::vector<MapPose> poses_;   ///< ascending sweep
+  std::map<int, int> merged_;    ///< merged id -> the id it went into
+  int next_id_ = 0;
+  PlaneMapStats stats_;
+};
+
+} // namespace roomscan

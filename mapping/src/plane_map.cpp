@@ -1,0 +1,487 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// PlaneMap: the orchestrator of the stages in plane_map/ (fusion, association, optimization, map_json), and
+// PlaneMapParams::validate.
+#include <roomscan/mapping/plane_map.h>
+
+#include "plane_map/association.h"
+#include "plane_map/fusion.h"
+#include "plane_map/map_json.h"
+#include "plane_map/optimization.h"
+
+#include <roomscan/cloud_io.h>
+#include <roomscan/exceptions.h>
+#include <roomscan/output_file.h>
+#include <roomscan/segmentation/grid_plane_segmentation.h>
+#include <roomscan/segmentation/plane_classifier.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace roomscan {
+
+namespace {
+
+using namespace plane_map;
+
+void
+require(bool ok, const char* field, double value, const char* valid)
+{
+  if (ok)
+    return;
+  std::ostringstream s;
+  s << "roomscan::PlaneMapParams::validate: " << field << " = " << value << " is invalid: must be " << valid;
+  throw std::invalid_argument(s.str());
+}
+
+double
+msSince(std::chrono::steady_clock::time_point start)
+{
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+/** A skipped sweep: the reason, the guess (identity without one) as the pose; the map is untouched. */
+PlaneMapSweepResult
+skipped(PlaneMapSweepResult r, const std::string& reason, const std::optional<Eigen::Isometry3d>& guess,
+        PlaneMapStats& stats)
+{
+  r.converged = false;
+  r.reason = reason;
+  r.pose = guess ? *guess : Eigen::Isometry3d::Identity();
+  std::fill(r.labels.begin(), r.labels.end(), -1);
+  stats.skipped.emplace_back(r.sweep, reason);
+  return r;
+}
+
+/** Share of the area of the sweep planes that take part in the registration (size and finiteness as registerPlanes
+  * reads them) that the registration matched. */
+double
+sweepExplained(const std::vector<Plane>& planes, const PlaneRegistrationResult& reg,
+               const PlaneRegistrationParams& params)
+{
+  std::set<int> matched;
+  for (const auto& pair : reg.matched)
+    matched.insert(pair.first);
+  double total = 0.0, explained = 0.0;
+  for (const Plane& p : planes) {
+    const double area = p.area();
+    if (!p.normal.allFinite() || !std::isfinite(p.d) || static_cast<int>(p.inliers.size()) < params.min_plane_points ||
+        area < params.min_plane_area)
+      continue;
+    total += area;
+    explained += matched.count(p.id) ? area : 0.0;
+  }
+  return total > 0.0 ? explained / total : 0.0;
+}
+
+PoseTable
+poseTable(const std::vector<MapPose>& poses)
+{
+  PoseTable table;
+  for (const MapPose& p : poses)
+    table[p.sweep] = p.pose;
+  return table;
+}
+
+} // namespace
+
+GridPlaneParams
+PlaneMapParams::defaultExtraction()
+{
+  GridPlaneParams p;
+  p.outline = OutlineType::hull;
+  return p;
+}
+
+PlaneRegistrationParams
+PlaneMapParams::defaultRegistration()
+{
+  PlaneRegistrationParams p;
+  p.min_explained = 0.01;
+  p.min_explained_with_guess = 0.01;
+  return p;
+}
+
+void
+PlaneMapParams::validate() const
+{
+  extraction.validate();
+  registration.validate();
+  require(min_plane_points >= 0, "min_plane_points", min_plane_points, ">= 0");
+  require(local_sweeps >= 1, "local_sweeps", local_sweeps, ">= 1");
+  require(min_sweep_explained > 0 && min_sweep_explained <= 1, "min_sweep_explained", min_sweep_explained, "in (0, 1]");
+  require(association_angle_deg > 0 && association_angle_deg < 45, "association_angle_deg", association_angle_deg,
+          "in (0, 45) deg");
+  require(association_offset > 0, "association_offset", association_offset, "> 0 m");
+  require(association_sigmas >= 0, "association_sigmas", association_sigmas, ">= 0");
+  require(max_outline_gap >= 0, "max_outline_gap", max_outline_gap, ">= 0 m");
+  require(max_step_translation > 0, "max_step_translation", max_step_translation, "> 0 m");
+  require(max_step_rotation_deg > 0 && max_step_rotation_deg <= 180, "max_step_rotation_deg", max_step_rotation_deg,
+          "in (0, 180] deg");
+  require(optimize_iterations >= 1, "optimize_iterations", optimize_iterations, ">= 1");
+  require(pose_prior_sigma > 0, "pose_prior_sigma", pose_prior_sigma, "> 0");
+}
+
+void
+PlaneMap::setParams(const PlaneMapParams& params)
+{
+  params.validate();
+  params_ = params;
+}
+
+PlaneMapSweepResult
+PlaneMap::addSweep(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::optional<Eigen::Isometry3d>& guess)
+{
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<Plane> planes;
+  if (!cloud.empty()) {
+    GridPlaneSegmentation<pcl::PointXYZ> seg;
+    seg.setParams(params_.extraction);
+    seg.setInputCloud(std::make_shared<pcl::PointCloud<pcl::PointXYZ>>(cloud));
+    seg.extract(planes);
+  }
+  const double extract_ms = msSince(start);
+  PlaneMapSweepResult r = add(planes, cloud.size(), guess, &cloud);
+  r.extract_ms = extract_ms;
+  return r;
+}
+
+PlaneMapSweepResult
+PlaneMap::addPlanes(const std::vector<Plane>& planes, std::size_t points, const std::optional<Eigen::Isometry3d>& guess)
+{
+  return add(planes, points, guess, nullptr);
+}
+
+std::vector<int>
+PlaneMap::fuseObservation(const MapObservation& observation, const std::vector<int>& matches, const Plane& source,
+                          const pcl::PointCloud<pcl::PointXYZ>* cloud, const Eigen::Isometry3d& pose,
+                          PlaneMapSweepResult& r)
+{
+  if (matches.empty()) {
+    MapPlane m;
+    m.id = next_id_++;
+    m.observations.push_back(observation);
+    planes_.push_back(std::move(m));
+    ++r.created;
+    return std::vector<int>(source.inliers.size(), planes_.back().id);
+  }
+  auto find = [&](int id) {
+    return std::find_if(planes_.begin(), planes_.end(), [id](const MapPlane& m) { return m.id == id; });
+  };
+  auto seen_together = [](const std::vector<int>& a, const std::vector<int>& b) {
+    return std::any_of(b.begin(), b.end(), [&](int s) { return std::find(a.begin(), a.end(), s) != a.end(); });
+  };
+  // The closest map plane is joined; the others merge with it unless a sweep saw them apart (two desks with floor
+  // between them): those take their share of the inliers instead, as a viewpoint that hid the floor saw one plane.
+  std::vector<int> group{resolve(matches[0])}, apart;
+  std::vector<int> sweeps = find(group[0])->sweeps;
+  for (std::size_t i = 1; i < matches.size(); ++i) {
+    const int id = resolve(matches[i]);
+    if (std::find(group.begin(), group.end(), id) != group.end() ||
+        std::find(apart.begin(), apart.end(), id) != apart.end())
+      continue;
+    const std::vector<int>& theirs = find(id)->sweeps;
+    if (seen_together(sweeps, theirs)) {
+      apart.push_back(id);
+      continue;
+    }
+    group.push_back(id);
+    sweeps.insert(sweeps.end(), theirs.begin(), theirs.end());
+  }
+  const int target = *std::min_element(group.begin(), group.end());
+  for (int id : group) {
+    if (id == target)
+      continue;
+    auto from = find(id);
+    auto into = find(target);
+    into->observations.insert(into->observations.end(), from->observations.begin(), from->observations.end());
+    merged_[id] = target;
+    planes_.erase(from);
+    ++r.merged;
+  }
+  ++r.joined;
+  if (apart.empty() || cloud == nullptr) {
+    find(target)->observations.push_back(observation);
+    return std::vector<int>(source.inliers.size(), target);
+  }
+  std::vector<int> ids{target};
+  ids.insert(ids.end(), apart.begin(), apart.end());
+  std::vector<const MapPlane*> candidates;
+  for (int id : ids)
+    candidates.push_back(&*find(id));
+  std::vector<Eigen::Vector3d> inliers;
+  for (const auto index : source.inliers)
+    inliers.push_back((*cloud)[static_cast<std::size_t>(index)].getVector3fMap().cast<double>());
+  std::vector<int> part;
+  const std::vector<MapObservation> parts = splitObservation(observation, inliers, pose, candidates, part);
+  for (std::size_t k = 0; k < ids.size(); ++k)
+    if (parts[k].points >= 3)
+      find(ids[k])->observations.push_back(parts[k]);
+  std::vector<int> out(part.size());
+  for (std::size_t i = 0; i < part.size(); ++i)
+    out[i] = ids[static_cast<std::size_t>(part[i])];
+  return out;
+}
+
+PlaneMapSweepResult
+PlaneMap::add(const std::vector<Plane>& planes, std::size_t points, const std::optional<Eigen::Isometry3d>& guess,
+              const pcl::PointCloud<pcl::PointXYZ>* cloud)
+{
+  PlaneMapSweepResult r;
+  r.sweep = stats_.sweeps++;
+  r.labels.assign(points, -1);
+  r.planes = static_cast<int>(planes.size());
+  std::vector<MapObservation> observations;
+  std::vector<const Plane*> sources;
+  for (const Plane& p : planes) {
+    if (static_cast<int>(p.inliers.size()) < params_.min_plane_points && !p.inliers.empty())
+      continue;
+    if (auto o = observe(p, r.sweep)) {
+      observations.push_back(*o);
+      sources.push_back(&p);
+    }
+  }
+  if (observations.empty())
+    return skipped(r, "no planes in the sweep (empty, all NaN, or every plane too small)", guess, stats_);
+
+  // Registration against the local map (the first sweep defines the frame).
+  auto start = std::chrono::steady_clock::now();
+  MapPose pose{r.sweep, Eigen::Isometry3d::Identity(), Eigen::Matrix<double, 6, 6>::Zero()};
+  if (!poses_.empty()) {
+    const PlaneRegistrationResult reg =
+      guess ? registerPlanes(planes, toPlanes(), params_.registration, guess) : registerWithoutGuess(planes);
+    r.register_ms = msSince(start);
+    if (!reg.converged)
+      return skipped(r, reg.reason, guess, stats_);
+    const double share = sweepExplained(planes, reg, params_.registration);
+    const double needed = guess ? params_.min_sweep_explained_with_guess : params_.min_sweep_explained;
+    if (share < needed) {
+      std::ostringstream s;
+      s.precision(2);
+      s << "the map explains " << 100 * share << " % of the sweep's plane area, " << 100 * needed
+        << " % needed: the sweep may show another place";
+      return skipped(r, s.str(), guess, stats_);
+    }
+    pose.pose = reg.pose;
+    pose.covariance = reg.covariance;
+  }
+  poses_.push_back(pose);
+  ++stats_.registered;
+
+  // Association: join, merge (a sweep plane bridging map planes), split, or start a new landmark.
+  start = std::chrono::steady_clock::now();
+  const Association association = associate(observations, pose.pose, planes_, params_);
+  std::vector<std::vector<int>> point_ids(observations.size()); // per observation, per inlier: map id
+  for (std::size_t k = 0; k < observations.size(); ++k)
+    point_ids[k] = fuseObservation(observations[k], association.matches[k], *sources[k], cloud, pose.pose, r);
+  refuse();
+
+  // Global consistency whenever the sweep saw planes older sweeps saw.
+  if (params_.optimize && r.joined > 0) {
+    const Optimization opt = optimizeMap(planes_, poses_, params_);
+    if (opt.ran) {
+      for (MapPose& p : poses_)
+        p.pose = opt.poses.at(p.sweep);
+      refuse();
+      ++stats_.optimizations;
+      r.optimized = true;
+    }
+  }
+  r.update_ms = msSince(start);
+  r.converged = true;
+  r.pose = poses_.back().pose;
+  r.covariance = poses_.back().covariance;
+  for (std::size_t k = 0; k < observations.size(); ++k)
+    for (std::size_t i = 0; i < sources[k]->inliers.size(); ++i) {
+      const auto index = sources[k]->inliers[i];
+      if (index >= 0 && static_cast<std::size_t>(index) < points)
+        r.labels[static_cast<std::size_t>(index)] = resolve(point_ids[k][i]);
+    }
+  return r;
+}
+
+void
+PlaneMap::refuse()
+{
+  const PoseTable poses = poseTable(poses_);
+  for (MapPlane& m : planes_)
+    fusePlane(m, poses, params_.registration.covariance_inflation);
+}
+
+std::vector<Plane>
+PlaneMap::localMap() const
+{
+  std::set<int> recent;
+  for (auto it = poses_.rbegin(); it != poses_.rend() && static_cast<int>(recent.size()) < params_.local_sweeps; ++it)
+    recent.insert(it->sweep);
+  std::vector<Plane> out;
+  for (const MapPlane& m : planes_)
+    if (std::any_of(m.sweeps.begin(), m.sweeps.end(), [&](int s) { return recent.count(s) > 0; }))
+      out.push_back(toPlane(m));
+  return out;
+}
+
+void
+PlaneMap::classify(const Eigen::Vector3f& up, bool automatic)
+{
+  std::vector<Plane> planes = toPlanes();
+  if (planes.empty())
+    return;
+  PlaneClassifier classifier;
+  classifier.setUp(up);
+  classifier.setAutoUp(automatic);
+  classifier.setSensorOrigin(poses_.front().pose.translation().cast<float>());
+  classifier.classify(planes);
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    planes_[k].label = planes[k].label;
+    planes_[k].label_confidence = planes[k].label_confidence;
+  }
+}
+
+PlaneRegistrationResult
+PlaneMap::registerWithoutGuess(const std::vector<Plane>& planes) const
+{
+  // Two searches: a free one, and one from the last pose with a window of the largest step a robot makes (a
+  // rectangular room seen in a corner fits every corner, and the free search may take the wrong one). The larger
+  // matched area wins among those within a step of the last pose. What the planes leave open the last pose cannot
+  // fill (it is a whole step off): such results are refused.
+  const std::vector<Plane> target = localMap();
+  const Eigen::Isometry3d last = poses_.back().pose;
+  PlaneRegistrationParams windowed = params_.registration;
+  windowed.window_translation = std::max(windowed.window_translation, params_.max_step_translation);
+  windowed.window_rotation_deg = std::max(windowed.window_rotation_deg, params_.max_step_rotation_deg);
+  PlaneRegistrationResult near = registerPlanes(planes, target, windowed, last);
+  const PlaneRegistrationResult free = registerPlanes(planes, target, params_.registration);
+  auto usable = [&](const PlaneRegistrationResult& r) {
+    const Eigen::Isometry3d step = last.inverse() * r.pose;
+    return r.converged && r.unconstrained_translation.empty() && r.unconstrained_rotation.empty() &&
+           step.translation().norm() <= params_.max_step_translation &&
+           Eigen::AngleAxisd(step.linear()).angle() <= params_.max_step_rotation_deg * M_PI / 180.0;
+  };
+  if (usable(free) && (!usable(near) || free.score > near.score))
+    return free;
+  if (near.converged && !usable(near)) {
+    near.converged = false;
+    near.reason = "the planes leave a direction of the pose open (or it moved more than a step) and there is no "
+                  "odometry to fill it";
+  }
+  return near;
+}
+
+std::optional<Eigen::Isometry3d>
+PlaneMap::getPose(int sweep) const
+{
+  for (const MapPose& p : poses_)
+    if (p.sweep == sweep)
+      return p.pose;
+  return std::nullopt;
+}
+
+int
+PlaneMap::resolve(int id) const
+{
+  if (id < 0 || id >= next_id_)
+    return -1;
+  for (auto it = merged_.find(id); it != merged_.end(); it = merged_.find(id))
+    id = it->second;
+  return id;
+}
+
+std::vector<Plane>
+PlaneMap::toPlanes() const
+{
+  std::vector<Plane> out;
+  for (const MapPlane& m : planes_)
+    out.push_back(toPlane(m));
+  return out;
+}
+
+nlohmann::json
+PlaneMap::toJson() const
+{
+  nlohmann::json planes = nlohmann::json::array(), poses = nlohmann::json::array(), merged = nlohmann::json::array(),
+                 skipped_sweeps = nlohmann::json::array();
+  for (const MapPlane& m : planes_)
+    planes.push_back(planeToJson(m));
+  for (const MapPose& p : poses_)
+    poses.push_back(poseToJson(p));
+  for (const auto& [from, into] : merged_)
+    merged.push_back({from, into});
+  for (const auto& [sweep, reason] : stats_.skipped)
+    skipped_sweeps.push_back({{"sweep", sweep}, {"reason", reason}});
+  return {{"format", "roomscan plane map"},
+          {"version", 1},
+          {"frame", "sensor frame of the first registered sweep"},
+          {"next_id", next_id_},
+          {"planes", planes},
+          {"poses", poses},
+          {"merged", merged},
+          {"skipped", skipped_sweeps},
+          {"stats",
+           {{"planes", planes_.size()},
+            {"sweeps", stats_.sweeps},
+            {"registered", stats_.registered},
+            {"optimizations", stats_.optimizations}}}};
+}
+
+PlaneMap
+PlaneMap::fromJson(const nlohmann::json& j, const PlaneMapParams& params)
+{
+  const std::string where = "roomscan::PlaneMap::fromJson";
+  if (!j.is_object() || j.value("format", "") != "roomscan plane map")
+    throw DataError(where + ": not a roomscan plane map (no \"format\": \"roomscan plane map\")");
+  PlaneMap map(params);
+  try {
+    map.next_id_ = j.at("next_id").get<int>();
+    for (const auto& p : j.at("poses"))
+      map.poses_.push_back(poseFromJson(p, where));
+    for (const auto& p : j.at("planes"))
+      map.planes_.push_back(planeFromJson(p, where));
+    for (const auto& m : j.at("merged"))
+      map.merged_[m.at(0).get<int>()] = m.at(1).get<int>();
+    for (const auto& s : j.at("skipped"))
+      map.stats_.skipped.emplace_back(s.at("sweep").get<int>(), s.at("reason").get<std::string>());
+    const auto& stats = j.at("stats");
+    map.stats_.sweeps = stats.at("sweeps").get<int>();
+    map.stats_.registered = stats.at("registered").get<int>();
+    map.stats_.optimizations = stats.at("optimizations").get<int>();
+  } catch (const nlohmann::json::exception& e) {
+    throw DataError(where + ": " + e.what());
+  }
+  std::set<int> sweeps;
+  for (const MapPose& p : map.poses_)
+    sweeps.insert(p.sweep);
+  for (const MapPlane& m : map.planes_)
+    for (const MapObservation& o : m.observations)
+      if (!sweeps.count(o.sweep) || m.id >= map.next_id_)
+        throw DataError(where + ": plane " + std::to_string(m.id) + " has an observation of sweep " +
+                        std::to_string(o.sweep) + ", which has no pose, or an id >= next_id");
+  return map;
+}
+
+void
+PlaneMap::save(const std::string& path) const
+{
+  const std::string text = toJson().dump(1) + "\n";
+  writeOutput(path, [&](std::ostream& os) { os << text; });
+}
+
+PlaneMap
+PlaneMap::load(const std::string& path, const PlaneMapParams& params)
+{
+  const std::string text = readFile(path);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw DataError("'" + path + "': not JSON: " + e.what());
+  }
+  return fromJson(j, params);
+}
+
+} // namespace roomscan

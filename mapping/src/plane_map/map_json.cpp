@@ -1,0 +1,232 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "map_json.h"
+
+#include "fusion.h"
+
+#include <roomscan/exceptions.h>
+
+namespace roomscan {
+namespace plane_map {
+
+namespace {
+
+template<typename Derived>
+nlohmann::json
+matrixToJson(const Eigen::MatrixBase<Derived>& m)
+{
+  nlohmann::json rows = nlohmann::json::array();
+  for (int i = 0; i < m.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int j = 0; j < m.cols(); ++j)
+      row.push_back(m(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+nlohmann::json
+vec(const Eigen::Vector3d& v)
+{
+  return {v.x(), v.y(), v.z()};
+}
+
+const nlohmann::json&
+field(const nlohmann::json& j, const char* name, const std::string& where)
+{
+  if (!j.is_object() || !j.contains(name))
+    throw DataError(where + ": missing '" + name + "'");
+  return j.at(name);
+}
+
+double
+number(const nlohmann::json& j, const char* name, const std::string& where)
+{
+  const nlohmann::json& x = field(j, name, where);
+  if (!x.is_number())
+    throw DataError(where + ": '" + name + "' must be a number");
+  return x.get<double>();
+}
+
+Eigen::Vector3d
+vector3(const nlohmann::json& j, const char* name, const std::string& where)
+{
+  const nlohmann::json& x = field(j, name, where);
+  if (!x.is_array() || x.size() != 3 || !x[0].is_number() || !x[1].is_number() || !x[2].is_number())
+    throw DataError(where + ": '" + name + "' must be 3 numbers");
+  return {x[0].get<double>(), x[1].get<double>(), x[2].get<double>()};
+}
+
+template<int Rows, int Cols>
+Eigen::Matrix<double, Rows, Cols>
+matrix(const nlohmann::json& j, const char* name, const std::string& where)
+{
+  const nlohmann::json& x = field(j, name, where);
+  Eigen::Matrix<double, Rows, Cols> m;
+  const std::string bad =
+    where + ": '" + name + "' must be " + std::to_string(Rows) + " rows of " + std::to_string(Cols) + " numbers";
+  if (!x.is_array() || x.size() != Rows)
+    throw DataError(bad);
+  for (int r = 0; r < Rows; ++r) {
+    if (!x[r].is_array() || x[r].size() != Cols)
+      throw DataError(bad);
+    for (int c = 0; c < Cols; ++c) {
+      if (!x[r][c].is_number())
+        throw DataError(bad);
+      m(r, c) = x[r][c].get<double>();
+    }
+  }
+  return m;
+}
+
+std::vector<Eigen::Vector3d>
+points(const nlohmann::json& j, const char* name, const std::string& where)
+{
+  const nlohmann::json& x = field(j, name, where);
+  if (!x.is_array())
+    throw DataError(where + ": '" + name + "' must be a list of points");
+  std::vector<Eigen::Vector3d> out;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const nlohmann::json point = {{"p", x[k]}};
+    out.push_back(vector3(point, "p", where + " " + name + "[" + std::to_string(k) + "]"));
+  }
+  return out;
+}
+
+nlohmann::json
+pointsToJson(const std::vector<Eigen::Vector3d>& pts)
+{
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& p : pts)
+    out.push_back(vec(p));
+  return out;
+}
+
+nlohmann::json
+observationToJson(const MapObservation& o)
+{
+  return {{"sweep", o.sweep},
+          {"plane", o.plane},
+          {"points", o.points},
+          {"sigma", o.sigma},
+          {"normal", vec(o.normal)},
+          {"d", o.d},
+          {"area", o.area},
+          {"centroid", vec(o.centroid)},
+          {"scatter", matrixToJson(o.scatter)},
+          {"outline", pointsToJson(o.outline)}};
+}
+
+MapObservation
+observationFromJson(const nlohmann::json& j, const std::string& where)
+{
+  MapObservation o;
+  o.sweep = static_cast<int>(number(j, "sweep", where));
+  o.plane = static_cast<int>(number(j, "plane", where));
+  o.points = number(j, "points", where);
+  o.sigma = number(j, "sigma", where);
+  if (!(o.sigma > 0) || !(o.points > 0))
+    throw DataError(where + ": 'sigma' and 'points' must be > 0");
+  o.normal = vector3(j, "normal", where);
+  o.d = number(j, "d", where);
+  o.area = number(j, "area", where);
+  o.centroid = vector3(j, "centroid", where);
+  o.scatter = matrix<3, 3>(j, "scatter", where);
+  o.outline = points(j, "outline", where);
+  return o;
+}
+
+} // namespace
+
+nlohmann::json
+planeToJson(const MapPlane& p)
+{
+  nlohmann::json observations = nlohmann::json::array();
+  for (const auto& o : p.observations)
+    observations.push_back(observationToJson(o));
+  // The fields of roomscan::toJson(Plane) the map has no own form for, so that the planes files readers
+  // (loadPlanesFile: roomscan render --planes, eval) read map.json too; derived, never read back here.
+  const Plane plane = toPlane(p);
+  const nlohmann::json rect_min = {plane.rect_min.x(), plane.rect_min.y()};
+  const nlohmann::json rect_max = {plane.rect_max.x(), plane.rect_max.y()};
+  const nlohmann::json box = {{"min", vec(plane.box_min.cast<double>())}, {"max", vec(plane.box_max.cast<double>())}};
+  return {{"id", p.id},
+          {"rms", plane.rms},
+          {"rect_min", rect_min},
+          {"rect_max", rect_max},
+          {"box", box},
+          {"normal", vec(p.normal)},
+          {"d", p.d},
+          {"covariance", matrixToJson(p.covariance)},
+          {"centroid", vec(p.centroid)},
+          {"u", vec(p.u)},
+          {"v", vec(p.v)},
+          {"eigenvalues", vec(p.eigenvalues)},
+          {"area", p.area},
+          {"points", p.points},
+          {"outline", pointsToJson(p.outline)},
+          {"sweeps", p.sweeps},
+          {"class", toString(p.label)},
+          {"class_confidence", p.label_confidence},
+          {"observations", observations}};
+}
+
+MapPlane
+planeFromJson(const nlohmann::json& j, const std::string& where)
+{
+  MapPlane p;
+  p.id = static_cast<int>(number(j, "id", where));
+  const std::string at = where + " (plane " + std::to_string(p.id) + ")";
+  p.normal = vector3(j, "normal", at);
+  p.d = number(j, "d", at);
+  p.covariance = matrix<3, 3>(j, "covariance", at);
+  p.centroid = vector3(j, "centroid", at);
+  p.u = vector3(j, "u", at);
+  p.v = vector3(j, "v", at);
+  p.eigenvalues = vector3(j, "eigenvalues", at);
+  p.area = number(j, "area", at);
+  p.points = number(j, "points", at);
+  p.outline = points(j, "outline", at);
+  const nlohmann::json& sweeps = field(j, "sweeps", at);
+  if (!sweeps.is_array())
+    throw DataError(at + ": 'sweeps' must be a list of sweep indices");
+  for (const auto& s : sweeps)
+    p.sweeps.push_back(s.get<int>());
+  const nlohmann::json& label = field(j, "class", at);
+  try {
+    p.label = planeClassFromString(label.get<std::string>());
+  } catch (const std::exception& e) {
+    throw DataError(at + ": 'class': " + e.what());
+  }
+  p.label_confidence = static_cast<float>(number(j, "class_confidence", at));
+  const nlohmann::json& observations = field(j, "observations", at);
+  if (!observations.is_array() || observations.empty())
+    throw DataError(at + ": 'observations' must be a non-empty list");
+  for (std::size_t k = 0; k < observations.size(); ++k)
+    p.observations.push_back(observationFromJson(observations[k], at + " observation " + std::to_string(k)));
+  return p;
+}
+
+nlohmann::json
+poseToJson(const MapPose& pose)
+{
+  const Eigen::Quaterniond q(pose.pose.linear());
+  const Eigen::Vector3d t = pose.pose.translation();
+  return {{"sweep", pose.sweep},
+          {"matrix", matrixToJson(pose.pose.matrix().topRows<3>())},
+          {"tum", {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}},
+          {"covariance", matrixToJson(pose.covariance)}};
+}
+
+MapPose
+poseFromJson(const nlohmann::json& j, const std::string& where)
+{
+  MapPose p;
+  p.sweep = static_cast<int>(number(j, "sweep", where));
+  const std::string at = where + " (sweep " + std::to_string(p.sweep) + ")";
+  p.pose.matrix().topRows<3>() = matrix<3, 4>(j, "matrix", at);
+  p.covariance = matrix<6, 6>(j, "covariance", at);
+  return p;
+}
+
+} // namespace plane_map
+} // namespace roomscan

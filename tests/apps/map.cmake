@@ -1,0 +1,68 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# roomscan map (issue 20, item 2): a simulated path of 4 stops through the office (seed 6; poses known exactly),
+# mapped with and without odometry: the outputs exist and parse, the poses are within 5 mm of the truth; a malformed
+# odometry file (wrong column count, NaN, fewer lines than sweeps) is an error before any output; an existing output
+# directory is written into only with --force. Included from CMakeLists.txt.
+set(MAP_DIR ${CMAKE_CURRENT_BINARY_DIR}/map)
+file(MAKE_DIRECTORY ${MAP_DIR} ${MAP_DIR}/existing)
+file(WRITE ${MAP_DIR}/columns.tum "0 0 0 0 0 0 1\n1 0 0 0 0 0 1\n")
+file(WRITE ${MAP_DIR}/nan.tum "0 0 0 0 0 0 0 1\n1 nan 0 0 0 0 0 1\n")
+file(WRITE ${MAP_DIR}/short.tum "0 0 0 0 0 0 0 1\n")
+set(MAP_PATH ${MAP_DIR}/path)
+set(MAP_SWEEPS ${MAP_PATH}/sweep_0000.pcd ${MAP_PATH}/sweep_0001.pcd ${MAP_PATH}/sweep_0002.pcd
+    ${MAP_PATH}/sweep_0003.pcd)
+roomscan_success(cli_map_make_path WRITES ${MAP_PATH}/sweep_0003.pcd
+  RUN ${RS} simulate --scene office --path 4 --seed 6 -o ${MAP_PATH} -q)
+set_tests_properties(cli_map_make_path PROPERTIES FIXTURES_SETUP map_path)
+
+# The truth (poses_gt.tum): sweep 1 at (0.41096, -0.14829), sweep 3 at (1.12344, -1.03984); qz of sweep 3 -0.654765.
+# 106856 points per sweep (361 x 296).
+roomscan_success(cli_map_with_odometry
+  MATCHES STDOUT "^4 of 4 sweeps mapped, [0-9]+ planes, [0-9]+ optimizations"
+  LINES ${MAP_DIR}/odo/poses.tum 4
+  MATCHES ${MAP_DIR}/odo/poses.tum "^0 0\\.000000000 0\\.000000000 0\\.000000000 0\\.000000000 0\\.000000000 0\\.000000000 1\\.000000000\n1 "
+  JSON_NUMBER ${MAP_DIR}/odo/map.json poses.1.tum.0 0.40596 0.41596
+  JSON_NUMBER ${MAP_DIR}/odo/map.json poses.1.tum.1 -0.15329 -0.14329
+  JSON_NUMBER ${MAP_DIR}/odo/map.json poses.3.tum.0 1.11844 1.12844
+  JSON_NUMBER ${MAP_DIR}/odo/map.json poses.3.tum.1 -1.04484 -1.03484
+  JSON_NUMBER ${MAP_DIR}/odo/map.json poses.3.tum.5 -0.6556 -0.6539
+  JSON_LENGTH ${MAP_DIR}/odo/map.json planes 8 60
+  JSON_LENGTH ${MAP_DIR}/odo/map.json poses 4 4
+  JSON_LENGTH ${MAP_DIR}/odo/map.json skipped 0 0
+  JSON_LENGTH ${MAP_DIR}/odo/map.json timing_ms.per_sweep 4 4
+  JSON_NUMBER ${MAP_DIR}/odo/map.json timing_ms.total 0.001 1e6
+  JSON_LENGTH ${MAP_DIR}/odo/map.json planes.0.outline 3 1000
+  JSON_MATCHES ${MAP_DIR}/odo/map.json planes.0.class "^(floor|ceiling|wall|door|table|cupboard|window|other)$"
+  LINES ${MAP_DIR}/odo/labels/sweep_0002.txt 106856
+  COUNT ${MAP_DIR}/odo/labels/sweep_0002.txt "(^|\n)-1\n" 1 100000
+  MATCHES ${MAP_DIR}/odo/map.pcd "FIELDS x y z label rgb\n"
+  WRITES ${MAP_DIR}/odo/map.pcd
+  RUN ${RS} map ${MAP_SWEEPS} -o ${MAP_DIR}/odo --odometry ${MAP_PATH}/odometry.tum --classify --force)
+roomscan_success(cli_map_without_odometry
+  LINES STDOUT 0
+  JSON_NUMBER ${MAP_DIR}/free/map.json poses.3.tum.0 1.11844 1.12844
+  JSON_NUMBER ${MAP_DIR}/free/map.json poses.3.tum.1 -1.04484 -1.03484
+  JSON_LENGTH ${MAP_DIR}/free/map.json skipped 0 0
+  WRITES ${MAP_DIR}/free/labels/sweep_0003.txt
+  RUN ${RS} map ${MAP_SWEEPS} -o ${MAP_DIR}/free --map-voxel 0.05 --threads 2 --force -q)
+set_tests_properties(cli_map_with_odometry cli_map_without_odometry PROPERTIES FIXTURES_REQUIRED map_path)
+
+# Bad input: nothing is written (roomscan_expect_failure checks that -o DIR does not appear).
+roomscan_expect_failure(cli_map_odometry_columns 1 "columns.tum' line 1: 7 values, a TUM pose has 8"
+  map ${SAMPLE} ${SAMPLE} -o ${MAP_DIR}/bad_columns --odometry ${MAP_DIR}/columns.tum)
+roomscan_expect_failure(cli_map_odometry_nan 1 "nan.tum' line 2: 'nan' is not a finite number"
+  map ${SAMPLE} ${SAMPLE} -o ${MAP_DIR}/bad_nan --odometry ${MAP_DIR}/nan.tum)
+roomscan_expect_failure(cli_map_odometry_short 1 "short.tum': 1 poses for 2 sweeps"
+  map ${SAMPLE} ${SAMPLE} -o ${MAP_DIR}/bad_short --odometry ${MAP_DIR}/short.tum)
+roomscan_expect_failure(cli_map_bad_voxel 2 "--map-voxel must be >= 0 m" map ${SAMPLE} -o ${MAP_DIR}/bad_voxel
+  --map-voxel -1)
+roomscan_check(cli_map_existing_dir EXIT 2 MATCHES STDERR "output directory '.*existing' exists: give --force"
+  ABSENT ${MAP_DIR}/existing/map.json
+  RUN ${RS} map ${SAMPLE} -o ${MAP_DIR}/existing)
+
+# Example 6 on the same path: sweep 3's position, and the walls among the planes.
+roomscan_success(example_06_map_a_path
+  MATCHES STDOUT "sweep 3 at 1\\.12[0-9] -1\\.0(39|40) -?0\\.000: [0-9]+ planes"
+  MATCHES STDOUT "plane [0-9]+: wall "
+  RUN $<TARGET_FILE:example_06_map_a_path> ${MAP_SWEEPS})
+set_tests_properties(example_06_map_a_path PROPERTIES FIXTURES_REQUIRED map_path)

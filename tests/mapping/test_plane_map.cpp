@@ -1,0 +1,492 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Known answer: a seeded random walk through the office (the simulator's truth gives every pose and, per point, the
+// scene face), mapped with and without odometry; two desks at one height kept apart; a wall seen in pieces fused; a
+// sweep of another place skipped with the map unchanged; save / load round trip.
+#include "../../mapping/src/plane_map/optimization.h" // the private stage, tested alone
+
+#include <roomscan/mapping/plane_map.h>
+#include <roomscan/cloud_io.h>
+#include <roomscan/exceptions.h>
+#include <roomscan/sim/random_walk.h>
+#include <roomscan/sim/scene.h>
+#include <roomscan/sim/trajectory.h>
+#include <roomscan/sim/virtual_tilt_scanner.h>
+
+#include <pcl/common/io.h>
+
+#include <nlohmann/json.hpp>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+// Walk 6 of the office: 8 stops, each seeing at least three plane directions; from stop 2 on the floor between the
+// two desks by the wall is hidden, so one extracted plane spans both (the split keeps them apart).
+constexpr std::uint64_t kWalkSeed = 6;
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+/** A simulated walk: the sweeps (sensor frame), per point the scene face (-1 none), the true poses in the frame of
+  * sweep 0 and a drifting odometry. */
+struct Walk
+{
+  std::vector<Cloud> clouds;
+  std::vector<std::vector<int>> faces;
+  roomscan::Trajectory truth, odometry;
+  std::map<int, std::string> names; ///< scene face names by id
+};
+
+Walk
+simulateWalk(const std::string& scene_name, int stops, double noise, std::uint64_t seed)
+{
+  const roomscan::Scene scene = roomscan::Scene::load(scene_name);
+  const Eigen::Isometry3d start =
+    Eigen::Translation3d(scene.defaultPosition()) * Eigen::AngleAxisd(scene.defaultYaw(), Eigen::Vector3d::UnitZ());
+  const roomscan::Trajectory walk = roomscan::randomWalk(scene, start, stops, seed);
+  roomscan::Trajectory poses = walk;
+  Walk out;
+  for (std::size_t k = 0; k < walk.size(); ++k) {
+    roomscan::VirtualTiltScanner::Params p;
+    p.position = walk[k].pose.translation();
+    p.yaw_deg = roomscan::headingOf(walk[k].pose) / kDeg;
+    p.noise_sigma = noise;
+    p.seed = roomscan::sweepSeed(seed, k);
+    const roomscan::VirtualTiltScanner sim(scene, p);
+    const roomscan::SimulatedSweep sweep = sim.simulate(1)[0];
+    std::vector<int> labels;
+    std::vector<roomscan::GroundTruthPlane> planes;
+    sim.groundTruth(sweep, labels, planes);
+    for (const auto& g : planes)
+      out.names[g.id] = g.name;
+    Cloud xyz;
+    pcl::copyPointCloud(sweep.cloud, xyz);
+    out.clouds.push_back(xyz);
+    out.faces.push_back(labels);
+    poses[k].pose = Eigen::Translation3d(p.position) * Eigen::AngleAxisd(p.yaw_deg * kDeg, Eigen::Vector3d::UnitZ());
+  }
+  out.truth = roomscan::relativeToFirst(poses);
+  out.odometry = roomscan::simulateOdometry(poses, roomscan::OdometryNoise(), 5);
+  return out;
+}
+
+/** Maps every sweep of walk (with the odometry guess when asked); the per-sweep labels resolved at the end. */
+std::vector<std::vector<int>>
+mapWalk(roomscan::PlaneMap& map, const Walk& walk, bool odometry, std::vector<roomscan::PlaneMapSweepResult>* results)
+{
+  std::vector<std::vector<int>> labels;
+  std::optional<Eigen::Isometry3d> last_pose;
+  std::size_t last = 0;
+  for (std::size_t k = 0; k < walk.clouds.size(); ++k) {
+    std::optional<Eigen::Isometry3d> guess;
+    if (odometry && last_pose)
+      guess = *last_pose * walk.odometry[last].pose.inverse() * walk.odometry[k].pose;
+    auto r = map.addSweep(walk.clouds[k], guess);
+    if (r.converged) {
+      last_pose = r.pose;
+      last = k;
+    }
+    labels.push_back(r.labels);
+    if (results)
+      results->push_back(r);
+  }
+  for (auto& l : labels)
+    for (int& id : l)
+      id = map.resolve(id);
+  return labels;
+}
+
+double
+rotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b)
+{
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() / kDeg;
+}
+
+/** Per scene face with at least min_points points in a sweep: the map id most of them carry, per sweep. */
+std::map<int, std::map<int, int>>
+majorityIds(const Walk& walk, const std::vector<std::vector<int>>& labels, int min_points)
+{
+  std::map<int, std::map<int, int>> out; // face -> sweep -> map id
+  for (std::size_t k = 0; k < walk.clouds.size(); ++k) {
+    std::map<int, std::map<int, int>> votes;
+    for (std::size_t i = 0; i < labels[k].size(); ++i)
+      if (walk.faces[k][i] >= 0)
+        ++votes[walk.faces[k][i]][labels[k][i]];
+    for (const auto& [face, ids] : votes) {
+      int total = 0, best = -1, best_count = 0;
+      for (const auto& [id, count] : ids) {
+        total += count;
+        if (id >= 0 && count > best_count) {
+          best = id;
+          best_count = count;
+        }
+      }
+      if (total >= min_points && best_count * 2 > total)
+        out[face][int(k)] = best;
+    }
+  }
+  return out;
+}
+
+const Walk&
+officeWalk()
+{
+  static const Walk walk = simulateWalk("office", 8, 0.01, kWalkSeed);
+  return walk;
+}
+
+void
+expectKnownPath(bool odometry)
+{
+  const Walk& walk = officeWalk();
+  roomscan::PlaneMap map;
+  std::vector<roomscan::PlaneMapSweepResult> results;
+  const auto labels = mapWalk(map, walk, odometry, &results);
+  double max_mm = 0.0, max_deg = 0.0;
+  for (std::size_t k = 0; k < walk.clouds.size(); ++k) {
+    EXPECT_TRUE(results[k].converged) << "sweep " << k << ": " << results[k].reason;
+    const Eigen::Isometry3d pose = *map.getPose(int(k));
+    const double mm = 1000.0 * (pose.translation() - walk.truth[k].pose.translation()).norm();
+    const double deg = rotationErrorDeg(pose, walk.truth[k].pose);
+    max_mm = std::max(max_mm, mm);
+    max_deg = std::max(max_deg, deg);
+    EXPECT_LE(mm, 5.0) << "sweep " << k;
+    EXPECT_LE(deg, 0.1) << "sweep " << k;
+  }
+  std::printf("known path (%s odometry): largest error %.2f mm, %.4f deg, %zu map planes, %d optimizations\n",
+              odometry ? "with" : "without", max_mm, max_deg, map.getPlanes().size(), map.getStats().optimizations);
+  // One map id per face in every sweep that saw it well, and no id shared by two faces.
+  const auto ids = majorityIds(walk, labels, 2000);
+  std::map<int, int> face_of_id;
+  for (const auto& [face, per_sweep] : ids) {
+    std::set<int> distinct;
+    for (const auto& [sweep, id] : per_sweep)
+      distinct.insert(id);
+    EXPECT_EQ(distinct.size(), 1u) << "face " << face << " carries " << distinct.size() << " map ids";
+    for (int id : distinct) {
+      const auto [it, fresh] = face_of_id.emplace(id, face);
+      EXPECT_TRUE(fresh || it->second == face)
+        << "map id " << id << " on faces " << walk.names.at(it->second) << " and " << walk.names.at(face);
+    }
+  }
+  EXPECT_GE(ids.size(), 6u); // floor, ceiling, four walls at least
+  // The two desks by the wall (coplanar, 0.4 m apart) are two landmarks in every sweep that saw both.
+  int desk1 = -1, desk2 = -1;
+  for (const auto& [id, name] : walk.names) {
+    desk1 = name == "desk1/+z" ? id : desk1;
+    desk2 = name == "desk2/+z" ? id : desk2;
+  }
+  const auto small = majorityIds(walk, labels, 300);
+  ASSERT_TRUE(small.count(desk1) && small.count(desk2));
+  int both = 0;
+  for (const auto& [sweep, id] : small.at(desk1))
+    if (small.at(desk2).count(sweep)) {
+      EXPECT_NE(id, small.at(desk2).at(sweep)) << "sweep " << sweep;
+      ++both;
+    }
+  EXPECT_GE(both, 3);
+}
+
+TEST(PlaneMap, KnownPathWithoutOdometry)
+{
+  expectKnownPath(false);
+}
+
+TEST(PlaneMap, KnownPathWithOdometry)
+{
+  expectKnownPath(true);
+}
+
+TEST(PlaneMap, CornerViewsNeedOdometry)
+{
+  // Walk 3 ends in a corner: its last two stops see three or four planes in two directions only (plus the floor),
+  // which leaves a translation open. Without odometry they are skipped with the reason; with it, they are placed.
+  const Walk walk = simulateWalk("office", 8, 0.01, 3);
+  for (bool odometry : {false, true}) {
+    roomscan::PlaneMap map;
+    std::vector<roomscan::PlaneMapSweepResult> results;
+    mapWalk(map, walk, odometry, &results);
+    for (std::size_t k = 0; k < walk.clouds.size(); ++k) {
+      const bool expect_skip = !odometry && k >= 6;
+      EXPECT_EQ(results[k].converged, !expect_skip) << "sweep " << k << ": " << results[k].reason;
+      if (!results[k].converged) {
+        EXPECT_FALSE(results[k].reason.empty());
+        EXPECT_TRUE(std::all_of(results[k].labels.begin(), results[k].labels.end(), [](int l) { return l == -1; }));
+        continue;
+      }
+      const Eigen::Isometry3d pose = *map.getPose(int(k));
+      EXPECT_LE((pose.translation() - walk.truth[k].pose.translation()).norm(), 0.005) << "sweep " << k;
+      EXPECT_LE(rotationErrorDeg(pose, walk.truth[k].pose), 0.1) << "sweep " << k;
+    }
+    EXPECT_EQ(map.getStats().skipped.size(), odometry ? 0u : 2u);
+  }
+}
+
+/** Points on the rectangle origin + a e1 + b e2, a in [0, la], b in [0, lb], spacing [m], Gaussian noise along n. */
+void
+addRectangle(Cloud& cloud, const Eigen::Vector3d& origin, const Eigen::Vector3d& e1, double la,
+             const Eigen::Vector3d& e2, double lb, double spacing, const Eigen::Isometry3d& sensor, std::mt19937& rng)
+{
+  std::normal_distribution<double> noise(0.0, 0.003);
+  const Eigen::Vector3d n = e1.cross(e2).normalized();
+  const Eigen::Isometry3d to_sensor = sensor.inverse();
+  for (double a = 0.0; a <= la; a += spacing)
+    for (double b = 0.0; b <= lb; b += spacing) {
+      const Eigen::Vector3d x = to_sensor * (origin + a * e1 + b * e2 + noise(rng) * n);
+      cloud.push_back(pcl::PointXYZ(float(x.x()), float(x.y()), float(x.z())));
+    }
+}
+
+/** A 6 x 4 x 3 m room seen from sensor (its pose in the room, sensor 1.4 m above the floor) with the wall y = -2 only
+  * between x_from and x_to (the rest hidden), one desk top at 0.75 m over x in [-2, -1] and one over [0, 1]. */
+Cloud
+syntheticRoom(const Eigen::Isometry3d& sensor, double x_from, double x_to, std::uint32_t seed)
+{
+  std::mt19937 rng(seed);
+  Cloud c;
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+  const double s = 0.04;
+  addRectangle(c, {-3, -2, -1.4}, X, 6, Y, 4, s, sensor, rng);                 // floor
+  addRectangle(c, {-3, -2, 1.6}, X, 6, Y, 4, s, sensor, rng);                  // ceiling
+  addRectangle(c, {-3, -2, -1.4}, Y, 4, Z, 3, s, sensor, rng);                 // wall x = -3
+  addRectangle(c, {3, -2, -1.4}, Y, 4, Z, 3, s, sensor, rng);                  // wall x = 3
+  addRectangle(c, {-3, 2, -1.4}, X, 6, Z, 3, s, sensor, rng);                  // wall y = 2
+  addRectangle(c, {x_from, -2, -1.4}, X, x_to - x_from, Z, 3, s, sensor, rng); // wall y = -2, in part
+  addRectangle(c, {-2, -1.5, -0.65}, X, 1, Y, 0.8, 0.03, sensor, rng);         // desk A
+  addRectangle(c, {0, -1.5, -0.65}, X, 1, Y, 0.8, 0.03, sensor, rng);          // desk B
+  c.width = static_cast<std::uint32_t>(c.size());
+  c.height = 1;
+  return c;
+}
+
+/** Map ids of the points of cloud within 2 cm of the plane <n, x> = d (sensor frame) and inside box [lo, hi]. */
+std::set<int>
+idsOn(const Cloud& cloud, const std::vector<int>& labels, const Eigen::Isometry3d& sensor, const Eigen::Vector3d& lo,
+      const Eigen::Vector3d& hi)
+{
+  std::set<int> ids;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d x = sensor * cloud[i].getVector3fMap().cast<double>();
+    if ((x.array() >= lo.array()).all() && (x.array() <= hi.array()).all() && labels[i] >= 0)
+      ids.insert(labels[i]);
+  }
+  return ids;
+}
+
+TEST(PlaneMap, WallSeenInPiecesIsFusedAndDesksStayApart)
+{
+  // Stop A sees the wall y = -2 for x in [-3, 0.2], stop B (0.5 m on) for x in [0.1, 3]: one wall, two pieces.
+  const Eigen::Isometry3d a = Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d b = Eigen::Isometry3d(Eigen::Translation3d(0.5, 0.0, 0.0));
+  const Cloud ca = syntheticRoom(a, -3.0, 0.2, 1), cb = syntheticRoom(b, 0.1, 3.0, 2);
+  roomscan::PlaneMap map;
+  const auto ra = map.addSweep(ca);
+  const auto rb = map.addSweep(cb, Eigen::Isometry3d(Eigen::Translation3d(0.48, 0.02, 0.0)));
+  ASSERT_TRUE(ra.converged) << ra.reason;
+  ASSERT_TRUE(rb.converged) << rb.reason;
+  EXPECT_LE((rb.pose.translation() - b.translation()).norm(), 0.005);
+  auto resolved = [&](std::vector<int> l) {
+    for (int& id : l)
+      id = map.resolve(id);
+    return l;
+  };
+  const auto la = resolved(ra.labels), lb = resolved(rb.labels);
+  const auto wall_a = idsOn(ca, la, a, {-2.9, -2.05, -1.3}, {2.9, -1.95, 1.5});
+  const auto wall_b = idsOn(cb, lb, b, {-2.9, -2.05, -1.3}, {2.9, -1.95, 1.5});
+  ASSERT_EQ(wall_a.size(), 1u);
+  EXPECT_EQ(wall_a, wall_b);
+  int walls = 0;
+  for (const auto& p : map.getPlanes())
+    if (p.normal.y() > 0.99 && std::abs(p.d + 2.0) < 0.02) {
+      ++walls;
+      EXPECT_EQ(p.sweeps, (std::vector<int>{0, 1}));
+      EXPECT_NEAR(p.area, 6.0 * 2.92, 0.6); // the hull of both pieces spans the whole wall
+    }
+  EXPECT_EQ(walls, 1);
+  // The desks: coplanar, 1 m apart, two landmarks in both sweeps.
+  const auto desk_a = idsOn(ca, la, a, {-2.05, -1.55, -0.7}, {-0.95, -0.65, -0.6});
+  const auto desk_b = idsOn(ca, la, a, {-0.05, -1.55, -0.7}, {1.05, -0.65, -0.6});
+  ASSERT_EQ(desk_a.size(), 1u);
+  ASSERT_EQ(desk_b.size(), 1u);
+  EXPECT_NE(desk_a, desk_b);
+  EXPECT_EQ(idsOn(cb, lb, b, {-2.05, -1.55, -0.7}, {-0.95, -0.65, -0.6}), desk_a);
+  EXPECT_EQ(idsOn(cb, lb, b, {-0.05, -1.55, -0.7}, {1.05, -0.65, -0.6}), desk_b);
+}
+
+TEST(PlaneMap, SweepOfAnotherPlaceIsSkippedAndTheMapKept)
+{
+  const Walk& walk = officeWalk();
+  roomscan::PlaneMap map;
+  for (int k = 0; k < 3; ++k)
+    ASSERT_TRUE(map.addSweep(walk.clouds[k]).converged);
+  const nlohmann::json before = map.toJson();
+  const Walk hall = simulateWalk("hall", 1, 0.01, 1);
+  for (const auto& guess : {std::optional<Eigen::Isometry3d>(), std::optional(*map.getPose(2))}) {
+    const auto r = map.addSweep(hall.clouds[0], guess);
+    EXPECT_FALSE(r.converged);
+    EXPECT_FALSE(r.reason.empty());
+    EXPECT_TRUE(std::all_of(r.labels.begin(), r.labels.end(), [](int l) { return l == -1; }));
+  }
+  const Cloud empty;
+  const auto r = map.addSweep(empty);
+  EXPECT_FALSE(r.converged);
+  EXPECT_NE(r.reason.find("no planes"), std::string::npos) << r.reason;
+  const nlohmann::json after = map.toJson();
+  EXPECT_EQ(before.at("planes"), after.at("planes"));
+  EXPECT_EQ(before.at("poses"), after.at("poses"));
+  EXPECT_EQ(after.at("skipped").size(), 3u);
+  // The map goes on with the next sweep of the office.
+  const auto next = map.addSweep(walk.clouds[3]);
+  ASSERT_TRUE(next.converged) << next.reason;
+  EXPECT_LE((next.pose.translation() - walk.truth[3].pose.translation()).norm(), 0.005);
+}
+
+TEST(PlaneMap, SaveLoadRoundTripAndResume)
+{
+  const Walk& walk = officeWalk();
+  roomscan::PlaneMap map;
+  for (int k = 0; k < 4; ++k)
+    ASSERT_TRUE(map.addSweep(walk.clouds[k]).converged);
+  const std::string path = std::string(ROOMSCAN_TEST_OUTPUT_DIR) + "/round_trip_map.json";
+  map.save(path);
+  const roomscan::PlaneMap loaded = roomscan::PlaneMap::load(path);
+  EXPECT_EQ(loaded.toJson().dump(), map.toJson().dump());
+  EXPECT_EQ(loaded.getPlanes().size(), map.getPlanes().size());
+  // The plane readers of the other commands (render --planes) read the map's planes too.
+  const roomscan::PlanesFile planes = roomscan::loadPlanesFile(path);
+  ASSERT_EQ(planes.planes.size(), map.getPlanes().size());
+  EXPECT_EQ(planes.planes[0].id, map.getPlanes()[0].id);
+  EXPECT_NEAR(planes.planes[0].d, map.getPlanes()[0].d, 1e-5);
+  // A resumed map goes on exactly as the one that never stopped.
+  roomscan::PlaneMap resumed = loaded;
+  const auto a = map.addSweep(walk.clouds[4]);
+  const auto b = resumed.addSweep(walk.clouds[4]);
+  ASSERT_TRUE(a.converged && b.converged);
+  EXPECT_TRUE(a.pose.isApprox(b.pose, 1e-12));
+  EXPECT_EQ(a.labels, b.labels);
+  EXPECT_THROW(roomscan::PlaneMap::load(std::string(ROOMSCAN_SOURCE_DIR) + "/data/scenes/office.json"),
+               roomscan::DataError);
+}
+
+TEST(PlaneMap, SameMapAtAnyThreadCount)
+{
+  const Walk& walk = officeWalk();
+  std::string text[2];
+  for (int t = 0; t < 2; ++t) {
+    roomscan::PlaneMapParams params;
+    params.extraction.threads = t == 0 ? 1 : 3;
+    roomscan::PlaneMap map(params);
+    for (int k = 0; k < 4; ++k)
+      map.addSweep(walk.clouds[k]);
+    text[t] = map.toJson().dump();
+  }
+  EXPECT_EQ(text[0], text[1]);
+}
+
+TEST(PlaneMap, PathBackToItsStartClosesTheLoop)
+{
+  // Out along the office and back to the start (7 stops, 45-90 deg turns), odometry drifting 5 % and 1 deg per
+  // step: the last sweep, at the first stop, sees planes the first sweep saw, and lands within 1 cm and 0.1 deg.
+  const roomscan::Scene scene = roomscan::Scene::load("office");
+  const Eigen::Vector3d c = scene.defaultPosition();
+  const double yaw = scene.defaultYaw();
+  const std::vector<std::array<double, 3>> stops = {{0, 0, 0},       {0.8, 0, 0},     {1.6, 0.1, 45},   {2.0, 0.6, 90},
+                                                    {1.4, 0.9, 180}, {0.6, 0.5, 225}, {0.02, 0.01, 358}};
+  roomscan::Trajectory truth;
+  std::vector<Cloud> clouds;
+  for (std::size_t k = 0; k < stops.size(); ++k) {
+    roomscan::VirtualTiltScanner::Params p;
+    p.position = c + Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d(stops[k][0], stops[k][1], 0);
+    p.yaw_deg = yaw / kDeg + stops[k][2];
+    p.seed = roomscan::sweepSeed(11, k);
+    const roomscan::VirtualTiltScanner sim(scene, p);
+    Cloud xyz;
+    pcl::copyPointCloud(sim.simulate(1)[0].cloud, xyz);
+    clouds.push_back(xyz);
+    roomscan::StampedPose pose;
+    pose.stamp = double(k);
+    pose.pose = Eigen::Translation3d(p.position) * Eigen::AngleAxisd(p.yaw_deg * kDeg, Eigen::Vector3d::UnitZ());
+    truth.push_back(pose);
+  }
+  roomscan::OdometryNoise drift;
+  drift.translation_fraction = 0.05;
+  const roomscan::Trajectory odometry = roomscan::simulateOdometry(truth, drift, 7);
+  truth = roomscan::relativeToFirst(truth);
+  roomscan::PlaneMap map;
+  roomscan::PlaneMapSweepResult last;
+  for (std::size_t k = 0; k < clouds.size(); ++k) {
+    std::optional<Eigen::Isometry3d> guess;
+    if (k > 0)
+      guess = *map.getPose(int(k - 1)) * odometry[k - 1].pose.inverse() * odometry[k].pose;
+    last = map.addSweep(clouds[k], guess);
+    ASSERT_TRUE(last.converged) << "sweep " << k << ": " << last.reason;
+  }
+  const double odometry_mm =
+    1000.0 * (relativeToFirst(odometry).back().pose.translation() - truth.back().pose.translation()).norm();
+  const Eigen::Isometry3d end = *map.getPose(int(clouds.size() - 1));
+  std::printf("loop: odometry ends %.1f mm off, the map %.2f mm and %.4f deg\n", odometry_mm,
+              1000.0 * (end.translation() - truth.back().pose.translation()).norm(),
+              rotationErrorDeg(end, truth.back().pose));
+  EXPECT_LE((end.translation() - truth.back().pose.translation()).norm(), 0.01);
+  EXPECT_LE(rotationErrorDeg(end, truth.back().pose), 0.1);
+  EXPECT_TRUE(last.optimized);
+  // Back at the start: nearly every labelled point is on a landmark the first sweep saw.
+  std::set<int> first;
+  for (const auto& p : map.getPlanes())
+    if (!p.sweeps.empty() && p.sweeps.front() == 0)
+      first.insert(p.id);
+  std::size_t labelled = 0, known = 0;
+  for (int id : last.labels) {
+    labelled += id >= 0;
+    known += first.count(map.resolve(id));
+  }
+  EXPECT_GE(double(known), 0.95 * double(labelled));
+}
+
+TEST(PlaneMapOptimization, PullsAPerturbedPoseBackOntoThePlanes)
+{
+  // The map of four sweeps, then sweep 3 moved by 2 cm and turned by 0.3 deg: the joint optimization of poses and
+  // planes (the first pose fixed) brings it back to the truth, which the planes' moments say it is.
+  const Walk& walk = officeWalk();
+  roomscan::PlaneMap map;
+  for (int k = 0; k < 4; ++k)
+    ASSERT_TRUE(map.addSweep(walk.clouds[k]).converged);
+  std::vector<roomscan::MapPose> poses = map.getPoses();
+  poses[3].pose = Eigen::Translation3d(0.02, -0.01, 0.005) * poses[3].pose *
+                  Eigen::AngleAxisd(0.3 * kDeg, Eigen::Vector3d(0.2, 0.3, 1.0).normalized());
+  const auto opt = roomscan::plane_map::optimizeMap(map.getPlanes(), poses, map.getParams());
+  ASSERT_TRUE(opt.ran);
+  EXPECT_LT(opt.final_cost, opt.initial_cost);
+  EXPECT_TRUE(opt.poses.at(0).isApprox(poses[0].pose, 1e-12)); // fixed
+  const Eigen::Isometry3d fixed = opt.poses.at(3);
+  EXPECT_LE((fixed.translation() - walk.truth[3].pose.translation()).norm(), 0.001);
+  EXPECT_LE(rotationErrorDeg(fixed, walk.truth[3].pose), 0.02);
+}
+
+TEST(PlaneMapParams, ValidateNamesTheField)
+{
+  roomscan::PlaneMapParams p;
+  EXPECT_NO_THROW(p.validate());
+  p.max_outline_gap = -1.0;
+  try {
+    p.validate();
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("roomscan::PlaneMapParams::validate: max_outline_gap = -1"),
+              std::string::npos);
+  }
+  EXPECT_THROW(roomscan::PlaneMap{p}, std::invalid_argument);
+}
+
+} // namespace
