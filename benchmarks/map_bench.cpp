@@ -40,19 +40,18 @@ struct Path
   Trajectory truth, odometry;          ///< in the frame of sweep 0
 };
 
+/** The sweeps of a scanner standing upright at each stop (x, y from stops, the heading in whole degrees and back
+  * as the simulator takes it), their faces, and the odometry of the path with `drift`. */
 Path
-simulatePath(const std::string& scene_name, int stops, double noise, std::uint64_t seed)
+simulateStops(const Scene& scene, const Trajectory& stops, double noise, std::uint64_t seed, const OdometryNoise& drift,
+              std::uint64_t odometry_seed)
 {
-  const Scene scene = Scene::load(scene_name);
-  const Eigen::Isometry3d start =
-    Eigen::Translation3d(scene.defaultPosition()) * Eigen::AngleAxisd(scene.defaultYaw(), Eigen::Vector3d::UnitZ());
-  const Trajectory walk = randomWalk(scene, start, stops, seed);
-  Trajectory poses = walk;
+  Trajectory poses = stops;
   Path path;
-  for (std::size_t k = 0; k < walk.size(); ++k) {
+  for (std::size_t k = 0; k < stops.size(); ++k) {
     VirtualTiltScanner::Params p;
-    p.position = walk[k].pose.translation();
-    p.yaw_deg = headingOf(walk[k].pose) / kDeg;
+    p.position = stops[k].pose.translation();
+    p.yaw_deg = headingOf(stops[k].pose) / kDeg;
     p.noise_sigma = noise;
     p.seed = sweepSeed(seed, k);
     const VirtualTiltScanner sim(scene, p);
@@ -72,8 +71,42 @@ simulatePath(const std::string& scene_name, int stops, double noise, std::uint64
     poses[k].pose = Eigen::Translation3d(p.position) * Eigen::AngleAxisd(p.yaw_deg * kDeg, Eigen::Vector3d::UnitZ());
   }
   path.truth = relativeToFirst(poses);
-  path.odometry = simulateOdometry(poses, OdometryNoise(), kOdometrySeed);
+  path.odometry = simulateOdometry(poses, drift, odometry_seed);
   return path;
+}
+
+/** A seeded random walk of `stops` stops from the scene's scanner pose, odometry with the default drift. */
+Path
+simulatePath(const std::string& scene_name, int stops, double noise, std::uint64_t seed)
+{
+  const Scene scene = Scene::load(scene_name);
+  const Eigen::Isometry3d start =
+    Eigen::Translation3d(scene.defaultPosition()) * Eigen::AngleAxisd(scene.defaultYaw(), Eigen::Vector3d::UnitZ());
+  return simulateStops(scene, randomWalk(scene, start, stops, seed), noise, seed, OdometryNoise(), kOdometrySeed);
+}
+
+/** The issue's loop: out along the office and back to the start (7 stops, turns of 45-90 deg), odometry drifting
+  * 5 % of each step and 1 deg (the path of the PlaneMap loop test). */
+Path
+simulateLoop(double noise)
+{
+  const Scene scene = Scene::load("office");
+  const Eigen::Vector3d c = scene.defaultPosition();
+  const double yaw = scene.defaultYaw();
+  const double stops[7][3] = {{0, 0, 0},       {0.8, 0, 0},     {1.6, 0.1, 45},   {2.0, 0.6, 90},
+                              {1.4, 0.9, 180}, {0.6, 0.5, 225}, {0.02, 0.01, 358}};
+  Trajectory path;
+  for (std::size_t k = 0; k < 7; ++k) {
+    StampedPose pose;
+    pose.stamp = double(k);
+    pose.pose = Eigen::Translation3d(c + Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                                           Eigen::Vector3d(stops[k][0], stops[k][1], 0)) *
+                Eigen::AngleAxisd(yaw + stops[k][2] * kDeg, Eigen::Vector3d::UnitZ());
+    path.push_back(pose);
+  }
+  OdometryNoise drift;
+  drift.translation_fraction = 0.05;
+  return simulateStops(scene, path, noise, 11, drift, 7);
 }
 
 double
@@ -90,6 +123,8 @@ struct Row
   int mapped = 0;
   double ate_mm = 0.0, max_deg = 0.0, f1 = 0.0, ms = 0.0;
   double gicp_ate_mm = -1.0, gicp_ms = 0.0;
+  double final_mm = -1.0, final_deg = -1.0; ///< the last sweep's pose error (-1: not mapped)
+  double gicp_final_mm = -1.0;
   std::size_t regions = 0, correct = 0, over = 0, under = 0, missed = 0, noise = 0; ///< SegComp's counts
 };
 
@@ -108,6 +143,11 @@ poseErrors(const std::vector<std::optional<Eigen::Isometry3d>>& poses, const Tra
       std::max(row.max_deg, Eigen::AngleAxisd(poses[k]->linear().transpose() * truth[k].pose.linear()).angle() / kDeg);
   }
   row.ate_mm = n ? 1000.0 * std::sqrt(sum / n) : 0.0;
+  if (!poses.empty() && poses.back()) {
+    row.final_mm = 1000.0 * (poses.back()->translation() - truth[poses.size() - 1].pose.translation()).norm();
+    row.final_deg =
+      Eigen::AngleAxisd(poses.back()->linear().transpose() * truth[poses.size() - 1].pose.linear()).angle() / kDeg;
+  }
 }
 
 Row
@@ -169,6 +209,7 @@ runGicpChain(const Path& path, Row& row)
   Row gicp;
   poseErrors(poses, path.truth, gicp);
   row.gicp_ate_mm = gicp.ate_mm;
+  row.gicp_final_mm = gicp.final_mm;
   row.gicp_ms = median(ms);
 }
 
@@ -220,6 +261,19 @@ mapMain(int argc, char** argv)
       }
     }
   std::printf("\nATE and rotation over the mapped sweeps; a skipped sweep counts -1 for all its points in F1.\n");
+  // The loop: the last stop is the first again, so its error is what closing the loop leaves.
+  for (double noise : {0.01, 0.03}) {
+    const Path loop = simulateLoop(noise);
+    Row row = runMap(loop, true);
+    runGicpChain(loop, row);
+    const double odometry_mm =
+      1000.0 * (relativeToFirst(loop.odometry).back().pose.translation() - loop.truth.back().pose.translation()).norm();
+    std::printf("\nloop, office, 7 stops back to the start, %.0f cm noise, odometry drift 5 %% and 1 deg: %d/7 mapped, "
+                "ATE %.2f mm, final pose %.2f mm and %.4f deg off (odometry %.1f mm, GICP chain %.1f mm), map F1 "
+                "%.3f, %.1f ms/sweep\n",
+                100 * noise, row.mapped, row.ate_mm, row.final_mm, row.final_deg, odometry_mm, row.gicp_final_mm,
+                row.f1, row.ms);
+  }
   return 0;
 }
 
