@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <roomscan/exceptions.h>
 
+#include <sstream>
+#include <stdexcept>
+
 namespace roomscan {
 
 std::string
@@ -53,6 +56,16 @@ printable(const std::string& text)
     ++i;
   }
   return out;
+}
+
+void
+requireValid(bool ok, const char* where, const char* field, double value, const char* valid)
+{
+  if (ok)
+    return;
+  std::ostringstream s;
+  s << where << ": " << field << " = " << value << " is invalid: must be " << valid;
+  throw std::invalid_argument(s.str());
 }
 
 } // namespace roomscan

@@ -42,4 +42,9 @@ std::string describe(const std::exception& e);
   */
 std::string printable(const std::string& text);
 
+/** \brief Unless ok, throws std::invalid_argument "<where>: <field> = <value> is invalid: must be <valid>", the
+  * message of the validate() of every parameter struct (where names it, e.g. "roomscan::PlaneMapParams::validate").
+  */
+void requireValid(bool ok, const char* where, const char* field, double value, const char* valid);
+
 } // namespace roomscan

@@ -29,14 +29,11 @@ namespace {
 
 using namespace plane_map;
 
+/** validate()'s check of one field (requireValid with this struct's name). */
 void
 require(bool ok, const char* field, double value, const char* valid)
 {
-  if (ok)
-    return;
-  std::ostringstream s;
-  s << "roomscan::PlaneMapParams::validate: " << field << " = " << value << " is invalid: must be " << valid;
-  throw std::invalid_argument(s.str());
+  requireValid(ok, "roomscan::PlaneMapParams::validate", field, value, valid);
 }
 
 double

@@ -10,6 +10,8 @@
 #include "plane_registration/refinement.h"
 #include "plane_registration/rotation_hypotheses.h"
 
+#include <roomscan/exceptions.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -22,14 +24,11 @@ namespace {
 
 using namespace plane_registration;
 
+/** validate()'s check of one field (requireValid with this struct's name). */
 void
 require(bool ok, const char* field, double value, const char* valid)
 {
-  if (ok)
-    return;
-  std::ostringstream s;
-  s << "roomscan::PlaneRegistrationParams::validate: " << field << " = " << value << " is invalid: must be " << valid;
-  throw std::invalid_argument(s.str());
+  requireValid(ok, "roomscan::PlaneRegistrationParams::validate", field, value, valid);
 }
 
 double
