@@ -143,10 +143,7 @@ runRegister(RegisterOptions& o)
   PlaneRegistration<pcl::PointXYZ> reg;
   reg.setExtractionParams(params);
   PlaneRegistrationParams registration;
-  registration.up = parseXyz(o.up, "--up must be x,y,z").cast<double>();
-  if (!(registration.up.norm() > 0))
-    throw std::invalid_argument("--up must not be the zero vector, got '" + o.up + "'");
-  registration.up.normalize();
+  registration.up = parseUpVector(o.up, "--up must be x,y,z").cast<double>().normalized();
   registration.max_tilt_deg = o.max_tilt_deg;
   reg.setRegistrationParams(registration);
   reg.setIdentityIsGuess(have_guess);

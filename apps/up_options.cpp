@@ -25,17 +25,23 @@ parseXyz(const std::string& text, const std::string& usage)
   return p;
 }
 
+Eigen::Vector3f
+parseUpVector(const std::string& text, const std::string& usage)
+{
+  const Eigen::Vector3f up = parseXyz(text, usage);
+  if (up.norm() < 1e-6f)
+    throw std::invalid_argument("--up must be a non-zero vector, got '" + text + "'");
+  return up.normalized();
+}
+
 UpOption
 parseUpOption(const std::string& text)
 {
   UpOption o;
   if (text.empty() || text == "auto")
     return o;
-  const Eigen::Vector3f up = parseXyz(text, "--up must be auto or x,y,z");
-  if (up.norm() < 1e-6f)
-    throw std::invalid_argument("--up must be a non-zero vector, got '" + text + "'");
   o.automatic = false;
-  o.up = up.normalized();
+  o.up = parseUpVector(text, "--up must be auto or x,y,z");
   return o;
 }
 

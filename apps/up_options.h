@@ -20,6 +20,10 @@ struct UpOption
 /** \brief Parses "x,y,z" (three finite numbers). \throws std::invalid_argument with `usage` and the text */
 Eigen::Vector3f parseXyz(const std::string& text, const std::string& usage);
 
+/** \brief Parses "x,y,z" of --up: a non-zero finite vector, returned at unit length.
+  * \throws std::invalid_argument with `usage` and the text, or naming the zero vector */
+Eigen::Vector3f parseUpVector(const std::string& text, const std::string& usage);
+
 /** \brief Parses "auto" or "x,y,z" (any non-zero finite vector). \throws std::invalid_argument naming the text */
 UpOption parseUpOption(const std::string& text);
 
