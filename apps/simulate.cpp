@@ -192,8 +192,7 @@ runTrajectory(SimulateOptions& o)
   Trajectory simulated = poses; // the poses as the scanners stand (degrees and back), stamped 0, 1, ...
   for (std::size_t k = 0; k < poses.size(); ++k) {
     VirtualTiltScanner::Params p = o.params;
-    p.position = poses[k].pose.translation();
-    p.yaw_deg = headingOf(poses[k].pose) / kDeg;
+    p.placeAt(poses[k].pose);
     p.seed = sweepSeed(o.params.seed, k);
     try {
       scanners.emplace_back(scene, p);
@@ -204,8 +203,7 @@ runTrajectory(SimulateOptions& o)
       throw DataError(where + ": " + describe(e));
     }
     simulated[k].stamp = static_cast<double>(k);
-    simulated[k].pose =
-      Eigen::Translation3d(p.position) * Eigen::AngleAxisd(p.yaw_deg * kDeg, Eigen::Vector3d::UnitZ());
+    simulated[k].pose = p.standingPose();
   }
   const Trajectory truth = relativeToFirst(simulated);
   const Trajectory odometry = simulateOdometry(simulated, noise, o.params.seed);

@@ -50,8 +50,7 @@ simulateStops(const Scene& scene, const Trajectory& stops, double noise, std::ui
   Path path;
   for (std::size_t k = 0; k < stops.size(); ++k) {
     VirtualTiltScanner::Params p;
-    p.position = stops[k].pose.translation();
-    p.yaw_deg = headingOf(stops[k].pose) / kDeg;
+    p.placeAt(stops[k].pose);
     p.noise_sigma = noise;
     p.seed = sweepSeed(seed, k);
     const VirtualTiltScanner sim(scene, p);
@@ -68,7 +67,7 @@ simulateStops(const Scene& scene, const Trajectory& stops, double noise, std::ui
     path.sweeps.push_back(xyz);
     path.finite.push_back(finite);
     path.faces.push_back(labels);
-    poses[k].pose = Eigen::Translation3d(p.position) * Eigen::AngleAxisd(p.yaw_deg * kDeg, Eigen::Vector3d::UnitZ());
+    poses[k].pose = p.standingPose();
   }
   path.truth = relativeToFirst(poses);
   path.odometry = simulateOdometry(poses, drift, odometry_seed);

@@ -130,14 +130,13 @@ walkPairs(const Scene& scene, double noise, int stops)
   std::vector<ScanCloud::Ptr> sweeps;
   for (std::size_t k = 0; k < walk.size(); ++k) {
     VirtualTiltScanner::Params p;
-    p.position = walk[k].pose.translation();
-    p.yaw_deg = headingOf(walk[k].pose) / kDeg;
+    p.placeAt(walk[k].pose);
     p.noise_sigma = noise;
     p.seed = sweepSeed(kWalkSeed, k);
     p.threads = 1;
     const VirtualTiltScanner sim(scene, p);
     sweeps.push_back(std::make_shared<ScanCloud>(sim.simulate(1)[0].cloud));
-    poses[k].pose = Eigen::Translation3d(p.position) * Eigen::AngleAxisd(p.yaw_deg * kDeg, Eigen::Vector3d::UnitZ());
+    poses[k].pose = p.standingPose();
   }
   const Trajectory odometry = simulateOdometry(poses, OdometryNoise(), kOdometrySeed);
   std::vector<Pair> pairs;

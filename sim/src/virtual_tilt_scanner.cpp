@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <roomscan/exceptions.h>
+#include <roomscan/sim/trajectory.h>
 #include <roomscan/sim/virtual_tilt_scanner.h>
 
 #include <pcl/common/transforms.h>
@@ -71,6 +72,19 @@ bad(const std::string& field, double value, const std::string& valid)
 }
 
 } // namespace
+
+void
+VirtualTiltScanner::Params::placeAt(const Eigen::Isometry3d& pose)
+{
+  position = pose.translation();
+  yaw_deg = headingOf(pose) / kDeg;
+}
+
+Eigen::Isometry3d
+VirtualTiltScanner::Params::standingPose() const
+{
+  return Eigen::Translation3d(position) * Eigen::AngleAxisd(yaw_deg * kDeg, Eigen::Vector3d::UnitZ());
+}
 
 void
 VirtualTiltScanner::Params::validate() const

@@ -59,8 +59,7 @@ simulateWalk(const std::string& scene_name, int stops, double noise, std::uint64
   Walk out;
   for (std::size_t k = 0; k < walk.size(); ++k) {
     roomscan::VirtualTiltScanner::Params p;
-    p.position = walk[k].pose.translation();
-    p.yaw_deg = roomscan::headingOf(walk[k].pose) / kDeg;
+    p.placeAt(walk[k].pose);
     p.noise_sigma = noise;
     p.seed = roomscan::sweepSeed(seed, k);
     const roomscan::VirtualTiltScanner sim(scene, p);
@@ -74,7 +73,7 @@ simulateWalk(const std::string& scene_name, int stops, double noise, std::uint64
     pcl::copyPointCloud(sweep.cloud, xyz);
     out.clouds.push_back(xyz);
     out.faces.push_back(labels);
-    poses[k].pose = Eigen::Translation3d(p.position) * Eigen::AngleAxisd(p.yaw_deg * kDeg, Eigen::Vector3d::UnitZ());
+    poses[k].pose = p.standingPose();
   }
   out.truth = roomscan::relativeToFirst(poses);
   out.odometry = roomscan::simulateOdometry(poses, roomscan::OdometryNoise(), 5);
@@ -416,7 +415,7 @@ TEST(PlaneMap, PathBackToItsStartClosesTheLoop)
     clouds.push_back(xyz);
     roomscan::StampedPose pose;
     pose.stamp = double(k);
-    pose.pose = Eigen::Translation3d(p.position) * Eigen::AngleAxisd(p.yaw_deg * kDeg, Eigen::Vector3d::UnitZ());
+    pose.pose = p.standingPose();
     truth.push_back(pose);
   }
   roomscan::OdometryNoise drift;

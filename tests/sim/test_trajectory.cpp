@@ -378,8 +378,7 @@ TEST(Trajectory, GroundTruthPlanesAgreeThroughTheRelativePoses)
   for (std::size_t k = 0; k < walk.size(); ++k) {
     roomscan::VirtualTiltScanner::Params p;
     p.noise_sigma = 0.0;
-    p.position = walk[k].pose.translation();
-    p.yaw_deg = roomscan::headingOf(walk[k].pose) / kDeg;
+    p.placeAt(walk[k].pose);
     const roomscan::VirtualTiltScanner sim(scene, p);
     sweeps.push_back(std::move(sim.simulate(1).front()));
     std::vector<int> labels;

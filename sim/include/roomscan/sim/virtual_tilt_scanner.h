@@ -9,6 +9,8 @@
 
 #include <pcl/point_cloud.h>
 
+#include <Eigen/Geometry>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -73,6 +75,12 @@ public:
 
     /** \throws std::invalid_argument naming the field */
     void validate() const;
+
+    /** \brief Stands the scanner at pose (upright): position, and its heading (headingOf) in degrees. */
+    void placeAt(const Eigen::Isometry3d& pose);
+    /** \brief The pose the scanner stands at: position, turned yaw_deg about z. For a pose given to placeAt(), the
+      * same pose with its heading rounded through degrees, which is where the simulated sweep comes from. */
+    Eigen::Isometry3d standingPose() const;
   };
 
   static constexpr double kTickDeg = 0.09;      ///< encoder tick [deg]
