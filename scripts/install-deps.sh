@@ -10,6 +10,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
   libceres-dev
+  libcgal-dev
+  python3-dev python3-numpy pybind11-dev python3-pybind11 python3-pytest python3-dask python3-distributed
   xvfb xauth
 )
 
