@@ -255,8 +255,8 @@ SweepWriter::write(const pcl::PointCloud<PointScan>::ConstPtr& sweep)
 
 // --- pipeline -----------------------------------------------------------------------------------
 
-int
-runSweepPipeline(TiltScannerGrabber& grabber, SweepWriter& writer, std::size_t max_sweeps)
+void
+acquireSweeps(TiltScannerGrabber& grabber, SweepConsumer& consumer, std::size_t max_sweeps)
 {
   constexpr std::size_t kQueueLimit = 4;
   StopOnSignal signals;
@@ -304,7 +304,7 @@ runSweepPipeline(TiltScannerGrabber& grabber, SweepWriter& writer, std::size_t m
   } guard{grabber, mutex, cv, abandon, connection};
 
   grabber.start();
-  writer.createDirectory();
+  consumer.begin();
   bool stopping = false;
   for (;;) {
     pcl::PointCloud<PointScan>::ConstPtr next;
@@ -318,7 +318,7 @@ runSweepPipeline(TiltScannerGrabber& grabber, SweepWriter& writer, std::size_t m
       }
     }
     if (next) {
-      writer.write(next);
+      consumer.consume(next);
       continue;
     }
     if (!stopping && StopOnSignal::requested()) {
@@ -341,11 +341,17 @@ runSweepPipeline(TiltScannerGrabber& grabber, SweepWriter& writer, std::size_t m
   if (!grabber.getLastError().empty())
     throw IOError(grabber.getLastError());
   // A stream that held data but gave no sweep is an error that says what was missing (unless the user stopped it).
-  if (writer.written() == 0 && !StopOnSignal::requested() &&
+  if (consumer.consumed() == 0 && !StopOnSignal::requested() &&
       (grabber.getDecoderStatistics().bytes_fed > 0 || grabber.getCanFramesRead() > 0)) {
-    writer.removeDirectoryIfUnused();
+    consumer.abandon();
     throw DataError(noSweepReason(grabber));
   }
+}
+
+int
+runSweepPipeline(TiltScannerGrabber& grabber, SweepWriter& writer, std::size_t max_sweeps)
+{
+  acquireSweeps(grabber, writer, max_sweeps);
   std::printf("%s\n", statisticsJson(grabber, writer).dump(2).c_str());
   return 0;
 }

@@ -49,12 +49,27 @@ struct SweepOutputOptions
   */
 void addSweepOutputOptions(CLI::App& app, SweepOutputOptions& options);
 
+/** \brief What a sweep pipeline hands each sweep to, on the pipeline's (the calling) thread. */
+class SweepConsumer
+{
+public:
+  virtual ~SweepConsumer() = default;
+  /** \brief Called once the grabber started, before the first sweep. \throws IOError */
+  virtual void begin() {}
+  /** \brief The next sweep (counted from 0). \throws IOError, DataError */
+  virtual void consume(const pcl::PointCloud<PointScan>::ConstPtr& sweep) = 0;
+  /** \brief Sweeps consumed so far. */
+  virtual std::size_t consumed() const = 0;
+  /** \brief The run failed before any sweep: undo what begin() left behind. */
+  virtual void abandon() {}
+};
+
 /** \brief Writes sweep k (counted from 0) as DIR/sweep_kkkk.pcd (binary PointScan, atomically): smoothed first
   * with --smooth; with --extract the planes are extracted from the (smoothed) sweep, the PCD gets a `label`
   * (plane id, -1 = none) and an `rgb` field, and DIR/sweep_kkkk_planes.json is the document of
   * `roomscan extract --planes`.
   */
-class SweepWriter
+class SweepWriter : public SweepConsumer
 {
 public:
   /** \param[in] mirror_offset the assembler's [m], used by the smoothing \throws std::invalid_argument */
@@ -67,6 +82,11 @@ public:
   void removeDirectoryIfUnused() const;
   /** \brief Writes the next sweep. \throws IOError, DataError */
   void write(const pcl::PointCloud<PointScan>::ConstPtr& sweep);
+
+  void begin() override { createDirectory(); }
+  void consume(const pcl::PointCloud<PointScan>::ConstPtr& sweep) override { write(sweep); }
+  std::size_t consumed() const override { return written_; }
+  void abandon() override { removeDirectoryIfUnused(); }
 
   std::size_t written() const { return written_; }
   /** \brief Planes found in each written sweep (--extract only). */
@@ -82,13 +102,18 @@ private:
   std::vector<std::size_t> planes_per_sweep_;
 };
 
-/** \brief Runs grabber (start() included) and writes its sweeps with writer until the recording ends,
-  * max_sweeps were written (0 = no limit) or SIGINT/SIGTERM arrives; the sweeps acquired by then are still
-  * written. The grabber thread only queues sweeps (at most 4; it waits when the writer lags behind), this
-  * thread smooths, extracts and writes them. Creates the output directory once the grabber started.
-  * Prints the statistics JSON (sweeps, serial, telegrams, tags, turns, ..., planes_per_sweep with --extract)
-  * on stdout.
-  * \return 0 \throws DeviceError (start-up), IOError (writing, or the device failed), DataError
+/** \brief Runs grabber (start() included) and hands its sweeps to consumer until the recording ends,
+  * max_sweeps were consumed (0 = no limit) or SIGINT/SIGTERM arrives; the sweeps acquired by then are still
+  * consumed. The grabber thread only queues sweeps (at most 4; it waits when the consumer lags behind), this
+  * thread consumes them. Calls consumer.begin() once the grabber started.
+  * \throws DeviceError (start-up), IOError (consuming, or the device failed), DataError (consuming, or a stream
+  * that held data but gave no sweep, with what was missing)
+  */
+void acquireSweeps(TiltScannerGrabber& grabber, SweepConsumer& consumer, std::size_t max_sweeps = 0);
+
+/** \brief acquireSweeps() into writer (smoothed, extracted and written), then the statistics JSON (sweeps,
+  * serial, telegrams, tags, turns, ..., planes_per_sweep with --extract) on stdout.
+  * \return 0 \throws as acquireSweeps()
   */
 int runSweepPipeline(TiltScannerGrabber& grabber, SweepWriter& writer, std::size_t max_sweeps = 0);
 

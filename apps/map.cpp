@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // roomscan map: sweeps registered on their planes and fused into one map of plane landmarks (PlaneMap).
+#include "acquisition.h"
 #include "command.h"
 #include "output_paths.h"
 #include "progress.h"
@@ -11,6 +12,7 @@
 #include <roomscan/mapping/plane_map.h>
 #include <roomscan/sim/trajectory.h>
 
+#include <pcl/common/io.h>
 #include <pcl/common/transforms.h>
 #include <pcl/conversions.h>
 
@@ -30,7 +32,8 @@ namespace {
 struct MapOptions
 {
   std::vector<std::string> sweeps;
-  std::string out, odometry, up = "0,0,1";
+  std::string out, odometry, recording, up = "0,0,1";
+  TiltScannerGrabber::Params grabber; ///< --recording: the assembler's options
   bool classify = false, quiet = false, force = false;
   int threads = 1;
   double map_voxel = 0.01;
@@ -126,20 +129,21 @@ writeLabels(const std::string& path, const std::vector<int>& labels, const Plane
   writeFileAtomic(path, text);
 }
 
+/** The map document: PlaneMap::toJson(), the inputs in order, the sweeps skipped with their reasons, timing. */
 nlohmann::json
-mapDocument(const PlaneMap& map, const MapOptions& o, const std::vector<PlaneMapSweepResult>& results,
-            const std::vector<double>& per_sweep, double total_ms)
+mapDocument(const PlaneMap& map, const MapOptions& o, const std::vector<std::string>& inputs,
+            const std::vector<PlaneMapSweepResult>& results, const std::vector<double>& per_sweep, double total_ms)
 {
   nlohmann::json doc = map.toJson();
-  nlohmann::json inputs = nlohmann::json::array(), skipped = nlohmann::json::array(), stages = nlohmann::json::array();
-  for (std::size_t k = 0; k < o.sweeps.size(); ++k) {
-    inputs.push_back(o.sweeps[k]);
+  nlohmann::json skipped = nlohmann::json::array(), stages = nlohmann::json::array();
+  for (std::size_t k = 0; k < inputs.size(); ++k) {
     stages.push_back(
       {{"extract", results[k].extract_ms}, {"register", results[k].register_ms}, {"update", results[k].update_ms}});
     if (!results[k].converged)
-      skipped.push_back({{"sweep", k}, {"input", o.sweeps[k]}, {"reason", results[k].reason}});
+      skipped.push_back({{"sweep", k}, {"input", inputs[k]}, {"reason", results[k].reason}});
   }
   doc["inputs"] = inputs;
+  doc["recording"] = o.recording.empty() ? nlohmann::json() : nlohmann::json(o.recording);
   doc["skipped"] = skipped;
   doc["odometry"] = o.odometry.empty() ? nlohmann::json() : nlohmann::json(o.odometry);
   doc["timing_ms"] = {{"total", total_ms}, {"per_sweep", per_sweep}, {"per_sweep_stages", stages}};
@@ -154,6 +158,153 @@ shortest(double x)
   return s.str();
 }
 
+/** One run of `roomscan map`: each sweep registered and fused as it comes, in input order; the outputs once the
+  * last one is in. Sweeps come from files or from a recording through the grabber. */
+class MapRun
+{
+public:
+  MapRun(const MapOptions& o, const PlaneMapParams& params, Trajectory odometry, std::size_t expected_sweeps)
+    : o_(o),
+      odometry_(std::move(odometry)),
+      map_(params),
+      cloud_(o.map_voxel),
+      bar_("map", o.quiet ? 0 : expected_sweeps),
+      start_(std::chrono::steady_clock::now())
+  {}
+
+  /** Sweep k = the number added before: registered (the odometry's step from the last registered sweep as the
+    * guess), fused, its points kept for map.pcd. \param[in] stem names its labels file */
+  void add(const std::string& input, const std::string& stem, const pcl::PointCloud<pcl::PointXYZ>& sweep)
+  {
+    const std::size_t k = inputs_.size();
+    if (!odometry_.empty() && k >= odometry_.size())
+      throw DataError("'" + o_.odometry + "': " + std::to_string(odometry_.size()) +
+                      " poses, but the recording has more sweeps (one line per sweep, in order)");
+    bar_.update(k, input);
+    const auto t0 = std::chrono::steady_clock::now();
+    std::optional<Eigen::Isometry3d> guess;
+    if (!odometry_.empty() && last_)
+      guess = *map_.getPose(int(*last_)) * odometry_[*last_].pose.inverse() * odometry_[k].pose;
+    PlaneMapSweepResult r = map_.addSweep(sweep, guess);
+    if (r.converged) {
+      last_ = k;
+      cloud_.add(sweep, r.pose, r.labels);
+    } else if (!o_.quiet) {
+      bar_.finish();
+      std::fprintf(stderr, "roomscan: skipping '%s': %s\n", printable(input).c_str(), r.reason.c_str());
+    }
+    per_sweep_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    results_.push_back(std::move(r));
+    inputs_.push_back(input);
+    stems_.push_back(stem);
+  }
+
+  /** Classifies (--classify), writes the outputs and prints the summary. \return the exit code: 1 when no sweep
+    * could be mapped */
+  int finish(const UpOption& up)
+  {
+    bar_.finish();
+    if (o_.classify)
+      map_.classify(up.up, up.automatic);
+    // Poses and labels after every optimization and merge: labels are resolved through the final map.
+    Trajectory poses;
+    for (std::size_t k = 0; k < inputs_.size(); ++k)
+      if (const auto pose = map_.getPose(int(k)))
+        poses.push_back({double(k), *pose, 0});
+    writeTum(o_.out + "/poses.tum", poses);
+    for (std::size_t k = 0; k < inputs_.size(); ++k)
+      writeLabels(o_.out + "/labels/" + stems_[k] + ".txt", results_[k].labels, map_);
+    cloud_.save(o_.out + "/map.pcd", map_);
+    const double total_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
+    writeFileAtomic(o_.out + "/map.json",
+                    mapDocument(map_, o_, inputs_, results_, per_sweep_, total_ms).dump(1) + "\n");
+    if (!o_.quiet)
+      std::printf("%zu of %zu sweeps mapped, %zu planes, %d optimizations, %.1f ms\n", poses.size(), inputs_.size(),
+                  map_.getPlanes().size(), map_.getStats().optimizations, total_ms);
+    return poses.empty() ? 1 : 0;
+  }
+
+  std::size_t sweeps() const { return inputs_.size(); }
+
+private:
+  const MapOptions& o_;
+  Trajectory odometry_;
+  PlaneMap map_;
+  MapCloud cloud_;
+  ProgressBar bar_;
+  std::chrono::steady_clock::time_point start_;
+  std::vector<std::string> inputs_, stems_;
+  std::vector<PlaneMapSweepResult> results_;
+  std::vector<double> per_sweep_;
+  std::optional<std::size_t> last_; // the last registered sweep
+};
+
+/** The sweeps of a recording as the grabber assembles them, each handed to the map as it comes; its labels file is
+  * labels/sweep_NNNN.txt, for the points of DIR/sweep_NNNN.pcd that `roomscan replay` writes. */
+class RecordingToMap : public SweepConsumer
+{
+public:
+  explicit RecordingToMap(MapRun& run) : run_(run) {}
+  void consume(const pcl::PointCloud<PointScan>::ConstPtr& sweep) override
+  {
+    char stem[32];
+    std::snprintf(stem, sizeof(stem), "sweep_%04zu", run_.sweeps());
+    pcl::PointCloud<pcl::PointXYZ> xyz;
+    pcl::copyPointCloud(*sweep, xyz);
+    run_.add(stem, stem, xyz);
+  }
+  std::size_t consumed() const override { return run_.sweeps(); }
+
+private:
+  MapRun& run_;
+};
+
+/** DIR and DIR/labels, created after checking that DIR may be written (--force) and that no output replaces an
+  * input. A run that fails removes DIR again when it made it, so a failure leaves no partial map behind. */
+class OutputDirectory
+{
+public:
+  OutputDirectory(const MapOptions& o, std::vector<std::string> outputs, const std::vector<std::string>& inputs)
+    : dir_(o.out)
+  {
+    if (std::filesystem::exists(o.out) && !o.force)
+      throw std::invalid_argument("output directory '" + o.out + "' exists: give --force to write into it");
+    created_ = !std::filesystem::exists(o.out);
+    outputs.insert(outputs.end(), {o.out + "/poses.tum", o.out + "/map.json", o.out + "/map.pcd"});
+    std::error_code ec;
+    std::filesystem::create_directories(o.out + "/labels", ec);
+    if (ec)
+      throw IOError("cannot create directory '" + o.out + "/labels': " + ec.message());
+    try {
+      checkOutputs(outputs, inputs, o.force); // also: two inputs of one stem would write one labels file
+    } catch (...) {
+      removeIfCreated();
+      throw;
+    }
+  }
+  ~OutputDirectory()
+  {
+    if (!kept_)
+      removeIfCreated();
+  }
+  OutputDirectory(const OutputDirectory&) = delete;
+  OutputDirectory& operator=(const OutputDirectory&) = delete;
+  /** The run wrote its outputs: keep them. */
+  void keep() { kept_ = true; }
+
+private:
+  void removeIfCreated() const
+  {
+    std::error_code ec;
+    if (created_)
+      std::filesystem::remove_all(dir_, ec);
+  }
+
+  std::string dir_;
+  bool created_ = false, kept_ = false;
+};
+
 int
 runMap(MapOptions& o)
 {
@@ -162,67 +313,38 @@ runMap(MapOptions& o)
     throw std::invalid_argument("--threads must be >= 0 (0 = all cores), got " + std::to_string(o.threads));
   if (!(o.map_voxel >= 0) || !std::isfinite(o.map_voxel))
     throw std::invalid_argument("--map-voxel must be >= 0 m (0 keeps every point), got " + std::to_string(o.map_voxel));
+  if (o.sweeps.empty() == o.recording.empty())
+    throw std::invalid_argument(o.sweeps.empty() ? "map needs SWEEP files or --recording DIR"
+                                                 : "give SWEEP files or --recording DIR, not both");
   const UpOption up = parseUpOption(o.up);
   PlaneMapParams params;
   params.extraction.threads = o.threads;
   params.validate();
+  o.grabber.validate();
   // Everything that can fail on the input fails before the first sweep is read or DIR is touched.
   const Trajectory odometry = o.odometry.empty() ? Trajectory() : readOdometry(o.odometry, o.sweeps.size());
-  if (std::filesystem::exists(o.out) && !o.force)
-    throw std::invalid_argument("output directory '" + o.out + "' exists: give --force to write into it");
-  std::vector<std::string> outputs{o.out + "/poses.tum", o.out + "/map.json", o.out + "/map.pcd"};
-  for (const auto& s : o.sweeps)
-    outputs.push_back(o.out + "/labels/" + stemOf(s) + ".txt");
-  std::error_code ec;
-  std::filesystem::create_directories(o.out + "/labels", ec);
-  if (ec)
-    throw IOError("cannot create directory '" + o.out + "/labels': " + ec.message());
-  checkOutputs(outputs, o.sweeps, o.force); // also: two inputs of one stem would write one labels file
 
-  const auto start = std::chrono::steady_clock::now();
-  PlaneMap map(params);
-  MapCloud cloud(o.map_voxel);
-  std::vector<PlaneMapSweepResult> results;
-  std::vector<double> per_sweep;
-  std::optional<std::size_t> last; // the last registered input
-  ProgressBar bar("map", o.quiet ? 0 : o.sweeps.size());
-  for (std::size_t k = 0; k < o.sweeps.size(); ++k) {
-    bar.update(k, o.sweeps[k]);
-    const auto sweep = loadSensorCloud(o.sweeps[k], "file", false, true).cloud;
-    const auto t0 = std::chrono::steady_clock::now();
-    std::optional<Eigen::Isometry3d> guess;
-    if (!odometry.empty() && last)
-      guess = *map.getPose(int(*last)) * odometry[*last].pose.inverse() * odometry[k].pose;
-    PlaneMapSweepResult r = map.addSweep(*sweep, guess);
-    if (r.converged) {
-      last = k;
-      cloud.add(*sweep, r.pose, r.labels);
-    } else if (!o.quiet) {
-      bar.finish();
-      std::fprintf(stderr, "roomscan: skipping '%s': %s\n", printable(o.sweeps[k]).c_str(), r.reason.c_str());
-    }
-    per_sweep.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    results.push_back(std::move(r));
+  if (!o.recording.empty()) {
+    const std::string serial = o.recording + "/serial.bin", can = o.recording + "/can.log";
+    auto grabber = TiltScannerGrabber::fromRecording(serial, can, o.grabber); // IOError for a missing file
+    OutputDirectory dir(o, {}, {serial, can});
+    MapRun run(o, params, odometry, 0);
+    RecordingToMap consumer(run);
+    acquireSweeps(*grabber, consumer);
+    const int code = run.finish(up);
+    dir.keep();
+    return code;
   }
-  bar.finish();
-  if (o.classify)
-    map.classify(up.up, up.automatic);
-
-  // Outputs: poses (final, after every optimization), labels (ids resolved through every merge), map, cloud.
-  Trajectory poses;
-  for (std::size_t k = 0; k < o.sweeps.size(); ++k)
-    if (const auto pose = map.getPose(int(k)))
-      poses.push_back({double(k), *pose, 0});
-  writeTum(o.out + "/poses.tum", poses);
-  for (std::size_t k = 0; k < o.sweeps.size(); ++k)
-    writeLabels(o.out + "/labels/" + stemOf(o.sweeps[k]) + ".txt", results[k].labels, map);
-  cloud.save(o.out + "/map.pcd", map);
-  const double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  writeFileAtomic(o.out + "/map.json", mapDocument(map, o, results, per_sweep, total_ms).dump(1) + "\n");
-  if (!o.quiet)
-    std::printf("%zu of %zu sweeps mapped, %zu planes, %d optimizations, %.1f ms\n", poses.size(), o.sweeps.size(),
-                map.getPlanes().size(), map.getStats().optimizations, total_ms);
-  return poses.empty() ? 1 : 0;
+  std::vector<std::string> labels;
+  for (const auto& s : o.sweeps)
+    labels.push_back(o.out + "/labels/" + stemOf(s) + ".txt");
+  OutputDirectory dir(o, labels, o.sweeps);
+  MapRun run(o, params, odometry, o.sweeps.size());
+  for (const auto& input : o.sweeps)
+    run.add(input, stemOf(input), *loadSensorCloud(input, "file", false, true).cloud);
+  const int code = run.finish(up);
+  dir.keep();
+  return code;
 }
 
 } // namespace
@@ -232,8 +354,12 @@ addMap(CLI::App& sub)
 {
   auto o = std::make_shared<MapOptions>();
   const PlaneMapParams defaults;
-  sub.add_option("sweeps", o->sweeps, "The sweeps in the order they were taken (PCD, PLY or text; sensor frames)")
-    ->required();
+  sub.add_option("sweeps", o->sweeps, "The sweeps in the order they were taken (PCD, PLY or text; sensor frames)");
+  sub.add_option("--recording", o->recording,
+                 "Instead of SWEEP files: the sweeps of a device recording DIR (serial.bin and can.log, as `roomscan "
+                 "simulate --record` or `roomscan record` write them) through the grabber; labels/sweep_NNNN.txt "
+                 "number them as `roomscan replay` does");
+  addAssemblerOptions(sub, o->grabber);
   sub.add_option("-o,--output", o->out, "Output directory: poses.tum, map.json, map.pcd, labels/<stem>.txt")
     ->required();
   sub.add_option("--odometry", o->odometry,

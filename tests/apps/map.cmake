@@ -2,7 +2,8 @@
 # roomscan map (issue 20, item 2): a simulated path of 4 stops through the office (seed 6; poses known exactly),
 # mapped with and without odometry: the outputs exist and parse, the poses are within 5 mm of the truth; a malformed
 # odometry file (wrong column count, NaN, fewer lines than sweeps) is an error before any output; an existing output
-# directory is written into only with --force. Included from CMakeLists.txt.
+# directory is written into only with --force; map --recording maps the sweeps of a device recording. Included from
+# CMakeLists.txt.
 set(MAP_DIR ${CMAKE_CURRENT_BINARY_DIR}/map)
 file(MAKE_DIRECTORY ${MAP_DIR} ${MAP_DIR}/existing)
 file(WRITE ${MAP_DIR}/columns.tum "0 0 0 0 0 0 1\n1 0 0 0 0 0 1\n")
@@ -66,3 +67,47 @@ roomscan_success(example_06_map_a_path
   MATCHES STDOUT "plane [0-9]+: wall "
   RUN $<TARGET_FILE:example_06_map_a_path> ${MAP_SWEEPS})
 set_tests_properties(example_06_map_a_path PROPERTIES FIXTURES_REQUIRED map_path)
+
+# map --recording: two sweeps of the office recorded from one place (serial.bin + can.log, through the grabber), so
+# sweep 1 lies on sweep 0 (within 2 mm); labels/sweep_NNNN.txt as `roomscan replay` numbers the sweeps.
+roomscan_success(cli_map_make_recording WRITES ${MAP_DIR}/rec/can.log
+  RUN ${RS} simulate --sweeps 2 --record ${MAP_DIR}/rec -q)
+set_tests_properties(cli_map_make_recording PROPERTIES FIXTURES_SETUP map_recording)
+roomscan_success(cli_map_recording
+  MATCHES STDOUT "^2 of 2 sweeps mapped, [0-9]+ planes"
+  LINES ${MAP_DIR}/from_rec/poses.tum 2
+  JSON_NUMBER ${MAP_DIR}/from_rec/map.json poses.1.tum.0 -0.002 0.002
+  JSON_NUMBER ${MAP_DIR}/from_rec/map.json poses.1.tum.1 -0.002 0.002
+  JSON_NUMBER ${MAP_DIR}/from_rec/map.json poses.1.tum.2 -0.002 0.002
+  JSON_NUMBER ${MAP_DIR}/from_rec/map.json poses.1.tum.5 -0.0002 0.0002
+  JSON_MATCHES ${MAP_DIR}/from_rec/map.json inputs.1 "^sweep_0001$"
+  JSON_MATCHES ${MAP_DIR}/from_rec/map.json recording "rec$"
+  LINES ${MAP_DIR}/from_rec/labels/sweep_0001.txt 106856
+  WRITES ${MAP_DIR}/from_rec/map.pcd
+  RUN ${RS} map --recording ${MAP_DIR}/rec -o ${MAP_DIR}/from_rec --force)
+set_tests_properties(cli_map_recording PROPERTIES FIXTURES_REQUIRED map_recording)
+# A failure after DIR was made (the odometry has fewer poses than the recording has sweeps) removes DIR again.
+roomscan_expect_failure(cli_map_recording_short_odometry 1
+  "short.tum': 1 poses, but the recording has more sweeps"
+  map --recording ${MAP_DIR}/rec -o ${MAP_DIR}/rec_short --odometry ${MAP_DIR}/short.tum)
+set_tests_properties(cli_map_recording_short_odometry PROPERTIES FIXTURES_REQUIRED map_recording)
+roomscan_expect_failure(cli_map_recording_missing 1 "cannot open .*no_recording/serial.bin"
+  map --recording ${MAP_DIR}/no_recording -o ${MAP_DIR}/rec_missing)
+roomscan_expect_failure(cli_map_recording_and_files 2 "give SWEEP files or --recording DIR, not both"
+  map ${SAMPLE} --recording ${MAP_DIR}/rec -o ${MAP_DIR}/rec_both)
+roomscan_expect_failure(cli_map_no_input 2 "map needs SWEEP files or --recording DIR" map -o ${MAP_DIR}/rec_none)
+# The same recording replayed into files and mapped from them gives the same poses and labels, bit for bit.
+roomscan_check(cli_map_replay_recording EXIT 0 WRITES ${MAP_DIR}/rec_sweeps/sweep_0001.pcd
+  RUN ${RS} replay --serial ${MAP_DIR}/rec/serial.bin --can ${MAP_DIR}/rec/can.log -o ${MAP_DIR}/rec_sweeps --force)
+roomscan_success(cli_map_replayed_files WRITES ${MAP_DIR}/from_files/poses.tum
+  RUN ${RS} map ${MAP_DIR}/rec_sweeps/sweep_0000.pcd ${MAP_DIR}/rec_sweeps/sweep_0001.pcd -o ${MAP_DIR}/from_files
+  --force -q)
+add_test(NAME cli_map_recording_equals_files_poses
+  COMMAND ${CMAKE_COMMAND} -E compare_files ${MAP_DIR}/from_rec/poses.tum ${MAP_DIR}/from_files/poses.tum)
+add_test(NAME cli_map_recording_equals_files_labels COMMAND ${CMAKE_COMMAND} -E compare_files
+  ${MAP_DIR}/from_rec/labels/sweep_0001.txt ${MAP_DIR}/from_files/labels/sweep_0001.txt)
+set_tests_properties(cli_map_replay_recording PROPERTIES FIXTURES_REQUIRED map_recording FIXTURES_SETUP map_replayed)
+set_tests_properties(cli_map_replayed_files PROPERTIES FIXTURES_REQUIRED map_replayed FIXTURES_SETUP map_from_files)
+set_tests_properties(cli_map_recording PROPERTIES FIXTURES_SETUP map_from_recording)
+set_tests_properties(cli_map_recording_equals_files_poses cli_map_recording_equals_files_labels
+  PROPERTIES FIXTURES_REQUIRED "map_from_files;map_from_recording")
