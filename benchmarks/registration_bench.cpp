@@ -12,6 +12,8 @@
 #include <roomscan/sim/trajectory.h>
 #include <roomscan/sim/virtual_tilt_scanner.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <pcl/common/io.h>
 #include <pcl/console/print.h>
 #include <pcl/filters/filter.h>
@@ -43,6 +45,7 @@ constexpr std::uint64_t kWalkSeed = 19;    // the random walks (one per scene, t
 constexpr std::uint64_t kOdometrySeed = 5; // the odometry drift
 constexpr double kWithinDeg = 0.5;         // the "within 0.5 deg and 2 cm"
 constexpr double kWithinM = 0.02;
+constexpr std::size_t kSharedFacePoints = 200; // PlaneRegistrationParams::min_plane_points
 
 using ScanCloud = pcl::PointCloud<PointScan>;
 
@@ -52,6 +55,10 @@ struct Pair
   ScanCloud::Ptr source, target;
   XyzCloud::Ptr source_xyz, target_xyz; ///< NaN-free copies for the peers
   Eigen::Isometry3d truth, odometry;    ///< source pose in the target frame: true, and as odometry guesses it
+  /** The planar scene faces both sweeps see (kSharedFacePoints points or more in each) have normals of three
+    * directions, so the planes alone can fix all six degrees of freedom: the pairs a method without a guess can
+    * be asked to register. Decided from the simulator's truth, not from any method's result. */
+  bool planes_fix_pose = false;
 };
 
 /** Errors and times of one row of the table: errors of the converged pairs only (a failed pair returns its guess,
@@ -60,14 +67,18 @@ struct Stats
 {
   std::vector<double> rot_deg, trans_mm, ms, total_ms;
   int pairs = 0, within = 0, failed = 0, wrong = 0; ///< wrong: converged, but not within 0.5 deg and 2 cm
+  int fixed = 0, fixed_within = 0;                  ///< pairs whose shared faces fix the pose, and those within
 
-  void add(const Eigen::Isometry3d& pose, const Eigen::Isometry3d& truth, bool converged, double ms_, double total)
+  void add(const Eigen::Isometry3d& pose, const Pair& pair, bool converged, double ms_, double total)
   {
+    const Eigen::Isometry3d& truth = pair.truth;
     const double r = Eigen::AngleAxisd(pose.linear().transpose() * truth.linear()).angle() / kDeg;
     const double t = (pose.translation() - truth.translation()).norm();
     const bool ok = converged && r <= kWithinDeg && t <= kWithinM;
     ++pairs;
     within += ok;
+    fixed += pair.planes_fix_pose;
+    fixed_within += pair.planes_fix_pose && ok;
     failed += !converged;
     wrong += converged && !ok;
     ms.push_back(ms_);
@@ -119,6 +130,26 @@ finiteXyz(const ScanCloud& cloud)
   return xyz;
 }
 
+/** Pair::planes_fix_pose from the truth labels of both sweeps: the planar faces with kSharedFacePoints points or
+  * more in each, and whether their normals span three directions (the smallest eigenvalue of the sum of n n^T is
+  * what a third direction 13 degrees out of the plane of the other two gives). */
+bool
+sharedFacesFixPose(const Scene& scene, const std::vector<int>& source, const std::vector<int>& target)
+{
+  std::vector<std::size_t> in_source(scene.faces().size(), 0), in_target(scene.faces().size(), 0);
+  for (int f : source)
+    if (f >= 0)
+      ++in_source[std::size_t(f)];
+  for (int f : target)
+    if (f >= 0)
+      ++in_target[std::size_t(f)];
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (std::size_t f = 0; f < scene.faces().size(); ++f)
+    if (scene.faces()[f].planar && in_source[f] >= kSharedFacePoints && in_target[f] >= kSharedFacePoints)
+      scatter += scene.faces()[f].normal * scene.faces()[f].normal.transpose();
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvalues()[0] > 0.05;
+}
+
 /** The sweeps of a seeded random walk of `stops` stops in scene at range noise [m] and the odometry of the walk. */
 std::vector<Pair>
 walkPairs(const Scene& scene, double noise, int stops)
@@ -128,6 +159,7 @@ walkPairs(const Scene& scene, double noise, int stops)
   const Trajectory walk = randomWalk(scene, start, stops, kWalkSeed);
   Trajectory poses = walk; // as the scanners stand: upright, the heading in degrees and back
   std::vector<ScanCloud::Ptr> sweeps;
+  std::vector<std::vector<int>> faces; // the scene face of every point, -1 for none
   for (std::size_t k = 0; k < walk.size(); ++k) {
     VirtualTiltScanner::Params p;
     p.placeAt(walk[k].pose);
@@ -135,7 +167,9 @@ walkPairs(const Scene& scene, double noise, int stops)
     p.seed = sweepSeed(kWalkSeed, k);
     p.threads = 1;
     const VirtualTiltScanner sim(scene, p);
-    sweeps.push_back(std::make_shared<ScanCloud>(sim.simulate(1)[0].cloud));
+    SimulatedSweep sweep = sim.simulate(1)[0];
+    sweeps.push_back(std::make_shared<ScanCloud>(std::move(sweep.cloud)));
+    faces.push_back(std::move(sweep.faces));
     poses[k].pose = p.standingPose();
   }
   const Trajectory odometry = simulateOdometry(poses, OdometryNoise(), kOdometrySeed);
@@ -148,6 +182,7 @@ walkPairs(const Scene& scene, double noise, int stops)
     pair.target_xyz = finiteXyz(*sweeps[k - 1]);
     pair.truth = poses[k - 1].pose.inverse() * poses[k].pose;
     pair.odometry = odometry[k - 1].pose.inverse() * odometry[k].pose;
+    pair.planes_fix_pose = sharedFacesFixPose(scene, faces[k], faces[k - 1]);
     pairs.push_back(std::move(pair));
   }
   return pairs;
@@ -215,7 +250,7 @@ runRoomscan(const Pair& pair, const std::optional<Eigen::Isometry3d>& guess, Sta
   Eigen::Isometry3d pose;
   pose.matrix() = run.matrix.cast<double>();
   const PlaneRegistrationTiming& t = run.timing;
-  stats.add(pose, pair.truth, run.result.converged, t.register_planes,
+  stats.add(pose, pair, run.result.converged, t.register_planes,
             t.extract_source + t.extract_target + t.register_planes);
   if (label != nullptr)
     printRun(pair, run, label);
@@ -239,8 +274,9 @@ void
 printTable(const std::map<Key, Stats>& rows, const std::vector<std::string>& scenes)
 {
   std::printf("| scene | noise | guess | method | pairs | failed / wrong | rotation error mean / max [deg] | "
-              "translation error mean / max [mm] | within 0.5 deg and 2 cm | median time per pair [ms] |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+              "translation error mean / max [mm] | within 0.5 deg and 2 cm | of the pairs the planes fix | median time "
+              "per pair [ms] |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<std::string> methods = {"roomscan"};
   for (const auto& name : peerNames())
     methods.push_back(name);
@@ -259,11 +295,11 @@ printTable(const std::map<Key, Stats>& rows, const std::vector<std::string>& sce
           else
             std::snprintf(time, sizeof time, "%.0f (%.0fx roomscan total)", median(s.ms),
                           median(s.ms) / median(roomscan->second.total_ms));
-          std::printf(
-            "| %s | %.0f cm | %s | %s | %d | %d / %d | %.4f / %.4f | %.2f / %.2f | %d of %d (%.0f %%) | %s |\n",
-            scene.c_str(), noise * 100.0, guess, method.c_str(), s.pairs, s.failed, s.wrong, mean(s.rot_deg),
-            maxOf(s.rot_deg), mean(s.trans_mm), maxOf(s.trans_mm), s.within, s.pairs,
-            100.0 * s.within / double(s.pairs), time);
+          std::printf("| %s | %.0f cm | %s | %s | %d | %d / %d | %.4f / %.4f | %.2f / %.2f | %d of %d (%.0f %%) | %d "
+                      "of %d | %s |\n",
+                      scene.c_str(), noise * 100.0, guess, method.c_str(), s.pairs, s.failed, s.wrong, mean(s.rot_deg),
+                      maxOf(s.rot_deg), mean(s.trans_mm), maxOf(s.trans_mm), s.within, s.pairs,
+                      100.0 * s.within / double(s.pairs), s.fixed_within, s.fixed, time);
         }
 }
 
@@ -304,7 +340,8 @@ runRegistrationBench(const RegistrationBenchOptions& o)
       const std::vector<bool> peers = peerSubset(pairs.size(), o.peer_pairs);
       for (std::size_t k = 0; k < pairs.size(); ++k) {
         if (o.verbose)
-          std::printf("%s %.0f cm, pair %zu:\n", name.c_str(), noise * 100.0, k);
+          std::printf("%s %.0f cm, pair %zu%s:\n", name.c_str(), noise * 100.0, k,
+                      pairs[k].planes_fix_pose ? "" : " (the shared faces leave a direction open)");
         identical += runRoomscan(pairs[k], pairs[k].odometry, rows[Key{name, noise, "odometry", "roomscan"}],
                                  o.verbose ? "odometry" : nullptr);
         identical +=
@@ -314,7 +351,7 @@ runRegistrationBench(const RegistrationBenchOptions& o)
           continue;
         for (int m = 0; m < int(peerNames().size()); ++m) {
           const PeerResult r = runPeer(m, pairs[k].source_xyz, pairs[k].target_xyz, pairs[k].odometry, peer);
-          rows[Key{name, noise, "odometry", peerNames()[m]}].add(r.pose, pairs[k].truth, r.converged, r.ms, r.ms);
+          rows[Key{name, noise, "odometry", peerNames()[m]}].add(r.pose, pairs[k], r.converged, r.ms, r.ms);
         }
       }
     }

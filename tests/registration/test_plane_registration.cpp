@@ -318,7 +318,9 @@ TEST(PlaneRegistration, RefinementBeatsTheClosedFormOnNormalsAndOffsets)
 TEST(PlaneRegistration, CovarianceMatchesTheErrors)
 {
   // Normalised errors sqrt(e^T C^-1 e) of the 3-dof translation and rotation: about 1.6 on average when the
-  // covariance is right; an optimistic one (independent point noise alone, about 3.2 here) or a lax one fails.
+  // covariance is right. With the normals' tilt variances inflated 4 times (covariance_inflation) they are about 1.1
+  // here, on the safe side; inflation 1 gives 1.6 on these 1 cm pairs. An optimistic covariance (normals taken as
+  // exact against each other, with independent point noise: about 3.2 here) or a lax one fails.
   double sum_t = 0.0, sum_r = 0.0;
   for (const auto& pair : knownPairs()) {
     const auto r = roomscan::registerPlanes(pair.source.planes, pair.target.planes, {}, perturbed(pair.truth));
@@ -539,15 +541,17 @@ TEST(PlaneRegistration, TwoWallsAndAGuessGiveThePoseWithTheGuessAlongWhatTheyLea
   EXPECT_NE(n.reason.find("too few non-parallel planes"), std::string::npos) << n.reason;
 }
 
-TEST(PlaneRegistration, AFloorSeenFarOffDoesNotPullTheHeightAtThreeCentimetreNoise)
+TEST(PlaneRegistration, AFloorSeenFarOffPullsNeitherHeightNorTiltAtThreeCentimetreNoise)
 {
   // Sweep 6 of the office walk sees 0.46 m^2 of floor 2 m away; at 3 cm range noise along the rays its fitted normal
-  // is 1.6 deg off (the points of the true floor fit that tilt too). Extrapolated 0.8 m to the other sweep's floor
-  // centroid, that tilt put the height 21 mm off when each point counted; weighted by the lever, it is not.
+  // is 1.5 deg off (the points of the true floor fit that tilt too). Extrapolated 0.8 m to the other sweep's floor
+  // centroid, that tilt put the height 21 mm off when each point counted; weighted by the lever, it is not. Matched
+  // with sweep 5's large floor as if that were exact, it tilted the pose by 0.23 deg; weighed by both normals' tilt
+  // variances, the two walls keep the tilt within the 0.1 deg.
   const WalkPair w = benchWalkPair("office", 0.03, 5);
   const auto r = roomscan::registerPlanes(w.pair.source.planes, w.pair.target.planes, {}, w.odometry);
   ASSERT_TRUE(r.converged) << r.reason;
-  EXPECT_LE(rotationErrorDeg(r.pose, w.pair.truth), 0.3);
+  EXPECT_LE(rotationErrorDeg(r.pose, w.pair.truth), 0.1);
   EXPECT_LE(translationError(r.pose, w.pair.truth), 0.005);
 }
 

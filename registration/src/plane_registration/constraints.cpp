@@ -46,7 +46,7 @@ analyseConstraints(const Matrix6d& information, const PlaneRegistrationParams& p
   out.free_rotation = freeDirections(information, 0, params.rotation_information_min, prior);
   out.free_translation = freeDirections(information, 3, params.translation_information_min, prior);
   // Remove what the data say along the free directions (a little, below the threshold) and put the prior there.
-  Matrix6d info = information / params.covariance_inflation + prior * Matrix6d::Identity();
+  Matrix6d info = information + prior * Matrix6d::Identity();
   auto release = [&](const Eigen::Vector3d& dir, int first) {
     Eigen::Matrix<double, 6, 1> e = Eigen::Matrix<double, 6, 1>::Zero();
     e.segment<3>(first) = dir;

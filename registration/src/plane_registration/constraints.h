@@ -22,7 +22,7 @@ struct Constraints
 /** \brief Eigen-decomposes the translation and rotation blocks of the information matrix, each marginalised over
   * the other (Schur complement), and reports the eigenvectors whose eigenvalue is below
   * Params::translation_information_min or rotation_information_min. The covariance is the inverse of the
-  * information (over covariance_inflation) with those directions' information replaced by 1 / unconstrained_sigma^2 (and a weak prior of the
+  * information with those directions' information replaced by 1 / unconstrained_sigma^2 (and a weak prior of the
   * same size on every direction, so it always exists). Eigenvectors are signed so that their largest component is
   * positive (deterministic output). */
 Constraints analyseConstraints(const Eigen::Matrix<double, 6, 6>& information, const PlaneRegistrationParams& params);

@@ -3,6 +3,7 @@
 
 #include <Eigen/Cholesky>
 
+#include <array>
 #include <cmath>
 
 namespace roomscan {
@@ -41,12 +42,12 @@ offsetInformation(const PlaneObservation& moved, const PlaneObservation& other, 
   return 1.0 / variance;
 }
 
-/** The source plane's inliers on the target plane: rows for the centroid and for the spread along each axis. */
+/** The source plane's centroid on the target plane (one row), and the squared point-to-plane residual of its
+  * inliers, computed from their moments, for the rms. */
 void
 addSourceOnTarget(const PlaneObservation& s, const PlaneObservation& t, const Eigen::Isometry3d& pose, double bias,
                   NormalEquations& eq)
 {
-  const double w = 0.5 / (s.sigma * s.sigma);
   const Eigen::Vector3d rc = pose.linear() * s.centroid;
   Vector6d j;
   j << rc.cross(t.normal), t.normal;
@@ -54,33 +55,44 @@ addSourceOnTarget(const PlaneObservation& s, const PlaneObservation& t, const Ei
   eq.add(j, r0, 0.5 * offsetInformation(s, t, t.v, t.u, rc + pose.translation() - t.centroid, bias));
   double cost = r0 * r0;
   for (int k = 0; k < 3; ++k) {
-    const Eigen::Vector3d m = pose.linear() * s.axes[k];
-    const double root = std::sqrt(s.points * s.spread[k]);
-    const double rk = t.normal.dot(m);
-    j << m.cross(t.normal), Eigen::Vector3d::Zero();
-    eq.add(root * j, root * rk, w);
+    const double rk = t.normal.dot(pose.linear() * s.axes[k]);
     cost += s.spread[k] * rk * rk;
   }
   eq.source_cost += s.points * cost;
   eq.source_points += s.points;
 }
 
-/** The target plane's inliers on the moved source plane. */
+/** The target plane's centroid on the moved source plane (one row). */
 void
 addTargetOnSource(const PlaneObservation& s, const PlaneObservation& t, const Eigen::Isometry3d& pose, double bias,
                   NormalEquations& eq)
 {
-  const double w = 0.5 / (t.sigma * t.sigma);
   const Eigen::Vector3d m = pose.linear() * s.normal;
   const Eigen::Vector3d x = t.centroid - pose.translation();
   Vector6d j;
   j << m.cross(x), -m;
   eq.add(j, m.dot(x) - s.d,
          0.5 * offsetInformation(t, s, pose.linear() * s.v, pose.linear() * s.u, x - pose.linear() * s.centroid, bias));
-  for (int k = 0; k < 3; ++k) {
-    const double root = std::sqrt(t.points * t.spread[k]);
-    j << m.cross(t.axes[k]), Eigen::Vector3d::Zero();
-    eq.add(root * j, root * m.dot(t.axes[k]), w);
+}
+
+/** The moved source normal against the target normal: one row per in-plane axis of the target, weighted by the
+  * tilt variance of both normals along it. Each normal's own tilt variance (sigma^2 / (points * spread)) counts, so
+  * a floor seen far off in a few hundred points, whose normal range noise tilts by a degree or more, cannot claim
+  * the precision of the large floor it is matched with. */
+void
+addNormalOnNormal(const PlaneObservation& s, const PlaneObservation& t, const Eigen::Isometry3d& pose, double bias,
+                  NormalEquations& eq)
+{
+  const Eigen::Vector3d m = pose.linear() * s.normal;
+  const Eigen::Vector3d sv = pose.linear() * s.v, su = pose.linear() * s.u;
+  const std::array<Eigen::Vector3d, 2> axes = {t.v, t.u};
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Vector3d& a = axes[std::size_t(k)];
+    const double variance = t.tilt_variance[std::size_t(k)] + std::pow(a.dot(sv), 2) * s.tilt_variance[0] +
+                            std::pow(a.dot(su), 2) * s.tilt_variance[1];
+    Vector6d j;
+    j << m.cross(a), Eigen::Vector3d::Zero();
+    eq.add(j, a.dot(m), 1.0 / (bias * variance));
   }
 }
 
@@ -99,6 +111,7 @@ linearise(const std::vector<PlaneObservation>& source, const std::vector<PlaneOb
   for (const auto& [s, t] : pairs) {
     addSourceOnTarget(source[s], target[t], pose, bias, eq);
     addTargetOnSource(source[s], target[t], pose, bias, eq);
+    addNormalOnNormal(source[s], target[t], pose, bias, eq);
   }
   return eq;
 }

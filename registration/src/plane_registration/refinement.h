@@ -21,15 +21,17 @@ struct Refinement
   double rms = 0.0; ///< rms point-to-plane residual of the source inliers on their target planes [m]
 };
 
-/** \brief Gauss-Newton on sum over pairs of the squared distances of the source plane's inliers to the target plane
-  * and of the target plane's inliers to the moved source plane, each side weighted by 1 / (2 sigma^2) so that every
-  * point counts once. The sum over a plane's N inliers of (a . x - b)^2 is N (a . c - b)^2 + N a^T C a with the
-  * centroid c and covariance C, so the moments give the exact point-to-plane cost of all inliers.
+/** \brief Gauss-Newton over the matched pairs on three kinds of rows, each weighted by its own variance:
+  * - each plane's centroid on the other plane (source on target and target on the moved source); the variance is
+  *   both centroids' noise plus the other plane's tilt variance times the lever between the centroids squared;
+  * - the moved source normal against the target normal, along each in-plane axis of the target; the variance is
+  *   both normals' tilt variances along that axis.
+  * Tilt variances are PlaneObservation::tilt_variance times normal_bias. Weighing a pair by both normals' errors
+  * (rather than each plane's inliers on the other plane, as if that plane were exact) keeps a small plane seen far
+  * off, whose normal range noise tilts by a degree, from claiming the precision of its large partner.
   * A prior towards `prior` (information prior_information, rotation then translation, [1/rad^2] and [1/m^2]) fills
   * the directions no plane fixes: weak everywhere, strong along the directions found unconstrained.
-  * The centroid rows are weighted by the offset's variance instead of each point's: it grows with the distance
-  * between the two centroids times the other plane's tilt uncertainty (PlaneObservation::normal_variance times
-  * normal_bias).
+  * Refinement::rms is the point-to-plane rms of the source inliers on their target planes, from their moments.
   * \param[in] pairs (source index, target index) */
 Refinement refinePose(const std::vector<PlaneObservation>& source, const std::vector<PlaneObservation>& target,
                       const std::vector<std::pair<int, int>>& pairs, const Eigen::Isometry3d& initial,

@@ -53,9 +53,11 @@ struct PlaneRegistrationParams
     Eigen::Vector3d::UnitZ();       ///< both sensors' up in their own frames (unit length), see max_tilt_deg
   double window_translation = 0.3;  ///< with a guess: search translations within this of it [m]
   double unconstrained_sigma = 1.0; ///< covariance given to an unconstrained direction (its sigma) [m] or [rad]
-  /** \brief The covariance of independent point noise times this (>= 1): plane errors are not independent per point
-    * (range noise along the rays, points at the borders); on the known-answer sweeps the errors are about twice the
-    * independent-noise sigma. */
+  /** \brief The tilt variance of every plane normal, sigma^2 / (points * spread) for independent point noise, times
+    * this (>= 1) wherever the refinement weighs a normal: against the other normal and as the lever of an offset.
+    * Plane errors are not independent per point (range noise along the rays, points at the borders); on the
+    * known-answer sweeps the normals' errors are about twice the independent-noise sigma. The pose covariance comes
+    * from the weights so inflated. */
   double covariance_inflation = 4.0;
 
   /** \throws std::invalid_argument naming the field, its value and what would be valid */
