@@ -1,0 +1,62 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""PlaneMap over a simulated path gives the poses and planes of `roomscan map` and the simulator's true poses."""
+
+import json
+
+import numpy as np
+import pytest
+
+import roomscan
+from conftest import run_tool
+from test_registration import tum_pose
+
+
+def tum_poses(path):
+    return [tum_pose(l) for l in path.read_text().splitlines() if l and not l.startswith("#")]
+
+
+@pytest.fixture(scope="module")
+def path_of_three(tool, tmp_path_factory):
+    d = tmp_path_factory.mktemp("path3")
+    run_tool(tool, "simulate", "--scene", "office", "--path", "3", "--seed", "6", "-o", d, "-q")
+    return d, sorted(d.glob("sweep_*.pcd"))
+
+
+def test_plane_map_gives_the_tools_map(tool, path_of_three, tmp_path):
+    d, sweeps = path_of_three
+    odometry = tum_poses(d / "odometry.tum")
+    m = roomscan.PlaneMap()
+    last = None
+    for k, path in enumerate(sweeps):
+        guess = None if last is None else m.poses[-1]["pose"] @ np.linalg.inv(odometry[last]) @ odometry[k]
+        result = m.add_sweep(roomscan.read_pcd(path), guess=guess)
+        assert result["converged"], result["reason"]
+        assert len(result["labels"]) == len(roomscan.read_pcd(path))
+        last = k
+    m.classify()
+    out = tmp_path / "map"
+    run_tool(tool, "map", *sweeps, "-o", out, "--odometry", d / "odometry.tum", "--classify", "-q")
+    for ours, theirs in zip(m.poses, tum_poses(out / "poses.tum"), strict=True):
+        np.testing.assert_allclose(ours["pose"], theirs, atol=1e-6)
+    expected = json.loads((out / "map.json").read_text())
+    assert [(p["id"], p["class"]) for p in m.planes] == [(p["id"], p["class"]) for p in expected["planes"]]
+    truth = tum_poses(d / "poses_gt.tum")
+    for ours, true in zip(m.poses, truth):
+        np.testing.assert_allclose(ours["pose"][:3, 3], true[:3, 3], atol=0.01)
+    saved = tmp_path / "saved.json"
+    m.save(saved)
+    again = roomscan.PlaneMap.load(saved)
+    assert [p["id"] for p in again.planes] == [p["id"] for p in m.planes]
+
+
+def test_plane_map_refuses_a_bad_guess_and_skips_what_it_cannot_register(path_of_three):
+    _, sweeps = path_of_three
+    m = roomscan.PlaneMap()
+    with pytest.raises(ValueError, match=r"guess \(the .*\) must be a 4 x 4"):
+        m.add_sweep(roomscan.read_pcd(sweeps[0]), guess=np.eye(2))
+    assert m.add_sweep(roomscan.read_pcd(sweeps[0]))["converged"]
+    few = np.array([[0, 0, 1], [0, 1, 1], [1, 0, 1]], np.float32)
+    skipped = m.add_sweep(few)
+    assert not skipped["converged"] and skipped["reason"] and len(m.poses) == 1
+    with pytest.raises(OSError):
+        roomscan.PlaneMap.load(path_of_three[0] / "missing.json")
