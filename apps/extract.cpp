@@ -10,11 +10,14 @@
 
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
+#include <roomscan/segmentation/cuboid_composer.h>
+#include <roomscan/segmentation/cylinder_segmentation.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
 #include <roomscan/segmentation/plane_classifier.h>
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -28,10 +31,13 @@ struct ExtractOptions
 {
   std::vector<std::string> inputs;
   std::string out, planes, labels, out_dir;
+  std::string shape_labels; ///< --shape-labels FILE
   bool quiet = false, keep_zero = false, force = false;
   bool classify = false, estimate_up = false;
+  bool shapes = false; ///< --shapes: cylinders and cuboids too
   std::string up, viewpoint;
   PlaneOptions plane_options;
+  ShapeOptions shape_options;
   GridPlaneParams params; ///< plane_options resolved
 };
 
@@ -107,9 +113,62 @@ upToJson(const std::string& source, const PlaneClassifier& classifier, nlohmann:
   }
 }
 
+/** What --shapes adds to the planes: cylinders, cuboids, and the time they took. */
+struct ShapeResult
+{
+  std::vector<Cylinder> cylinders;
+  std::vector<Cuboid> cuboids;
+  double ms = 0.0;
+  bool up_known = false;
+};
+
+/** Cylinders among the points the planes leave (vertical axes first when up is known), and the cuboids the planes
+  * compose. Cuboids need the planes' classes: without --classify they are classified here on a copy, so that the
+  * planes' own output stays as it is. The cylinders' inlier distance is widened to 2.5 sigma of the noise the plane
+  * extraction measured (a wider normal neighbourhood lost cylinders at 3 cm in the bench). */
+ShapeResult
+findShapes(const ExtractOptions& o, const std::string& in, const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
+           const std::vector<Plane>& planes, const PlaneClassifier* classified, const std::string& up_source,
+           const Eigen::Quaternionf& orientation, float noise_sigma)
+{
+  const auto t0 = std::chrono::steady_clock::now();
+  ShapeResult r;
+  std::vector<Plane> labelled;
+  PlaneClassifier own;
+  std::string source = up_source;
+  if (classified == nullptr) {
+    labelled = planes;
+    own.setSensorOrigin(cloud->sensor_origin_.head<3>());
+    source = classifyWithUp(o, in, orientation, own, labelled);
+    classified = &own;
+  }
+  const std::vector<Plane>& faces = labelled.empty() ? planes : labelled;
+  r.up_known = !upUnsure(source, *classified);
+  const Eigen::Vector3f up = classified->getInfo().up;
+  CylinderParams cp = o.shape_options.cylinders;
+  if (std::isfinite(noise_sigma))
+    cp.inlier_distance = std::max(cp.inlier_distance, 2.5f * noise_sigma);
+  cp.up = r.up_known ? up : Eigen::Vector3f::Zero();
+  CylinderSegmentation<pcl::PointXYZ> cyl;
+  cyl.setParams(cp);
+  cyl.setInputCloud(cloud);
+  cyl.setPlanes(planes);
+  cyl.segment(r.cylinders);
+  if (r.up_known) {
+    CuboidParams bp = o.shape_options.cuboids;
+    bp.up = up;
+    CuboidComposer composer;
+    composer.setParams(bp);
+    composer.compose(faces, r.cuboids);
+  }
+  r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
 void
 extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, const std::string& in,
-           const std::string& out, const std::string& planes_path, const std::string& labels_path)
+           const std::string& out, const std::string& planes_path, const std::string& labels_path,
+           const std::string& shape_labels_path)
 {
   const SensorCloud loaded = loadSensorCloud(in, o.viewpoint, o.keep_zero, o.quiet);
   const pcl::PCLPointCloud2& blob = loaded.blob;
@@ -137,6 +196,10 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
     if (!o.quiet)
       warnIfUpUnsure(in, up_source, classifier);
   }
+  ShapeResult shapes;
+  if (o.shapes)
+    shapes = findShapes(o, in, cloud, planes, o.classify ? &classifier : nullptr, up_source, orientation,
+                        seg.getStats().noise_sigma);
   // Everything is computed: now write (each file atomically).
   if (!out.empty()) {
     pcl::PCLPointCloud2 labelled;
@@ -148,6 +211,13 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
   }
   if (!labels_path.empty())
     saveLabels(labels_path, labels);
+  if (!shape_labels_path.empty()) {
+    std::vector<int> shape_labels = labels;
+    for (const auto& c : shapes.cylinders)
+      for (const int i : c.inliers)
+        shape_labels[i] = 1000 + c.id;
+    saveLabels(shape_labels_path, shape_labels);
+  }
   if (!planes_path.empty()) {
     nlohmann::json doc = planesDocument(in, cloud->size(), o.params, seg.getTiming(), seg.getStats(), planes);
     doc["viewpoint"] = {sensor.origin.x(), sensor.origin.y(), sensor.origin.z()};
@@ -155,6 +225,13 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
     if (o.classify) {
       upToJson(up_source, classifier, doc);
       doc["landmarks"] = landmarksToJson(planes, classifier.getInfo().up);
+    }
+    if (o.shapes) {
+      doc["cylinders"] = cylindersToJson(shapes.cylinders);
+      doc["cuboids"] = cuboidsToJson(shapes.cuboids);
+      doc["timing_ms"]["shapes"] = shapes.ms;
+      if (!shapes.up_known)
+        doc["shapes_note"] = "up unknown: cylinders of any axis, no cuboids (give --up x,y,z)";
     }
     writeFileAtomic(planes_path, doc.dump(1) + "\n");
   }
@@ -167,6 +244,18 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
       std::printf("  %3d  (%7.4f %7.4f %7.4f) %8.3f %8zu %8.2f  %s\n", pl.id, pl.normal.x(), pl.normal.y(),
                   pl.normal.z(), pl.d, pl.inliers.size(), pl.area(),
                   o.classify && pl.label == PlaneClass::unknown ? "unknown" : toString(pl.label).c_str());
+    if (o.shapes) {
+      std::printf("%zu cylinders, %zu cuboids in %.1f ms\n", shapes.cylinders.size(), shapes.cuboids.size(), shapes.ms);
+      for (const auto& c : shapes.cylinders)
+        std::printf("  cylinder %d: axis point (%.3f %.3f %.3f), axis (%.3f %.3f %.3f), radius %.3f m, length %.2f m, "
+                    "%zu points\n",
+                    c.id, c.axis_point.x(), c.axis_point.y(), c.axis_point.z(), c.axis.x(), c.axis.y(), c.axis.z(),
+                    c.radius, c.extent.y() - c.extent.x(), c.inliers.size());
+      for (const auto& c : shapes.cuboids)
+        std::printf("  cuboid %d: centre (%.3f %.3f %.3f), size %.2f x %.2f x %.2f m, %zu planes, %s\n", c.id,
+                    c.center.x(), c.center.y(), c.center.z(), c.size.x(), c.size.y(), c.size.z(), c.planes.size(),
+                    toString(c.label).c_str());
+    }
   }
 }
 
@@ -175,18 +264,19 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
   */
 struct ExtractOutputs
 {
-  std::string cloud, planes, labels;
+  std::string cloud, planes, labels, shape_labels;
 };
 
 std::vector<ExtractOutputs>
 extractOutputs(const ExtractOptions& o)
 {
   if (o.out_dir.empty())
-    return {{o.out, o.planes, o.labels}};
+    return {{o.out, o.planes, o.labels, o.shape_labels}};
   std::vector<ExtractOutputs> outputs;
   for (const std::string& name : batchNames(o.inputs)) {
     const std::string base = o.out_dir + "/" + name;
-    outputs.push_back({base + ".pcd", base + ".planes.json", base + ".labels.txt"});
+    outputs.push_back(
+      {base + ".pcd", base + ".planes.json", base + ".labels.txt", o.shapes ? base + ".shape_labels.txt" : ""});
   }
   return outputs;
 }
@@ -200,8 +290,12 @@ runExtract(ExtractOptions& o)
   o.params = o.plane_options.resolved();
   if (o.inputs.size() > 1 && o.out_dir.empty())
     throw std::invalid_argument("several inputs need --out-dir DIR (outputs are named after the inputs)");
-  if (!o.out_dir.empty() && !(o.out.empty() && o.planes.empty() && o.labels.empty()))
-    throw std::invalid_argument("give either --out-dir DIR or -o/--planes/--labels, not both");
+  if (!o.out_dir.empty() && !(o.out.empty() && o.planes.empty() && o.labels.empty() && o.shape_labels.empty()))
+    throw std::invalid_argument("give either --out-dir DIR or -o/--planes/--labels/--shape-labels, not both");
+  if (!o.shape_labels.empty() && !o.shapes)
+    throw std::invalid_argument("--shape-labels needs --shapes (the labels are those of the shapes it finds)");
+  o.shape_options.cylinders.validate(); // refuse bad --cylinder-*/--cuboid-* before any file is read
+  o.shape_options.cuboids.validate();
   bool created = false;
   std::error_code ec;
   if (!o.out_dir.empty()) {
@@ -214,7 +308,7 @@ runExtract(ExtractOptions& o)
     outputs = extractOutputs(o);
     std::vector<std::string> all;
     for (const auto& out : outputs)
-      all.insert(all.end(), {out.cloud, out.planes, out.labels});
+      all.insert(all.end(), {out.cloud, out.planes, out.labels, out.shape_labels});
     checkOutputs(all, o.inputs, o.force);
     for (const auto& path : all)
       o.quiet = o.quiet || path == "-"; // the summary would mix with the output on stdout
@@ -228,11 +322,11 @@ runExtract(ExtractOptions& o)
   GridPlaneSegmentation<pcl::PointXYZ> seg;
   seg.setParams(o.params);
   if (o.inputs.size() == 1) {
-    extractOne(o, seg, o.inputs[0], outputs[0].cloud, outputs[0].planes, outputs[0].labels);
+    extractOne(o, seg, o.inputs[0], outputs[0].cloud, outputs[0].planes, outputs[0].labels, outputs[0].shape_labels);
     return 0;
   }
   return runBatch("extract", o.inputs, [&](std::size_t i) {
-    extractOne(o, seg, o.inputs[i], outputs[i].cloud, outputs[i].planes, outputs[i].labels);
+    extractOne(o, seg, o.inputs[i], outputs[i].cloud, outputs[i].planes, outputs[i].labels, outputs[i].shape_labels);
   });
 }
 
@@ -267,6 +361,12 @@ addExtract(CLI::App& sub)
                 "organized scan meet in a tilt axis at least 5 cm from it: then the axis point closest to it), file "
                 "(the VIEWPOINT as it is) or x,y,z [m]")
     ->default_str("auto");
+  sub.add_flag("--shapes", o->shapes,
+               "Also find cylinders (bins, pillars) among the points the planes leave and cuboids (desks, cupboards) "
+               "the planes compose: 'cylinders' and 'cuboids' arrays in --planes (with up unknown: cylinders only)");
+  sub.add_option("--shape-labels", o->shape_labels,
+                 "--shapes: write one label per input point: its plane id, 1000 + its cylinder id, or -1 (- = stdout)");
+  addShapeOptions(sub, o->shape_options);
   sub.add_flag("--keep-zero", o->keep_zero, "Keep points at exactly (0, 0, 0) (by default they are invalid returns)");
   sub.add_flag("-q,--quiet", o->quiet, "Print nothing");
   return [o] { return runExtract(*o); };

@@ -113,4 +113,82 @@ planesDocument(const std::string& input, std::size_t points, const GridPlanePara
   return doc;
 }
 
+void
+addShapeOptions(CLI::App& app, ShapeOptions& o)
+{
+  CylinderParams& c = o.cylinders;
+  app.add_option("--cylinder-min-radius", c.min_radius, "--shapes: smallest cylinder radius [m]")
+    ->capture_default_str();
+  app.add_option("--cylinder-max-radius", c.max_radius, "--shapes: largest cylinder radius [m]")->capture_default_str();
+  app
+    .add_option("--cylinder-inlier-distance", c.inlier_distance,
+                "--shapes: largest distance of a cylinder's inlier from its surface [m] (at least 2.5 x the noise "
+                "sigma the plane extraction measured is used)")
+    ->capture_default_str();
+  app.add_option("--cylinder-min-points", c.min_points, "--shapes: fewest inliers of a cylinder")
+    ->capture_default_str();
+  app.add_option("--cylinder-min-arc", c.min_arc_deg, "--shapes: least arc a cylinder's inliers cover [deg]")
+    ->capture_default_str();
+  app.add_option("--cylinder-iterations", c.iterations, "--shapes: RANSAC hypotheses per cluster and axis mode")
+    ->capture_default_str();
+  app.add_option("--cylinder-seed", c.seed, "--shapes: seed of the cylinder RANSAC")->capture_default_str();
+  app.add_option("--shape-threads", c.threads, "--shapes: threads over clusters (0 = all cores; same output)")
+    ->capture_default_str();
+  CuboidParams& b = o.cuboids;
+  app
+    .add_option("--cuboid-perpendicular-tolerance", b.perpendicular_tolerance_deg,
+                "--shapes: normals this close to 90 deg apart make faces of one cuboid [deg]")
+    ->capture_default_str();
+  app
+    .add_option("--cuboid-edge-distance", b.edge_distance,
+                "--shapes: two faces' rectangles must end this close to the line they meet in [m]")
+    ->capture_default_str();
+  app
+    .add_option("--cuboid-support-gap", b.support_gap,
+                "--shapes: a hidden face this close to the floor or a wall reaches it [m]")
+    ->capture_default_str();
+}
+
+namespace {
+
+nlohmann::json
+vec3Json(const Eigen::Vector3f& v)
+{
+  return {v.x(), v.y(), v.z()};
+}
+
+} // namespace
+
+nlohmann::json
+cylindersToJson(const std::vector<Cylinder>& cylinders)
+{
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& c : cylinders)
+    list.push_back({{"id", c.id},
+                    {"axis_point", vec3Json(c.axis_point)},
+                    {"axis", vec3Json(c.axis)},
+                    {"radius", c.radius},
+                    {"extent", {c.extent.x(), c.extent.y()}},
+                    {"points", c.inliers.size()},
+                    {"rms", c.rms},
+                    {"arc_deg", c.arc_deg}});
+  return list;
+}
+
+nlohmann::json
+cuboidsToJson(const std::vector<Cuboid>& cuboids)
+{
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& c : cuboids)
+    list.push_back({{"id", c.id},
+                    {"center", vec3Json(c.center)},
+                    {"size", vec3Json(c.size)},
+                    {"axes",
+                     {vec3Json(c.axes.row(0).transpose()), vec3Json(c.axes.row(1).transpose()),
+                      vec3Json(c.axes.row(2).transpose())}},
+                    {"planes", c.planes},
+                    {"class", toString(c.label)}});
+  return list;
+}
+
 } // namespace roomscan::apps

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <roomscan/plane.h>
+#include <roomscan/segmentation/cuboid_composer.h>
+#include <roomscan/segmentation/cylinder_core.h>
 #include <roomscan/segmentation/grid_plane_core.h>
 
 #include <CLI/CLI.hpp>
@@ -40,5 +42,21 @@ void addParamsDocFlag(CLI::App& app);
 nlohmann::json planesDocument(const std::string& input, std::size_t points, const GridPlaneParams& params,
                               const GridPlaneTiming& timing, const GridPlaneStats& stats,
                               const std::vector<Plane>& planes);
+
+/** \brief The options of `extract --shapes`: cylinders (CylinderParams) and cuboids (CuboidParams). */
+struct ShapeOptions
+{
+  CylinderParams cylinders;
+  CuboidParams cuboids;
+};
+
+/** \brief --cylinder-* and --cuboid-* options over options' fields, defaults shown from them. */
+void addShapeOptions(CLI::App& app, ShapeOptions& options);
+
+/** \brief The `cylinders` array of the planes document: id, axis_point, axis, radius, extent, points, rms. */
+nlohmann::json cylindersToJson(const std::vector<Cylinder>& cylinders);
+
+/** \brief The `cuboids` array of the planes document: id, center, size, axes (rows), planes, class. */
+nlohmann::json cuboidsToJson(const std::vector<Cuboid>& cuboids);
 
 } // namespace roomscan::apps

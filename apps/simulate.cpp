@@ -31,6 +31,7 @@ struct SimulateOptions
   std::string scanner = "lms200";
   std::string pose;
   std::string out, gt_labels, gt_planes, record;
+  std::string gt_shapes, gt_shape_labels; ///< ground truth of the cylinders and boxes, and of every point
   int sweeps = 1;
   int orientation_seed = -1;
   bool keep_partial = false;
@@ -76,6 +77,82 @@ groundTruthJson(const std::vector<GroundTruthPlane>& planes)
                     {"cells", g.cells},
                     {"significant", g.significant}});
   return {{"planes", list}};
+}
+
+/** Maps the points of a simulated sweep into the scene: the scanner's pose times the inverse of the motion the sweep
+  * carries in its sensor origin and orientation (transformSweep), as VirtualTiltScanner::groundTruth does. */
+Eigen::Isometry3d
+sweepToScene(const Scene& scene, const VirtualTiltScanner::Params& params, const SimulatedSweep& sweep)
+{
+  const Eigen::Vector3d position = params.position.allFinite() ? params.position : scene.defaultPosition();
+  const double yaw = std::isfinite(params.yaw_deg) ? params.yaw_deg * kDeg : scene.defaultYaw();
+  const Eigen::Isometry3d pose = Eigen::Translation3d(position) * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
+  const Eigen::Isometry3d sensor = Eigen::Translation3d(sweep.cloud.sensor_origin_.head<3>().cast<double>()) *
+                                   sweep.cloud.sensor_orientation_.cast<double>();
+  return pose * sensor.inverse();
+}
+
+nlohmann::json
+vectorJson(const Eigen::Vector3d& v)
+{
+  return {v.x(), v.y(), v.z()};
+}
+
+/** Per point of a sweep: 1000 + the cylinder's index for a cylinder's side, 2000 + the box's index for a box's
+  * face, -1 for anything else (the cylinder numbers follow `roomscan extract --shape-labels`). */
+std::vector<int>
+shapeLabels(const Scene& scene, const SimulatedSweep& sweep)
+{
+  std::vector<int> labels(sweep.faces.size(), -1);
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const int f = sweep.faces[i];
+    if (f < 0)
+      continue;
+    const int c = scene.cylinderOfFace(f);
+    const int b = scene.boxOfFace(f);
+    if (c >= 0 && scene.solids().cylinders[c].side_face == f)
+      labels[i] = 1000 + c;
+    else if (b >= 0)
+      labels[i] = 2000 + b;
+  }
+  return labels;
+}
+
+/** The cylinders and boxes of the scene in the sweep's frame, with the points of the sweep on each. */
+nlohmann::json
+groundTruthShapesJson(const Scene& scene, const VirtualTiltScanner::Params& params, const SimulatedSweep& sweep)
+{
+  const SceneSolids solids = scene.solidsInFrame(sweepToScene(scene, params, sweep));
+  const std::vector<int> labels = shapeLabels(scene, sweep);
+  std::vector<std::size_t> cylinder_points(solids.cylinders.size(), 0), box_points(solids.boxes.size(), 0);
+  for (const int l : labels) {
+    if (l >= 2000)
+      ++box_points[l - 2000];
+    else if (l >= 1000)
+      ++cylinder_points[l - 1000];
+  }
+  nlohmann::json cylinders = nlohmann::json::array(), boxes = nlohmann::json::array();
+  for (std::size_t k = 0; k < solids.cylinders.size(); ++k) {
+    const SceneCylinder& c = solids.cylinders[k];
+    cylinders.push_back({{"id", k},
+                         {"name", c.id},
+                         {"axis_point", vectorJson(c.base)},
+                         {"axis", vectorJson(c.axis)},
+                         {"radius", c.radius},
+                         {"extent", {0.0, c.height}},
+                         {"points", cylinder_points[k]}});
+  }
+  for (std::size_t k = 0; k < solids.boxes.size(); ++k) {
+    const SceneBox& b = solids.boxes[k];
+    const Eigen::Matrix3d rows = b.axes.transpose();
+    boxes.push_back({{"id", k},
+                     {"name", b.id},
+                     {"center", vectorJson(b.center)},
+                     {"size", vectorJson(b.size)},
+                     {"axes", {vectorJson(rows.row(0)), vectorJson(rows.row(1)), vectorJson(rows.row(2))}},
+                     {"points", box_points[k]}});
+  }
+  return {{"cylinders", cylinders}, {"boxes", boxes}};
 }
 
 /** The output files of a trajectory run in DIR: per sweep the cloud and its ground truth, then the two TUM files. */
@@ -135,6 +212,8 @@ checkTrajectoryOptions(const SimulateOptions& o)
                                                  {o.sweeps != 1, "--sweeps"},
                                                  {!o.gt_labels.empty(), "--gt-labels"},
                                                  {!o.gt_planes.empty(), "--gt-planes"},
+                                                 {!o.gt_shapes.empty(), "--gt-shapes"},
+                                                 {!o.gt_shape_labels.empty(), "--gt-shape-labels"},
                                                  {o.orientation_seed >= 0, "--random-orientation"},
                                                  {!o.record.empty(), "--record"},
                                                  {o.keep_partial, "--keep-partial"}};
@@ -312,6 +391,10 @@ runSimulate(SimulateOptions& o)
       saveLabels(numbered(o.gt_labels, k, n), labels);
     if (!o.gt_planes.empty())
       writeFileAtomic(numbered(o.gt_planes, k, n), groundTruthJson(planes).dump(2) + "\n");
+    if (!o.gt_shapes.empty())
+      writeFileAtomic(numbered(o.gt_shapes, k, n), groundTruthShapesJson(scene, o.params, s).dump(2) + "\n");
+    if (!o.gt_shape_labels.empty())
+      saveLabels(numbered(o.gt_shape_labels, k, n), shapeLabels(scene, s));
     if (!o.quiet)
       std::printf("sweep %d%s: %u x %u beams, %zu valid points, %zu significant ground-truth planes%s%s\n", k,
                   s.partial ? " (partial)" : "", s.cloud.width, s.cloud.height, valid, significant,
@@ -361,6 +444,11 @@ addSimulate(CLI::App& sub)
                  "of the sweeps");
   sub.add_option("--gt-labels", o->gt_labels, "Write the ground-truth plane id of every point (-1: none)");
   sub.add_option("--gt-planes", o->gt_planes, "Write the ground-truth planes as JSON");
+  sub.add_option("--gt-shapes", o->gt_shapes,
+                 "Write the ground-truth cylinders (axis_point, axis, radius, extent) and boxes (center, size, axes) "
+                 "in the sweep's frame as JSON");
+  sub.add_option("--gt-shape-labels", o->gt_shape_labels,
+                 "Write per point 1000 + the ground-truth cylinder's id (its side), 2000 + the box's id, or -1");
   sub.add_option("--random-orientation", o->orientation_seed,
                  "Move the output by a random rotation and translation drawn from this seed (for evaluation)");
   sub.add_option("--record", o->record,

@@ -19,7 +19,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/roomscan_bench.cpp)
   # --registration (registration_*.cpp): roomscan's plane registration against PCL's GICP, ICP and NDT.
   find_package(OpenMP)
   add_executable(roomscan_bench roomscan_bench.cpp registration_bench.cpp registration_peers.cpp registration_real.cpp
-                 map_bench.cpp)
+                 map_bench.cpp shapes_bench.cpp)
   target_link_libraries(roomscan_bench PRIVATE ${ROOMSCAN_BENCH_LIBS} roomscan::registration roomscan::mapping
                         ${PCL_SEGMENTATION_LIBRARIES} ${PCL_FEATURES_LIBRARIES} ${PCL_REGISTRATION_LIBRARIES}
                         ${PCL_FILTERS_LIBRARIES})

@@ -3,6 +3,7 @@
 //
 // Usage: roomscan_bench [--quick] [--runs N] [--no-scale]
 //        roomscan_bench --registration [--registration-pairs N] [--registration-out DIR] (registration_bench.h)
+//        roomscan_bench --shapes [--runs N] [--no-pcl] (shapes_bench.h)
 // Everything runs in one process on the same sweeps: VirtualTiltScanner sweeps of the office, corridor and
 // hall scenes, each moved into random orientations (transformSweep), at 1 cm and 3 cm range noise. Every
 // method is timed on its own work only (cloud preparation such as NaN removal is done beforehand) and scored
@@ -15,6 +16,7 @@
 #include "evaluation_sweeps.h"
 #include "map_bench.h"
 #include "registration_bench.h"
+#include "shapes_bench.h"
 
 #include <pcl/common/io.h>
 #include <pcl/console/print.h>
@@ -639,6 +641,8 @@ main(int argc, char** argv)
       return roomscan::bench::registrationMain(argc, argv); // a mode of its own: the registration table
     if (std::strcmp(argv[i], "--map") == 0)
       return roomscan::bench::mapMain(argc, argv); // the mapping table
+    if (std::strcmp(argv[i], "--shapes") == 0)
+      return roomscan::bench::runShapesBench(argc, argv); // cylinders and cuboids (shapes_bench.h)
   }
   Options o;
   for (int i = 1; i < argc; ++i) {

@@ -408,7 +408,7 @@ def segcomp(labels, truth, tolerance=0.8, points=None):
     Returns
     -------
     dict
-        precision, recall, f1, correct (pairs with overlap and angle_deg), over, under, missed, noise,
+        precision, recall, f1, correct (pairs with overlap and angle_deg), over_segmented, under_segmented, missed, noise,
         dont_care, ground_truth_regions, detected_regions, mean_angle_deg.
     """
     return _core._segcomp(labels, truth, tolerance, points)

@@ -38,8 +38,8 @@ resultDict(const SegComp::Result& r)
     over.append(py::dict(py::arg("ground_truth") = o.ground_truth, py::arg("detected") = o.detected));
   for (const auto& u : r.under)
     under.append(py::dict(py::arg("ground_truth") = u.ground_truth, py::arg("detected") = u.detected));
-  d["over"] = over;
-  d["under"] = under;
+  d["over_segmented"] = over;
+  d["under_segmented"] = under;
   d["missed"] = r.missed;
   d["noise"] = r.noise;
   d["dont_care"] = r.dont_care;

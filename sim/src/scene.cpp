@@ -273,6 +273,7 @@ Scene::fromJson(const nlohmann::json& j, const std::string& source, const std::s
           face_classes[it.key()] = r.label(it.value(), base);
         }
       }
+      scene.solids_.boxes.push_back({r.id(), c, R, size, static_cast<int>(scene.faces_.size())});
       Shape s;
       s.type = Shape::Type::box;
       s.o = c;
@@ -321,6 +322,7 @@ Scene::fromJson(const nlohmann::json& j, const std::string& source, const std::s
       top.r = radius;
       top.face = addFace(r.id() + "/top", label, true, top.e3, top.o.z());
       shapes.push_back(top);
+      scene.solids_.cylinders.push_back({r.id(), base, Eigen::Vector3d::UnitZ(), radius, height, side.face, top.face});
     } else if (type == "mesh") {
       if (!r.has("file") || !r.json()["file"].is_string())
         r.fail("missing 'file' (a PLY, OBJ or STL mesh)");
@@ -378,6 +380,40 @@ Scene::fromJson(const nlohmann::json& j, const std::string& source, const std::s
   if (!scene.insideRoom(scene.default_position_))
     throw DataError("scene '" + source + "': the scanner position is outside every room");
   return scene;
+}
+
+SceneSolids
+Scene::solidsInFrame(const Eigen::Isometry3d& frame_to_scene) const
+{
+  const Eigen::Isometry3d scene_to_frame = frame_to_scene.inverse();
+  SceneSolids out = solids_;
+  for (auto& c : out.cylinders) {
+    c.base = scene_to_frame * c.base;
+    c.axis = scene_to_frame.linear() * c.axis;
+  }
+  for (auto& b : out.boxes) {
+    b.center = scene_to_frame * b.center;
+    b.axes = scene_to_frame.linear() * b.axes;
+  }
+  return out;
+}
+
+int
+Scene::cylinderOfFace(int face) const
+{
+  for (std::size_t k = 0; k < solids_.cylinders.size(); ++k)
+    if (solids_.cylinders[k].side_face == face || solids_.cylinders[k].top_face == face)
+      return static_cast<int>(k);
+  return -1;
+}
+
+int
+Scene::boxOfFace(int face) const
+{
+  for (std::size_t k = 0; k < solids_.boxes.size(); ++k)
+    if (face >= solids_.boxes[k].first_face && face < solids_.boxes[k].first_face + 6)
+      return static_cast<int>(k);
+  return -1;
 }
 
 bool

@@ -598,3 +598,5 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/trajectory.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/register.cmake)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/map.cmake)
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/shapes.cmake)

@@ -17,3 +17,6 @@ endforeach()
 target_include_directories(test_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
 target_include_directories(test_auto_up PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
 target_include_directories(test_room_primitives PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
+# The cylinder and cuboid tests share the shapes bench's sweeps and scores (benchmarks/shapes_bench.h).
+target_include_directories(test_cylinder_segmentation PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
+target_include_directories(test_cuboid_composer PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)

@@ -24,6 +24,35 @@ struct SceneFace
   double d = 0.0;                                    ///< <normal, x> = d on the face [m]
 };
 
+/** \brief Ground truth of one cylinder primitive (a side face and a top disc), in the frame it is given in. */
+struct SceneCylinder
+{
+  std::string id;                                  ///< the primitive's id, e.g. "dustbin"
+  Eigen::Vector3d base = Eigen::Vector3d::Zero();  ///< centre of the bottom disc [m]
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ(); ///< unit axis, from the base to the top
+  double radius = 0.0;                             ///< [m]
+  double height = 0.0;                             ///< length along the axis from the base [m]
+  int side_face = -1;                              ///< scene face id of the side
+  int top_face = -1;                               ///< scene face id of the top disc
+};
+
+/** \brief Ground truth of one box primitive, in the frame it is given in. */
+struct SceneBox
+{
+  std::string id;                                     ///< the primitive's id, e.g. "desk1_leg2"
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();   ///< [m]
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity(); ///< columns: the box's unit x, y, z axes
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();     ///< full edge lengths along axes' columns [m]
+  int first_face = -1; ///< scene face id of its +x face; +x -x +y -y +z -z follow in that order
+};
+
+/** \brief The cylinders and boxes of a scene (the solid primitives), in one frame. */
+struct SceneSolids
+{
+  std::vector<SceneCylinder> cylinders; ///< in scene order
+  std::vector<SceneBox> boxes;          ///< in scene order
+};
+
 /** \brief A scene: faces (ground truth) and the shapes that realise them.
   *
   * JSON format (units: metres and degrees):
@@ -68,6 +97,17 @@ public:
   const Eigen::Vector3d& defaultPosition() const { return default_position_; }
   double defaultYaw() const { return default_yaw_; }
 
+  /** \brief The cylinders and boxes of the scene (world frame). */
+  const SceneSolids& solids() const { return solids_; }
+
+  /** \brief The same solids in another frame. \param[in] frame_to_scene maps that frame's points into the scene. */
+  SceneSolids solidsInFrame(const Eigen::Isometry3d& frame_to_scene) const;
+
+  /** \brief Index in solids().cylinders of the cylinder that owns scene face `face`, -1 when none does. */
+  int cylinderOfFace(int face) const;
+  /** \brief Index in solids().boxes of the box that owns scene face `face`, -1 when none does. */
+  int boxOfFace(int face) const;
+
   /** \brief True when p lies inside some room primitive (or the scene has no rooms). */
   bool insideRoom(const Eigen::Vector3d& p) const;
 
@@ -81,6 +121,7 @@ private:
   std::vector<SceneFace> faces_;
   RayCaster caster_;
   std::vector<RoomBox> rooms_;
+  SceneSolids solids_;
   Eigen::Vector3d default_position_ = Eigen::Vector3d::Zero();
   double default_yaw_ = 0.0;
 };

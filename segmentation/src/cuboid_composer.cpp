@@ -1,0 +1,82 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// CuboidComposer: the candidate faces and supports of a set of planes, then the stages in cuboid_*.cpp.
+#include "cuboids/stages.h"
+
+#include <roomscan/segmentation/cuboid_composer.h>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace roomscan {
+
+namespace {
+
+/** Structure the box stands on or against, never one of its faces. */
+bool
+isStructure(PlaneClass label)
+{
+  return label == PlaneClass::floor || label == PlaneClass::ceiling || label == PlaneClass::wall ||
+         label == PlaneClass::door || label == PlaneClass::window;
+}
+
+} // namespace
+
+void
+CuboidParams::validate() const
+{
+  const auto fail = [](const std::string& field, double value, const std::string& valid) {
+    throw std::invalid_argument("roomscan::CuboidParams::validate: " + field + " = " + std::to_string(value) +
+                                " is invalid (valid: " + valid + ")");
+  };
+  if (!(perpendicular_tolerance_deg > 0.0f && perpendicular_tolerance_deg < 45.0f))
+    fail("perpendicular_tolerance_deg", perpendicular_tolerance_deg, "(0, 45) deg");
+  if (!(edge_distance > 0.0f) || !std::isfinite(edge_distance))
+    fail("edge_distance", edge_distance, "> 0 m");
+  if (!(min_edge_overlap > 0.0f && min_edge_overlap <= 1.0f))
+    fail("min_edge_overlap", min_edge_overlap, "(0, 1]");
+  if (!(max_face_area > 0.0f))
+    fail("max_face_area", max_face_area, "> 0 m^2");
+  if (!(support_gap >= 0.0f) || !std::isfinite(support_gap))
+    fail("support_gap", support_gap, ">= 0 m");
+  if (!(lone_front_max_depth >= 0.0f) || !std::isfinite(lone_front_max_depth))
+    fail("lone_front_max_depth", lone_front_max_depth, ">= 0 m");
+  if (!(table_min_height >= 0.0f && table_max_height > table_min_height) || !std::isfinite(table_max_height))
+    fail("table_max_height", table_max_height, "finite, > table_min_height >= 0 m");
+  if (!(cupboard_min_height > 0.0f) || !std::isfinite(cupboard_min_height))
+    fail("cupboard_min_height", cupboard_min_height, "> 0 m");
+  if (!up.allFinite() || up.norm() < 1e-6f)
+    fail("up", up.norm(), "finite and not zero");
+}
+
+void
+CuboidComposer::compose(const std::vector<Plane>& planes, std::vector<Cuboid>& cuboids) const
+{
+  cuboids.clear();
+  const Eigen::Vector3f up = params_.up.normalized();
+  cuboids::Supports supports{std::numeric_limits<float>::quiet_NaN(), {}};
+  float floor_area = 0.0f;
+  std::vector<bool> candidate(planes.size(), false);
+  for (std::size_t i = 0; i < planes.size(); ++i) {
+    const Plane& p = planes[i];
+    if (!p.normal.allFinite() || !p.centroid.allFinite())
+      continue;
+    if (p.label == PlaneClass::floor && p.area() > floor_area) {
+      floor_area = p.area();
+      supports.floor_height = p.centroid.dot(up);
+    }
+    if (p.label == PlaneClass::wall)
+      supports.walls.push_back(&p);
+    candidate[i] = !isStructure(p.label) && p.area() <= params_.max_face_area && p.area() > 0.0f;
+  }
+  for (const auto& group : cuboids::groupFaces(planes, candidate, params_)) {
+    Cuboid c = cuboids::buildCuboid(planes, group, supports, params_);
+    if ((c.size.array() < 0.02f).any() || !c.center.allFinite())
+      continue; // a lone front with no wall behind it: no depth
+    c.id = static_cast<int>(cuboids.size());
+    cuboids.push_back(std::move(c));
+  }
+}
+
+} // namespace roomscan

@@ -1,0 +1,143 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Cuboid stage 2: axes, extents (hidden faces bounded by the floor and the walls) and class of one group.
+#include "cuboids/stages.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace roomscan::cuboids {
+
+namespace {
+
+constexpr float kDeg = static_cast<float>(M_PI / 180.0);
+
+/** Right-handed unit rows from the faces' normals (largest face first), the row nearest up last, pointing up. */
+Eigen::Matrix3f
+cuboidAxes(const std::vector<Plane>& planes, const std::vector<int>& group, const Eigen::Vector3f& up)
+{
+  std::vector<Eigen::Vector3f> axes;
+  std::vector<int> by_area = group;
+  std::stable_sort(by_area.begin(), by_area.end(), [&](int a, int b) { return planes[a].area() > planes[b].area(); });
+  const auto add = [&](Eigen::Vector3f v) {
+    for (const auto& a : axes)
+      v -= v.dot(a) * a;
+    if (v.norm() > 0.3f && axes.size() < 3)
+      axes.push_back(v.normalized());
+  };
+  for (const int i : by_area)
+    add(planes[i].normal);
+  add(up); // a group of vertical faces only: its third axis is up
+  add(Eigen::Vector3f::UnitX());
+  add(Eigen::Vector3f::UnitY());
+  add(Eigen::Vector3f::UnitZ());
+  Eigen::Index top = 0;
+  Eigen::Vector3f along_up(std::abs(axes[0].dot(up)), std::abs(axes[1].dot(up)), std::abs(axes[2].dot(up)));
+  along_up.maxCoeff(&top);
+  std::swap(axes[top], axes[2]);
+  if (axes[2].dot(up) < 0.0f)
+    axes[2] = -axes[2];
+  Eigen::Matrix3f rows;
+  rows.row(0) = axes[0].transpose();
+  rows.row(1) = axes[2].cross(axes[0]).transpose();
+  rows.row(2) = axes[2].transpose();
+  return rows;
+}
+
+/** Moves a hidden end of axis to the nearest wall parallel to it within `gap` beyond that end.
+  * \return whether a wall was reached */
+bool
+reachWall(const Eigen::Vector3f& axis, float& lo, float& hi, bool lo_seen, bool hi_seen,
+          const std::vector<const Plane*>& walls, float gap, float cos_tol)
+{
+  float best_hi = INFINITY, best_lo = -INFINITY;
+  for (const Plane* w : walls) {
+    if (std::abs(w->normal.dot(axis)) < cos_tol)
+      continue;
+    const float t = w->centroid.dot(axis);
+    if (!hi_seen && t >= hi - 0.05f && t <= hi + gap)
+      best_hi = std::min(best_hi, t);
+    if (!lo_seen && t <= lo + 0.05f && t >= lo - gap)
+      best_lo = std::max(best_lo, t);
+  }
+  if (std::isfinite(best_hi))
+    hi = best_hi;
+  if (std::isfinite(best_lo))
+    lo = best_lo;
+  return std::isfinite(best_hi) || std::isfinite(best_lo);
+}
+
+} // namespace
+
+Cuboid
+buildCuboid(const std::vector<Plane>& planes, const std::vector<int>& group, const Supports& supports,
+            const CuboidParams& params)
+{
+  const Eigen::Vector3f up = params.up.normalized();
+  const float cos_tol = std::cos(params.perpendicular_tolerance_deg * kDeg);
+  Cuboid c;
+  c.axes = cuboidAxes(planes, group, up);
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(INFINITY), hi = Eigen::Vector3f::Constant(-INFINITY);
+  for (const int i : group) {
+    // Two bounds of the face's points, its outline (or rectangle) and its axis-aligned box: the tighter holds.
+    Eigen::Vector3f outline_lo = Eigen::Vector3f::Constant(INFINITY), outline_hi = -outline_lo;
+    for (const auto& corner : faceCorners(planes[i])) {
+      outline_lo = outline_lo.cwiseMin(c.axes * corner);
+      outline_hi = outline_hi.cwiseMax(c.axes * corner);
+    }
+    Eigen::Vector3f box_lo = Eigen::Vector3f::Constant(INFINITY), box_hi = -box_lo;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3f p((corner & 1) ? planes[i].box_max.x() : planes[i].box_min.x(),
+                              (corner & 2) ? planes[i].box_max.y() : planes[i].box_min.y(),
+                              (corner & 4) ? planes[i].box_max.z() : planes[i].box_min.z());
+      box_lo = box_lo.cwiseMin(c.axes * p);
+      box_hi = box_hi.cwiseMax(c.axes * p);
+    }
+    lo = lo.cwiseMin(outline_lo.cwiseMax(box_lo));
+    hi = hi.cwiseMax(outline_hi.cwiseMin(box_hi));
+  }
+  // Which ends are faces the sensor saw: a face's normal points out of the box, towards the sensor.
+  bool lo_seen[3] = {false, false, false}, hi_seen[3] = {false, false, false};
+  const Plane* top = nullptr;
+  for (const int i : group)
+    for (int k = 0; k < 3; ++k) {
+      const float along = planes[i].normal.dot(c.axes.row(k));
+      if (std::abs(along) < cos_tol)
+        continue;
+      (along > 0.0f ? hi_seen[k] : lo_seen[k]) = true;
+      if (k == 2 && along > 0.0f)
+        top = &planes[i];
+    }
+  const bool lone = group.size() == 1;
+  const bool table_top = top != nullptr && top->label == PlaneClass::table;
+  const float floor = supports.floor_height;
+  if (std::isfinite(floor) && !lo_seen[2] && (table_top || std::abs(lo.z() - floor) <= params.support_gap))
+    lo.z() = floor;
+  if (!lone) {
+    for (int k = 0; k < 2; ++k)
+      reachWall(c.axes.row(k), lo[k], hi[k], lo_seen[k], hi_seen[k], supports.walls, params.support_gap, cos_tol);
+  } else if (!table_top) {
+    // A lone front: its depth is the way back to the wall behind it, or there is no cuboid.
+    const int k = lo_seen[0] || hi_seen[0] ? 0 : 1;
+    if (!reachWall(c.axes.row(k), lo[k], hi[k], lo_seen[k], hi_seen[k], supports.walls, params.lone_front_max_depth,
+                   cos_tol))
+      hi[k] = lo[k];
+  }
+  const Eigen::Vector3f mid = 0.5f * (lo + hi);
+  c.center = c.axes.transpose() * mid;
+  c.size = hi - lo;
+  for (const int i : group)
+    c.planes.push_back(planes[i].id);
+  const bool cupboard_face =
+    std::any_of(group.begin(), group.end(), [&](int i) { return planes[i].label == PlaneClass::cupboard; });
+  const float top_height = hi.z() - (std::isfinite(floor) ? floor : lo.z());
+  if (cupboard_face || c.size.z() >= params.cupboard_min_height)
+    c.label = PlaneClass::cupboard;
+  else if (table_top || (top != nullptr && top_height >= params.table_min_height &&
+                         top_height <= params.table_max_height && std::isfinite(floor)))
+    c.label = PlaneClass::table;
+  else
+    c.label = PlaneClass::other;
+  return c;
+}
+
+} // namespace roomscan::cuboids

@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The stages of cylinder detection (private to the segmentation module), one file each.
+#pragma once
+
+#include <roomscan/segmentation/cylinder_core.h>
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace roomscan::cylinders {
+
+/** \brief Unit normal of every point of the clusters from the PCA of its neighbours (of all points) within radius
+  * (at most 8 from each of the 27 voxels around it); NaN when fewer than 5, and for the points of no cluster. */
+std::vector<Eigen::Vector3f> estimateNormals(const std::vector<Eigen::Vector3f>& points,
+                                             const std::vector<std::vector<int>>& clusters, float radius);
+
+/** \brief Connected clusters of the finite points of `subset` (indices into points): two points are joined when
+  * their voxels of edge `distance` touch (26-neighbourhood). Clusters of fewer than min_points are dropped; each
+  * cluster's indices ascend and the clusters are ordered by their first index. */
+std::vector<std::vector<int>> clusterPoints(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& subset,
+                                            float distance, int min_points);
+
+/** \brief A cylinder model: a point on the axis, the unit axis and the radius. */
+struct CylinderModel
+{
+  Eigen::Vector3f point = Eigen::Vector3f::Zero();
+  Eigen::Vector3f axis = Eigen::Vector3f::UnitZ();
+  float radius = 0.0f; ///< [m]
+};
+
+/** \brief A model and the points of the searched set it explains. */
+struct CylinderFit
+{
+  bool found = false;
+  CylinderModel model;
+  std::vector<int> inliers; ///< indices into the points
+  float rms = 0.0f;         ///< radial rms of the inliers [m]
+};
+
+/** \brief What makes a point an inlier of a model. */
+struct InlierTest
+{
+  float distance;            ///< largest |distance to the axis - radius| [m]
+  float min_cos;             ///< cos of the largest angle between normal and radial direction
+  Eigen::Vector3f viewpoint; ///< the surface must face it; NaN = unknown
+};
+
+/** \brief Whether p (normal n, NaN when unknown) is an inlier of model under test. */
+bool isInlier(const CylinderModel& model, const Eigen::Vector3f& p, const Eigen::Vector3f& n, const InlierTest& test);
+
+/** \brief RANSAC over the points `candidates`, then three rounds of refitting on the inliers.
+  * \param[in] fixed_axis unit axis every hypothesis takes (three points on a circle), or zero: a free axis from two
+  * oriented points (refitted from the inliers' normals) \param[in] seed of this search's random stream */
+CylinderFit fitCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
+                        const std::vector<int>& candidates, const Eigen::Vector3f& fixed_axis,
+                        const CylinderParams& params, const Eigen::Vector3f& viewpoint, std::uint64_t seed);
+
+/** \brief Least-squares circle through 2D points (algebraic start, then Gauss-Newton on the geometric distance).
+  * \return the rms of the geometric distance, or a negative value when the points fix no circle */
+double fitCircle(const std::vector<Eigen::Vector2d>& q, Eigen::Vector2d& centre, double& radius);
+
+/** \brief The evidence that a fit is a cylinder, not a plane, an edge or a corner. */
+struct Verification
+{
+  bool accepted = false;
+  float arc_deg = 0.0f;    ///< arc the inliers cover around the axis [deg]
+  float fill = 0.0f;       ///< share of the arc's 12 bins holding an inlier
+  float line_rms = 0.0f;   ///< rms of the best fit by one or two lines of the inliers' cross-section [m]
+  const char* reason = ""; ///< why it was rejected
+};
+
+/** \brief Checks a fit against min_points, the radius range, min_arc_deg, min_arc_fill and max_line_rms_ratio. */
+Verification verifyCylinder(const std::vector<Eigen::Vector3f>& points, const CylinderFit& fit,
+                            const CylinderParams& params);
+
+/** \brief Two unit vectors completing axis to a right-handed orthonormal basis. */
+void orthonormalBasis(const Eigen::Vector3f& axis, Eigen::Vector3f& e1, Eigen::Vector3f& e2);
+
+} // namespace roomscan::cylinders

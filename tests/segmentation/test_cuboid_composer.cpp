@@ -1,0 +1,187 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// CuboidComposer: robustness (no planes, non-finite planes, invalid params), known answers on planes of exactly known
+// boxes, no cuboid of a room's corner, and the office's desk and cupboards against the simulator's truth.
+#include "shapes_bench.h"
+
+#include <roomscan/segmentation/cuboid_composer.h>
+#include <roomscan/segmentation/grid_plane_segmentation.h>
+#include <roomscan/segmentation/plane_classifier.h>
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <functional>
+#include <limits>
+
+namespace {
+
+using roomscan::Cuboid;
+using roomscan::CuboidComposer;
+using roomscan::CuboidParams;
+using roomscan::Plane;
+using roomscan::PlaneClass;
+
+/** A rectangular face: centre, outward normal, in-plane axis u, half sizes along u and normal x u [m]. */
+Plane
+face(int id, const Eigen::Vector3f& centre, const Eigen::Vector3f& normal, const Eigen::Vector3f& u, float half_u,
+     float half_v, PlaneClass label)
+{
+  Plane p;
+  p.id = id;
+  p.normal = normal;
+  p.d = normal.dot(centre);
+  p.centroid = centre;
+  p.u = u;
+  p.v = normal.cross(u);
+  p.rect_min = Eigen::Vector2f(-half_u, -half_v);
+  p.rect_max = Eigen::Vector2f(half_u, half_v);
+  p.box_min = Eigen::Vector3f::Constant(INFINITY);
+  p.box_max = Eigen::Vector3f::Constant(-INFINITY);
+  for (const auto& [a, b] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+    const Eigen::Vector3f c = centre + a * half_u * p.u + b * half_v * p.v;
+    p.outline.push_back(c);
+    p.box_min = p.box_min.cwiseMin(c);
+    p.box_max = p.box_max.cwiseMax(c);
+  }
+  p.label = label;
+  return p;
+}
+
+/** Floor at z = 0 and the wall x = 3 (normal towards the room, -x), as the classifier labels them. */
+std::vector<Plane>
+room()
+{
+  return {face(0, {0, 0, 0}, Eigen::Vector3f::UnitZ(), Eigen::Vector3f::UnitX(), 3, 3, PlaneClass::floor),
+          face(1, {3, 0, 1.4f}, -Eigen::Vector3f::UnitX(), Eigen::Vector3f::UnitY(), 3, 1.4f, PlaneClass::wall)};
+}
+
+std::vector<Cuboid>
+compose(const std::vector<Plane>& planes, const CuboidParams& params = {})
+{
+  CuboidComposer composer;
+  composer.setParams(params);
+  std::vector<Cuboid> out;
+  composer.compose(planes, out);
+  return out;
+}
+
+roomscan::shapes_eval::OrientedBox
+boxOf(const Cuboid& c)
+{
+  return {c.center.cast<double>(), c.size.cast<double>(), c.axes.cast<double>()};
+}
+
+} // namespace
+
+TEST(CuboidComposer, NoPlanesGiveNoCuboids)
+{
+  EXPECT_TRUE(compose({}).empty());
+  EXPECT_TRUE(compose(room()).empty()) << "a floor and a wall are structure, not a box";
+}
+
+TEST(CuboidComposer, NonFinitePlanesAreSkipped)
+{
+  auto planes = room();
+  Plane bad = face(2, {1, 1, 0.5f}, Eigen::Vector3f::UnitZ(), Eigen::Vector3f::UnitX(), 0.5f, 0.5f, PlaneClass::table);
+  bad.normal = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  planes.push_back(bad);
+  EXPECT_TRUE(compose(planes).empty());
+}
+
+TEST(CuboidComposer, InvalidParamsThrowNamingTheField)
+{
+  const std::pair<const char*, std::function<void(CuboidParams&)>> bad[] = {
+    {"perpendicular_tolerance_deg", [](CuboidParams& p) { p.perpendicular_tolerance_deg = 50.0f; }},
+    {"edge_distance", [](CuboidParams& p) { p.edge_distance = 0.0f; }},
+    {"min_edge_overlap", [](CuboidParams& p) { p.min_edge_overlap = 1.5f; }},
+    {"max_face_area", [](CuboidParams& p) { p.max_face_area = -1.0f; }},
+    {"support_gap", [](CuboidParams& p) { p.support_gap = std::numeric_limits<float>::quiet_NaN(); }},
+    {"lone_front_max_depth", [](CuboidParams& p) { p.lone_front_max_depth = -0.1f; }},
+    {"table_max_height", [](CuboidParams& p) { p.table_max_height = 0.1f; }},
+    {"cupboard_min_height", [](CuboidParams& p) { p.cupboard_min_height = 0.0f; }},
+    {"up", [](CuboidParams& p) { p.up = Eigen::Vector3f::Zero(); }}};
+  for (const auto& [field, spoil] : bad) {
+    CuboidParams p;
+    spoil(p);
+    CuboidComposer composer;
+    try {
+      composer.setParams(p);
+      ADD_FAILURE() << field << ": no exception";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(CuboidComposer, ComposesABoxOfThreeFacesReachingTheFloorAndTheWall)
+{
+  // A box x in [2.4, 3] (against the wall x = 3), y in [-0.5, 0.5], z in [0, 0.8], seen from x < 2.4: its top, its
+  // front and its -y side; the side's points end 10 cm above the floor (occluded), the top's 5 cm short of the wall.
+  auto planes = room();
+  planes.push_back(
+    face(2, {2.675f, 0, 0.8f}, Eigen::Vector3f::UnitZ(), Eigen::Vector3f::UnitX(), 0.275f, 0.5f, PlaneClass::table));
+  planes.push_back(
+    face(3, {2.4f, 0, 0.4f}, -Eigen::Vector3f::UnitX(), Eigen::Vector3f::UnitY(), 0.5f, 0.4f, PlaneClass::other));
+  planes.push_back(face(4, {2.675f, -0.5f, 0.45f}, -Eigen::Vector3f::UnitY(), Eigen::Vector3f::UnitX(), 0.275f, 0.35f,
+                        PlaneClass::other));
+  const auto cuboids = compose(planes);
+  ASSERT_EQ(cuboids.size(), 1u);
+  const Cuboid& c = cuboids[0];
+  EXPECT_EQ(c.planes, (std::vector<int>{2, 3, 4}));
+  const roomscan::shapes_eval::OrientedBox truth{{2.7, 0, 0.4}, {0.6, 1.0, 0.8}, Eigen::Matrix3d::Identity()};
+  EXPECT_GT(roomscan::shapes_eval::boxIoU(boxOf(c), truth), 0.97);
+  EXPECT_NEAR(c.axes.row(2).dot(Eigen::Vector3f::UnitZ()), 1.0f, 1e-5f);
+  EXPECT_NEAR(c.axes.determinant(), 1.0f, 1e-5f);
+  EXPECT_EQ(c.label, PlaneClass::table) << "a top 0.8 m above the floor";
+}
+
+TEST(CuboidComposer, PlanesThatMeetFarFromTheirEdgesMakeNoCuboid)
+{
+  // Perpendicular, but the vertical plane stands 1 m in front of the top's edge: no shared edge.
+  auto planes = room();
+  planes.push_back(
+    face(2, {1.5f, 0, 0.8f}, Eigen::Vector3f::UnitZ(), Eigen::Vector3f::UnitX(), 0.3f, 0.5f, PlaneClass::other));
+  planes.push_back(
+    face(3, {0.2f, 0, 0.4f}, -Eigen::Vector3f::UnitX(), Eigen::Vector3f::UnitY(), 0.5f, 0.4f, PlaneClass::other));
+  EXPECT_TRUE(compose(planes).empty());
+}
+
+TEST(CuboidComposer, TheOfficesCupboardsAndDeskAreCuboidsOfTheirTrueSize)
+{
+  const auto scene = roomscan::Scene::load("office");
+  roomscan::VirtualTiltScanner::Params p;
+  p.seed = 5;
+  const auto sweep = roomscan::shapes_eval::simulateShapeSweep(scene, p);
+  roomscan::GridPlaneSegmentation<roomscan::PointScan> seg;
+  seg.setInputCloud(sweep.cloud);
+  std::vector<Plane> planes;
+  seg.extract(planes);
+  roomscan::PlaneClassifier classifier;
+  classifier.classify(planes);
+  const auto cuboids = compose(planes);
+  for (const auto& c : cuboids)
+    std::printf("  cuboid %d: centre (%.3f %.3f %.3f), size %.2f x %.2f x %.2f, %zu planes, %s\n", c.id, c.center.x(),
+                c.center.y(), c.center.z(), c.size.x(), c.size.y(), c.size.z(), c.planes.size(),
+                roomscan::toString(c.label).c_str());
+  const std::map<std::string, PlaneClass> expected = {{"cupboard1", PlaneClass::cupboard},
+                                                      {"cupboard2", PlaneClass::cupboard},
+                                                      {"desk3", PlaneClass::table},
+                                                      {"low", PlaneClass::table},
+                                                      {"sideboard", PlaneClass::cupboard}};
+  for (const auto& f : roomscan::shapes_eval::furnitureOf(scene, sweep)) {
+    double best = 0.0;
+    const Cuboid* match = nullptr;
+    for (const auto& c : cuboids)
+      if (const double iou = roomscan::shapes_eval::boxIoU(boxOf(c), f.box); iou > best) {
+        best = iou;
+        match = &c;
+      }
+    std::printf("  %s: best IoU %.3f\n", f.name.c_str(), best);
+    const auto it = expected.find(f.name);
+    if (it == expected.end())
+      continue;
+    ASSERT_NE(match, nullptr) << f.name;
+    EXPECT_GE(best, 0.8) << f.name;
+    EXPECT_EQ(match->label, it->second) << f.name;
+  }
+}
