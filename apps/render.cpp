@@ -124,6 +124,7 @@ renderOne(const RenderArgs& a, const std::string& input, const std::string& plan
     if (labels.empty())
       labels = labelByNearestPlane(*cloud, planes_file.planes, kLabelDistance, kLabelMargin);
     renderer.setPlanes(planes_file.planes);
+    renderer.setShapes(planes_file.cylinders, planes_file.cuboids); // from `extract --shapes`; none otherwise
   }
   renderer.setLabels(labels);
   if (a.color.empty())
@@ -203,7 +204,8 @@ addRender(CLI::App& sub)
   sub.footer("Points are coloured by label when --labels or --planes is given (with --planes alone each point\n"
              "takes the nearest plane within 5 cm whose rectangle, grown by 5 cm, contains it), else by height.\n"
              "Planes are translucent polygons in their label's colour; floor and ceiling planes also get their\n"
-             "bounding box. VTK here renders through X: without a display run `xvfb-run -a roomscan render ...`.");
+             "bounding box. Cylinders and cuboids of `extract --shapes` in --planes are drawn the same way.\n"
+             "VTK here renders through X: without a display run `xvfb-run -a roomscan render ...`.");
   sub.add_option("inputs", a->inputs, "PCD files (several need --out-dir)")->required();
   sub.add_option("--planes", a->planes,
                  "PLANES.json from `roomscan extract`: draw these planes (several inputs: the directory of `extract "

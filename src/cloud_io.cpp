@@ -649,6 +649,81 @@ decidedUp(const nlohmann::json& doc)
   return v.normalized();
 }
 
+/** A finite 3-vector at j[key]. \throws DataError */
+Eigen::Vector3f
+finiteVec3(const nlohmann::json& j, const char* key)
+{
+  const Eigen::Vector3f v = vec3(j, key);
+  if (!v.allFinite())
+    throw DataError(std::string(key) + " is not finite");
+  return v;
+}
+
+CylinderShape
+cylinderFromJson(const nlohmann::json& j)
+{
+  CylinderShape c;
+  c.id = j.at("id").get<int>();
+  c.axis_point = finiteVec3(j, "axis_point");
+  c.axis = finiteVec3(j, "axis");
+  c.radius = j.at("radius").get<float>();
+  c.extent = vec2(j, "extent");
+  if (std::abs(c.axis.norm() - 1.0f) > 1e-3f)
+    throw DataError("axis is not a unit vector");
+  if (!(c.radius > 0.0f) || !std::isfinite(c.radius) || !c.extent.allFinite() || !(c.extent.x() <= c.extent.y()))
+    throw DataError("radius must be > 0 and extent [min, max] finite with min <= max");
+  return c;
+}
+
+CuboidShape
+cuboidFromJson(const nlohmann::json& j)
+{
+  CuboidShape c;
+  c.id = j.at("id").get<int>();
+  c.center = finiteVec3(j, "center");
+  c.size = finiteVec3(j, "size");
+  const nlohmann::json& axes = j.at("axes");
+  if (!axes.is_array() || axes.size() != 3)
+    throw DataError("axes is not an array of 3 unit vectors");
+  for (int r = 0; r < 3; ++r) {
+    if (!axes[r].is_array() || axes[r].size() != 3)
+      throw DataError("axes is not an array of 3 unit vectors");
+    c.axes.row(r) = Eigen::Vector3f(axes[r][0].get<float>(), axes[r][1].get<float>(), axes[r][2].get<float>());
+  }
+  if (!c.axes.allFinite() || !(c.axes * c.axes.transpose()).isIdentity(1e-3f))
+    throw DataError("axes are not three orthonormal unit vectors");
+  if (!(c.size.array() >= 0.0f).all())
+    throw DataError("size must be >= 0 along every axis");
+  c.label = planeClassFromString(j.value("class", std::string("other")));
+  return c;
+}
+
+/** doc[key] parsed entry by entry, each error naming the file, the array and the entry. */
+template<typename Shape>
+std::vector<Shape>
+shapesFromJson(const nlohmann::json& doc, const char* key, Shape (*parse)(const nlohmann::json&),
+               const std::string& path)
+{
+  std::vector<Shape> shapes;
+  if (!doc.is_object() || !doc.contains(key))
+    return shapes;
+  const nlohmann::json& list = doc[key];
+  if (!list.is_array())
+    throw DataError("'" + path + "': '" + key + "' is not an array");
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    try {
+      shapes.push_back(parse(list[k]));
+    } catch (const nlohmann::json::exception& e) {
+      throw DataError("'" + path + "': " + key + "[" + std::to_string(k) + "]: " + e.what());
+    } catch (const std::invalid_argument& e) { // an unknown class name
+      throw DataError("'" + path + "': " + key + "[" + std::to_string(k) + "]: " + e.what());
+    } catch (const DataError& e) {
+      throw DataError("'" + path + "': " + key + "[" + std::to_string(k) + "]: " + describe(e));
+    }
+  }
+  return shapes;
+}
+
 } // namespace
 
 PlanesFile
@@ -673,6 +748,8 @@ loadPlanesFile(const std::string& path)
     }
   }
   file.up = decidedUp(j);
+  file.cylinders = shapesFromJson(j, "cylinders", &cylinderFromJson, path);
+  file.cuboids = shapesFromJson(j, "cuboids", &cuboidFromJson, path);
   return file;
 }
 

@@ -132,11 +132,33 @@ nlohmann::json toJson(const Plane& plane);
 /** \brief Plane from toJson()'s form (inlier indices are not stored in JSON). \throws DataError */
 Plane planeFromJson(const nlohmann::json& j);
 
+/** \brief A cylinder as `roomscan extract --shapes` writes it: what drawing and reading it back need. */
+struct CylinderShape
+{
+  int id = -1;
+  Eigen::Vector3f axis_point = Eigen::Vector3f::Zero(); ///< a point on the axis [m]
+  Eigen::Vector3f axis = Eigen::Vector3f::UnitZ();      ///< unit axis direction
+  float radius = 0.0f;                                  ///< [m]
+  Eigen::Vector2f extent = Eigen::Vector2f::Zero();     ///< min and max along the axis from axis_point [m]
+};
+
+/** \brief A cuboid as `roomscan extract --shapes` writes it. */
+struct CuboidShape
+{
+  int id = -1;
+  Eigen::Vector3f center = Eigen::Vector3f::Zero();   ///< [m]
+  Eigen::Vector3f size = Eigen::Vector3f::Zero();     ///< edge lengths along the rows of axes [m]
+  Eigen::Matrix3f axes = Eigen::Matrix3f::Identity(); ///< rows: the unit axes
+  PlaneClass label = PlaneClass::other;               ///< table, cupboard or other
+};
+
 /** \brief What a PLANES.json file of `roomscan extract` holds for the commands that read it back. */
 struct PlanesFile
 {
   std::vector<Plane> planes;
-  std::optional<Eigen::Vector3f> up; ///< unit; the up `extract --classify` found, when it was sure of it
+  std::optional<Eigen::Vector3f> up;    ///< unit; the up `extract --classify` found, when it was sure of it
+  std::vector<CylinderShape> cylinders; ///< `extract --shapes` only
+  std::vector<CuboidShape> cuboids;     ///< `extract --shapes` only
 };
 
 /** \brief Reads a PLANES.json file written by `roomscan extract` (or a bare array of planes).

@@ -178,16 +178,29 @@ public:
   /// A filled polygon and its closed edge.
   void addPolygon(const std::vector<Eigen::Vector3f>& vertices, const std::array<std::uint8_t, 3>& color)
   {
-    const vtkIdType fill_first = appendPoints(fill_points_, vertices),
-                    line_first = appendPoints(line_points_, vertices);
+    addFill(vertices, color);
+    addLoop(vertices, color);
+  }
+
+  /// A filled polygon without its edge.
+  void addFill(const std::vector<Eigen::Vector3f>& vertices, const std::array<std::uint8_t, 3>& color)
+  {
+    const vtkIdType first = appendPoints(fill_points_, vertices);
     const auto n = static_cast<vtkIdType>(vertices.size());
     polys_->InsertNextCell(n);
     for (vtkIdType i = 0; i < n; ++i)
-      polys_->InsertCellPoint(fill_first + i);
+      polys_->InsertCellPoint(first + i);
     fill_colors_->InsertNextTypedTuple(color.data());
+  }
+
+  /// A closed line through the vertices.
+  void addLoop(const std::vector<Eigen::Vector3f>& vertices, const std::array<std::uint8_t, 3>& color)
+  {
+    const vtkIdType first = appendPoints(line_points_, vertices);
+    const auto n = static_cast<vtkIdType>(vertices.size());
     lines_->InsertNextCell(n + 1);
     for (vtkIdType i = 0; i <= n; ++i)
-      lines_->InsertCellPoint(line_first + i % n);
+      lines_->InsertCellPoint(first + i % n);
     line_colors_->InsertNextTypedTuple(color.data());
   }
 
@@ -665,13 +678,65 @@ pointsActor(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<std::
   return actor;
 }
 
-/// Two actors for all the planes (their edges and floor/ceiling boxes, their translucent fills).
+/// Cylinder k takes label 1000 + k in `extract --shape-labels`; its surface takes that label's colour.
+constexpr int kCylinderLabelBase = 1000;
+
+/// Segments of a cylinder's side and end circles: smooth at the sizes drawn (5 cm to 1 m radius).
+constexpr int kCylinderSegments = 32;
+
+/// A cylinder's side as quads and its two end circles as loops.
 void
-addPlaneActors(vtkRenderer* renderer, const std::vector<Plane>& planes, const RenderOptions& o,
-               VtkErrorObserver* observer)
+addCylinder(PlaneGeometry& geometry, const CylinderShape& c, const std::array<std::uint8_t, 3>& color)
+{
+  const Eigen::Vector3f axis = c.axis.normalized();
+  const Eigen::Vector3f a = axis.unitOrthogonal(), b = axis.cross(a);
+  std::vector<Eigen::Vector3f> low, high;
+  for (int k = 0; k < kCylinderSegments; ++k) {
+    const float t = 2.0f * float(M_PI) * float(k) / float(kCylinderSegments);
+    const Eigen::Vector3f r = c.radius * (std::cos(t) * a + std::sin(t) * b);
+    low.push_back(c.axis_point + c.extent.x() * axis + r);
+    high.push_back(c.axis_point + c.extent.y() * axis + r);
+  }
+  for (int k = 0; k < kCylinderSegments; ++k) {
+    const int next = (k + 1) % kCylinderSegments;
+    geometry.addFill({low[k], low[next], high[next], high[k]}, color);
+  }
+  geometry.addLoop(low, color);
+  geometry.addLoop(high, color);
+}
+
+/// A cuboid's six faces and twelve edges.
+void
+addCuboid(PlaneGeometry& geometry, const CuboidShape& c, const std::array<std::uint8_t, 3>& color)
+{
+  auto corner = [&](int i) {
+    Eigen::Vector3f p = c.center;
+    for (int axis = 0; axis < 3; ++axis)
+      p += ((i >> axis) & 1 ? 0.5f : -0.5f) * c.size[axis] * c.axes.row(axis).transpose();
+    return p;
+  };
+  // Corner indices of each face: bit `axis` fixed, the other two bits around the face.
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const int u = 1 << ((axis + 1) % 3), v = 1 << ((axis + 2) % 3), base = side << axis;
+      const std::vector<Eigen::Vector3f> face = {corner(base), corner(base | u), corner(base | u | v),
+                                                 corner(base | v)};
+      geometry.addFill(face, color);
+      geometry.addLoop(face, color);
+    }
+}
+
+/// Two actors for all the planes and shapes (edges, floor/ceiling boxes, end circles; translucent fills).
+void
+addPlaneActors(vtkRenderer* renderer, const std::vector<Plane>& planes, const std::vector<CylinderShape>& cylinders,
+               const std::vector<CuboidShape>& cuboids, const RenderOptions& o, VtkErrorObserver* observer)
 {
   std::size_t skipped = 0;
   PlaneGeometry geometry;
+  for (const auto& c : cylinders)
+    addCylinder(geometry, c, labelRgb(kCylinderLabelBase + c.id));
+  for (const auto& c : cuboids)
+    addCuboid(geometry, c, rgbOf(classColor(c.label)));
   for (std::size_t k = 0; k < planes.size(); ++k) {
     const Plane& plane = planes[k];
     const auto color =
@@ -788,7 +853,7 @@ OffscreenRenderer::render(RgbImage& image) const
     class_colors[planeColorLabel(planes_[k], k)] = classColor(planes_[k].label);
   if (o.draw_points && !valid.empty())
     renderer->AddActor(pointsActor(cloud, valid, labels_, intensities_, framing, class_colors, o, observer));
-  addPlaneActors(renderer, planes_, o, observer);
+  addPlaneActors(renderer, planes_, cylinders_, cuboids_, o, observer);
   fitCamera(renderer->GetActiveCamera(), o, framing.fit);
   renderer->ResetCameraClippingRange();
   readPicture(renderer, display, o, observer, image);

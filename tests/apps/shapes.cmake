@@ -71,3 +71,16 @@ roomscan_expect_failure(cli_shapes_bad_cuboid_tolerance 2 "CuboidParams::validat
   ${SHAPES_DIR}/corridor.pcd --shapes --cuboid-perpendicular-tolerance 60)
 set_tests_properties(cli_shapes_labels_need_shapes cli_shapes_bad_radius cli_shapes_bad_cuboid_tolerance PROPERTIES
   FIXTURES_REQUIRED shapes_corridor)
+
+# roomscan render draws the shapes of --planes (the corridor's pillar); a bad cylinder entry is an error naming it.
+if(TARGET roomscan_render)
+  set_tests_properties(cli_shapes_corridor_pillar PROPERTIES FIXTURES_SETUP shapes_corridor_json)
+  roomscan_success(cli_render_shapes_corridor LINES STDOUT 0 PNG ${SHAPES_DIR}/corridor.png 320 240
+    RUN ${RS} render ${SHAPES_DIR}/corridor.pcd --planes ${SHAPES_DIR}/corridor.json -o ${SHAPES_DIR}/corridor.png
+    --size 320x240)
+  set_tests_properties(cli_render_shapes_corridor PROPERTIES FIXTURES_REQUIRED "shapes_corridor;shapes_corridor_json")
+  file(WRITE ${SHAPES_DIR}/bad_cylinder.json "{\"planes\": [], \"cylinders\": [{\"id\": 0, \"axis_point\": [0, 0, 0],
+    \"axis\": [0, 0, 1], \"radius\": -0.2, \"extent\": [0, 1]}]}\n")
+  roomscan_expect_failure(cli_render_shapes_bad_cylinder 1 "bad_cylinder.json': cylinders.0.: radius must be > 0"
+    render ${SAMPLE} --planes ${SHAPES_DIR}/bad_cylinder.json -o ${SHAPES_DIR}/bad_cylinder.png)
+endif()

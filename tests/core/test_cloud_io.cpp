@@ -129,6 +129,46 @@ TEST(CloudIo, PlanesRoundTripThroughJson)
   EXPECT_THROW(roomscan::loadPlanesJson(out("notjson.json")), roomscan::DataError);
 }
 
+TEST(CloudIo, PlanesFilesReadTheShapesOfExtractShapes)
+{
+  // The cylinders and cuboids arrays as `roomscan extract --shapes` writes them; a bad entry names its array and index.
+  const std::string good = R"({"planes": [], "cylinders": [{"id": 2, "axis_point": [1, 2, 0], "axis": [0, 0, 1],
+    "radius": 0.25, "extent": [0, 0.8], "points": 400, "rms": 0.01}], "cuboids": [{"id": 0, "center": [3, 0, 0.4],
+    "size": [0.6, 1.2, 0.8], "axes": [[0, 1, 0], [-1, 0, 0], [0, 0, 1]], "planes": [4, 5], "class": "table"}]})";
+  writeText(out("shapes.json"), good);
+  const roomscan::PlanesFile f = roomscan::loadPlanesFile(out("shapes.json"));
+  ASSERT_EQ(f.cylinders.size(), 1u);
+  EXPECT_EQ(f.cylinders[0].id, 2);
+  EXPECT_TRUE(f.cylinders[0].axis_point.isApprox(Eigen::Vector3f(1, 2, 0)));
+  EXPECT_FLOAT_EQ(f.cylinders[0].radius, 0.25f);
+  EXPECT_FLOAT_EQ(f.cylinders[0].extent.y(), 0.8f);
+  ASSERT_EQ(f.cuboids.size(), 1u);
+  EXPECT_TRUE(f.cuboids[0].axes.row(1).isApprox(Eigen::RowVector3f(-1, 0, 0)));
+  EXPECT_TRUE(f.cuboids[0].size.isApprox(Eigen::Vector3f(0.6f, 1.2f, 0.8f)));
+  EXPECT_EQ(f.cuboids[0].label, roomscan::PlaneClass::table);
+  // A planes file without shapes has none.
+  writeText(out("no_shapes.json"), R"({"planes": []})");
+  EXPECT_TRUE(roomscan::loadPlanesFile(out("no_shapes.json")).cylinders.empty());
+  const std::vector<std::pair<std::string, std::string>> bad = {
+    {R"({"cylinders": [{"id": 0, "axis_point": [0, 0, 0], "axis": [0, 0, 2], "radius": 1, "extent": [0, 1]}]})",
+     "cylinders[0]: axis is not a unit vector"},
+    {R"({"cylinders": [{"id": 0, "axis_point": [0, 0, 0], "axis": [0, 0, 1], "radius": -1, "extent": [0, 1]}]})",
+     "cylinders[0]: radius must be > 0"},
+    {R"({"cuboids": [{"id": 0, "center": [0, 0, 0], "size": [1, 1, 1], "axes": [[1, 0, 0], [1, 0, 0], [0, 0, 1]]}]})",
+     "cuboids[0]: axes are not three orthonormal unit vectors"},
+    {R"({"cuboids": [{"id": 0, "center": [0, 0, 0], "size": [1, 1, 1]}]})", "cuboids[0]: "},
+    {R"({"cylinders": {"id": 0}})", "'cylinders' is not an array"}};
+  for (const auto& [text, message] : bad) {
+    writeText(out("bad_shapes.json"), text);
+    try {
+      roomscan::loadPlanesFile(out("bad_shapes.json"));
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const roomscan::DataError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(CloudIo, LabelsRoundTripAndRejectGarbage)
 {
   roomscan::saveLabels(out("labels.txt"), {-1, 0, 5, 2});

@@ -706,3 +706,62 @@ TEST(OffscreenRenderer, ClassColouringPaintsPointsAndPlanesByTheirPlanesClass)
   EXPECT_EQ(toString(RenderColoring::plane_class), "class");
   EXPECT_EQ(roomscan::renderColoringFromString("class"), RenderColoring::plane_class);
 }
+
+TEST(OffscreenRenderer, DrawsCylindersAndCuboidsWhereTheyStand)
+{
+  // Seen from the front (+x to the right, z up), opaque: cylinder 3 (radius 0.4 m, upright at x = -1) in the colour of
+  // label 1003, the cupboard cuboid (0.8 m at x = +1) in the cupboard's class colour; neither colour without shapes.
+  Scene s;
+  for (int i = 0; i < 8; ++i) // the corners of a 4 m cube frame the picture
+    s.cloud->push_back(pcl::PointXYZ((i & 1) ? 2.0f : -2.0f, (i & 2) ? 2.0f : -2.0f, (i & 4) ? 2.0f : -2.0f));
+  roomscan::CylinderShape cylinder;
+  cylinder.id = 3;
+  cylinder.axis_point = {-1.0f, 0.0f, -1.0f};
+  cylinder.radius = 0.4f;
+  cylinder.extent = {0.0f, 2.0f};
+  roomscan::CuboidShape cuboid;
+  cuboid.id = 0;
+  cuboid.center = {1.0f, 0.0f, 0.0f};
+  cuboid.size = {0.8f, 0.8f, 0.8f};
+  cuboid.label = PlaneClass::cupboard;
+  RenderOptions o = smallOptions(RenderView::front, RenderColoring::label);
+  o.draw_points = false;
+  o.plane_opacity = 1.0f;
+  const auto cylinder_rgb = roomscan::labelRgb(1003);
+  const std::uint32_t c = roomscan::classColor(PlaneClass::cupboard);
+  const std::array<std::uint8_t, 3> cuboid_rgb = {std::uint8_t(c >> 16), std::uint8_t(c >> 8), std::uint8_t(c)};
+  // Pixels of a colour and the mean column they lie in.
+  auto find = [](const RgbImage& image, const std::array<std::uint8_t, 3>& rgb) {
+    std::size_t count = 0;
+    double columns = 0.0;
+    for (int y = 0; y < image.height; ++y)
+      for (int x = 0; x < image.width; ++x)
+        if (image.at(x, y) == rgb) {
+          ++count;
+          columns += x;
+        }
+    return std::make_pair(count, count ? columns / double(count) : -1.0);
+  };
+  for (const bool with_shapes : {false, true}) {
+    SCOPED_TRACE(with_shapes ? "with shapes" : "without shapes");
+    OffscreenRenderer r(o);
+    r.setInputCloud(s.cloud);
+    if (with_shapes)
+      r.setShapes({cylinder}, {cuboid});
+    RgbImage image;
+    r.render(image);
+    const auto [cylinder_pixels, cylinder_column] = find(image, cylinder_rgb);
+    const auto [cuboid_pixels, cuboid_column] = find(image, cuboid_rgb);
+    if (!with_shapes) {
+      EXPECT_EQ(cylinder_pixels, 0u);
+      EXPECT_EQ(cuboid_pixels, 0u);
+      continue;
+    }
+    // The cylinder's silhouette is 0.8 x 2 m, the cuboid's 0.8 x 0.8 m: areas about 5 : 2 of the picture's scale.
+    EXPECT_GT(cylinder_pixels, 400u);
+    EXPECT_GT(cuboid_pixels, 200u);
+    EXPECT_GT(double(cylinder_pixels) / double(cuboid_pixels), 1.8);
+    EXPECT_LT(cylinder_column, 0.5 * image.width);
+    EXPECT_GT(cuboid_column, 0.5 * image.width);
+  }
+}

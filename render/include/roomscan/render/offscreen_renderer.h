@@ -2,6 +2,7 @@
 // Headless VTK pictures of a cloud and its planes, written as PNG (target roomscan::render).
 #pragma once
 
+#include <roomscan/cloud_io.h> // CylinderShape, CuboidShape
 #include <roomscan/plane.h>
 #include <roomscan/plane_labels.h> // planeColorLabel(), labelByNearestPlane()
 
@@ -164,6 +165,15 @@ public:
   void setPlanes(const std::vector<Plane>& planes) { planes_ = planes; }
   const std::vector<Plane>& getPlanes() const { return planes_; }
 
+  /** \brief Cylinders and cuboids (`extract --shapes`), drawn like the planes: translucent surfaces (opacity
+    * plane_opacity) with opaque edges (the cylinders' end circles, the cuboids' 12 edges), a cylinder in the colour of
+    * label 1000 + id (as `--shape-labels` labels its points), a cuboid in its class colour. */
+  void setShapes(const std::vector<CylinderShape>& cylinders, const std::vector<CuboidShape>& cuboids)
+  {
+    cylinders_ = cylinders;
+    cuboids_ = cuboids;
+  }
+
   /** \brief Renders the picture. A missing or empty cloud gives the planes alone (or the background) and a
     * PCL_WARN.
     * \throws std::invalid_argument when labels or intensities do not match the cloud's size, or intensity
@@ -186,6 +196,8 @@ private:
   std::vector<int> labels_;
   std::vector<float> intensities_;
   std::vector<Plane> planes_;
+  std::vector<CylinderShape> cylinders_;
+  std::vector<CuboidShape> cuboids_;
 };
 
 } // namespace roomscan
