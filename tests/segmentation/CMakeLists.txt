@@ -19,4 +19,5 @@ target_include_directories(test_auto_up PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks
 target_include_directories(test_room_primitives PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
 # The cylinder and cuboid tests share the shapes bench's sweeps and scores (benchmarks/shapes_bench.h).
 target_include_directories(test_cylinder_segmentation PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
+target_include_directories(test_cylinder_golden PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
 target_include_directories(test_cuboid_composer PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
