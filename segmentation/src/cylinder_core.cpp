@@ -87,8 +87,8 @@ mergePieces(std::vector<Cylinder> all, float distance)
 /** Takes cylinders out of one cluster until none is accepted: vertical axes first when up is known, then free. */
 std::vector<Cylinder>
 cylindersOfCluster(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
-                   std::vector<int> remaining, const CylinderParams& params, const Eigen::Vector3f& viewpoint,
-                   std::size_t cluster)
+                   const cylinders::VoxelGrid& grid, std::vector<int> remaining, const CylinderParams& params,
+                   const Eigen::Vector3f& viewpoint, std::size_t cluster)
 {
   const Eigen::Vector3f up = params.up.isZero() ? Eigen::Vector3f::Zero() : params.up.normalized();
   std::vector<Eigen::Vector3f> modes;
@@ -100,7 +100,7 @@ cylindersOfCluster(const std::vector<Eigen::Vector3f>& points, const std::vector
   for (int attempt = 0; attempt < params.max_per_cluster; ++attempt) {
     bool accepted = false;
     for (std::size_t m = 0; m < modes.size() && !accepted; ++m) {
-      const auto fit = cylinders::fitCylinder(points, normals, remaining, modes[m], params, viewpoint,
+      const auto fit = cylinders::fitCylinder(points, normals, remaining, grid, modes[m], params, viewpoint,
                                               mixSeed(params.seed, cluster, attempt * modes.size() + m));
       const auto check = cylinders::verifyCylinder(points, fit, params);
       if (!check.accepted)
@@ -167,8 +167,8 @@ detectCylinders(const std::vector<Eigen::Vector3f>& points, const CylinderParams
   std::vector<int> all_points(points.size());
   for (std::size_t i = 0; i < points.size(); ++i)
     all_points[i] = static_cast<int>(i);
-  const std::vector<std::vector<int>> clusters =
-    cylinders::clusterPoints(points, all_points, params.cluster_distance, params.min_points);
+  const cylinders::VoxelGrid grid(points, all_points, params.cluster_distance);
+  const std::vector<std::vector<int>> clusters = cylinders::clusterVoxels(grid, params.min_points);
   const std::vector<Eigen::Vector3f> normals = cylinders::estimateNormals(points, clusters, params.normal_radius);
   std::vector<std::vector<Cylinder>> per_cluster(clusters.size());
 #ifdef _OPENMP
@@ -176,7 +176,8 @@ detectCylinders(const std::vector<Eigen::Vector3f>& points, const CylinderParams
 #endif
 #pragma omp parallel for schedule(dynamic) num_threads(threads)
   for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(clusters.size()); ++k)
-    per_cluster[k] = cylindersOfCluster(points, normals, clusters[k], params, viewpoint, static_cast<std::size_t>(k));
+    per_cluster[k] =
+      cylindersOfCluster(points, normals, grid, clusters[k], params, viewpoint, static_cast<std::size_t>(k));
   std::vector<Cylinder> all;
   for (auto& list : per_cluster)
     for (auto& c : list)

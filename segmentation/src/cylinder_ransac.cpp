@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 namespace roomscan::cylinders {
@@ -97,6 +98,55 @@ countInliers(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen
   return count;
 }
 
+/** The scored points seen along a fixed axis: their cross-sections, normals and the viewpoint's, in the basis
+  * e1, e2 of the axis, made once per fit so that each hypothesis costs a 2D test per point. */
+struct CrossSections
+{
+  Eigen::Vector3f e1, e2;
+  std::vector<Eigen::Vector2f> points;
+  std::vector<Eigen::Vector2f> normals; ///< NaN when the point has none
+  Eigen::Vector2f viewpoint;            ///< NaN when unknown
+};
+
+CrossSections
+crossSections(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
+              const std::vector<int>& sample, const Eigen::Vector3f& axis, const Eigen::Vector3f& viewpoint)
+{
+  CrossSections flat;
+  orthonormalBasis(axis, flat.e1, flat.e2);
+  const auto project = [&](const Eigen::Vector3f& v) { return Eigen::Vector2f(v.dot(flat.e1), v.dot(flat.e2)); };
+  flat.points.reserve(sample.size());
+  flat.normals.reserve(sample.size());
+  for (const int i : sample) {
+    flat.points.push_back(project(points[i]));
+    flat.normals.push_back(normals[i].allFinite() ? project(normals[i])
+                                                  : Eigen::Vector2f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  }
+  flat.viewpoint =
+    viewpoint.allFinite() ? project(viewpoint) : Eigen::Vector2f::Constant(std::numeric_limits<float>::quiet_NaN());
+  return flat;
+}
+
+/** isInlier in the cross-section: the radial direction lies in it, so each of its dot products is a 2D one. */
+std::size_t
+countInliersOnAxis(const CrossSections& flat, const CylinderModel& model, const InlierTest& test)
+{
+  const Eigen::Vector2f centre(model.point.dot(flat.e1), model.point.dot(flat.e2));
+  const bool facing = flat.viewpoint.allFinite();
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < flat.points.size(); ++k) {
+    const Eigen::Vector2f radial = flat.points[k] - centre;
+    const float dist = radial.norm();
+    if (!(std::abs(dist - model.radius) <= test.distance) || dist < 1e-6f)
+      continue;
+    if (facing && radial.dot(flat.viewpoint - flat.points[k]) < 0.0f)
+      continue;
+    const Eigen::Vector2f& n = flat.normals[k];
+    count += (!n.allFinite() || std::abs(n.dot(radial)) >= test.min_cos * dist) ? 1 : 0;
+  }
+  return count;
+}
+
 /** The least-squares model of the inliers: a circle in the cross-section of the axis (for a free axis, first the
   * axis across the inliers' normals). False when the inliers fix no model. */
 bool
@@ -150,8 +200,8 @@ isInlier(const CylinderModel& model, const Eigen::Vector3f& p, const Eigen::Vect
 
 CylinderFit
 fitCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
-            const std::vector<int>& candidates, const Eigen::Vector3f& fixed_axis, const CylinderParams& params,
-            const Eigen::Vector3f& viewpoint, std::uint64_t seed)
+            const std::vector<int>& candidates, const VoxelGrid& grid, const Eigen::Vector3f& fixed_axis,
+            const CylinderParams& params, const Eigen::Vector3f& viewpoint, std::uint64_t seed)
 {
   CylinderFit fit;
   if (static_cast<int>(candidates.size()) < params.min_points)
@@ -164,6 +214,8 @@ fitCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen:
   const std::size_t stride = (candidates.size() + kScoreSample - 1) / kScoreSample;
   for (std::size_t k = 0; k < candidates.size(); k += stride)
     sample.push_back(candidates[k]);
+  const CrossSections flat =
+    free_axis ? CrossSections{} : crossSections(points, normals, sample, fixed_axis, viewpoint);
   std::size_t best = 0;
   int needed = params.iterations;
   const int sample_size = free_axis ? 2 : 3;
@@ -173,7 +225,8 @@ fitCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen:
                                 : hypothesisOnAxis(points, candidates, fixed_axis, rng, h);
     if (!made || h.radius < params.min_radius || h.radius > params.max_radius)
       continue;
-    const std::size_t count = countInliers(points, normals, sample, h, test);
+    const std::size_t count =
+      free_axis ? countInliers(points, normals, sample, h, test) : countInliersOnAxis(flat, h, test);
     if (count > best) {
       best = count;
       fit.model = h;
@@ -195,15 +248,7 @@ fitCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen:
     for (const int i : candidates)
       if (isInlier(fit.model, points[i], normals[i], test))
         fit.inliers.push_back(i);
-    {
-      // One surface: the largest connected piece (two walls can both touch one circle).
-      const auto pieces = clusterPoints(points, fit.inliers, params.cluster_distance, 1);
-      std::size_t largest = 0;
-      for (std::size_t k = 1; k < pieces.size(); ++k)
-        if (pieces[k].size() > pieces[largest].size())
-          largest = k;
-      fit.inliers = pieces.empty() ? std::vector<int>() : pieces[largest];
-    }
+    fit.inliers = largestConnectedPiece(grid, fit.inliers); // one surface: two walls can both touch one circle
     if (round == 2 || !refit(points, normals, fit.inliers, free_axis, fit.model, fit.rms))
       break;
   }

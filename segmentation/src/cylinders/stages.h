@@ -2,6 +2,8 @@
 // The stages of cylinder detection (private to the segmentation module), one file each.
 #pragma once
 
+#include "voxel_grid.h"
+
 #include <roomscan/segmentation/cylinder_core.h>
 
 #include <Eigen/Core>
@@ -15,12 +17,6 @@ namespace roomscan::cylinders {
   * (at most 8 from each of the 27 voxels around it); NaN when fewer than 5, and for the points of no cluster. */
 std::vector<Eigen::Vector3f> estimateNormals(const std::vector<Eigen::Vector3f>& points,
                                              const std::vector<std::vector<int>>& clusters, float radius);
-
-/** \brief Connected clusters of the finite points of `subset` (indices into points): two points are joined when
-  * their voxels of edge `distance` touch (26-neighbourhood). Clusters of fewer than min_points are dropped; each
-  * cluster's indices ascend and the clusters are ordered by their first index. */
-std::vector<std::vector<int>> clusterPoints(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& subset,
-                                            float distance, int min_points);
 
 /** \brief A cylinder model: a point on the axis, the unit axis and the radius. */
 struct CylinderModel
@@ -50,11 +46,12 @@ struct InlierTest
 /** \brief Whether p (normal n, NaN when unknown) is an inlier of model under test. */
 bool isInlier(const CylinderModel& model, const Eigen::Vector3f& p, const Eigen::Vector3f& n, const InlierTest& test);
 
-/** \brief RANSAC over the points `candidates`, then three rounds of refitting on the inliers.
+/** \brief RANSAC over the points `candidates`, then three rounds of refitting on the inliers, each keeping the
+  * largest piece of them connected in `grid` (the clusters' voxels).
   * \param[in] fixed_axis unit axis every hypothesis takes (three points on a circle), or zero: a free axis from two
   * oriented points (refitted from the inliers' normals) \param[in] seed of this search's random stream */
 CylinderFit fitCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
-                        const std::vector<int>& candidates, const Eigen::Vector3f& fixed_axis,
+                        const std::vector<int>& candidates, const VoxelGrid& grid, const Eigen::Vector3f& fixed_axis,
                         const CylinderParams& params, const Eigen::Vector3f& viewpoint, std::uint64_t seed);
 
 /** \brief Least-squares circle through 2D points (algebraic start, then Gauss-Newton on the geometric distance).
