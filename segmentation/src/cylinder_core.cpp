@@ -98,21 +98,24 @@ cylindersOfCluster(const std::vector<Eigen::Vector3f>& points, const std::vector
     modes.push_back(Eigen::Vector3f::Zero());
   std::vector<Cylinder> found;
   for (int attempt = 0; attempt < params.max_per_cluster; ++attempt) {
-    bool accepted = false;
-    for (std::size_t m = 0; m < modes.size() && !accepted; ++m) {
+    // An accepted fit takes its inliers; a surface that is surely no cylinder (foliage, a sloping strip, a tilted
+    // axis) gives them up too, so that the search goes on below it (a pot under its plant's leaves).
+    bool taken = false;
+    for (std::size_t m = 0; m < modes.size() && !taken; ++m) {
       const auto fit = cylinders::fitCylinder(points, normals, remaining, grid, modes[m], params, viewpoint,
                                               mixSeed(params.seed, cluster, attempt * modes.size() + m));
-      const auto check = cylinders::verifyCylinder(points, fit, params);
-      if (!check.accepted)
+      const auto check = cylinders::verifyCylinder(points, remaining, fit, params);
+      if (!check.accepted && !check.no_cylinder_surface)
         continue;
-      found.push_back(toCylinder(points, fit, check, up));
+      if (check.accepted)
+        found.push_back(toCylinder(points, fit, check, up));
       std::vector<int> rest;
       std::set_difference(remaining.begin(), remaining.end(), fit.inliers.begin(), fit.inliers.end(),
                           std::back_inserter(rest));
       remaining.swap(rest);
-      accepted = true;
+      taken = true;
     }
-    if (!accepted || static_cast<int>(remaining.size()) < params.min_points)
+    if (!taken || static_cast<int>(remaining.size()) < params.min_points)
       break;
   }
   return found;
@@ -151,6 +154,10 @@ CylinderParams::validate() const
     fail("min_arc_fill", min_arc_fill, "(0, 1]");
   if (!(max_line_rms_ratio > 0.0f) || !std::isfinite(max_line_rms_ratio))
     fail("max_line_rms_ratio", max_line_rms_ratio, "> 0");
+  if (!(max_inside_ratio >= 0.0f) || !std::isfinite(max_inside_ratio))
+    fail("max_inside_ratio", max_inside_ratio, ">= 0");
+  if (!(max_axis_tilt_deg >= 0.0f && max_axis_tilt_deg <= 90.0f))
+    fail("max_axis_tilt_deg", max_axis_tilt_deg, "[0, 90] deg (90 = any axis)");
   if (!up.allFinite())
     fail("up", up.norm(), "finite (zero = unknown)");
   if (max_per_cluster < 1)

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Cylinder stage 4: reject fits that are planes, edges or corners seen as a piece of a circle.
+// Cylinder stage 4: reject fits that are planes, edges or corners seen as a piece of a circle, sloping strips,
+// tilted axes, and foliage (a surface the sensor sees through).
 #include "cylinders/stages.h"
 
 #include <Eigen/Eigenvalues>
@@ -45,10 +46,67 @@ bestLineRms(const std::vector<Eigen::Vector2d>& sorted)
   return std::sqrt(best / static_cast<double>(n));
 }
 
+/** Points of `searched` inside the fit's surface (nearer the axis than radius - 2 inlier distances), between its
+  * lowest and highest inlier less a margin (a lid or a floor inside an open bin lies at the ends), per inlier. */
+double
+insideRatio(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& searched, const CylinderFit& fit,
+            float inlier_distance)
+{
+  const CylinderModel& m = fit.model;
+  float lo = INFINITY, hi = -INFINITY;
+  for (const int i : fit.inliers) {
+    const float t = (points[i] - m.point).dot(m.axis);
+    lo = std::min(lo, t);
+    hi = std::max(hi, t);
+  }
+  const float margin = 2.0f * inlier_distance;
+  const float inner = m.radius - margin;
+  if (inner <= 0.0f || hi - lo <= 2.0f * margin)
+    return 0.0;
+  std::size_t inside = 0;
+  for (const int i : searched) {
+    const Eigen::Vector3f v = points[i] - m.point;
+    const float t = v.dot(m.axis);
+    if (t > lo + margin && t < hi - margin && (v - t * m.axis).squaredNorm() < inner * inner)
+      ++inside;
+  }
+  return static_cast<double>(inside) / static_cast<double>(fit.inliers.size());
+}
+
+/** Whether the inliers' height drifts along the arc by more than the height they cover: the mid-height of each of
+  * the arc's bins (those holding at least 3 inliers) against the bin, a least-squares line weighted by the count,
+  * its rise over the arc against the mean height of the bins. An upright surface keeps its height all around even
+  * where something hides part of it; a strip sloping across the axis does not. */
+bool
+slopesAcrossTheArc(const std::array<double, kArcBins>& bottom, const std::array<double, kArcBins>& top,
+                   const std::array<int, kArcBins>& count)
+{
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, band = 0;
+  int first = kArcBins, last = -1;
+  for (int b = 0; b < kArcBins; ++b)
+    if (count[b] >= 3) {
+      const double w = count[b], mid = 0.5 * (bottom[b] + top[b]);
+      n += w;
+      sx += w * b;
+      sy += w * mid;
+      sxx += w * b * b;
+      sxy += w * b * mid;
+      band += w * (top[b] - bottom[b]);
+      first = std::min(first, b);
+      last = std::max(last, b);
+    }
+  const double spread = n * sxx - sx * sx;
+  if (last <= first || spread <= 0.0)
+    return false;
+  const double slope = (n * sxy - sx * sy) / spread; // [m per bin]
+  return std::abs(slope) * (last - first + 1) > band / n;
+}
+
 } // namespace
 
 Verification
-verifyCylinder(const std::vector<Eigen::Vector3f>& points, const CylinderFit& fit, const CylinderParams& params)
+verifyCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& searched, const CylinderFit& fit,
+               const CylinderParams& params)
 {
   Verification v;
   if (!fit.found || static_cast<int>(fit.inliers.size()) < params.min_points) {
@@ -59,38 +117,57 @@ verifyCylinder(const std::vector<Eigen::Vector3f>& points, const CylinderFit& fi
     v.reason = "radius out of range";
     return v;
   }
+  if (!params.up.isZero() && std::abs(fit.model.axis.dot(params.up.normalized())) <
+                               std::cos(params.max_axis_tilt_deg * static_cast<float>(M_PI) / 180.0f) - 1e-6f) {
+    v.reason = "axis tilted from up";
+    v.no_cylinder_surface = true;
+    return v;
+  }
   // Cross-section in the axis' basis, about the axis, sorted by angle.
   Eigen::Vector3f e1, e2;
   orthonormalBasis(fit.model.axis, e1, e2);
   const Eigen::Vector2d centre(fit.model.point.dot(e1), fit.model.point.dot(e2));
-  std::vector<std::pair<double, Eigen::Vector2d>> polar;
+  struct Polar
+  {
+    double angle;
+    Eigen::Vector2d q;
+    double height; ///< along the axis from its point [m]
+  };
+  std::vector<Polar> polar;
   polar.reserve(fit.inliers.size());
   for (const int i : fit.inliers) {
     const Eigen::Vector2d q(points[i].dot(e1), points[i].dot(e2));
-    polar.emplace_back(std::atan2(q.y() - centre.y(), q.x() - centre.x()), q);
+    polar.push_back({std::atan2(q.y() - centre.y(), q.x() - centre.x()), q,
+                     static_cast<double>((points[i] - fit.model.point).dot(fit.model.axis))});
   }
-  std::sort(polar.begin(), polar.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::sort(polar.begin(), polar.end(), [](const Polar& a, const Polar& b) { return a.angle < b.angle; });
   // The arc is the circle minus its largest gap between angularly adjacent inliers.
   std::size_t gap_end = 0;
-  double gap = 2.0 * M_PI - (polar.back().first - polar.front().first);
+  double gap = 2.0 * M_PI - (polar.back().angle - polar.front().angle);
   for (std::size_t k = 1; k < polar.size(); ++k)
-    if (polar[k].first - polar[k - 1].first > gap) {
-      gap = polar[k].first - polar[k - 1].first;
+    if (polar[k].angle - polar[k - 1].angle > gap) {
+      gap = polar[k].angle - polar[k - 1].angle;
       gap_end = k;
     }
   const double arc = 2.0 * M_PI - gap;
   v.arc_deg = static_cast<float>(arc * 180.0 / M_PI);
-  const double start = polar[gap_end].first;
-  std::array<bool, kArcBins> occupied{};
+  const double start = polar[gap_end].angle;
+  std::array<int, kArcBins> count{};
+  std::array<double, kArcBins> bottom, top;
+  bottom.fill(INFINITY);
+  top.fill(-INFINITY);
   std::vector<Eigen::Vector2d> sorted;
   sorted.reserve(polar.size());
   for (std::size_t k = 0; k < polar.size(); ++k) {
-    const auto& [angle, q] = polar[(gap_end + k) % polar.size()];
-    const double along = std::fmod(angle - start + 4.0 * M_PI, 2.0 * M_PI);
-    occupied[std::min(kArcBins - 1, static_cast<int>(along / std::max(arc, 1e-9) * kArcBins))] = true;
-    sorted.push_back(q);
+    const Polar& p = polar[(gap_end + k) % polar.size()];
+    const double along = std::fmod(p.angle - start + 4.0 * M_PI, 2.0 * M_PI);
+    const int bin = std::min(kArcBins - 1, static_cast<int>(along / std::max(arc, 1e-9) * kArcBins));
+    ++count[bin];
+    bottom[bin] = std::min(bottom[bin], p.height);
+    top[bin] = std::max(top[bin], p.height);
+    sorted.push_back(p.q);
   }
-  v.fill = static_cast<float>(std::count(occupied.begin(), occupied.end(), true)) / kArcBins;
+  v.fill = static_cast<float>(std::count_if(count.begin(), count.end(), [](int c) { return c > 0; })) / kArcBins;
   v.line_rms = static_cast<float>(bestLineRms(sorted));
   if (v.arc_deg < params.min_arc_deg)
     v.reason = "arc too short";
@@ -98,8 +175,15 @@ verifyCylinder(const std::vector<Eigen::Vector3f>& points, const CylinderFit& fi
     v.reason = "gaps in the arc";
   else if (!(fit.rms < params.max_line_rms_ratio * v.line_rms))
     v.reason = "two lines fit as well";
+  else if (slopesAcrossTheArc(bottom, top, count))
+    v.reason = "height drifts along the arc";
+  else if (insideRatio(points, searched, fit, params.inlier_distance) > params.max_inside_ratio)
+    v.reason = "points inside the surface";
   else
     v.accepted = true;
+  // (A short or broken arc, or one that lines fit, may be part of a cylinder that another fit finds whole.)
+  v.no_cylinder_surface = !v.accepted && v.fill >= params.min_arc_fill && v.arc_deg >= params.min_arc_deg &&
+                          fit.rms < params.max_line_rms_ratio * v.line_rms;
   return v;
 }
 

@@ -62,15 +62,19 @@ double fitCircle(const std::vector<Eigen::Vector2d>& q, Eigen::Vector2d& centre,
 struct Verification
 {
   bool accepted = false;
-  float arc_deg = 0.0f;    ///< arc the inliers cover around the axis [deg]
-  float fill = 0.0f;       ///< share of the arc's 12 bins holding an inlier
-  float line_rms = 0.0f;   ///< rms of the best fit by one or two lines of the inliers' cross-section [m]
-  const char* reason = ""; ///< why it was rejected
+  float arc_deg = 0.0f;             ///< arc the inliers cover around the axis [deg]
+  float fill = 0.0f;                ///< share of the arc's 12 bins holding an inlier
+  float line_rms = 0.0f;            ///< rms of the best fit by one or two lines of the inliers' cross-section [m]
+  const char* reason = "";          ///< why it was rejected
+  bool no_cylinder_surface = false; ///< rejected as a surface that is surely no cylinder: its points are none
 };
 
-/** \brief Checks a fit against min_points, the radius range, min_arc_deg, min_arc_fill and max_line_rms_ratio. */
-Verification verifyCylinder(const std::vector<Eigen::Vector3f>& points, const CylinderFit& fit,
-                            const CylinderParams& params);
+/** \brief Checks a fit against min_points, the radius range, max_axis_tilt_deg (up known), min_arc_deg,
+  * min_arc_fill and max_line_rms_ratio, that the inliers' height does not drift along the arc (a sloping strip is
+  * no cylinder about that axis), and that at most max_inside_ratio points per inlier of `searched` (the points the fit was taken from)
+  * lie inside its surface: the sensor cannot see through a solid, but it sees into foliage. */
+Verification verifyCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& searched,
+                            const CylinderFit& fit, const CylinderParams& params);
 
 /** \brief Two unit vectors completing axis to a right-handed orthonormal basis. */
 void orthonormalBasis(const Eigen::Vector3f& axis, Eigen::Vector3f& e1, Eigen::Vector3f& e2);

@@ -24,6 +24,8 @@ struct CylinderParams
   float min_arc_deg = 60.0f;          ///< least arc around the axis the inliers must cover [deg]
   float min_arc_fill = 0.75f;         ///< least share of the 12 bins of that arc holding an inlier, (0, 1]
   float max_line_rms_ratio = 0.9f;    ///< circle rms must be below this times the rms of the best two lines
+  float max_inside_ratio = 0.2f;      ///< most points inside the surface (between it and the axis) per inlier
+  float max_axis_tilt_deg = 15.0f;    ///< with up known: largest angle of an axis from up [deg]; 90 = any axis
   Eigen::Vector3f up = Eigen::Vector3f::Zero(); ///< up (any length); zero = unknown: only free axes are tried
   bool one_viewpoint = true; ///< the cloud is one sweep seen from its sensor_origin_ (see detectCylinders)
   bool free_axes = true;     ///< also try axes of any direction (after vertical ones when up is known)
