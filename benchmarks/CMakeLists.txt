@@ -26,5 +26,18 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/roomscan_bench.cpp)
   if(OpenMP_CXX_FOUND)
     target_link_libraries(roomscan_bench PRIVATE OpenMP::OpenMP_CXX)
   endif()
+  # --shapes' second peer, CGAL's Efficient RANSAC (header-only in CGAL 5.5). shapes_cgal_peer.cpp is the only
+  # translation unit that includes CGAL, in an object library of its own so that CGAL's -frounding-math stays
+  # there. Without CGAL the bench prints that its rows are skipped.
+  find_package(CGAL QUIET)
+  if(CGAL_FOUND)
+    add_library(roomscan_bench_cgal OBJECT shapes_cgal_peer.cpp)
+    target_link_libraries(roomscan_bench_cgal PRIVATE roomscan::segmentation CGAL::CGAL)
+    roomscan_set_warnings(roomscan_bench_cgal)
+    target_link_libraries(roomscan_bench PRIVATE roomscan_bench_cgal)
+    target_compile_definitions(roomscan_bench PRIVATE ROOMSCAN_HAVE_CGAL)
+  else()
+    message(STATUS "CGAL not found: roomscan_bench --shapes runs without its two CGAL Efficient_RANSAC rows")
+  endif()
   roomscan_set_warnings(roomscan_bench)
 endif()

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // roomscan_bench --map: see map_bench.h. Single-threaded, one run, deterministic.
 #include "map_bench.h"
+#include "bench_timing.h"
 #include "registration_peers.h"
 
 #include <roomscan/mapping/plane_map.h>
@@ -108,15 +109,6 @@ simulateLoop(double noise)
   return simulateStops(scene, path, noise, 11, drift, 7);
 }
 
-double
-median(std::vector<double> v)
-{
-  if (v.empty())
-    return 0.0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-
 struct Row
 {
   int mapped = 0;
@@ -163,9 +155,9 @@ runMap(const Path& path, bool odometry)
     std::optional<Eigen::Isometry3d> guess;
     if (odometry && last)
       guess = *map.getPose(int(*last)) * path.odometry[*last].pose.inverse() * path.odometry[k].pose;
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = Clock::now();
     const PlaneMapSweepResult r = map.addSweep(*path.sweeps[k], guess);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    ms.push_back(msSince(start));
     if (r.converged)
       last = k;
     labels.push_back(r.labels);

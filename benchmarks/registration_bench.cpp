@@ -3,6 +3,7 @@
 // registered by roomscan (with the odometry guess and without a guess) and by PCL's GICP, ICP with normals and NDT
 // (with the guess), all in one single-threaded run; one table of errors against the simulator's truth and times.
 #include "registration_bench.h"
+#include "bench_timing.h"
 #include "registration_peers.h"
 #include "registration_real.h"
 
@@ -103,16 +104,6 @@ double
 maxOf(const std::vector<double>& v)
 {
   return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
-}
-
-double
-median(std::vector<double> v)
-{
-  if (v.empty())
-    return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 /** Row key: scene, noise [m], guess ("odometry" or "none"), method. */
@@ -323,7 +314,7 @@ int
 runRegistrationBench(const RegistrationBenchOptions& o)
 {
   singleThread();
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = Clock::now();
   const PeerParams& peer = o.peer;
   std::printf("roomscan_bench --registration: random walks of %d stops (seed %llu) in each scene, odometry seed %llu "
               "(OdometryNoise defaults: 3 %% of each step, 1 deg); PCL peers on %d pair(s) per scene and noise, "
@@ -368,7 +359,7 @@ runRegistrationBench(const RegistrationBenchOptions& o)
               peer.voxel * 100, peer.max_correspondence, peer.icp_iterations, peer.normal_k, peer.icp_epsilon,
               peer.ndt_resolution, peer.ndt_step, peer.ndt_epsilon, peer.ndt_iterations);
   const int rc = runPclRooms(o.data_dir, o.out_dir);
-  std::printf("\nwhole run: %.1f s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  std::printf("\nwhole run: %.1f s\n", msSince(t0) / 1000.0);
   return rc;
 }
 

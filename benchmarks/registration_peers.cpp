@@ -7,6 +7,7 @@
 #pragma GCC diagnostic ignored "-Warray-bounds"
 
 #include "registration_peers.h"
+#include "bench_timing.h"
 
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/approximate_voxel_grid.h>
@@ -23,8 +24,6 @@
 namespace roomscan {
 namespace bench {
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 XyzCloud::Ptr
 voxelized(const XyzCloud::ConstPtr& cloud, double leaf)
@@ -137,7 +136,7 @@ runPeer(int index, const XyzCloud::ConstPtr& source, const XyzCloud::ConstPtr& t
   static const Run runs[] = {gicp, icpNormals, ndt};
   const auto t0 = Clock::now();
   PeerResult r = runs[index](source, target, guess, params);
-  r.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  r.ms = msSince(t0);
   return r;
 }
 

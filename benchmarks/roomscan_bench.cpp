@@ -3,7 +3,7 @@
 //
 // Usage: roomscan_bench [--quick] [--runs N] [--no-scale]
 //        roomscan_bench --registration [--registration-pairs N] [--registration-out DIR] (registration_bench.h)
-//        roomscan_bench --shapes [--runs N] [--no-pcl] (shapes_bench.h)
+//        roomscan_bench --shapes [--runs N] [--no-pcl] [--no-cgal] (shapes_bench.h)
 // Everything runs in one process on the same sweeps: VirtualTiltScanner sweeps of the office, corridor and
 // hall scenes, each moved into random orientations (transformSweep), at 1 cm and 3 cm range noise. Every
 // method is timed on its own work only (cloud preparation such as NaN removal is done beforehand) and scored
@@ -13,6 +13,7 @@
 #include <roomscan/segmentation/grid_plane_segmentation.h>
 #include <roomscan/segmentation/segcomp.h>
 
+#include "bench_timing.h"
 #include "evaluation_sweeps.h"
 #include "map_bench.h"
 #include "registration_bench.h"
@@ -161,7 +162,9 @@ operator delete[](void* p, std::size_t, std::align_val_t) noexcept
 namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
-using Clock = std::chrono::steady_clock;
+using roomscan::bench::Clock;
+using roomscan::bench::median;
+using roomscan::bench::msSince;
 
 constexpr int kMinPlanePoints = 400; // PCL methods: smallest plane / cluster kept
 constexpr int kMaxSacPlanes = 60;    // safety stop of the extract-and-remove loop
@@ -180,22 +183,6 @@ PeerParams g_peer;
 bool g_verbose = false;
 std::string g_dump_dir; // --dump DIR: write every sweep (PCD, ground-truth labels and plane names) there
 std::vector<roomscan::GridPlaneTiming> g_stage_times; // roomscan, 1 thread: per run, printed with --verbose
-
-double
-msSince(Clock::time_point t0)
-{
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-double
-median(std::vector<double> v)
-{
-  if (v.empty())
-    return std::nan("");
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 /** Peak resident set since the last reset [kB] (VmHWM), -1 when unavailable. */
 long

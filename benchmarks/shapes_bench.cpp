@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// roomscan_bench --shapes: cylinders and cuboids from one sweep, against the simulator's truth, with PCL's cylinder
-// RANSAC (SACSegmentationFromNormals, SACMODEL_CYLINDER, extract-and-remove) on the same points in the same run.
+// roomscan_bench --shapes: cylinders and cuboids from one sweep, against the simulator's truth, with two peers on the
+// same points in the same run: PCL's cylinder RANSAC (SACSegmentationFromNormals, SACMODEL_CYLINDER,
+// extract-and-remove) and, when CMake found CGAL, CGAL's Efficient RANSAC with cylinders (shapes_cgal_peer.h).
 #include "shapes_bench.h"
+#include "bench_timing.h"
+#include "shapes_cgal_peer.h"
 
 #include <roomscan/segmentation/cuboid_composer.h>
 #include <roomscan/segmentation/cylinder_segmentation.h>
@@ -15,7 +18,6 @@
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -25,23 +27,6 @@
 namespace roomscan::bench {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double
-msSince(Clock::time_point t0)
-{
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-double
-median(std::vector<double> v)
-{
-  if (v.empty())
-    return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 /** Totals of one method at one noise level. */
 struct Tally
@@ -97,20 +82,39 @@ searchedPoints(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<Pl
   return indices;
 }
 
-/** PCL's peer: normals by radius search, then SACSegmentationFromNormals with SACMODEL_CYLINDER, taking the best
-  * cylinder and removing its inliers until fewer than min_points remain or max_models are found. */
-std::vector<Cylinder>
-pclCylinders(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, const pcl::IndicesPtr& indices, const CylinderParams& p,
-             int max_models)
+/** The input both peers get: the searched points (copied out of the sweep), their normals and their indices in it. */
+struct PeerInput
 {
-  pcl::PointCloud<pcl::PointXYZ>::Ptr points(new pcl::PointCloud<pcl::PointXYZ>);
-  pcl::copyPointCloud(*cloud, *indices, *points);
-  pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr points;
+  pcl::PointCloud<pcl::Normal>::Ptr normals; ///< NaN where a point has too few neighbours
+  pcl::IndicesPtr index;                     ///< per point, its index in the sweep
+};
+
+/** Normals by PCL's NormalEstimation over a radius search among the searched points alone, flipped towards the
+  * sensor origin (PCL's default viewpoint, copied from the sweep). */
+PeerInput
+peerInput(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, const pcl::IndicesPtr& indices, float normal_radius)
+{
+  PeerInput in;
+  in.index = indices;
+  in.points.reset(new pcl::PointCloud<pcl::PointXYZ>);
+  pcl::copyPointCloud(*cloud, *indices, *in.points);
+  in.normals.reset(new pcl::PointCloud<pcl::Normal>);
   pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
-  ne.setInputCloud(points);
+  ne.setInputCloud(in.points);
   ne.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
-  ne.setRadiusSearch(p.normal_radius);
-  ne.compute(*normals);
+  ne.setRadiusSearch(normal_radius);
+  ne.compute(*in.normals);
+  return in;
+}
+
+/** PCL's peer: SACSegmentationFromNormals with SACMODEL_CYLINDER, taking the best cylinder and removing its inliers
+  * until fewer than min_points remain or max_models are found. */
+std::vector<Cylinder>
+pclCylinders(const PeerInput& in, const CylinderParams& p, int max_models)
+{
+  const auto& points = in.points;
+  const auto& normals = in.normals;
   std::vector<int> remaining;
   for (std::size_t i = 0; i < points->size(); ++i)
     if (std::isfinite(normals->points[i].normal_x))
@@ -138,7 +142,7 @@ pclCylinders(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, const pcl::Indice
     c.axis = Eigen::Vector3f(coefficients.values[3], coefficients.values[4], coefficients.values[5]).normalized();
     c.radius = coefficients.values[6];
     for (const int i : inliers.indices)
-      c.inliers.push_back((*indices)[i]);
+      c.inliers.push_back((*in.index)[i]);
     out.push_back(std::move(c));
     std::vector<int> sorted(inliers.indices.begin(), inliers.indices.end()), rest;
     std::sort(sorted.begin(), sorted.end());
@@ -158,104 +162,187 @@ printRow(const char* noise, const char* method, const Tally& t)
               median(t.ms));
 }
 
+/** What --shapes runs and how often. */
+struct ShapesOptions
+{
+  int runs = 5;          ///< timed runs of roomscan per sweep (the peers run once)
+  bool with_pcl = true;  ///< --no-pcl drops PCL's row
+  bool with_cgal = true; ///< --no-cgal drops CGAL's two rows (cylinders alone; cylinders and planes)
+};
+
+/** Totals of every method at one noise level. */
+struct NoiseLevel
+{
+  Tally ours, pcl, cgal, cgal_planes;
+  std::vector<double> plane_ms, shape_ms, iou;
+  int boxes = 0, boxes_ok = 0;
+};
+
+/** roomscan on one sweep, timed over runs: planes, then cylinders, classes and cuboids (the --shapes stage). */
+void
+runRoomscan(const shapes_eval::ShapeSweep& sweep, const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, int runs,
+            GridPlaneSegmentation<pcl::PointXYZ>& seg, std::vector<Plane>& planes, std::vector<Cuboid>& cuboids,
+            NoiseLevel& level)
+{
+  std::vector<double> p_ms, c_ms;
+  std::vector<Cylinder> found;
+  for (int r = 0; r < runs; ++r) {
+    auto t0 = Clock::now();
+    seg.extract(planes);
+    p_ms.push_back(msSince(t0));
+    t0 = Clock::now();
+    CylinderParams cp;
+    cp.up = Eigen::Vector3f::UnitZ();
+    cp.inlier_distance = std::max(cp.inlier_distance, 2.5f * seg.getStats().noise_sigma);
+    CylinderSegmentation<pcl::PointXYZ> cyl;
+    cyl.setParams(cp);
+    cyl.setInputCloud(cloud);
+    cyl.setPlanes(planes);
+    cyl.segment(found);
+    PlaneClassifier classifier;
+    classifier.classify(planes);
+    CuboidComposer composer;
+    composer.compose(planes, cuboids);
+    c_ms.push_back(msSince(t0));
+  }
+  level.plane_ms.push_back(median(p_ms));
+  level.shape_ms.push_back(median(c_ms));
+  level.ours.add(shapes_eval::scoreCylinders(sweep, found), median(c_ms));
+}
+
+/** The peers on the points roomscan's planes leave, each timed once from the point selection on (its normals
+  * included), with roomscan's limits and the inlier distance it adapts to the sweep's noise. */
+void
+runPeers(const shapes_eval::ShapeSweep& sweep, const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud,
+         const std::vector<Plane>& planes, float noise_sigma, const ShapesOptions& options, NoiseLevel& level)
+{
+  CylinderParams cp;
+  cp.inlier_distance = std::max(cp.inlier_distance, 2.5f * noise_sigma);
+  if (options.with_pcl) {
+    const auto t0 = Clock::now();
+    const PeerInput in = peerInput(cloud, searchedPoints(*cloud, planes, cp.facet_max_width), cp.normal_radius);
+    const auto theirs = pclCylinders(in, cp, 10);
+    level.pcl.add(shapes_eval::scoreCylinders(sweep, theirs), msSince(t0));
+  }
+#ifdef ROOMSCAN_HAVE_CGAL
+  if (!options.with_cgal)
+    return;
+  for (const bool with_planes : {false, true}) {
+    CgalPeerParams cgal;
+    cgal.cluster_epsilon = cp.cluster_distance;
+    cgal.with_planes = with_planes;
+    const auto t0 = Clock::now();
+    const PeerInput in = peerInput(cloud, searchedPoints(*cloud, planes, cp.facet_max_width), cp.normal_radius);
+    const auto theirs = cgalCylinders(*in.points, *in.normals, *in.index, cp, cgal);
+    (with_planes ? level.cgal_planes : level.cgal).add(shapes_eval::scoreCylinders(sweep, theirs), msSince(t0));
+  }
+#endif
+}
+
+/** The best IoU of roomscan's cuboids with each piece of furniture of >= 300 points. */
+void
+scoreCuboids(const Scene& scene, const shapes_eval::ShapeSweep& sweep, const std::vector<Cuboid>& cuboids,
+             NoiseLevel& level)
+{
+  for (const auto& f : shapes_eval::furnitureOf(scene, sweep)) {
+    if (f.points < 300)
+      continue;
+    double best = 0.0;
+    for (const auto& c : cuboids)
+      best = std::max(
+        best, shapes_eval::boxIoU({c.center.cast<double>(), c.size.cast<double>(), c.axes.cast<double>()}, f.box, 30));
+    ++level.boxes;
+    level.boxes_ok += best >= 0.8 ? 1 : 0;
+    level.iou.push_back(best);
+  }
+}
+
+/** Every scene and seed at one noise level. */
+NoiseLevel
+runNoiseLevel(double noise, const ShapesOptions& options)
+{
+  NoiseLevel level;
+  for (const char* name : {"office", "corridor", "hall", "objects"}) {
+    const Scene scene = Scene::load(name);
+    for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+      VirtualTiltScanner::Params sp;
+      sp.noise_sigma = noise;
+      sp.seed = seed;
+      const shapes_eval::ShapeSweep sweep = shapes_eval::simulateShapeSweep(scene, sp);
+      auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+      pcl::copyPointCloud(*sweep.cloud, *cloud);
+      GridPlaneSegmentation<pcl::PointXYZ> seg;
+      seg.setInputCloud(cloud);
+      std::vector<Plane> planes;
+      std::vector<Cuboid> cuboids;
+      runRoomscan(sweep, cloud, options.runs, seg, planes, cuboids, level);
+      runPeers(sweep, cloud, planes, seg.getStats().noise_sigma, options, level);
+      scoreCuboids(scene, sweep, cuboids, level);
+    }
+  }
+  return level;
+}
+
 } // namespace
 
 int
 runShapesBench(int argc, char** argv)
 {
-  int runs = 5;
-  bool with_pcl = true;
+  ShapesOptions options;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--runs") == 0 && i + 1 < argc)
-      runs = std::max(1, std::atoi(argv[++i]));
-    else if (std::strcmp(argv[i], "--no-pcl") == 0)
-      with_pcl = false;
+    if (std::strcmp(argv[i], "--runs") == 0 && i + 1 < argc) {
+      char* end = nullptr;
+      const long runs = std::strtol(argv[++i], &end, 10);
+      if (end == argv[i] || *end != '\0' || runs < 1 || runs > 1000) {
+        std::fprintf(stderr, "roomscan_bench --shapes: --runs %s: expected a whole number from 1 to 1000\n", argv[i]);
+        return 2;
+      }
+      options.runs = static_cast<int>(runs);
+    } else if (std::strcmp(argv[i], "--no-pcl") == 0)
+      options.with_pcl = false;
+    else if (std::strcmp(argv[i], "--no-cgal") == 0)
+      options.with_cgal = false;
+    else if (std::strcmp(argv[i], "--shapes") != 0) {
+      std::fprintf(stderr, "roomscan_bench --shapes: unknown option '%s' (valid: --runs N, --no-pcl, --no-cgal)\n",
+                   argv[i]);
+      return 2;
+    }
   }
   pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
-  const char* scenes[] = {"office", "corridor", "hall", "objects"};
-  const double noises[] = {0.01, 0.03};
   std::printf(
     "roomscan_bench --shapes: 4 scenes (office, corridor, hall, objects) x seeds 1-2, default poses, 1 thread; "
-    "times are medians over %d runs (PCL: 1 run)\n\n",
-    runs);
+    "times are medians over %d runs (PCL, CGAL: 1 run)\n",
+    options.runs);
+#ifndef ROOMSCAN_HAVE_CGAL
+  if (options.with_cgal)
+    std::printf("CGAL Efficient_RANSAC rows skipped: this roomscan_bench was built without CGAL (CMake did not find "
+                "it; install libcgal-dev and reconfigure)\n");
+#endif
   std::printf(
-    "| noise | method | cylinders found (recall) | precision | radius error mean / max [mm] | axis error "
+    "\n| noise | method | cylinders found (recall) | precision | radius error mean / max [mm] | axis error "
     "mean / max [deg] | axis position error mean / max [mm] | time per sweep [ms] |\n|---|---|---|---|---|---|"
     "---|---|\n");
   std::vector<std::string> cuboid_rows, time_rows;
-  for (const double noise : noises) {
-    Tally ours, peer;
-    std::vector<double> plane_ms, shape_ms, iou;
-    int boxes = 0, boxes_ok = 0;
-    for (const char* name : scenes) {
-      const Scene scene = Scene::load(name);
-      for (std::uint64_t seed = 1; seed <= 2; ++seed) {
-        VirtualTiltScanner::Params sp;
-        sp.noise_sigma = noise;
-        sp.seed = seed;
-        const shapes_eval::ShapeSweep sweep = shapes_eval::simulateShapeSweep(scene, sp);
-        auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-        pcl::copyPointCloud(*sweep.cloud, *cloud);
-        GridPlaneSegmentation<pcl::PointXYZ> seg;
-        seg.setInputCloud(cloud);
-        std::vector<Plane> planes;
-        std::vector<double> p_ms, c_ms;
-        std::vector<Cylinder> found;
-        std::vector<Cuboid> cuboids;
-        for (int r = 0; r < runs; ++r) {
-          auto t0 = Clock::now();
-          seg.extract(planes);
-          p_ms.push_back(msSince(t0));
-          t0 = Clock::now();
-          CylinderParams cp;
-          cp.up = Eigen::Vector3f::UnitZ();
-          cp.inlier_distance = std::max(cp.inlier_distance, 2.5f * seg.getStats().noise_sigma);
-          CylinderSegmentation<pcl::PointXYZ> cyl;
-          cyl.setParams(cp);
-          cyl.setInputCloud(cloud);
-          cyl.setPlanes(planes);
-          cyl.segment(found);
-          PlaneClassifier classifier;
-          classifier.classify(planes);
-          CuboidComposer composer;
-          composer.compose(planes, cuboids);
-          c_ms.push_back(msSince(t0));
-        }
-        plane_ms.push_back(median(p_ms));
-        shape_ms.push_back(median(c_ms));
-        ours.add(shapes_eval::scoreCylinders(sweep, found), median(c_ms));
-        if (with_pcl) {
-          CylinderParams cp;
-          cp.inlier_distance = std::max(cp.inlier_distance, 2.5f * seg.getStats().noise_sigma);
-          const auto t0 = Clock::now();
-          const auto theirs = pclCylinders(cloud, searchedPoints(*cloud, planes, cp.facet_max_width), cp, 10);
-          peer.add(shapes_eval::scoreCylinders(sweep, theirs), msSince(t0));
-        }
-        for (const auto& f : shapes_eval::furnitureOf(scene, sweep)) {
-          if (f.points < 300)
-            continue;
-          double best = 0.0;
-          for (const auto& c : cuboids)
-            best = std::max(
-              best,
-              shapes_eval::boxIoU({c.center.cast<double>(), c.size.cast<double>(), c.axes.cast<double>()}, f.box, 30));
-          ++boxes;
-          boxes_ok += best >= 0.8 ? 1 : 0;
-          iou.push_back(best);
-        }
-      }
-    }
+  for (const double noise : {0.01, 0.03}) {
+    const NoiseLevel level = runNoiseLevel(noise, options);
     char label[16];
     std::snprintf(label, sizeof(label), "%.0f cm", noise * 100);
-    printRow(label, "roomscan CylinderSegmentation (+ cuboids in the time)", ours);
-    if (with_pcl)
-      printRow(label, "pcl::SACSegmentationFromNormals, SACMODEL_CYLINDER loop", peer);
+    printRow(label, "roomscan CylinderSegmentation (+ cuboids in the time)", level.ours);
+    if (options.with_pcl)
+      printRow(label, "pcl::SACSegmentationFromNormals, SACMODEL_CYLINDER loop", level.pcl);
+#ifdef ROOMSCAN_HAVE_CGAL
+    if (options.with_cgal) {
+      printRow(label, "CGAL Efficient_RANSAC, cylinders", level.cgal);
+      printRow(label, "CGAL Efficient_RANSAC, cylinders + planes (planes not scored)", level.cgal_planes);
+    }
+#endif
     char row[256];
-    std::snprintf(row, sizeof(row), "| %s | %d | %d (%.2f) | %.2f |", label, boxes, boxes_ok,
-                  boxes ? double(boxes_ok) / boxes : 0.0, mean(iou));
+    std::snprintf(row, sizeof(row), "| %s | %d | %d (%.2f) | %.2f |", label, level.boxes, level.boxes_ok,
+                  level.boxes ? double(level.boxes_ok) / level.boxes : 0.0, mean(level.iou));
     cuboid_rows.push_back(row);
-    std::snprintf(row, sizeof(row), "| %s | %.1f | %.1f | %+.0f %% |", label, median(plane_ms), median(shape_ms),
-                  100.0 * median(shape_ms) / std::max(1e-9, median(plane_ms)));
+    const double plane_ms = median(level.plane_ms), shape_ms = median(level.shape_ms);
+    std::snprintf(row, sizeof(row), "| %s | %.1f | %.1f | %+.0f %% |", label, plane_ms, shape_ms,
+                  100.0 * shape_ms / std::max(1e-9, plane_ms));
     time_rows.push_back(row);
   }
   std::printf(

@@ -225,8 +225,9 @@ furnitureOf(const Scene& scene, const ShapeSweep& sweep)
 
 namespace roomscan::bench {
 
-/** \brief roomscan_bench --shapes: cylinders and cuboids against the simulator's truth and PCL's cylinder RANSAC,
-  * printed as a table. \return the process exit code */
+/** \brief roomscan_bench --shapes [--runs N] [--no-pcl] [--no-cgal]: cylinders and cuboids against the simulator's
+  * truth, PCL's cylinder RANSAC and (when built with CGAL) CGAL's Efficient RANSAC, printed as a table.
+  * \return the process exit code */
 int runShapesBench(int argc, char** argv);
 
 } // namespace roomscan::bench
