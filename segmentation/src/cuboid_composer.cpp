@@ -55,6 +55,8 @@ CuboidComposer::compose(const std::vector<Plane>& planes, std::vector<Cuboid>& c
 {
   cuboids.clear();
   const Eigen::Vector3f up = params_.up.normalized();
+  const float tolerance = params_.perpendicular_tolerance_deg * static_cast<float>(M_PI) / 180.0f;
+  const float cos_tol = std::cos(tolerance);
   cuboids::Supports supports{std::numeric_limits<float>::quiet_NaN(), {}};
   float floor_area = 0.0f;
   std::vector<bool> candidate(planes.size(), false);
@@ -68,7 +70,10 @@ CuboidComposer::compose(const std::vector<Plane>& planes, std::vector<Cuboid>& c
     }
     if (p.label == PlaneClass::wall)
       supports.walls.push_back(&p);
-    candidate[i] = !isStructure(p.label) && p.area() <= params_.max_face_area && p.area() > 0.0f;
+    // A box's faces are level or upright; a face tilted between (a sofa's back, a chair's) is none.
+    const float tilt_cos = std::abs(p.normal.normalized().dot(up));
+    const bool level_or_upright = tilt_cos >= cos_tol || tilt_cos <= std::sin(tolerance);
+    candidate[i] = !isStructure(p.label) && level_or_upright && p.area() <= params_.max_face_area && p.area() > 0.0f;
   }
   for (const auto& group : cuboids::groupFaces(planes, candidate, params_)) {
     Cuboid c = cuboids::buildCuboid(planes, group, supports, params_);

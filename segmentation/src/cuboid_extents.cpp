@@ -11,35 +11,77 @@ namespace {
 
 constexpr float kDeg = static_cast<float>(M_PI / 180.0);
 
-/** Right-handed unit rows from the faces' normals (largest face first), the row nearest up last, pointing up. */
-Eigen::Matrix3f
-cuboidAxes(const std::vector<Plane>& planes, const std::vector<int>& group, const Eigen::Vector3f& up)
+/** The horizontal direction of the smallest rectangle around a level face's corners (one side of it lies along
+  * an edge of the corners' hull, so every edge between consecutive corners is tried); zero when there are none. */
+Eigen::Vector3f
+smallestRectangleDirection(const Plane& face, const Eigen::Vector3f& up)
 {
-  std::vector<Eigen::Vector3f> axes;
+  const std::vector<Eigen::Vector3f> corners = faceCorners(face);
+  Eigen::Vector3f best = Eigen::Vector3f::Zero();
+  float best_area = INFINITY;
+  for (std::size_t k = 0; k < corners.size(); ++k) {
+    Eigen::Vector3f d = corners[(k + 1) % corners.size()] - corners[k];
+    d -= d.dot(up) * up;
+    if (d.norm() < 1e-4f)
+      continue;
+    d.normalize();
+    const Eigen::Vector3f across = up.cross(d);
+    float lo_d = INFINITY, hi_d = -INFINITY, lo_a = INFINITY, hi_a = -INFINITY;
+    for (const auto& c : corners) {
+      lo_d = std::min(lo_d, c.dot(d));
+      hi_d = std::max(hi_d, c.dot(d));
+      lo_a = std::min(lo_a, c.dot(across));
+      hi_a = std::max(hi_a, c.dot(across));
+    }
+    const float area = (hi_d - lo_d) * (hi_a - lo_a);
+    if (area < best_area) {
+      best_area = area;
+      best = d;
+    }
+  }
+  return best;
+}
+
+/** Right-handed unit rows, the last one up: furniture stands upright, so the box does too (a face tilted from it
+  * is no cuboid face, see CuboidComposer::compose). The first row is the normal of the largest upright face, made
+  * horizontal; a lone top is turned as the smallest rectangle around it, or as the wall within 10 deg of that
+  * (furniture stands along walls, and the rectangle of a partly hidden top is turned by what hides it). */
+Eigen::Matrix3f
+cuboidAxes(const std::vector<Plane>& planes, const std::vector<int>& group, const Supports& supports,
+           const Eigen::Vector3f& up)
+{
   std::vector<int> by_area = group;
   std::stable_sort(by_area.begin(), by_area.end(), [&](int a, int b) { return planes[a].area() > planes[b].area(); });
-  const auto add = [&](Eigen::Vector3f v) {
-    for (const auto& a : axes)
-      v -= v.dot(a) * a;
-    if (v.norm() > 0.3f && axes.size() < 3)
-      axes.push_back(v.normalized());
-  };
+  const auto horizontal = [&](const Eigen::Vector3f& v) { return Eigen::Vector3f(v - v.dot(up) * up); };
+  Eigen::Vector3f first = Eigen::Vector3f::Zero();
   for (const int i : by_area)
-    add(planes[i].normal);
-  add(up); // a group of vertical faces only: its third axis is up
-  add(Eigen::Vector3f::UnitX());
-  add(Eigen::Vector3f::UnitY());
-  add(Eigen::Vector3f::UnitZ());
-  Eigen::Index top = 0;
-  Eigen::Vector3f along_up(std::abs(axes[0].dot(up)), std::abs(axes[1].dot(up)), std::abs(axes[2].dot(up)));
-  along_up.maxCoeff(&top);
-  std::swap(axes[top], axes[2]);
-  if (axes[2].dot(up) < 0.0f)
-    axes[2] = -axes[2];
+    if (horizontal(planes[i].normal).norm() > 0.7f) {
+      first = horizontal(planes[i].normal).normalized();
+      break;
+    }
+  if (first.isZero()) {
+    first = smallestRectangleDirection(planes[by_area[0]], up);
+    float best = std::cos(10.0f * kDeg);
+    for (const Plane* wall : supports.walls) {
+      const Eigen::Vector3f n = horizontal(wall->normal);
+      if (n.norm() < 0.7f || first.isZero())
+        continue;
+      const Eigen::Vector3f along = n.normalized(), across = up.cross(along);
+      for (const Eigen::Vector3f& d : {along, across})
+        if (std::abs(d.dot(first)) > best) {
+          best = std::abs(d.dot(first));
+          first = d.dot(first) > 0.0f ? d : Eigen::Vector3f(-d);
+        }
+    }
+  }
+  for (const Eigen::Vector3f& v :
+       {Eigen::Vector3f(Eigen::Vector3f::UnitX()), Eigen::Vector3f(Eigen::Vector3f::UnitY())})
+    if (first.isZero() && horizontal(v).norm() > 0.3f)
+      first = horizontal(v).normalized();
   Eigen::Matrix3f rows;
-  rows.row(0) = axes[0].transpose();
-  rows.row(1) = axes[2].cross(axes[0]).transpose();
-  rows.row(2) = axes[2].transpose();
+  rows.row(0) = first.transpose();
+  rows.row(1) = up.cross(first).transpose();
+  rows.row(2) = up.transpose();
   return rows;
 }
 
@@ -75,7 +117,7 @@ buildCuboid(const std::vector<Plane>& planes, const std::vector<int>& group, con
   const Eigen::Vector3f up = params.up.normalized();
   const float cos_tol = std::cos(params.perpendicular_tolerance_deg * kDeg);
   Cuboid c;
-  c.axes = cuboidAxes(planes, group, up);
+  c.axes = cuboidAxes(planes, group, supports, up);
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(INFINITY), hi = Eigen::Vector3f::Constant(-INFINITY);
   for (const int i : group) {
     // Two bounds of the face's points, its outline (or rectangle) and its axis-aligned box: the tighter holds.
@@ -112,6 +154,8 @@ buildCuboid(const std::vector<Plane>& planes, const std::vector<int>& group, con
   const float floor = supports.floor_height;
   if (std::isfinite(floor) && !lo_seen[2] && (table_top || std::abs(lo.z() - floor) <= params.support_gap))
     lo.z() = floor;
+  if (std::isfinite(floor))
+    lo.z() = std::max(lo.z(), floor); // nothing stands below the floor (a face's outline may overshoot it)
   if (!lone) {
     for (int k = 0; k < 2; ++k)
       reachWall(c.axes.row(k), lo[k], hi[k], lo_seen[k], hi_seen[k], supports.walls, params.support_gap, cos_tol);

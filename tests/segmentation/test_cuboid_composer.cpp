@@ -185,3 +185,32 @@ TEST(CuboidComposer, TheOfficesCupboardsAndDeskAreCuboidsOfTheirTrueSize)
     EXPECT_EQ(match->label, it->second) << f.name;
   }
 }
+
+TEST(CuboidComposer, BoxesStandUprightOnTheFloorAlongTheWalls)
+{
+  // A lone desk top 0.75 m up whose rectangle is turned 6 deg from the wall x = 3 (as the rectangle of a partly hidden
+  // top comes out): the desk stands along the wall, upright, from the floor to its top.
+  const float turn = 6.0f * static_cast<float>(M_PI) / 180.0f;
+  std::vector<Plane> planes = room();
+  planes.push_back(face(2, {1.5f, 0.5f, 0.75f}, Eigen::Vector3f::UnitZ(),
+                        Eigen::Vector3f(std::cos(turn), std::sin(turn), 0.0f), 0.8f, 0.4f, PlaneClass::table));
+  const auto desk = compose(planes);
+  ASSERT_EQ(desk.size(), 1u);
+  EXPECT_GT(std::abs(desk[0].axes.row(0).dot(Eigen::Vector3f::UnitX())), std::cos(0.1 * M_PI / 180.0))
+    << "turned as the wall, not as the rectangle: " << desk[0].axes.row(0);
+  EXPECT_GT(desk[0].axes.row(2).dot(Eigen::Vector3f::UnitZ()), 0.99999f);
+  EXPECT_NEAR(desk[0].center.z() - 0.5f * desk[0].size.z(), 0.0f, 1e-4f) << "from the floor";
+  // A top sloping 15 deg (a sofa's seat, a chair's) is no face of a box, and no box is tilted by it.
+  const Eigen::Vector3f sloping =
+    Eigen::AngleAxisf(15.0f * static_cast<float>(M_PI) / 180.0f, Eigen::Vector3f::UnitY()) * Eigen::Vector3f::UnitZ();
+  std::vector<Plane> sofa = room();
+  sofa.push_back(face(2, {1.0f, -1.0f, 0.45f}, sloping, Eigen::Vector3f::UnitY(), 0.5f, 0.3f, PlaneClass::table));
+  EXPECT_TRUE(compose(sofa).empty());
+  // A front whose outline reaches 0.4 m below the floor (its rectangle overshoots) makes a box that stops at it.
+  std::vector<Plane> low = room();
+  low.push_back(
+    face(2, {2.6f, 1.0f, 0.2f}, -Eigen::Vector3f::UnitX(), Eigen::Vector3f::UnitY(), 0.5f, 0.6f, PlaneClass::cupboard));
+  const auto front = compose(low);
+  ASSERT_EQ(front.size(), 1u);
+  EXPECT_NEAR(front[0].center.z() - 0.5f * front[0].size.z(), 0.0f, 1e-4f) << "nothing stands below the floor";
+}
