@@ -5,7 +5,6 @@
 #include "output_paths.h"
 #include "plane_options.h"
 #include "progress.h"
-#include "up_options.h"
 #include "viewpoint_option.h"
 
 #include <roomscan/cloud_io.h>
@@ -14,6 +13,7 @@
 #include <roomscan/segmentation/cylinder_segmentation.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
 #include <roomscan/segmentation/plane_classifier.h>
+#include <roomscan/up_direction.h>
 
 #include <nlohmann/json.hpp>
 
@@ -93,24 +93,6 @@ warnIfUpUnsure(const std::string& in, const std::string& source, const PlaneClas
   std::fprintf(stderr,
                "roomscan: warning: '%s': up is %s (%s); the planes it decides are labelled unknown (give --up x,y,z)\n",
                in.c_str(), est.axis_known ? "known only up to its sign" : "unknown", est.reason.c_str());
-}
-
-/** The up fields of the planes document: up, where it came from, and how sure the planes made it. */
-void
-upToJson(const std::string& source, const PlaneClassifier& classifier, nlohmann::json& doc)
-{
-  const auto& info = classifier.getInfo();
-  const auto& est = info.up_estimate;
-  doc["up"] = {info.up.x(), info.up.y(), info.up.z()};
-  doc["up_source"] = source == "planes" && !est.axis_known ? "none" : source;
-  doc["up_estimated"] = info.up_estimated;
-  if (source == "planes") {
-    doc["up_confidence"] = est.confidence;
-    doc["up_axis_known"] = est.axis_known;
-    doc["up_sign_known"] = est.sign_known;
-    if (upUnsure(source, classifier))
-      doc["up_reason"] = est.reason;
-  }
 }
 
 /** What --shapes adds to the planes: cylinders, cuboids, and the time they took. */
@@ -223,7 +205,7 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
     doc["viewpoint"] = {sensor.origin.x(), sensor.origin.y(), sensor.origin.z()};
     doc["viewpoint_source"] = sensor.source;
     if (o.classify) {
-      upToJson(up_source, classifier, doc);
+      addUpFields(up_source, classifier.getInfo(), doc);
       doc["landmarks"] = landmarksToJson(planes, classifier.getInfo().up);
     }
     if (o.shapes) {

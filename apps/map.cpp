@@ -4,13 +4,13 @@
 #include "command.h"
 #include "output_paths.h"
 #include "progress.h"
-#include "up_options.h"
 #include "viewpoint_option.h"
 
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
 #include <roomscan/mapping/plane_map.h>
 #include <roomscan/sim/trajectory.h>
+#include <roomscan/up_direction.h>
 
 #include <pcl/common/io.h>
 #include <pcl/common/transforms.h>

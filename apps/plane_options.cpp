@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Grid plane extraction options and the planes JSON document, shared by extract, replay and grab.
+// Grid plane extraction options, shared by extract, replay and grab.
 #include "plane_options.h"
 
-#include <roomscan/cloud_io.h>
 #include <roomscan/segmentation/grid_plane_params.h>
 
 #include <cstdio>
@@ -84,35 +83,6 @@ addParamsDocFlag(CLI::App& app)
     "Print the plane extraction parameters (option, default, unit, valid values) as a Markdown table and exit");
 }
 
-nlohmann::json
-planesDocument(const std::string& input, std::size_t points, const GridPlaneParams& params, const GridPlaneTiming& t,
-               const GridPlaneStats& s, const std::vector<Plane>& planes)
-{
-  nlohmann::json doc;
-  doc["input"] = input;
-  doc["points"] = points;
-  doc["parameters"] = toJson(params);
-  doc["timing_ms"] = {{"grid", t.grid},   {"ransac", t.ransac}, {"grow", t.grow},  {"refine", t.refine},
-                      {"merge", t.merge}, {"planes", t.planes}, {"total", t.total}};
-  doc["stats"] = {{"finite_points", s.points},
-                  {"out_of_range_points", s.out_of_range_points},
-                  {"cells", s.cells},
-                  {"planar_cells", s.planar_cells},
-                  {"regions", s.regions},
-                  {"visibility_merges", s.visibility_merges},
-                  {"kept_apart", s.kept_apart},
-                  {"weak_regions", s.weak_regions},
-                  {"noise_sigma", s.noise_sigma},
-                  {"inlier_distance_used", s.inlier_distance},
-                  {"merge_distance_used", s.merge_distance},
-                  {"merge_angle_deg_used", s.merge_angle_deg}};
-  nlohmann::json list = nlohmann::json::array();
-  for (const auto& pl : planes)
-    list.push_back(toJson(pl));
-  doc["planes"] = list;
-  return doc;
-}
-
 void
 addShapeOptions(CLI::App& app, ShapeOptions& o)
 {
@@ -128,6 +98,14 @@ addShapeOptions(CLI::App& app, ShapeOptions& o)
   app.add_option("--cylinder-min-points", c.min_points, "--shapes: fewest inliers of a cylinder")
     ->capture_default_str();
   app.add_option("--cylinder-min-arc", c.min_arc_deg, "--shapes: least arc a cylinder's inliers cover [deg]")
+    ->capture_default_str();
+  app
+    .add_option("--cylinder-max-tilt", c.max_axis_tilt_deg,
+                "--shapes: with up known, largest angle of a cylinder's axis from up [deg] (90 = any axis)")
+    ->capture_default_str();
+  app
+    .add_option("--cylinder-max-inside", c.max_inside_ratio,
+                "--shapes: most points seen inside a cylinder's surface per inlier (foliage has many)")
     ->capture_default_str();
   app.add_option("--cylinder-iterations", c.iterations, "--shapes: RANSAC hypotheses per cluster and axis mode")
     ->capture_default_str();
@@ -147,48 +125,6 @@ addShapeOptions(CLI::App& app, ShapeOptions& o)
     .add_option("--cuboid-support-gap", b.support_gap,
                 "--shapes: a hidden face this close to the floor or a wall reaches it [m]")
     ->capture_default_str();
-}
-
-namespace {
-
-nlohmann::json
-vec3Json(const Eigen::Vector3f& v)
-{
-  return {v.x(), v.y(), v.z()};
-}
-
-} // namespace
-
-nlohmann::json
-cylindersToJson(const std::vector<Cylinder>& cylinders)
-{
-  nlohmann::json list = nlohmann::json::array();
-  for (const auto& c : cylinders)
-    list.push_back({{"id", c.id},
-                    {"axis_point", vec3Json(c.axis_point)},
-                    {"axis", vec3Json(c.axis)},
-                    {"radius", c.radius},
-                    {"extent", {c.extent.x(), c.extent.y()}},
-                    {"points", c.inliers.size()},
-                    {"rms", c.rms},
-                    {"arc_deg", c.arc_deg}});
-  return list;
-}
-
-nlohmann::json
-cuboidsToJson(const std::vector<Cuboid>& cuboids)
-{
-  nlohmann::json list = nlohmann::json::array();
-  for (const auto& c : cuboids)
-    list.push_back({{"id", c.id},
-                    {"center", vec3Json(c.center)},
-                    {"size", vec3Json(c.size)},
-                    {"axes",
-                     {vec3Json(c.axes.row(0).transpose()), vec3Json(c.axes.row(1).transpose()),
-                      vec3Json(c.axes.row(2).transpose())}},
-                    {"planes", c.planes},
-                    {"class", toString(c.label)}});
-  return list;
 }
 
 } // namespace roomscan::apps

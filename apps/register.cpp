@@ -4,12 +4,12 @@
 #include "output_paths.h"
 #include "plane_options.h"
 #include "progress.h"
-#include "up_options.h"
 #include "viewpoint_option.h"
 
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
 #include <roomscan/registration/plane_registration_pcl.h>
+#include <roomscan/up_direction.h>
 
 #include <pcl/common/transforms.h>
 

@@ -4,10 +4,10 @@
 #include "command.h"
 #include "output_paths.h"
 #include "progress.h"
-#include "up_options.h"
 
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
+#include <roomscan/up_direction.h>
 
 #ifdef ROOMSCAN_HAVE_RENDER
 #include <roomscan/plane_labels.h>

@@ -36,19 +36,15 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND)
                       "(Debian: python3-dev pybind11-dev python3-pybind11)")
 endif()
 
-find_package(CLI11 REQUIRED) # (plane_options.h of the tool includes it)
 set(ROOMSCAN_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/roomscan)
 
-# The tool's planes document, --viewpoint resolution and up parsing, compiled in from apps/ (not copied) so that
-# the module writes what `roomscan extract --planes` writes.
-set(ROOMSCAN_PYTHON_APP_SOURCES ${PROJECT_SOURCE_DIR}/apps/plane_options.cpp
-    ${PROJECT_SOURCE_DIR}/apps/viewpoint_option.cpp ${PROJECT_SOURCE_DIR}/apps/up_options.cpp)
+# The bindings only: the planes document, the viewpoint resolution and the up settings are the library's, the same
+# functions `roomscan extract --planes` calls, so the module writes what the tool writes.
 file(GLOB ROOMSCAN_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-pybind11_add_module(roomscan_python MODULE NO_EXTRAS ${ROOMSCAN_PYTHON_SOURCES} ${ROOMSCAN_PYTHON_APP_SOURCES})
-target_include_directories(roomscan_python PRIVATE ${PROJECT_SOURCE_DIR}/apps ${CMAKE_CURRENT_SOURCE_DIR}/src)
+pybind11_add_module(roomscan_python MODULE NO_EXTRAS ${ROOMSCAN_PYTHON_SOURCES})
+target_include_directories(roomscan_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(roomscan_python PRIVATE roomscan::core roomscan::segmentation roomscan::filters roomscan::sim
-                                              roomscan::registration roomscan::mapping
-                                              CLI11::CLI11)
+                                              roomscan::registration roomscan::mapping)
 set_target_properties(roomscan_python PROPERTIES OUTPUT_NAME _roomscan LIBRARY_OUTPUT_DIRECTORY
                                                  ${ROOMSCAN_PYTHON_PACKAGE_DIR})
 roomscan_set_warnings(roomscan_python)

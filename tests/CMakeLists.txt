@@ -28,6 +28,8 @@ roomscan_add_test(test_exceptions core/test_exceptions.cpp LIBS roomscan::core)
 roomscan_add_test(test_cloud_formats core/test_cloud_formats.cpp LIBS roomscan::core)
 roomscan_add_test(test_scan_origin core/test_scan_origin.cpp LIBS roomscan::core)
 roomscan_add_test(test_polygon2d core/test_polygon2d.cpp LIBS roomscan::core)
+roomscan_add_test(test_up_direction core/test_up_direction.cpp LIBS roomscan::core)
+roomscan_add_test(test_sensor_position core/test_sensor_position.cpp LIBS roomscan::core)
 
 foreach(dir filters segmentation registration mapping io sim render)
   if(TARGET roomscan_${dir} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)

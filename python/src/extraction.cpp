@@ -4,15 +4,14 @@
 #include "bindings.h"
 #include "extraction_result.h"
 
-#include "plane_options.h"
-#include "up_options.h"
-#include "viewpoint_option.h"
-
 #include <roomscan/cloud_io.h>
 #include <roomscan/scan_origin.h>
 #include <roomscan/segmentation/grid_plane_params.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
 #include <roomscan/segmentation/plane_classifier.h>
+#include <roomscan/segmentation/planes_document.h>
+#include <roomscan/sensor_position.h>
+#include <roomscan/up_direction.h>
 
 #include <nlohmann/json.hpp>
 
@@ -49,7 +48,7 @@ struct PreparedCloud
   const void* input_data = nullptr; ///< where the points were read from (the array's buffer for an array)
   // Set by locateSensor():
   XyzCloud::ConstPtr cloud; ///< source, or a copy of it with sensor_origin_ moved to the sensor
-  apps::SensorPosition sensor;
+  SensorPosition sensor;
 };
 
 /** Sets classifier up as `roomscan extract --up auto` does (its classifyWithUp(), which lives in apps/extract.cpp):
@@ -59,7 +58,7 @@ std::string
 autoUp(PlaneClassifier& classifier, const std::vector<Plane>& planes, const Eigen::Quaternionf& orientation)
 {
   const PlaneClassifier::UpEstimate est = classifier.estimateUpFromRoom(planes);
-  const auto from_viewpoint = apps::upFromViewpoint(orientation);
+  const auto from_viewpoint = upFromViewpoint(orientation);
   if (!(est.axis_known && est.sign_known) && from_viewpoint) {
     classifier.setUp(*from_viewpoint);
     return "viewpoint";
@@ -97,31 +96,16 @@ extractInto(const PreparedCloud& prepared, const ExtractionRequest& r, Extractio
   out.info = classifier.getInfo();
 }
 
-/** The up fields of the tool's planes document (its upToJson(), which lives in apps/extract.cpp). */
-void
-upToDocument(const ExtractionResult& r, nlohmann::json& doc)
-{
-  const auto& est = r.info.up_estimate;
-  doc["up"] = {r.info.up.x(), r.info.up.y(), r.info.up.z()};
-  doc["up_source"] = r.up_source == "planes" && !est.axis_known ? "none" : r.up_source;
-  doc["up_estimated"] = r.info.up_estimated;
-  if (r.up_source == "planes") {
-    doc["up_confidence"] = est.confidence;
-    doc["up_axis_known"] = est.axis_known;
-    doc["up_sign_known"] = est.sign_known;
-    if (!(est.axis_known && est.sign_known))
-      doc["up_reason"] = est.reason;
-  }
-}
-
+/** The planes document of `roomscan extract --planes` for r: with the viewpoint, and when classified the up fields
+  * and the landmarks, as the tool adds them. */
 nlohmann::json
-planesDocument(const ExtractionResult& r)
+resultDocument(const ExtractionResult& r)
 {
-  nlohmann::json doc = apps::planesDocument(r.input, r.points, r.params, r.timing, r.stats, r.planes);
+  nlohmann::json doc = planesDocument(r.input, r.points, r.params, r.timing, r.stats, r.planes);
   doc["viewpoint"] = {r.sensor.origin.x(), r.sensor.origin.y(), r.sensor.origin.z()};
   doc["viewpoint_source"] = r.sensor.source;
   if (r.classified) {
-    upToDocument(r, doc);
+    addUpFields(r.up_source, r.info, doc);
     doc["landmarks"] = landmarksToJson(r.planes, r.info.up);
   }
   return doc;
@@ -137,7 +121,7 @@ locateSensor(PreparedCloud& p)
   if (p.given) // (as resolveViewpoint() takes x,y,z text, without the detour through text)
     p.sensor = {*p.given, "given", findScanAxis(*p.source, stored)};
   else
-    p.sensor = apps::resolveViewpoint(p.viewpoint_text, *p.source, stored);
+    p.sensor = resolveViewpoint(p.viewpoint_text, *p.source, stored);
   if (p.sensor.origin == stored) {
     p.cloud = p.source;
     return;
@@ -354,12 +338,12 @@ bindExtraction(py::module_& m)
                              return planes;
                            })
     .def_property_readonly("plane_count", [](const ExtractionResult& r) { return r.planes.size(); })
-    .def("document", [](const ExtractionResult& r) { return toPython(planesDocument(r)); })
-    .def("document_text", [](const ExtractionResult& r) { return planesDocument(r).dump(1) + "\n"; })
+    .def("document", [](const ExtractionResult& r) { return toPython(resultDocument(r)); })
+    .def("document_text", [](const ExtractionResult& r) { return resultDocument(r).dump(1) + "\n"; })
     .def("summary",
          [](const ExtractionResult& r) {
            // timing, stats and parameters, without the planes' lists
-           nlohmann::json doc = apps::planesDocument(r.input, r.points, r.params, r.timing, r.stats, {});
+           nlohmann::json doc = planesDocument(r.input, r.points, r.params, r.timing, r.stats, {});
            return toPython(doc);
          })
     .def_readonly("input", &ExtractionResult::input)

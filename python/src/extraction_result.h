@@ -2,11 +2,10 @@
 // What extract_planes returns (the Python class _ExtractionResult), shared with register.
 #pragma once
 
-#include "viewpoint_option.h"
-
 #include <roomscan/plane.h>
 #include <roomscan/segmentation/grid_plane_core.h>
 #include <roomscan/segmentation/plane_classifier.h>
+#include <roomscan/sensor_position.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -26,7 +25,7 @@ struct ExtractionResult
   GridPlaneStats stats;
   std::vector<Plane> planes;
   std::vector<int> labels; ///< per point: plane id, -1 = none
-  apps::SensorPosition sensor;
+  SensorPosition sensor;
   bool classified = false;
   std::string up_source; ///< "given", "planes" or "viewpoint"
   PlaneClassifier::Info info;

@@ -119,6 +119,304 @@ isFile(const std::string& p)
 
 const char* const kBoxFaces[6] = {"+x", "-x", "+y", "-y", "+z", "-z"};
 
+/** What the primitives of a scene add up to, in scene order: the faces (ground truth), the shapes that realise them,
+  * the solids and the room boxes. Scene::fromJson() moves them into the scene. */
+struct SceneParts
+{
+  struct Room
+  {
+    Eigen::Vector3d center, half; ///< [m]
+    double yaw;                   ///< [rad]
+  };
+  std::vector<SceneFace> faces;
+  std::vector<Shape> shapes;
+  SceneSolids solids;
+  std::vector<Room> rooms;
+
+  /** \return the new face's id */
+  int addFace(const std::string& name, PlaneClass label, bool planar, const Eigen::Vector3d& n, double d)
+  {
+    SceneFace f;
+    f.id = static_cast<int>(faces.size());
+    f.name = name;
+    f.label = label;
+    f.planar = planar;
+    f.normal = n;
+    f.d = d;
+    faces.push_back(f);
+    return f.id;
+  }
+
+  /** A planar face o + a e1 + b e2 (a, b in [0, 1]) with holes given in metres along e1 and e2. */
+  void addParallelogram(const std::string& name, PlaneClass label, const Eigen::Vector3d& o, const Eigen::Vector3d& e1,
+                        const Eigen::Vector3d& e2, const std::vector<Eigen::Vector4d>& holes_m, const Reader& r)
+  {
+    const Eigen::Vector3d n = e1.cross(e2).normalized();
+    Shape s;
+    s.type = Shape::Type::parallelogram;
+    s.face = addFace(name, label, true, n, n.dot(o));
+    s.o = o;
+    s.e1 = e1;
+    s.e2 = e2;
+    const double lu = e1.norm(), lv = e2.norm();
+    for (const auto& h : holes_m) {
+      if (!(h[0] < h[2] && h[1] < h[3]) || h[0] < 0 || h[1] < 0 || h[2] > lu + 1e-9 || h[3] > lv + 1e-9)
+        r.fail("hole [" + std::to_string(h[0]) + ", " + std::to_string(h[1]) + ", " + std::to_string(h[2]) + ", " +
+               std::to_string(h[3]) + "] is not inside the face '" + name + "' (" + std::to_string(lu) + " x " +
+               std::to_string(lv) + " m)");
+      s.holes.emplace_back(h[0] / lu, h[1] / lv, h[2] / lu, h[3] / lv);
+    }
+    shapes.push_back(std::move(s));
+  }
+};
+
+/** A hole [u0, v0, u1, v1] [m]. */
+Eigen::Vector4d
+parseHole(const nlohmann::json& a, const Reader& r)
+{
+  if (!a.is_array() || a.size() != 4)
+    r.fail("a hole must be [u0, v0, u1, v1], got " + a.dump());
+  Eigen::Vector4d h;
+  for (int k = 0; k < 4; ++k) {
+    if (!a[k].is_number())
+      r.fail("a hole must be [u0, v0, u1, v1], got " + a.dump());
+    h[k] = a[k].get<double>();
+  }
+  return h;
+}
+
+/** The holes of a room, by the name of the face they are in. */
+std::map<std::string, std::vector<Eigen::Vector4d>>
+readRoomHoles(const Reader& r)
+{
+  std::map<std::string, std::vector<Eigen::Vector4d>> holes;
+  if (!r.has("holes"))
+    return holes;
+  if (!r.json()["holes"].is_array())
+    r.fail("'holes' must be an array");
+  for (const auto& h : r.json()["holes"]) {
+    if (!h.is_object() || !h.contains("face") || !h["face"].is_string() || !h.contains("rect"))
+      r.fail("a room hole must be {\"face\": \"+x\", \"rect\": [u0, v0, u1, v1]}");
+    const std::string face = h["face"].get<std::string>();
+    if (face != "+x" && face != "-x" && face != "+y" && face != "-y" && face != "floor" && face != "ceiling")
+      r.fail("unknown room face '" + face + "' (valid: +x, -x, +y, -y, floor, ceiling)");
+    holes[face].push_back(parseHole(h["rect"], r));
+  }
+  return holes;
+}
+
+/** A room: four walls, floor and ceiling, seen from inside. */
+void
+addRoom(const Reader& r, SceneParts& parts)
+{
+  const Eigen::Vector3d c = r.vec3("center"), size = r.vec3("size", true);
+  const double yaw = r.numberOr("yaw_deg", 0.0) * kDeg;
+  const Eigen::Matrix3d R = yawRotation(yaw);
+  std::map<std::string, std::vector<Eigen::Vector4d>> holes = readRoomHoles(r);
+  const Eigen::Vector3d half = size / 2;
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  // Walls: origin at the wall's left end (seen from inside) at floor level, e1 to the right, e2 up.
+  const std::pair<const char*, Eigen::Vector3d> walls[4] = {{"+x", Eigen::Vector3d::UnitX()},
+                                                            {"-x", -Eigen::Vector3d::UnitX()},
+                                                            {"+y", Eigen::Vector3d::UnitY()},
+                                                            {"-y", -Eigen::Vector3d::UnitY()}};
+  for (const auto& [face, nl] : walls) {
+    const Eigen::Vector3d left = up.cross(nl);
+    const double width = std::abs(left.dot(size)), depth = std::abs(nl.dot(half));
+    const Eigen::Vector3d o = c + R * (nl * depth + left * (width / 2) - up * half.z());
+    parts.addParallelogram(r.id() + "/wall" + face, PlaneClass::wall, o, R * (-left * width), R * (up * size.z()),
+                           holes[face], r);
+  }
+  parts.addParallelogram(r.id() + "/floor", PlaneClass::floor, c + R * Eigen::Vector3d(-half.x(), -half.y(), -half.z()),
+                         R * Eigen::Vector3d(size.x(), 0, 0), R * Eigen::Vector3d(0, size.y(), 0), holes["floor"], r);
+  parts.addParallelogram(r.id() + "/ceiling", PlaneClass::ceiling,
+                         c + R * Eigen::Vector3d(-half.x(), -half.y(), half.z()), R * Eigen::Vector3d(size.x(), 0, 0),
+                         R * Eigen::Vector3d(0, size.y(), 0), holes["ceiling"], r);
+  parts.rooms.push_back({c, half, yaw});
+}
+
+/** A box's orientation: yaw_deg about z, then rpy_deg (roll, pitch, yaw about x, y, z) in the yawed frame. */
+Eigen::Matrix3d
+boxRotation(const Reader& r)
+{
+  Eigen::Matrix3d R = yawRotation(r.numberOr("yaw_deg", 0.0) * kDeg);
+  if (r.has("rpy_deg")) {
+    const Eigen::Vector3d rpy = r.vec3("rpy_deg") * kDeg;
+    R =
+      R * (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+           Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
+  }
+  return R;
+}
+
+/** The classes of a box's faces named in face_classes (the others take the box's class, base). */
+std::map<std::string, PlaneClass>
+readFaceClasses(const Reader& r, PlaneClass base)
+{
+  std::map<std::string, PlaneClass> face_classes;
+  if (!r.has("face_classes"))
+    return face_classes;
+  const auto& fc = r.json()["face_classes"];
+  if (!fc.is_object())
+    r.fail("'face_classes' must be an object like {\"+z\": \"table\"}");
+  for (auto it = fc.begin(); it != fc.end(); ++it) {
+    if (std::find(std::begin(kBoxFaces), std::end(kBoxFaces), it.key()) == std::end(kBoxFaces))
+      r.fail("unknown box face '" + it.key() + "' (valid: +x, -x, +y, -y, +z, -z)");
+    face_classes[it.key()] = r.label(it.value(), base);
+  }
+  return face_classes;
+}
+
+/** A box seen from outside: six faces in the order +x -x +y -y +z -z. */
+void
+addBox(const Reader& r, SceneParts& parts)
+{
+  const Eigen::Vector3d c = r.vec3("center"), size = r.vec3("size", true);
+  const Eigen::Matrix3d R = boxRotation(r);
+  const PlaneClass base = r.label();
+  const std::map<std::string, PlaneClass> face_classes = readFaceClasses(r, base);
+  parts.solids.boxes.push_back({r.id(), c, R, size, static_cast<int>(parts.faces.size())});
+  Shape s;
+  s.type = Shape::Type::box;
+  s.o = c;
+  s.e1 = R.col(0) * size.x() / 2;
+  s.e2 = R.col(1) * size.y() / 2;
+  s.e3 = R.col(2) * size.z() / 2;
+  const Eigen::Vector3d* axes[3] = {&s.e1, &s.e2, &s.e3};
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::Vector3d n = (k % 2 == 0 ? 1.0 : -1.0) * axes[k / 2]->normalized();
+    const Eigen::Vector3d p = c + (k % 2 == 0 ? 1.0 : -1.0) * *axes[k / 2];
+    const auto it = face_classes.find(kBoxFaces[k]);
+    const int id =
+      parts.addFace(r.id() + "/" + kBoxFaces[k], it == face_classes.end() ? base : it->second, true, n, n.dot(p));
+    if (k == 0)
+      s.face = id;
+  }
+  parts.shapes.push_back(std::move(s));
+}
+
+/** A parallelogram corner + a edge_u + b edge_v, with holes [m] along the edges. */
+void
+addRectangle(const Reader& r, SceneParts& parts)
+{
+  const Eigen::Vector3d o = r.vec3("corner"), e1 = r.vec3("edge_u"), e2 = r.vec3("edge_v");
+  if (e1.norm() < 1e-6 || e2.norm() < 1e-6 || e1.cross(e2).norm() < 1e-9 * e1.norm() * e2.norm())
+    r.fail("'edge_u' and 'edge_v' must be non-zero and not parallel");
+  std::vector<Eigen::Vector4d> holes;
+  if (r.has("holes")) {
+    if (!r.json()["holes"].is_array())
+      r.fail("'holes' must be an array");
+    for (const auto& h : r.json()["holes"])
+      holes.push_back(parseHole(h, r));
+  }
+  parts.addParallelogram(r.id(), r.label(), o, e1, e2, holes, r);
+}
+
+/** An upright cylinder: its side and its top disc. */
+void
+addCylinder(const Reader& r, SceneParts& parts)
+{
+  const Eigen::Vector3d base = r.vec3("base");
+  const double radius = r.number("radius", true), height = r.number("height", true);
+  const PlaneClass label = r.label();
+  Shape side;
+  side.type = Shape::Type::cylinder;
+  side.face = parts.addFace(r.id() + "/side", label, false, Eigen::Vector3d::UnitZ(), 0.0);
+  side.o = base;
+  side.e1 = Eigen::Vector3d::UnitZ();
+  side.r = radius;
+  side.h = height;
+  parts.shapes.push_back(side);
+  Shape top;
+  top.type = Shape::Type::disc;
+  top.o = base + Eigen::Vector3d(0, 0, height);
+  top.e3 = Eigen::Vector3d::UnitZ();
+  top.r = radius;
+  top.face = parts.addFace(r.id() + "/top", label, true, top.e3, top.o.z());
+  parts.shapes.push_back(top);
+  parts.solids.cylinders.push_back({r.id(), base, Eigen::Vector3d::UnitZ(), radius, height, side.face, top.face});
+}
+
+/** A mesh file (PLY, OBJ or STL; relative to base_dir), scaled, turned by yaw_deg and moved: one face of triangles. */
+void
+addMesh(const Reader& r, const std::string& base_dir, SceneParts& parts)
+{
+  if (!r.has("file") || !r.json()["file"].is_string())
+    r.fail("missing 'file' (a PLY, OBJ or STL mesh)");
+  std::string file = r.json()["file"].get<std::string>();
+  if (!file.empty() && file[0] != '/')
+    file = base_dir + "/" + file;
+  if (!isFile(file))
+    r.fail("mesh file '" + file + "' does not exist");
+  pcl::PolygonMesh mesh;
+  if (pcl::io::loadPolygonFile(file, mesh) == 0 || mesh.polygons.empty())
+    r.fail("mesh file '" + file + "' does not load (not a PLY, OBJ or STL mesh, or no faces)");
+  pcl::PointCloud<pcl::PointXYZ> vertices;
+  pcl::fromPCLPointCloud2(mesh.cloud, vertices);
+  const double scale = r.has("scale") ? r.number("scale", true) : 1.0;
+  const Eigen::Vector3d pos = r.has("position") ? r.vec3("position") : Eigen::Vector3d::Zero();
+  const Eigen::Matrix3d R = yawRotation(r.numberOr("yaw_deg", 0.0) * kDeg);
+  const int face = parts.addFace(r.id(), r.label(), false, Eigen::Vector3d::UnitZ(), 0.0);
+  auto vertex = [&](std::uint32_t k) {
+    if (k >= vertices.size())
+      r.fail("mesh file '" + file + "' has a face with vertex index " + std::to_string(k) + " out of range");
+    return Eigen::Vector3d(pos + R * (scale * vertices[k].getVector3fMap().cast<double>()));
+  };
+  for (const auto& poly : mesh.polygons)
+    for (std::size_t k = 2; k < poly.vertices.size(); ++k) { // fan triangulation
+      Shape t;
+      t.type = Shape::Type::triangle;
+      t.face = face;
+      t.o = vertex(poly.vertices[0]);
+      t.e1 = vertex(poly.vertices[k - 1]) - t.o;
+      t.e2 = vertex(poly.vertices[k]) - t.o;
+      parts.shapes.push_back(t);
+    }
+}
+
+/** One primitive, by its type. */
+void
+addPrimitive(const Reader& r, const std::string& base_dir, SceneParts& parts)
+{
+  const std::string& type = r.type();
+  if (type == "room")
+    addRoom(r, parts);
+  else if (type == "box")
+    addBox(r, parts);
+  else if (type == "rectangle")
+    addRectangle(r, parts);
+  else if (type == "cylinder")
+    addCylinder(r, parts);
+  else if (type == "mesh")
+    addMesh(r, base_dir, parts);
+  else
+    r.fail(type.empty() ? "missing 'type'"
+                        : "unknown primitive type '" + type + "' (valid: room, box, rectangle, cylinder, mesh)");
+}
+
+/** The optional "scanner" object: position [m] and yaw_deg, which overwrite position and yaw [rad] when given. */
+void
+readScanner(const nlohmann::json& j, const std::string& source, Eigen::Vector3d& position, double& yaw)
+{
+  if (!j.contains("scanner"))
+    return;
+  const auto& sc = j["scanner"];
+  if (!sc.is_object())
+    throw DataError("scene '" + source + "': 'scanner' must be an object");
+  if (sc.contains("position")) {
+    const auto& p = sc["position"];
+    if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
+      throw DataError("scene '" + source + "': scanner 'position' must be an array of 3 numbers");
+    position = {p[0].get<double>(), p[1].get<double>(), p[2].get<double>()};
+  }
+  if (sc.contains("yaw_deg")) {
+    if (!sc["yaw_deg"].is_number())
+      throw DataError("scene '" + source + "': scanner 'yaw_deg' must be a number");
+    yaw = sc["yaw_deg"].get<double>() * kDeg;
+  }
+}
+
 } // namespace
 
 std::string
@@ -166,217 +464,16 @@ Scene::fromJson(const nlohmann::json& j, const std::string& source, const std::s
   scene.name_ = j.value("name", source);
   if (!j.contains("primitives") || !j["primitives"].is_array() || j["primitives"].empty())
     throw DataError("scene '" + source + "': missing or empty 'primitives' array");
-  std::vector<Shape> shapes;
-  auto addFace = [&](const std::string& name, PlaneClass label, bool planar, const Eigen::Vector3d& n, double d) {
-    SceneFace f;
-    f.id = static_cast<int>(scene.faces_.size());
-    f.name = name;
-    f.label = label;
-    f.planar = planar;
-    f.normal = n;
-    f.d = d;
-    scene.faces_.push_back(f);
-    return f.id;
-  };
-  auto addParallelogram = [&](const std::string& name, PlaneClass label, const Eigen::Vector3d& o,
-                              const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
-                              const std::vector<Eigen::Vector4d>& holes_m, const Reader& r) {
-    const Eigen::Vector3d n = e1.cross(e2).normalized();
-    Shape s;
-    s.type = Shape::Type::parallelogram;
-    s.face = addFace(name, label, true, n, n.dot(o));
-    s.o = o;
-    s.e1 = e1;
-    s.e2 = e2;
-    const double lu = e1.norm(), lv = e2.norm();
-    for (const auto& h : holes_m) {
-      if (!(h[0] < h[2] && h[1] < h[3]) || h[0] < 0 || h[1] < 0 || h[2] > lu + 1e-9 || h[3] > lv + 1e-9)
-        r.fail("hole [" + std::to_string(h[0]) + ", " + std::to_string(h[1]) + ", " + std::to_string(h[2]) + ", " +
-               std::to_string(h[3]) + "] is not inside the face '" + name + "' (" + std::to_string(lu) + " x " +
-               std::to_string(lv) + " m)");
-      s.holes.emplace_back(h[0] / lu, h[1] / lv, h[2] / lu, h[3] / lv);
-    }
-    shapes.push_back(std::move(s));
-  };
-  auto parseHole = [](const nlohmann::json& a, const Reader& r) {
-    if (!a.is_array() || a.size() != 4)
-      r.fail("a hole must be [u0, v0, u1, v1], got " + a.dump());
-    Eigen::Vector4d h;
-    for (int k = 0; k < 4; ++k) {
-      if (!a[k].is_number())
-        r.fail("a hole must be [u0, v0, u1, v1], got " + a.dump());
-      h[k] = a[k].get<double>();
-    }
-    return h;
-  };
-
+  SceneParts parts;
   const auto& prims = j["primitives"];
-  for (std::size_t i = 0; i < prims.size(); ++i) {
-    const Reader r(prims[i], source, i);
-    const std::string& type = r.type();
-    if (type == "room") {
-      const Eigen::Vector3d c = r.vec3("center"), size = r.vec3("size", true);
-      const double yaw = r.numberOr("yaw_deg", 0.0) * kDeg;
-      const Eigen::Matrix3d R = yawRotation(yaw);
-      std::map<std::string, std::vector<Eigen::Vector4d>> holes;
-      if (r.has("holes")) {
-        if (!r.json()["holes"].is_array())
-          r.fail("'holes' must be an array");
-        for (const auto& h : r.json()["holes"]) {
-          if (!h.is_object() || !h.contains("face") || !h["face"].is_string() || !h.contains("rect"))
-            r.fail("a room hole must be {\"face\": \"+x\", \"rect\": [u0, v0, u1, v1]}");
-          const std::string face = h["face"].get<std::string>();
-          if (face != "+x" && face != "-x" && face != "+y" && face != "-y" && face != "floor" && face != "ceiling")
-            r.fail("unknown room face '" + face + "' (valid: +x, -x, +y, -y, floor, ceiling)");
-          holes[face].push_back(parseHole(h["rect"], r));
-        }
-      }
-      const Eigen::Vector3d half = size / 2;
-      const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-      // Walls: origin at the wall's left end (seen from inside) at floor level, e1 to the right, e2 up.
-      const std::pair<const char*, Eigen::Vector3d> walls[4] = {{"+x", Eigen::Vector3d::UnitX()},
-                                                                {"-x", -Eigen::Vector3d::UnitX()},
-                                                                {"+y", Eigen::Vector3d::UnitY()},
-                                                                {"-y", -Eigen::Vector3d::UnitY()}};
-      for (const auto& [face, nl] : walls) {
-        const Eigen::Vector3d left = up.cross(nl);
-        const double width = std::abs(left.dot(size)), depth = std::abs(nl.dot(half));
-        const Eigen::Vector3d o = c + R * (nl * depth + left * (width / 2) - up * half.z());
-        addParallelogram(r.id() + "/wall" + face, PlaneClass::wall, o, R * (-left * width), R * (up * size.z()),
-                         holes[face], r);
-      }
-      addParallelogram(r.id() + "/floor", PlaneClass::floor, c + R * Eigen::Vector3d(-half.x(), -half.y(), -half.z()),
-                       R * Eigen::Vector3d(size.x(), 0, 0), R * Eigen::Vector3d(0, size.y(), 0), holes["floor"], r);
-      addParallelogram(r.id() + "/ceiling", PlaneClass::ceiling,
-                       c + R * Eigen::Vector3d(-half.x(), -half.y(), half.z()), R * Eigen::Vector3d(size.x(), 0, 0),
-                       R * Eigen::Vector3d(0, size.y(), 0), holes["ceiling"], r);
-      scene.rooms_.push_back({c, half, yaw});
-    } else if (type == "box") {
-      const Eigen::Vector3d c = r.vec3("center"), size = r.vec3("size", true);
-      Eigen::Matrix3d R = yawRotation(r.numberOr("yaw_deg", 0.0) * kDeg);
-      if (r.has("rpy_deg")) {
-        const Eigen::Vector3d rpy = r.vec3("rpy_deg") * kDeg;
-        R = R * (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-                 Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                 Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                  .toRotationMatrix();
-      }
-      const PlaneClass base = r.label();
-      std::map<std::string, PlaneClass> face_classes;
-      if (r.has("face_classes")) {
-        const auto& fc = r.json()["face_classes"];
-        if (!fc.is_object())
-          r.fail("'face_classes' must be an object like {\"+z\": \"table\"}");
-        for (auto it = fc.begin(); it != fc.end(); ++it) {
-          if (std::find(std::begin(kBoxFaces), std::end(kBoxFaces), it.key()) == std::end(kBoxFaces))
-            r.fail("unknown box face '" + it.key() + "' (valid: +x, -x, +y, -y, +z, -z)");
-          face_classes[it.key()] = r.label(it.value(), base);
-        }
-      }
-      scene.solids_.boxes.push_back({r.id(), c, R, size, static_cast<int>(scene.faces_.size())});
-      Shape s;
-      s.type = Shape::Type::box;
-      s.o = c;
-      s.e1 = R.col(0) * size.x() / 2;
-      s.e2 = R.col(1) * size.y() / 2;
-      s.e3 = R.col(2) * size.z() / 2;
-      const Eigen::Vector3d* axes[3] = {&s.e1, &s.e2, &s.e3};
-      for (int k = 0; k < 6; ++k) {
-        const Eigen::Vector3d n = (k % 2 == 0 ? 1.0 : -1.0) * axes[k / 2]->normalized();
-        const Eigen::Vector3d p = c + (k % 2 == 0 ? 1.0 : -1.0) * *axes[k / 2];
-        const auto it = face_classes.find(kBoxFaces[k]);
-        const int id =
-          addFace(r.id() + "/" + kBoxFaces[k], it == face_classes.end() ? base : it->second, true, n, n.dot(p));
-        if (k == 0)
-          s.face = id;
-      }
-      shapes.push_back(std::move(s));
-    } else if (type == "rectangle") {
-      const Eigen::Vector3d o = r.vec3("corner"), e1 = r.vec3("edge_u"), e2 = r.vec3("edge_v");
-      if (e1.norm() < 1e-6 || e2.norm() < 1e-6 || e1.cross(e2).norm() < 1e-9 * e1.norm() * e2.norm())
-        r.fail("'edge_u' and 'edge_v' must be non-zero and not parallel");
-      std::vector<Eigen::Vector4d> holes;
-      if (r.has("holes")) {
-        if (!r.json()["holes"].is_array())
-          r.fail("'holes' must be an array");
-        for (const auto& h : r.json()["holes"])
-          holes.push_back(parseHole(h, r));
-      }
-      addParallelogram(r.id(), r.label(), o, e1, e2, holes, r);
-    } else if (type == "cylinder") {
-      const Eigen::Vector3d base = r.vec3("base");
-      const double radius = r.number("radius", true), height = r.number("height", true);
-      const PlaneClass label = r.label();
-      Shape side;
-      side.type = Shape::Type::cylinder;
-      side.face = addFace(r.id() + "/side", label, false, Eigen::Vector3d::UnitZ(), 0.0);
-      side.o = base;
-      side.e1 = Eigen::Vector3d::UnitZ();
-      side.r = radius;
-      side.h = height;
-      shapes.push_back(side);
-      Shape top;
-      top.type = Shape::Type::disc;
-      top.o = base + Eigen::Vector3d(0, 0, height);
-      top.e3 = Eigen::Vector3d::UnitZ();
-      top.r = radius;
-      top.face = addFace(r.id() + "/top", label, true, top.e3, top.o.z());
-      shapes.push_back(top);
-      scene.solids_.cylinders.push_back({r.id(), base, Eigen::Vector3d::UnitZ(), radius, height, side.face, top.face});
-    } else if (type == "mesh") {
-      if (!r.has("file") || !r.json()["file"].is_string())
-        r.fail("missing 'file' (a PLY, OBJ or STL mesh)");
-      std::string file = r.json()["file"].get<std::string>();
-      if (!file.empty() && file[0] != '/')
-        file = base_dir + "/" + file;
-      if (!isFile(file))
-        r.fail("mesh file '" + file + "' does not exist");
-      pcl::PolygonMesh mesh;
-      if (pcl::io::loadPolygonFile(file, mesh) == 0 || mesh.polygons.empty())
-        r.fail("mesh file '" + file + "' does not load (not a PLY, OBJ or STL mesh, or no faces)");
-      pcl::PointCloud<pcl::PointXYZ> vertices;
-      pcl::fromPCLPointCloud2(mesh.cloud, vertices);
-      const double scale = r.has("scale") ? r.number("scale", true) : 1.0;
-      const Eigen::Vector3d pos = r.has("position") ? r.vec3("position") : Eigen::Vector3d::Zero();
-      const Eigen::Matrix3d R = yawRotation(r.numberOr("yaw_deg", 0.0) * kDeg);
-      const int face = addFace(r.id(), r.label(), false, Eigen::Vector3d::UnitZ(), 0.0);
-      auto vertex = [&](std::uint32_t k) {
-        if (k >= vertices.size())
-          r.fail("mesh file '" + file + "' has a face with vertex index " + std::to_string(k) + " out of range");
-        return Eigen::Vector3d(pos + R * (scale * vertices[k].getVector3fMap().cast<double>()));
-      };
-      for (const auto& poly : mesh.polygons)
-        for (std::size_t k = 2; k < poly.vertices.size(); ++k) { // fan triangulation
-          Shape t;
-          t.type = Shape::Type::triangle;
-          t.face = face;
-          t.o = vertex(poly.vertices[0]);
-          t.e1 = vertex(poly.vertices[k - 1]) - t.o;
-          t.e2 = vertex(poly.vertices[k]) - t.o;
-          shapes.push_back(t);
-        }
-    } else {
-      r.fail(type.empty() ? "missing 'type'"
-                          : "unknown primitive type '" + type + "' (valid: room, box, rectangle, cylinder, mesh)");
-    }
-  }
-  if (j.contains("scanner")) {
-    const auto& sc = j["scanner"];
-    if (!sc.is_object())
-      throw DataError("scene '" + source + "': 'scanner' must be an object");
-    if (sc.contains("position")) {
-      const auto& p = sc["position"];
-      if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
-        throw DataError("scene '" + source + "': scanner 'position' must be an array of 3 numbers");
-      scene.default_position_ = {p[0].get<double>(), p[1].get<double>(), p[2].get<double>()};
-    }
-    if (sc.contains("yaw_deg")) {
-      if (!sc["yaw_deg"].is_number())
-        throw DataError("scene '" + source + "': scanner 'yaw_deg' must be a number");
-      scene.default_yaw_ = sc["yaw_deg"].get<double>() * kDeg;
-    }
-  }
-  scene.caster_.build(std::move(shapes));
+  for (std::size_t i = 0; i < prims.size(); ++i)
+    addPrimitive(Reader(prims[i], source, i), base_dir, parts);
+  readScanner(j, source, scene.default_position_, scene.default_yaw_);
+  scene.faces_ = std::move(parts.faces);
+  scene.solids_ = std::move(parts.solids);
+  for (const auto& room : parts.rooms)
+    scene.rooms_.push_back({room.center, room.half, room.yaw});
+  scene.caster_.build(std::move(parts.shapes));
   if (!scene.insideRoom(scene.default_position_))
     throw DataError("scene '" + source + "': the scanner position is outside every room");
   return scene;

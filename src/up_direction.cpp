@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// --up: auto or x,y,z.
-#include "up_options.h"
+// Up settings: auto or x,y,z; up from a VIEWPOINT orientation.
+#include <roomscan/up_direction.h>
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
-namespace roomscan::apps {
+namespace roomscan {
 
 Eigen::Vector3f
 parseXyz(const std::string& text, const std::string& usage)
@@ -56,4 +56,4 @@ upFromViewpoint(const Eigen::Quaternionf& orientation)
   return orientation.normalized() * Eigen::Vector3f::UnitZ();
 }
 
-} // namespace roomscan::apps
+} // namespace roomscan
