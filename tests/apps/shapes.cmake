@@ -69,8 +69,10 @@ roomscan_expect_failure(cli_shapes_bad_radius 2 "CylinderParams::validate: min_r
   ${SHAPES_DIR}/corridor.pcd --shapes --cylinder-min-radius 0)
 roomscan_expect_failure(cli_shapes_bad_cuboid_tolerance 2 "CuboidParams::validate: perpendicular_tolerance_deg" extract
   ${SHAPES_DIR}/corridor.pcd --shapes --cuboid-perpendicular-tolerance 60)
-set_tests_properties(cli_shapes_labels_need_shapes cli_shapes_bad_radius cli_shapes_bad_cuboid_tolerance PROPERTIES
-  FIXTURES_REQUIRED shapes_corridor)
+roomscan_expect_failure(cli_shapes_bad_axis_tilt 2 "CylinderParams::validate: max_axis_tilt_deg = 95[.]0* is invalid"
+  extract ${SHAPES_DIR}/corridor.pcd --shapes --cylinder-max-tilt 95)
+set_tests_properties(cli_shapes_labels_need_shapes cli_shapes_bad_radius cli_shapes_bad_cuboid_tolerance
+  cli_shapes_bad_axis_tilt PROPERTIES FIXTURES_REQUIRED shapes_corridor)
 
 # roomscan render draws the shapes of --planes (the corridor's pillar); a bad cylinder entry is an error naming it.
 if(TARGET roomscan_render)

@@ -127,6 +127,8 @@ TEST(CylinderSegmentation, InvalidParamsThrowNamingTheField)
     {"min_arc_deg", [](CylinderParams& p) { p.min_arc_deg = 400.0f; }},
     {"min_arc_fill", [](CylinderParams& p) { p.min_arc_fill = 0.0f; }},
     {"max_line_rms_ratio", [](CylinderParams& p) { p.max_line_rms_ratio = 0.0f; }},
+    {"max_inside_ratio", [](CylinderParams& p) { p.max_inside_ratio = -0.1f; }},
+    {"max_axis_tilt_deg", [](CylinderParams& p) { p.max_axis_tilt_deg = 95.0f; }},
     {"up", [](CylinderParams& p) { p.up = Eigen::Vector3f(0, 0, std::numeric_limits<float>::infinity()); }},
     {"max_per_cluster", [](CylinderParams& p) { p.max_per_cluster = 0; }},
     {"threads", [](CylinderParams& p) { p.threads = -1; }}};
