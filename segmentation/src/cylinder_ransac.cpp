@@ -16,6 +16,21 @@ constexpr float kDeg = static_cast<float>(M_PI / 180.0);
 constexpr std::size_t kScoreSample = 1500; ///< most points a hypothesis is scored on
 constexpr int kMinIterations = 30;         ///< fewest hypotheses even when the first looks good
 
+/** The inlier test on a point's radial offset from the axis (3D, or 2D in the axis' cross-section, where the
+  * radial direction lies): near the surface, on the side that faces the sensor, its normal along the radius. */
+template<typename Vector>
+bool
+acceptsRadial(const Vector& radial, const Vector& to_viewpoint, bool facing, const Vector& n, float radius,
+              const InlierTest& test)
+{
+  const float dist = radial.norm();
+  if (!(std::abs(dist - radius) <= test.distance) || dist < 1e-6f)
+    return false;
+  if (facing && radial.dot(to_viewpoint) < 0.0f)
+    return false; // the far side of the cylinder, which the sensor cannot see
+  return !n.allFinite() || std::abs(n.dot(radial)) >= test.min_cos * dist;
+}
+
 /** Circle through three 2D points, false when they are (nearly) collinear. */
 bool
 circleThrough(const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Eigen::Vector2f& c, Eigen::Vector2f& centre,
@@ -127,23 +142,18 @@ crossSections(const std::vector<Eigen::Vector3f>& points, const std::vector<Eige
   return flat;
 }
 
-/** isInlier in the cross-section: the radial direction lies in it, so each of its dot products is a 2D one. */
+/** isInlier in the cross-section, for every point of it. */
 std::size_t
 countInliersOnAxis(const CrossSections& flat, const CylinderModel& model, const InlierTest& test)
 {
   const Eigen::Vector2f centre(model.point.dot(flat.e1), model.point.dot(flat.e2));
   const bool facing = flat.viewpoint.allFinite();
   std::size_t count = 0;
-  for (std::size_t k = 0; k < flat.points.size(); ++k) {
-    const Eigen::Vector2f radial = flat.points[k] - centre;
-    const float dist = radial.norm();
-    if (!(std::abs(dist - model.radius) <= test.distance) || dist < 1e-6f)
-      continue;
-    if (facing && radial.dot(flat.viewpoint - flat.points[k]) < 0.0f)
-      continue;
-    const Eigen::Vector2f& n = flat.normals[k];
-    count += (!n.allFinite() || std::abs(n.dot(radial)) >= test.min_cos * dist) ? 1 : 0;
-  }
+  for (std::size_t k = 0; k < flat.points.size(); ++k)
+    count += acceptsRadial<Eigen::Vector2f>(flat.points[k] - centre, flat.viewpoint - flat.points[k], facing,
+                                            flat.normals[k], model.radius, test)
+               ? 1
+               : 0;
   return count;
 }
 
@@ -189,13 +199,8 @@ bool
 isInlier(const CylinderModel& model, const Eigen::Vector3f& p, const Eigen::Vector3f& n, const InlierTest& test)
 {
   const Eigen::Vector3f v = p - model.point;
-  const Eigen::Vector3f radial = v - v.dot(model.axis) * model.axis;
-  const float dist = radial.norm();
-  if (!(std::abs(dist - model.radius) <= test.distance) || dist < 1e-6f)
-    return false;
-  if (test.viewpoint.allFinite() && radial.dot(test.viewpoint - p) < 0.0f)
-    return false; // the far side of the cylinder, which the sensor cannot see
-  return !n.allFinite() || std::abs(n.dot(radial)) >= test.min_cos * dist;
+  return acceptsRadial<Eigen::Vector3f>(v - v.dot(model.axis) * model.axis, test.viewpoint - p,
+                                        test.viewpoint.allFinite(), n, model.radius, test);
 }
 
 CylinderFit

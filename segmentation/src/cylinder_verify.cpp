@@ -47,18 +47,13 @@ bestLineRms(const std::vector<Eigen::Vector2d>& sorted)
 }
 
 /** Points of `searched` inside the fit's surface (nearer the axis than radius - 2 inlier distances), between its
-  * lowest and highest inlier less a margin (a lid or a floor inside an open bin lies at the ends), per inlier. */
+  * lowest and highest inlier [lo, hi] (along the axis from its point) less a margin (a lid or a floor inside an open
+  * bin lies at the ends), per inlier. */
 double
 insideRatio(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& searched, const CylinderFit& fit,
-            float inlier_distance)
+            float lo, float hi, float inlier_distance)
 {
   const CylinderModel& m = fit.model;
-  float lo = INFINITY, hi = -INFINITY;
-  for (const int i : fit.inliers) {
-    const float t = (points[i] - m.point).dot(m.axis);
-    lo = std::min(lo, t);
-    hi = std::max(hi, t);
-  }
   const float margin = 2.0f * inlier_distance;
   const float inner = m.radius - margin;
   if (inner <= 0.0f || hi - lo <= 2.0f * margin)
@@ -169,21 +164,25 @@ verifyCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<int
   }
   v.fill = static_cast<float>(std::count_if(count.begin(), count.end(), [](int c) { return c > 0; })) / kArcBins;
   v.line_rms = static_cast<float>(bestLineRms(sorted));
+  // The inliers' height range: every inlier is in a bin (the heights are floats widened, so this is exact).
+  const float lo = static_cast<float>(*std::min_element(bottom.begin(), bottom.end()));
+  const float hi = static_cast<float>(*std::max_element(top.begin(), top.end()));
+  // A short or broken arc, or one that lines fit, may be part of a cylinder that another fit finds whole; a surface
+  // whose height drifts or that the sensor sees into is surely none (no_cylinder_surface).
   if (v.arc_deg < params.min_arc_deg)
     v.reason = "arc too short";
   else if (v.fill < params.min_arc_fill)
     v.reason = "gaps in the arc";
   else if (!(fit.rms < params.max_line_rms_ratio * v.line_rms))
     v.reason = "two lines fit as well";
-  else if (slopesAcrossTheArc(bottom, top, count))
+  else if (slopesAcrossTheArc(bottom, top, count)) {
     v.reason = "height drifts along the arc";
-  else if (insideRatio(points, searched, fit, params.inlier_distance) > params.max_inside_ratio)
+    v.no_cylinder_surface = true;
+  } else if (insideRatio(points, searched, fit, lo, hi, params.inlier_distance) > params.max_inside_ratio) {
     v.reason = "points inside the surface";
-  else
+    v.no_cylinder_surface = true;
+  } else
     v.accepted = true;
-  // (A short or broken arc, or one that lines fit, may be part of a cylinder that another fit finds whole.)
-  v.no_cylinder_surface = !v.accepted && v.fill >= params.min_arc_fill && v.arc_deg >= params.min_arc_deg &&
-                          fit.rms < params.max_line_rms_ratio * v.line_rms;
   return v;
 }
 
