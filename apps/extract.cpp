@@ -9,6 +9,7 @@
 
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
+#include <roomscan/segmentation/auto_up.h>
 #include <roomscan/segmentation/cuboid_composer.h>
 #include <roomscan/segmentation/cylinder_segmentation.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
@@ -41,10 +42,9 @@ struct ExtractOptions
   GridPlaneParams params; ///< plane_options resolved
 };
 
-/** Classifies the planes with the up --up says: given; or auto: the planes' own reading when they are sure of it,
-  * else the VIEWPOINT orientation's (when it is not the identity), else unknown; or with --estimate-up the dominant
-  * orthogonal planes (the older estimate, kept for comparison). The planes come first because VIEWPOINT
-  * orientations follow no one convention (PCL's Kinect files store a camera's). \return where up came from
+/** Classifies the planes with the up --up says: given; or auto (chooseAutoUp(): the planes' own reading when they
+  * are sure of it, else the VIEWPOINT orientation's); or with --estimate-up the dominant orthogonal planes (the older
+  * estimate, kept for comparison). \return where up came from
   */
 std::string
 classifyWithUp(const ExtractOptions& o, const std::string& in, const Eigen::Quaternionf& orientation,
@@ -57,23 +57,16 @@ classifyWithUp(const ExtractOptions& o, const std::string& in, const Eigen::Quat
     classifier.classify(planes);
     return o.estimate_up ? "orthogonal" : "given";
   }
-  const PlaneClassifier::UpEstimate est = classifier.estimateUpFromRoom(planes);
-  const bool sure = est.axis_known && est.sign_known;
-  const auto from_viewpoint = upFromViewpoint(orientation);
-  if (from_viewpoint && sure && est.up.dot(*from_viewpoint) < std::cos(0.35f) && !o.quiet)
+  const AutoUpChoice choice = chooseAutoUp(classifier, planes, orientation);
+  if (choice.overruled_viewpoint_up && !o.quiet) {
+    const Eigen::Vector3f& v = *choice.overruled_viewpoint_up;
     std::fprintf(stderr,
                  "roomscan: warning: '%s': the VIEWPOINT orientation puts up at (%.2f, %.2f, %.2f), the planes "
                  "at (%.2f, %.2f, %.2f); the planes are taken (give --up x,y,z to choose)\n",
-                 in.c_str(), from_viewpoint->x(), from_viewpoint->y(), from_viewpoint->z(), est.up.x(), est.up.y(),
-                 est.up.z());
-  if (!sure && from_viewpoint) {
-    classifier.setUp(*from_viewpoint);
-    classifier.classify(planes);
-    return "viewpoint";
+                 in.c_str(), v.x(), v.y(), v.z(), choice.planes_up.x(), choice.planes_up.y(), choice.planes_up.z());
   }
-  classifier.setAutoUp(true); // (finds the same estimate again, and keeps it in getInfo() for the JSON)
   classifier.classify(planes);
-  return "planes";
+  return choice.source;
 }
 
 /** Whether the planes left up unsure (then the classes that depend on it are unknown). */

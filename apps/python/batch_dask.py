@@ -154,4 +154,9 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    status = main()
+    # Everything is written and closed by now; the interpreter's teardown of Dask's ~600 modules would add a tenth
+    # of a second (about 8 % of a 20-file batch here) and changes nothing on disk.
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)

@@ -465,8 +465,11 @@ class PlaneMap:
         print(len(m.planes), [p["pose"] for p in m.poses])
     """
 
-    def __init__(self, _core_map=None):
-        self._core = _core_map if _core_map is not None else _core._PlaneMap()
+    def __init__(self, _core_map=None, **params):
+        """Keywords: the plane extraction of every sweep, those of extract_planes (``roomscan.PARAMETERS``) with
+        ``outline="hull"`` by default (hull outlines keep coplanar desks apart), e.g. ``threads=0`` for all cores as
+        `roomscan map --threads 0`; the map's output does not depend on the threads."""
+        self._core = _core_map if _core_map is not None else _core._PlaneMap(_map_params(params))
 
     def add_sweep(self, points, guess=None, viewpoint=None):
         """Registers, associates and fuses one sweep.
@@ -517,6 +520,14 @@ class PlaneMap:
         self._core.save(str(path))
 
     @classmethod
-    def load(cls, path):
-        """A map saved by save() or by `roomscan map` (map.json). \raises OSError, ValueError"""
-        return cls(_core._PlaneMap.load(str(path)))
+    def load(cls, path, **params):
+        """A map saved by save() or by `roomscan map` (map.json), to go on with; keywords as PlaneMap()'s for the
+        sweeps added from now on. \raises OSError, ValueError"""
+        return cls(_core._PlaneMap.load(str(path), _map_params(params)))
+
+
+def _map_params(params):
+    unknown = [name for name in params if name not in PARAMETERS]
+    if unknown:
+        raise ValueError(f"PlaneMap: unknown parameter(s) {', '.join(unknown)} (known: {', '.join(PARAMETERS)})")
+    return params

@@ -6,6 +6,7 @@
 
 #include <roomscan/cloud_io.h>
 #include <roomscan/scan_origin.h>
+#include <roomscan/segmentation/auto_up.h>
 #include <roomscan/segmentation/grid_plane_params.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
 #include <roomscan/segmentation/plane_classifier.h>
@@ -51,22 +52,6 @@ struct PreparedCloud
   SensorPosition sensor;
 };
 
-/** Sets classifier up as `roomscan extract --up auto` does (its classifyWithUp(), which lives in apps/extract.cpp):
-  * the planes' own reading when they are sure of it, else the VIEWPOINT orientation's when it is not the identity,
-  * else the planes' unsure one. \return where up comes from: "planes" or "viewpoint" */
-std::string
-autoUp(PlaneClassifier& classifier, const std::vector<Plane>& planes, const Eigen::Quaternionf& orientation)
-{
-  const PlaneClassifier::UpEstimate est = classifier.estimateUpFromRoom(planes);
-  const auto from_viewpoint = upFromViewpoint(orientation);
-  if (!(est.axis_known && est.sign_known) && from_viewpoint) {
-    classifier.setUp(*from_viewpoint);
-    return "viewpoint";
-  }
-  classifier.setAutoUp(true);
-  return "planes";
-}
-
 /** Runs the extraction (and classification) of prepared on this thread's segmenter, whose buffers a next call on
   * the same thread reuses (as the tool's one segmenter for all its files). Called without the GIL. */
 void
@@ -89,7 +74,7 @@ extractInto(const PreparedCloud& prepared, const ExtractionRequest& r, Extractio
   PlaneClassifier classifier;
   classifier.setSensorOrigin(prepared.cloud->sensor_origin_.head<3>());
   classifier.setTiltAxis(tiltAxisOf(prepared.sensor.axis));
-  out.up_source = r.auto_up ? autoUp(classifier, out.planes, prepared.orientation) : "given";
+  out.up_source = r.auto_up ? chooseAutoUp(classifier, out.planes, prepared.orientation).source : "given";
   if (!r.auto_up)
     classifier.setUp(r.up);
   classifier.classify(out.planes);

@@ -3,6 +3,7 @@
 #include "bindings.h"
 
 #include <roomscan/mapping/plane_map.h>
+#include <roomscan/segmentation/grid_plane_params.h>
 
 #include <nlohmann/json.hpp>
 
@@ -77,13 +78,25 @@ posesList(const PlaneMap& map)
   return poses;
 }
 
+/** The map's parameters with the extraction keywords of extract_planes over its defaults (hull outlines); the
+  * rest as `roomscan map` runs it. \throws std::invalid_argument naming a bad field */
+PlaneMapParams
+mapParams(const py::dict& extraction)
+{
+  PlaneMapParams params;
+  params.extraction = gridPlaneParamsFromJson(toJsonValue(extraction), PlaneMapParams::defaultExtraction());
+  params.validate();
+  return params;
+}
+
 } // namespace
 
 void
 bindMapping(py::module_& m)
 {
   py::class_<PlaneMap, std::shared_ptr<PlaneMap>>(m, "_PlaneMap")
-    .def(py::init<>())
+    .def(py::init([](const py::dict& extraction) { return std::make_shared<PlaneMap>(mapParams(extraction)); }),
+         py::arg("extraction"))
     .def("add_sweep", &addSweep, py::arg("points"), py::arg("viewpoint"), py::arg("guess"))
     .def(
       "classify",
@@ -102,8 +115,11 @@ bindMapping(py::module_& m)
     .def("resolve", &PlaneMap::resolve, py::arg("id"))
     .def("save", &PlaneMap::save, py::arg("path"))
     .def_static(
-      "load", [](const std::string& path) { return std::make_shared<PlaneMap>(PlaneMap::load(path)); },
-      py::arg("path"));
+      "load",
+      [](const std::string& path, const py::dict& extraction) {
+        return std::make_shared<PlaneMap>(PlaneMap::load(path, mapParams(extraction)));
+      },
+      py::arg("path"), py::arg("extraction"));
 }
 
 } // namespace roomscan::python

@@ -60,3 +60,24 @@ def test_plane_map_refuses_a_bad_guess_and_skips_what_it_cannot_register(path_of
     assert not skipped["converged"] and skipped["reason"] and len(m.poses) == 1
     with pytest.raises(OSError):
         roomscan.PlaneMap.load(path_of_three[0] / "missing.json")
+
+
+def test_plane_map_takes_the_extraction_keywords(path_of_three):
+    _, sweeps = path_of_three
+    first = roomscan.read_pcd(sweeps[0])
+    one, two = roomscan.PlaneMap(), roomscan.PlaneMap(threads=2)
+    for m in (one, two):
+        for path in sweeps:
+            assert m.add_sweep(roomscan.read_pcd(path))["converged"]
+    for a, b in zip(one.poses, two.poses, strict=True):
+        np.testing.assert_array_equal(a["pose"], b["pose"])
+    assert one.document()["planes"] == two.document()["planes"]
+    # The keywords reach the extraction: no region is that large, so the sweep has no planes to register.
+    nothing = roomscan.PlaneMap(min_cells=100000).add_sweep(first)
+    assert not nothing["converged"] and nothing["planes"] == 0
+    with pytest.raises(ValueError, match="cell_size"):
+        roomscan.PlaneMap(cell_size=-1.0)
+    with pytest.raises(ValueError, match="unknown parameter.*cell_sise"):
+        roomscan.PlaneMap(cell_sise=0.1)
+    with pytest.raises(ValueError, match="cell_size"):
+        roomscan.PlaneMap.load(path_of_three[0] / "missing.json", cell_size=0.0)

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // PlaneClassifier rules on hand-built planes of a box room, upright, tilted, partial.
+#include <roomscan/segmentation/auto_up.h>
 #include <roomscan/segmentation/plane_classifier.h>
 
 #include <gtest/gtest.h>
@@ -137,6 +138,20 @@ someMotion()
   t.rotate(Eigen::AngleAxisf(25.0f * kDeg, Eigen::Vector3f(1.0f, 0.3f, 0.0f).normalized()));
   t.rotate(Eigen::AngleAxisf(40.0f * kDeg, Eigen::Vector3f::UnitZ()));
   return t;
+}
+
+/** A square corridor, 2.2 x 2.2 m and 12 m long along x, floor first, then ceiling and the walls at -y and +y, moved
+  * by someMotion() away from +z: its walls read as floor and ceiling as well as the real ones. */
+std::vector<Plane>
+turnedSquareCorridor()
+{
+  const Eigen::Vector3f x = Eigen::Vector3f::UnitX(), y = Eigen::Vector3f::UnitY(), z = Eigen::Vector3f::UnitZ();
+  std::vector<Plane> corridor = {
+    rectPlane({0, 0, -1.1f}, z, x, 12.0f, 2.2f), rectPlane({0, 0, 1.1f}, -z, x, 12.0f, 2.2f),
+    rectPlane({0, -1.1f, 0}, y, x, 12.0f, 2.2f), rectPlane({0, 1.1f, 0}, -y, x, 12.0f, 2.2f)};
+  for (auto& p : corridor)
+    p = transformed(p, someMotion());
+  return corridor;
 }
 
 } // namespace
@@ -482,12 +497,8 @@ TEST(PlaneClassifier, TheTiltAxisOfANoddingScannerIsNoUpCandidate)
   // ones, so up is unknown. A scanner nodding about the corridor's cross axis (y) has that axis level, which rules
   // the walls out.
   const Eigen::Vector3f x = Eigen::Vector3f::UnitX(), y = Eigen::Vector3f::UnitY(), z = Eigen::Vector3f::UnitZ();
-  std::vector<Plane> corridor = {
-    rectPlane({0, 0, -1.1f}, z, x, 12.0f, 2.2f), rectPlane({0, 0, 1.1f}, -z, x, 12.0f, 2.2f),
-    rectPlane({0, -1.1f, 0}, y, x, 12.0f, 2.2f), rectPlane({0, 1.1f, 0}, -y, x, 12.0f, 2.2f)};
+  const std::vector<Plane> corridor = turnedSquareCorridor();
   const Eigen::Affine3f motion = someMotion();
-  for (auto& p : corridor)
-    p = transformed(p, motion);
   PlaneClassifier c;
   c.setSensorOrigin(motion * Eigen::Vector3f(0.0f, 0.0f, 0.3f));
   const auto without = c.estimateUpFromRoom(corridor);
@@ -499,4 +510,59 @@ TEST(PlaneClassifier, TheTiltAxisOfANoddingScannerIsNoUpCandidate)
   // Nodding about x (looking across the corridor) leaves both readings level: unknown again.
   c.setTiltAxis(motion.linear() * x);
   EXPECT_FALSE(c.estimateUpFromRoom(corridor).axis_known);
+}
+
+// chooseAutoUp(), the --up auto of the tool and the Python module: the planes first, the VIEWPOINT when they are
+// unsure.
+
+TEST(ChooseAutoUp, PlanesThatAreSureWinOverTheViewpoint)
+{
+  auto planes = boxRoom();
+  PlaneClassifier c;
+  const auto choice = roomscan::chooseAutoUp(c, planes, Eigen::Quaternionf::Identity());
+  EXPECT_EQ(choice.source, "planes");
+  EXPECT_FALSE(choice.overruled_viewpoint_up);
+  c.classify(planes);
+  expectLabels(planes, expectedLabels());
+
+  // A VIEWPOINT orientation that puts up along -y (a camera's convention) loses to the room, and says so.
+  auto again = boxRoom();
+  PlaneClassifier d;
+  const Eigen::Quaternionf camera(Eigen::AngleAxisf(90.0f * kDeg, Eigen::Vector3f::UnitX()));
+  const auto overruled = roomscan::chooseAutoUp(d, again, camera);
+  EXPECT_EQ(overruled.source, "planes");
+  ASSERT_TRUE(overruled.overruled_viewpoint_up);
+  EXPECT_GT(overruled.overruled_viewpoint_up->dot(-Eigen::Vector3f::UnitY()), 0.999f);
+  EXPECT_GT(overruled.planes_up.dot(Eigen::Vector3f::UnitZ()), 0.999f);
+  d.classify(again);
+  expectLabels(again, expectedLabels());
+}
+
+TEST(ChooseAutoUp, TheViewpointDecidesWhenThePlanesAreUnsure)
+{
+  // The turned square corridor reads as well with its walls as floor: only the VIEWPOINT's up tells them apart.
+  const Eigen::Vector3f z = Eigen::Vector3f::UnitZ();
+  const std::vector<Plane> corridor = turnedSquareCorridor();
+  const Eigen::Affine3f motion = someMotion();
+  const Eigen::Vector3f sensor = motion * Eigen::Vector3f(0.0f, 0.0f, 0.3f);
+
+  auto with_viewpoint = corridor;
+  PlaneClassifier c;
+  c.setSensorOrigin(sensor);
+  const auto choice = roomscan::chooseAutoUp(c, with_viewpoint, Eigen::Quaternionf(motion.linear()));
+  EXPECT_EQ(choice.source, "viewpoint");
+  c.classify(with_viewpoint);
+  EXPECT_GT(c.getInfo().up.dot(motion.linear() * z), 0.999f);
+  EXPECT_EQ(roomscan::toString(with_viewpoint[0].label), "floor");
+  EXPECT_EQ(roomscan::toString(with_viewpoint[1].label), "ceiling");
+  EXPECT_EQ(roomscan::toString(with_viewpoint[2].label), "wall");
+
+  // Without a VIEWPOINT orientation the planes' unsure reading stays, and what it decides is unknown.
+  auto without = corridor;
+  PlaneClassifier d;
+  d.setSensorOrigin(sensor);
+  EXPECT_EQ(roomscan::chooseAutoUp(d, without, Eigen::Quaternionf::Identity()).source, "planes");
+  d.classify(without);
+  for (const auto& p : without)
+    EXPECT_EQ(p.label, PlaneClass::unknown) << "plane " << &p - without.data();
 }

@@ -1,0 +1,34 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// How `--up auto` settles the up direction of one cloud's planes, for the tool and the Python module alike.
+#pragma once
+
+#include <roomscan/plane.h>
+#include <roomscan/segmentation/plane_classifier.h>
+
+#include <Eigen/Geometry>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace roomscan {
+
+/** \brief What chooseAutoUp() chose. */
+struct AutoUpChoice
+{
+  std::string source; ///< "planes": their own reading (setAutoUp(true)); "viewpoint": the VIEWPOINT orientation's
+  /** When the planes were sure of up and the VIEWPOINT orientation puts it more than 20 degrees away: that up, which
+    * lost (a caller may warn that the stored orientation says otherwise). */
+  std::optional<Eigen::Vector3f> overruled_viewpoint_up;
+  Eigen::Vector3f planes_up = Eigen::Vector3f::UnitZ(); ///< the planes' reading (unit)
+};
+
+/** \brief Sets classifier's up as `--up auto` does, before its classify(planes): the planes' own reading
+  * (PlaneClassifier::estimateUpFromRoom) when they are sure of it, else the up of the VIEWPOINT orientation when that
+  * is not the identity, else the planes' unsure reading (classify() then labels what it decides unknown). The planes
+  * come first because VIEWPOINT orientations follow no one convention (PCL's Kinect files store a camera's).
+  */
+AutoUpChoice chooseAutoUp(PlaneClassifier& classifier, const std::vector<Plane>& planes,
+                          const Eigen::Quaternionf& orientation);
+
+} // namespace roomscan
