@@ -121,8 +121,9 @@ def run(args):
     client, cluster = make_client(args)
     failed = 0
     try:
-        futures = {client.submit(extract_file, str(path), str(out), classify, up, params, pure=False): path
-                   for path, out in zip(inputs, outputs)}
+        # (one map() sends the task function once; a submit() per file would serialise it for each)
+        futures = dict(zip(client.map(extract_file, [str(p) for p in inputs], [str(o) for o in outputs],
+                                      classify=classify, up=up, params=params, pure=False), inputs))
         for done, future in enumerate(as_completed(futures), 1):
             path = futures[future]
             try:
