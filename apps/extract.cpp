@@ -43,8 +43,8 @@ struct ExtractOptions
 };
 
 /** Classifies the planes with the up --up says: given; or auto (chooseAutoUp(): the planes' own reading when they
-  * are sure of it, else the VIEWPOINT orientation's); or with --estimate-up the dominant orthogonal planes (the older
-  * estimate, kept for comparison). \return where up came from
+  * are sure of it, else the VIEWPOINT orientation's, with its warnings unless --quiet); or with --estimate-up the
+  * dominant orthogonal planes (the older estimate, kept for comparison). \return where up came from
   */
 std::string
 classifyWithUp(const ExtractOptions& o, const std::string& in, const Eigen::Quaternionf& orientation,
@@ -58,14 +58,10 @@ classifyWithUp(const ExtractOptions& o, const std::string& in, const Eigen::Quat
     return o.estimate_up ? "orthogonal" : "given";
   }
   const AutoUpChoice choice = chooseAutoUp(classifier, planes, orientation);
-  if (choice.overruled_viewpoint_up && !o.quiet) {
-    const Eigen::Vector3f& v = *choice.overruled_viewpoint_up;
-    std::fprintf(stderr,
-                 "roomscan: warning: '%s': the VIEWPOINT orientation puts up at (%.2f, %.2f, %.2f), the planes "
-                 "at (%.2f, %.2f, %.2f); the planes are taken (give --up x,y,z to choose)\n",
-                 in.c_str(), v.x(), v.y(), v.z(), choice.planes_up.x(), choice.planes_up.y(), choice.planes_up.z());
-  }
   classifier.classify(planes);
+  if (!o.quiet)
+    for (const std::string& warning : autoUpWarnings(choice, classifier.getInfo(), "--up x,y,z"))
+      std::fprintf(stderr, "roomscan: warning: '%s': %s\n", in.c_str(), warning.c_str());
   return choice.source;
 }
 
@@ -75,17 +71,6 @@ upUnsure(const std::string& source, const PlaneClassifier& classifier)
 {
   const auto& est = classifier.getInfo().up_estimate;
   return source == "planes" && !(est.axis_known && est.sign_known);
-}
-
-void
-warnIfUpUnsure(const std::string& in, const std::string& source, const PlaneClassifier& classifier)
-{
-  if (!upUnsure(source, classifier))
-    return;
-  const auto& est = classifier.getInfo().up_estimate;
-  std::fprintf(stderr,
-               "roomscan: warning: '%s': up is %s (%s); the planes it decides are labelled unknown (give --up x,y,z)\n",
-               in.c_str(), est.axis_known ? "known only up to its sign" : "unknown", est.reason.c_str());
 }
 
 /** What --shapes adds to the planes: cylinders, cuboids, and the time they took. */
@@ -168,8 +153,6 @@ extractOne(const ExtractOptions& o, GridPlaneSegmentation<pcl::PointXYZ>& seg, c
     classifier.setSensorOrigin(cloud->sensor_origin_.head<3>());
     classifier.setTiltAxis(tiltAxisOf(sensor.axis));
     up_source = classifyWithUp(o, in, orientation, classifier, planes);
-    if (!o.quiet)
-      warnIfUpUnsure(in, up_source, classifier);
   }
   ShapeResult shapes;
   if (o.shapes)

@@ -83,14 +83,18 @@ def output_paths(inputs, out_dir):
 
 
 def extract_file(path, out_path, classify, up, params):
-    """The Dask task: one file to its planes document, written atomically. Returns (planes, extraction ms)."""
+    """The Dask task: one file to its planes document, written atomically. Returns (planes, extraction ms, the
+    tool's warnings for it)."""
+    import warnings
     import roomscan
-    result = roomscan.extract_planes(roomscan.read_pcd(path), classify=classify, up=up, **params)
+    with warnings.catch_warnings():  # (returned instead: a worker would show each kind only once)
+        warnings.simplefilter("ignore", RuntimeWarning)
+        result = roomscan.extract_planes(roomscan.read_pcd(path), classify=classify, up=up, **params)
     partial = f"{out_path}.part{os.getpid()}"
     with open(partial, "w") as f:
         f.write(result.to_json())
     os.replace(partial, out_path)
-    return len(result), result.timing_ms["total"]
+    return len(result), result.timing_ms["total"], result.warnings
 
 
 def make_client(args):
@@ -127,8 +131,11 @@ def run(args):
         for done, future in enumerate(as_completed(futures), 1):
             path = futures[future]
             try:
-                planes, ms = future.result()
+                planes, ms, warnings = future.result()
                 print(f"[{done}/{len(inputs)}] {path}: {planes} planes in {ms:.1f} ms", file=sys.stderr)
+                for text in warnings:  # (this script's --up is the hint's way to give up)
+                    text = text.replace("give up=(x, y, z)", "give --up x,y,z")
+                    print(f"[{done}/{len(inputs)}] {path}: warning: {text}", file=sys.stderr)
             except Exception as e:  # (the task's own error, as the tool would print it)
                 failed += 1
                 print(f"[{done}/{len(inputs)}] {path}: error: {e}", file=sys.stderr)

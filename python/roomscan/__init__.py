@@ -17,6 +17,7 @@ files that cannot be read or written.
 """
 
 import inspect as _inspect
+import warnings as _warnings
 
 import numpy as _np
 
@@ -203,6 +204,12 @@ class ExtractionResult:
     def up(self):
         return self._core.up
 
+    @property
+    def warnings(self):
+        """What `roomscan extract` warns of with ``up="auto"``: the planes overruling the VIEWPOINT orientation, or
+        up left unsure (the classes it decides are then unknown); each is also given as a RuntimeWarning."""
+        return list(self._core.warnings)
+
     def document(self):
         """The planes document of `roomscan extract --planes` as a dict (input, points, parameters, timing_ms,
         stats, planes, viewpoint, and with classification up and landmarks)."""
@@ -226,7 +233,10 @@ def extract_planes(points, viewpoint=None, *, classify=True, up=(0.0, 0.0, 1.0),
     if unknown:
         raise ValueError(f"extract_planes: unknown parameter(s) {', '.join(unknown)} "
                          f"(known: {', '.join(PARAMETERS)})")
-    return ExtractionResult(_core._extract_planes(points, viewpoint, params, bool(classify), up))
+    result = ExtractionResult(_core._extract_planes(points, viewpoint, params, bool(classify), up))
+    for text in result.warnings:  # (those `roomscan extract` prints; the same texts stay in result.warnings)
+        _warnings.warn(f"'{result._core.input}': {text}" if result._core.input else text, RuntimeWarning, stacklevel=2)
+    return result
 
 
 def _extract_planes_doc():

@@ -74,10 +74,16 @@ extractInto(const PreparedCloud& prepared, const ExtractionRequest& r, Extractio
   PlaneClassifier classifier;
   classifier.setSensorOrigin(prepared.cloud->sensor_origin_.head<3>());
   classifier.setTiltAxis(tiltAxisOf(prepared.sensor.axis));
-  out.up_source = r.auto_up ? chooseAutoUp(classifier, out.planes, prepared.orientation).source : "given";
-  if (!r.auto_up)
+  if (!r.auto_up) {
     classifier.setUp(r.up);
-  classifier.classify(out.planes);
+    classifier.classify(out.planes);
+    out.up_source = "given";
+  } else {
+    const AutoUpChoice choice = chooseAutoUp(classifier, out.planes, prepared.orientation);
+    classifier.classify(out.planes);
+    out.up_source = choice.source;
+    out.warnings = autoUpWarnings(choice, classifier.getInfo(), "up=(x, y, z)");
+  }
   out.info = classifier.getInfo();
 }
 
@@ -344,6 +350,13 @@ bindExtraction(py::module_& m)
                                return py::none();
                              const auto& u = r.info.up;
                              return toArray(std::vector<float>{u.x(), u.y(), u.z()});
+                           })
+    .def_property_readonly("warnings",
+                           [](const ExtractionResult& r) {
+                             py::list texts;
+                             for (const auto& w : r.warnings)
+                               texts.append(w);
+                             return texts;
                            })
     .def_readonly("_input_address", &ExtractionResult::input_address);
   m.def("_extract_planes", &extractPlanes, py::arg("points"), py::arg("viewpoint"), py::arg("params"),

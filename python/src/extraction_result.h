@@ -29,7 +29,8 @@ struct ExtractionResult
   bool classified = false;
   std::string up_source; ///< "given", "planes" or "viewpoint"
   PlaneClassifier::Info info;
-  std::uintptr_t input_address = 0; ///< where the extraction read the points (tests check that none were copied)
+  std::vector<std::string> warnings; ///< what `roomscan extract` warns of for up = "auto" (autoUpWarnings())
+  std::uintptr_t input_address = 0;  ///< where the extraction read the points (tests check that none were copied)
 };
 
 } // namespace roomscan::python

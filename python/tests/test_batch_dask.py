@@ -91,3 +91,22 @@ def test_batch_on_a_running_scheduler(tool, sweeps, tmp_path):
     assert done.returncode == 0, done.stderr
     expected = tool_planes(tool, paths[2], tmp_path / "hall.tool.json", "--classify")
     assert without_timing(json.loads((out / "hall.json").read_text())) == without_timing(expected)
+
+
+def test_each_files_warnings_are_reported_as_the_tool_gives_them(tool, sweeps, tmp_path):
+    # Two empty box rooms (up unknown: a warning each, the tool's) beside an office (nothing to warn of).
+    in_dir, paths = sweeps
+    boxes = tmp_path / "boxes"
+    boxes.mkdir()
+    (boxes / "office.pcd").symlink_to(paths[0])
+    for name in ("box1.pcd", "box2.pcd"):
+        run_tool(tool, "simulate", "--scene", SOURCE_DIR / "tests" / "apps" / "data" / "empty_box_scene.json",
+                 "-o", boxes / name, "-q")
+    done = run_batch(boxes, "--out", tmp_path / "out", "--workers", "2")
+    assert done.returncode == 0, done.stderr
+    tool_warning = subprocess.run([tool, "extract", boxes / "box1.pcd", "--classify", "--planes",
+                                   tmp_path / "box1.json"], capture_output=True, text=True).stderr
+    text = tool_warning.split("': ", 1)[1].strip()
+    for name in ("box1.pcd", "box2.pcd"):
+        assert f"{boxes / name}: warning: {text}" in done.stderr
+    assert done.stderr.count("warning:") == 2

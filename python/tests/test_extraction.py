@@ -3,12 +3,13 @@
 
 import inspect
 import threading
+import warnings
 
 import numpy as np
 import pytest
 
 import roomscan
-from conftest import run_tool, tool_planes, without_timing
+from conftest import SOURCE_DIR, run_tool, tool_planes, without_timing
 
 
 @pytest.fixture(scope="module")
@@ -153,3 +154,19 @@ def test_the_benchmarks_cpp_loop_runs_the_same_extraction(cloud):
     assert ms.shape == (3, 2) and (ms > 0).all()  # wall and CPU time per run
     with pytest.raises(ValueError, match="cell_size"):
         core._extract_repeatedly(cloud, None, {"cell_size": 0.0}, True, (0.0, 0.0, 1.0), 1)
+
+
+def test_auto_up_warns_as_the_tool_does(tool, tmp_path):
+    # An empty box room reads as a room about each of its axes: up stays unknown, and so do the classes.
+    box = tmp_path / "box.pcd"
+    run_tool(tool, "simulate", "--scene", SOURCE_DIR / "tests" / "apps" / "data" / "empty_box_scene.json", "-o", box,
+             "-q")
+    cloud = roomscan.read_pcd(box)
+    with pytest.warns(RuntimeWarning, match=r"box.pcd': up is unknown \(two axes .*\(give up=\(x, y, z\)\)"):
+        result = roomscan.extract_planes(cloud, up="auto")
+    assert len(result.warnings) == 1 and result.warnings[0].startswith("up is unknown (two axes")
+    assert {p["class"] for p in result.planes} == {"unknown"}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # (a given up leaves nothing to warn of)
+        given = roomscan.extract_planes(cloud, up=(0, 0, 1))
+    assert given.warnings == [] and "floor" in {p["class"] for p in given.planes}

@@ -1,13 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Test helper: writes a cloud (any format roomscan reads) as PLY through pcl::PLYWriter, or as x y z text, so that
 // the CLI tests can feed the same points in every input format; or as a binary PCD whose VIEWPOINT says nothing (the
-// origin, no turn), as some datasets store scans taken elsewhere.
-//   convert_cloud IN OUT ply-binary|ply-ascii|xyz|pcd-no-viewpoint
+// origin, no turn), as some datasets store scans taken elsewhere; or whose VIEWPOINT orientation is turned by 90
+// degrees about x, as a camera's convention would store it (up along -y).
+//   convert_cloud IN OUT ply-binary|ply-ascii|xyz|pcd-no-viewpoint|pcd-camera-orientation
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
 
 #include <pcl/io/ply_io.h>
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -16,7 +18,7 @@ int
 main(int argc, char** argv)
 {
   if (argc != 4) {
-    std::cerr << "usage: convert_cloud IN OUT ply-binary|ply-ascii|xyz|pcd-no-viewpoint\n";
+    std::cerr << "usage: convert_cloud IN OUT ply-binary|ply-ascii|xyz|pcd-no-viewpoint|pcd-camera-orientation\n";
     return 2;
   }
   const std::string mode = argv[3];
@@ -37,6 +39,11 @@ main(int argc, char** argv)
     }
     if (mode == "pcd-no-viewpoint") {
       roomscan::savePCD(argv[2], blob, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity());
+      return 0;
+    }
+    if (mode == "pcd-camera-orientation") {
+      const Eigen::Quaternionf camera(Eigen::AngleAxisf(static_cast<float>(M_PI / 2), Eigen::Vector3f::UnitX()));
+      roomscan::savePCD(argv[2], blob, origin, orientation * camera);
       return 0;
     }
     if (mode != "ply-binary" && mode != "ply-ascii") {

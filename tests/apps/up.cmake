@@ -94,6 +94,21 @@ roomscan_success(cli_viewpoint_given
 set_tests_properties(cli_viewpoint_make_moved_office PROPERTIES FIXTURES_REQUIRED up_turned FIXTURES_SETUP up_moved)
 set_tests_properties(cli_viewpoint_from_rows cli_viewpoint_file_keeps_it cli_viewpoint_given
   PROPERTIES FIXTURES_REQUIRED up_moved)
+# The office stored with a camera's VIEWPOINT orientation (up along -y): the planes are sure of +z and win, and a
+# warning says that the stored orientation said otherwise.
+roomscan_success(cli_up_make_camera_office WRITES ${UP_DIR}/camera.pcd
+  RUN $<TARGET_FILE:convert_cloud> ${UP_DIR}/low.pcd ${UP_DIR}/camera.pcd pcd-camera-orientation)
+roomscan_check(cli_up_planes_overrule_the_viewpoint EXIT 0
+  MATCHES STDERR "warning: .*camera.pcd': the VIEWPOINT orientation puts up at \\(-?0.00, -1.00, -?0.00\\), the planes at \\(-?0.00, -?0.00, 1.00\\). the planes are taken \\(give --up x,y,z to choose\\)"
+  LINES STDERR 1
+  JSON_MATCHES ${UP_DIR}/camera.json up_source "^planes$"
+  COUNT ${UP_DIR}/camera.json "\"class\": \"floor\"" 2 2
+  RUN ${RS} extract ${UP_DIR}/camera.pcd --classify --planes ${UP_DIR}/camera.json)
+roomscan_check(cli_up_planes_overrule_quietly EXIT 0 LINES STDERR 0
+  RUN ${RS} extract ${UP_DIR}/camera.pcd --classify --planes ${UP_DIR}/camera_quiet.json -q)
+set_tests_properties(cli_up_make_camera_office PROPERTIES FIXTURES_REQUIRED up_low FIXTURES_SETUP up_camera)
+set_tests_properties(cli_up_planes_overrule_the_viewpoint cli_up_planes_overrule_quietly
+  PROPERTIES FIXTURES_REQUIRED up_camera)
 # The sample sweep's VIEWPOINT is its sensor: nothing to say, the VIEWPOINT is taken.
 roomscan_check(cli_viewpoint_sample_is_its_own EXIT 0 LINES STDERR 0
   JSON_MATCHES ${UP_DIR}/sample_vp.json viewpoint_source "^file$"

@@ -524,6 +524,7 @@ TEST(ChooseAutoUp, PlanesThatAreSureWinOverTheViewpoint)
   EXPECT_FALSE(choice.overruled_viewpoint_up);
   c.classify(planes);
   expectLabels(planes, expectedLabels());
+  EXPECT_TRUE(roomscan::autoUpWarnings(choice, c.getInfo(), "--up x,y,z").empty());
 
   // A VIEWPOINT orientation that puts up along -y (a camera's convention) loses to the room, and says so.
   auto again = boxRoom();
@@ -536,6 +537,10 @@ TEST(ChooseAutoUp, PlanesThatAreSureWinOverTheViewpoint)
   EXPECT_GT(overruled.planes_up.dot(Eigen::Vector3f::UnitZ()), 0.999f);
   d.classify(again);
   expectLabels(again, expectedLabels());
+  const auto warnings = roomscan::autoUpWarnings(overruled, d.getInfo(), "--up x,y,z");
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0].rfind("the VIEWPOINT orientation puts up at (", 0), 0u) << warnings[0];
+  EXPECT_NE(warnings[0].find("the planes are taken (give --up x,y,z to choose)"), std::string::npos) << warnings[0];
 }
 
 TEST(ChooseAutoUp, TheViewpointDecidesWhenThePlanesAreUnsure)
@@ -561,8 +566,13 @@ TEST(ChooseAutoUp, TheViewpointDecidesWhenThePlanesAreUnsure)
   auto without = corridor;
   PlaneClassifier d;
   d.setSensorOrigin(sensor);
-  EXPECT_EQ(roomscan::chooseAutoUp(d, without, Eigen::Quaternionf::Identity()).source, "planes");
+  const auto unsure = roomscan::chooseAutoUp(d, without, Eigen::Quaternionf::Identity());
+  EXPECT_EQ(unsure.source, "planes");
   d.classify(without);
   for (const auto& p : without)
     EXPECT_EQ(p.label, PlaneClass::unknown) << "plane " << &p - without.data();
+  const auto warnings = roomscan::autoUpWarnings(unsure, d.getInfo(), "up=(x, y, z)");
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0].rfind("up is unknown (", 0), 0u) << warnings[0];
+  EXPECT_NE(warnings[0].find("labelled unknown (give up=(x, y, z))"), std::string::npos) << warnings[0];
 }

@@ -4,6 +4,7 @@
 #include <roomscan/up_direction.h>
 
 #include <cmath>
+#include <cstdio>
 
 namespace roomscan {
 
@@ -28,6 +29,27 @@ chooseAutoUp(PlaneClassifier& classifier, const std::vector<Plane>& planes, cons
   classifier.setAutoUp(true); // (classify() finds the same estimate again and keeps it in getInfo() for the JSON)
   choice.source = "planes";
   return choice;
+}
+
+std::vector<std::string>
+autoUpWarnings(const AutoUpChoice& choice, const PlaneClassifier::Info& classified, const std::string& give_up)
+{
+  std::vector<std::string> warnings;
+  char text[256];
+  if (choice.overruled_viewpoint_up) {
+    const Eigen::Vector3f& v = *choice.overruled_viewpoint_up;
+    const Eigen::Vector3f& p = choice.planes_up;
+    std::snprintf(text, sizeof text,
+                  "the VIEWPOINT orientation puts up at (%.2f, %.2f, %.2f), the planes at (%.2f, %.2f, %.2f); the "
+                  "planes are taken (give %s to choose)",
+                  v.x(), v.y(), v.z(), p.x(), p.y(), p.z(), give_up.c_str());
+    warnings.emplace_back(text);
+  }
+  const PlaneClassifier::UpEstimate& est = classified.up_estimate;
+  if (choice.source == "planes" && !(est.axis_known && est.sign_known))
+    warnings.push_back(std::string("up is ") + (est.axis_known ? "known only up to its sign" : "unknown") + " (" +
+                       est.reason + "); the planes it decides are labelled unknown (give " + give_up + ")");
+  return warnings;
 }
 
 } // namespace roomscan

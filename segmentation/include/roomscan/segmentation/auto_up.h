@@ -31,4 +31,10 @@ struct AutoUpChoice
 AutoUpChoice chooseAutoUp(PlaneClassifier& classifier, const std::vector<Plane>& planes,
                           const Eigen::Quaternionf& orientation);
 
+/** \brief The warnings a caller of chooseAutoUp() gives after classify(): that the planes overruled the VIEWPOINT
+  * orientation, and that up stayed unsure so the classes it decides are unknown; none when neither happened.
+  * \param[in] give_up how the caller's user gives up instead ("--up x,y,z"), for the hint the warnings end with */
+std::vector<std::string> autoUpWarnings(const AutoUpChoice& choice, const PlaneClassifier::Info& classified,
+                                        const std::string& give_up);
+
 } // namespace roomscan
