@@ -119,6 +119,7 @@ findShapes(const ExtractOptions& o, const std::string& in, const pcl::PointCloud
     bp.up = up;
     CuboidComposer composer;
     composer.setParams(bp);
+    composer.setInputCloud(cloud);
     composer.compose(faces, r.cuboids);
   }
   r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

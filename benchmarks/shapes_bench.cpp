@@ -165,9 +165,10 @@ printRow(const char* noise, const char* method, const Tally& t)
 /** What --shapes runs and how often. */
 struct ShapesOptions
 {
-  int runs = 5;          ///< timed runs of roomscan per sweep (the peers run once)
-  bool with_pcl = true;  ///< --no-pcl drops PCL's row
-  bool with_cgal = true; ///< --no-cgal drops CGAL's two rows (cylinders alone; cylinders and planes)
+  int runs = 5;            ///< timed runs of roomscan per sweep (the peers run once)
+  bool with_pcl = true;    ///< --no-pcl drops PCL's row
+  bool with_cgal = true;   ///< --no-cgal drops CGAL's two rows (cylinders alone; cylinders and planes)
+  bool list_boxes = false; ///< --boxes: a row per piece of furniture and sweep
 };
 
 /** Totals of every method at one noise level. */
@@ -176,6 +177,8 @@ struct NoiseLevel
   Tally ours, pcl, cgal, cgal_planes;
   std::vector<double> plane_ms, shape_ms, iou;
   int boxes = 0, boxes_ok = 0;
+  int seen_boxes = 0, seen_boxes_ok = 0; ///< of the boxes: those whose top and a side the sweep sees
+  std::vector<std::string> box_rows;     ///< per piece of furniture, for --boxes
 };
 
 /** roomscan on one sweep, timed over runs: planes, then cylinders, classes and cuboids (the --shapes stage). */
@@ -202,6 +205,7 @@ runRoomscan(const shapes_eval::ShapeSweep& sweep, const pcl::PointCloud<pcl::Poi
     PlaneClassifier classifier;
     classifier.classify(planes);
     CuboidComposer composer;
+    composer.setInputCloud(cloud);
     composer.compose(planes, cuboids);
     c_ms.push_back(msSince(t0));
   }
@@ -239,21 +243,71 @@ runPeers(const shapes_eval::ShapeSweep& sweep, const pcl::PointCloud<pcl::PointX
 #endif
 }
 
-/** The best IoU of roomscan's cuboids with each piece of furniture of >= 300 points. */
+/** Whether the sweep sees the top of a piece of furniture and at least one of its sides: kMinFacePoints or more
+  * points on the +z face of its highest box, and on a +-x or +-y face of any of its boxes (the issue's target: "every
+  * box whose top and at least one side the sweep sees"). */
+constexpr int kMinFacePoints = 100;
+
+bool
+topAndSideSeen(const Scene& scene, const shapes_eval::ShapeSweep& sweep, const shapes_eval::Furniture& f)
+{
+  std::map<int, int> points_on; // scene face id -> points
+  for (const int face : sweep.faces)
+    if (face >= 0)
+      ++points_on[face];
+  const double top = (f.box.axes * f.box.center).z() + 0.5 * f.box.size.z();
+  bool top_seen = false, side_seen = false;
+  for (std::size_t k = 0; k < sweep.truth.boxes.size(); ++k) {
+    const SceneBox& b = sweep.truth.boxes[k];
+    if (b.id.substr(0, b.id.find('_')) != f.name)
+      continue;
+    const int first = scene.solids().boxes[k].first_face; // +x -x +y -y +z -z
+    for (int side = 0; side < 4; ++side)
+      side_seen = side_seen || points_on[first + side] >= kMinFacePoints;
+    const bool highest = std::abs((f.box.axes * b.center).z() + 0.5 * b.size.z() - top) < 0.02;
+    top_seen = top_seen || (highest && points_on[first + 4] >= kMinFacePoints);
+  }
+  return top_seen && side_seen;
+}
+
+/** "a x b x c" [m] */
+std::string
+sizeText(const Eigen::Vector3f& size)
+{
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.2f x %.2f x %.2f", size.x(), size.y(), size.z());
+  return text;
+}
+
+/** The best IoU of roomscan's cuboids with each piece of furniture of >= 300 points; a row per piece for --boxes. */
 void
 scoreCuboids(const Scene& scene, const shapes_eval::ShapeSweep& sweep, const std::vector<Cuboid>& cuboids,
-             NoiseLevel& level)
+             const std::string& sweep_name, NoiseLevel& level)
 {
   for (const auto& f : shapes_eval::furnitureOf(scene, sweep)) {
     if (f.points < 300)
       continue;
     double best = 0.0;
-    for (const auto& c : cuboids)
-      best = std::max(
-        best, shapes_eval::boxIoU({c.center.cast<double>(), c.size.cast<double>(), c.axes.cast<double>()}, f.box, 30));
+    const Cuboid* match = nullptr;
+    for (const auto& c : cuboids) {
+      const double iou =
+        shapes_eval::boxIoU({c.center.cast<double>(), c.size.cast<double>(), c.axes.cast<double>()}, f.box, 30);
+      if (iou > best) {
+        best = iou;
+        match = &c;
+      }
+    }
+    const bool seen = topAndSideSeen(scene, sweep, f);
     ++level.boxes;
     level.boxes_ok += best >= 0.8 ? 1 : 0;
+    level.seen_boxes += seen ? 1 : 0;
+    level.seen_boxes_ok += seen && best >= 0.8 ? 1 : 0;
     level.iou.push_back(best);
+    char row[256];
+    std::snprintf(row, sizeof(row), "%s | %s | %zu | %s | %s | %s | %.2f |", sweep_name.c_str(), f.name.c_str(),
+                  f.points, seen ? "yes" : "no", sizeText(f.box.size.cast<float>()).c_str(),
+                  match ? sizeText(match->size).c_str() : "-", best);
+    level.box_rows.push_back(row);
   }
 }
 
@@ -277,7 +331,7 @@ runNoiseLevel(double noise, const ShapesOptions& options)
       std::vector<Cuboid> cuboids;
       runRoomscan(sweep, cloud, options.runs, seg, planes, cuboids, level);
       runPeers(sweep, cloud, planes, seg.getStats().noise_sigma, options, level);
-      scoreCuboids(scene, sweep, cuboids, level);
+      scoreCuboids(scene, sweep, cuboids, std::string(name) + " " + std::to_string(seed), level);
     }
   }
   return level;
@@ -302,8 +356,11 @@ runShapesBench(int argc, char** argv)
       options.with_pcl = false;
     else if (std::strcmp(argv[i], "--no-cgal") == 0)
       options.with_cgal = false;
+    else if (std::strcmp(argv[i], "--boxes") == 0)
+      options.list_boxes = true;
     else if (std::strcmp(argv[i], "--shapes") != 0) {
-      std::fprintf(stderr, "roomscan_bench --shapes: unknown option '%s' (valid: --runs N, --no-pcl, --no-cgal)\n",
+      std::fprintf(stderr,
+                   "roomscan_bench --shapes: unknown option '%s' (valid: --runs N, --no-pcl, --no-cgal, --boxes)\n",
                    argv[i]);
       return 2;
     }
@@ -322,7 +379,7 @@ runShapesBench(int argc, char** argv)
     "\n| noise | method | cylinders found (recall) | precision | radius error mean / max [mm] | axis error "
     "mean / max [deg] | axis position error mean / max [mm] | time per sweep [ms] |\n|---|---|---|---|---|---|"
     "---|---|\n");
-  std::vector<std::string> cuboid_rows, time_rows;
+  std::vector<std::string> cuboid_rows, time_rows, box_rows;
   for (const double noise : {0.01, 0.03}) {
     const NoiseLevel level = runNoiseLevel(noise, options);
     char label[16];
@@ -337,9 +394,12 @@ runShapesBench(int argc, char** argv)
     }
 #endif
     char row[256];
-    std::snprintf(row, sizeof(row), "| %s | %d | %d (%.2f) | %.2f |", label, level.boxes, level.boxes_ok,
-                  level.boxes ? double(level.boxes_ok) / level.boxes : 0.0, mean(level.iou));
+    std::snprintf(row, sizeof(row), "| %s | %d | %d (%.2f) | %.2f | %d | %d |", label, level.boxes, level.boxes_ok,
+                  level.boxes ? double(level.boxes_ok) / level.boxes : 0.0, mean(level.iou), level.seen_boxes,
+                  level.seen_boxes_ok);
     cuboid_rows.push_back(row);
+    for (const auto& r : level.box_rows)
+      box_rows.push_back("| " + std::string(label) + " " + r);
     const double plane_ms = median(level.plane_ms), shape_ms = median(level.shape_ms);
     std::snprintf(row, sizeof(row), "| %s | %.1f | %.1f | %+.0f %% |", label, plane_ms, shape_ms,
                   100.0 * shape_ms / std::max(1e-9, plane_ms));
@@ -348,9 +408,17 @@ runShapesBench(int argc, char** argv)
   std::printf(
     "\nCylinders scored: true cylinders with >= 300 points in the sweep; a detection is a false positive when "
     "most of its inliers lie on no cylinder.\n\n| noise | furniture with >= 300 points | cuboid IoU >= 0.8 | "
-    "mean best IoU |\n|---|---|---|---|\n");
+    "mean best IoU | of them, top and a side seen (>= %d points each) | these with IoU >= 0.8 |\n"
+    "|---|---|---|---|---|---|\n",
+    kMinFacePoints);
   for (const auto& r : cuboid_rows)
     std::printf("%s\n", r.c_str());
+  if (options.list_boxes) {
+    std::printf("\n| noise, sweep | furniture | points | top and a side seen | true size [m] | best cuboid [m] | IoU "
+                "|\n|---|---|---|---|---|---|---|\n");
+    for (const auto& r : box_rows)
+      std::printf("%s\n", r.c_str());
+  }
   std::printf("\n| noise | planes, median per sweep [ms] | --shapes (cylinders + classify + cuboids) [ms] | added |\n"
               "|---|---|---|---|\n");
   for (const auto& r : time_rows)

@@ -225,7 +225,7 @@ furnitureOf(const Scene& scene, const ShapeSweep& sweep)
 
 namespace roomscan::bench {
 
-/** \brief roomscan_bench --shapes [--runs N] [--no-pcl] [--no-cgal]: cylinders and cuboids against the simulator's
+/** \brief roomscan_bench --shapes [--runs N] [--no-pcl] [--no-cgal] [--boxes]: cylinders and cuboids against the simulator's
   * truth, PCL's cylinder RANSAC and (when built with CGAL) CGAL's Efficient RANSAC, printed as a table.
   * \return the process exit code */
 int runShapesBench(int argc, char** argv);

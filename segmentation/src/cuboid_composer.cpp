@@ -46,6 +46,10 @@ CuboidParams::validate() const
     fail("table_max_height", table_max_height, "finite, > table_min_height >= 0 m");
   if (!(cupboard_min_height > 0.0f) || !std::isfinite(cupboard_min_height))
     fail("cupboard_min_height", cupboard_min_height, "> 0 m");
+  if (!(detached_gap > 0.0f) || !std::isfinite(detached_gap))
+    fail("detached_gap", detached_gap, "> 0 m");
+  if (!(detached_share > 0.0f && detached_share < 0.5f))
+    fail("detached_share", detached_share, "(0, 0.5)");
   if (!up.allFinite() || up.norm() < 1e-6f)
     fail("up", up.norm(), "finite and not zero");
 }
@@ -76,7 +80,7 @@ CuboidComposer::compose(const std::vector<Plane>& planes, std::vector<Cuboid>& c
     candidate[i] = !isStructure(p.label) && level_or_upright && p.area() <= params_.max_face_area && p.area() > 0.0f;
   }
   for (const auto& group : cuboids::groupFaces(planes, candidate, params_)) {
-    Cuboid c = cuboids::buildCuboid(planes, group, supports, params_);
+    Cuboid c = cuboids::buildCuboid(planes, group, supports, cloud_.get(), params_);
     if ((c.size.array() < 0.02f).any() || !c.center.allFinite())
       continue; // a lone front with no wall behind it: no depth
     c.id = static_cast<int>(cuboids.size());

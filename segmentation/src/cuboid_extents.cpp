@@ -108,11 +108,102 @@ reachWall(const Eigen::Vector3f& axis, float& lo, float& hi, bool lo_seen, bool 
   return std::isfinite(best_hi) || std::isfinite(best_lo);
 }
 
+/** A face's point and its coordinate along one axis of the box. */
+struct Projected
+{
+  float t;
+  Eigen::Vector3f point;
+};
+
+/** Whether the points [begin, end) all lie on one of the surfaces: within `distance` of its plane and of the box
+  * of its points (a plane's far extension is no surface). */
+bool
+onOneSurface(const std::vector<Projected>& points, std::size_t begin, std::size_t end,
+             const std::vector<const Plane*>& surfaces, float distance)
+{
+  return std::any_of(surfaces.begin(), surfaces.end(), [&](const Plane* surface) {
+    const Eigen::Vector3f lo = surface->box_min.array() - distance, hi = surface->box_max.array() + distance;
+    for (std::size_t i = begin; i < end; ++i) {
+      const Eigen::Vector3f& p = points[i].point;
+      if (std::abs(surface->normal.dot(p) - surface->d) > distance || (p.array() < lo.array()).any() ||
+          (p.array() > hi.array()).any())
+        return false;
+    }
+    return true;
+  });
+}
+
+/** The range of a face's points sorted along one in-plane axis, without another surface's points it took in at an
+  * end: the run beyond the widest gap near an end (holding under detached_share of the points) goes when it lies on
+  * one of `across` (planes across the face) and the gap is wider than detached_gap, than three times every gap of
+  * the rest and than the run itself. (A desk top's plane takes in the points of the wall or the cupboard behind it
+  * at the desk's height, a thin line beyond the gap between them; a far surface whose points lie in scan lines has
+  * gaps of one size.) */
+std::pair<float, float>
+withoutOtherSurfaces(const std::vector<Projected>& sorted, const std::vector<const Plane*>& across,
+                     const CuboidParams& params)
+{
+  const std::size_t n = sorted.size();
+  const auto end_run = static_cast<std::size_t>(params.detached_share * static_cast<float>(n));
+  std::size_t lo_cut = 0, hi_cut = n; // the kept points: [lo_cut, hi_cut)
+  float lo_gap = 0.0f, hi_gap = 0.0f;
+  for (std::size_t i = 1; i <= end_run && i < n; ++i) {
+    if (sorted[i].t - sorted[i - 1].t > lo_gap) {
+      lo_gap = sorted[i].t - sorted[i - 1].t;
+      lo_cut = i;
+    }
+    if (sorted[n - i].t - sorted[n - i - 1].t > hi_gap) {
+      hi_gap = sorted[n - i].t - sorted[n - i - 1].t;
+      hi_cut = n - i;
+    }
+  }
+  float inside = 0.0f; // the widest gap of the rest
+  for (std::size_t i = lo_cut + 1; i < hi_cut; ++i)
+    inside = std::max(inside, sorted[i].t - sorted[i - 1].t);
+  const auto detached = [&](float gap, float run, std::size_t begin, std::size_t end) {
+    return gap > params.detached_gap && gap > 3.0f * inside && run < gap &&
+           onOneSurface(sorted, begin, end, across, params.detached_gap);
+  };
+  const bool lo_detached = lo_cut > 0 && detached(lo_gap, sorted[lo_cut - 1].t - sorted[0].t, 0, lo_cut);
+  const bool hi_detached = hi_cut < n && detached(hi_gap, sorted[n - 1].t - sorted[hi_cut].t, hi_cut, n);
+  return {sorted[lo_detached ? lo_cut : 0].t, sorted[hi_detached ? hi_cut - 1 : n - 1].t};
+}
+
+/** The extent of a face's inliers along the rows of axes, without other surfaces' points at the ends of its in-plane
+  * axes (along its normal: all of them). \return false when it has no finite inlier */
+bool
+inlierExtent(const pcl::PointCloud<pcl::PointXYZ>& cloud, const Plane& face, const std::vector<Plane>& planes,
+             const Eigen::Matrix3f& axes, const CuboidParams& params, Eigen::Vector3f& lo, Eigen::Vector3f& hi)
+{
+  std::vector<const Plane*> across; // more than 45 deg from the face (a coplanar neighbour's points are the face's)
+  for (const Plane& p : planes)
+    if (&p != &face && p.normal.allFinite() && std::abs(p.normal.dot(face.normal)) < std::cos(45.0f * kDeg))
+      across.push_back(&p);
+  std::vector<Projected> points;
+  points.reserve(face.inliers.size());
+  for (const auto i : face.inliers)
+    if (i >= 0 && static_cast<std::size_t>(i) < cloud.size() && std::isfinite(cloud[i].x))
+      points.push_back({0.0f, cloud[i].getVector3fMap()});
+  if (points.empty())
+    return false;
+  for (int k = 0; k < 3; ++k) {
+    for (auto& p : points)
+      p.t = axes.row(k).dot(p.point);
+    std::sort(points.begin(), points.end(), [](const Projected& a, const Projected& b) { return a.t < b.t; });
+    const bool in_plane = std::abs(face.normal.dot(axes.row(k))) < 0.5f;
+    const auto range =
+      in_plane ? withoutOtherSurfaces(points, across, params) : std::make_pair(points.front().t, points.back().t);
+    lo[k] = range.first;
+    hi[k] = range.second;
+  }
+  return true;
+}
+
 } // namespace
 
 Cuboid
 buildCuboid(const std::vector<Plane>& planes, const std::vector<int>& group, const Supports& supports,
-            const CuboidParams& params)
+            const pcl::PointCloud<pcl::PointXYZ>* cloud, const CuboidParams& params)
 {
   const Eigen::Vector3f up = params.up.normalized();
   const float cos_tol = std::cos(params.perpendicular_tolerance_deg * kDeg);
@@ -120,7 +211,8 @@ buildCuboid(const std::vector<Plane>& planes, const std::vector<int>& group, con
   c.axes = cuboidAxes(planes, group, supports, up);
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(INFINITY), hi = Eigen::Vector3f::Constant(-INFINITY);
   for (const int i : group) {
-    // Two bounds of the face's points, its outline (or rectangle) and its axis-aligned box: the tighter holds.
+    // Bounds of the face's points, its outline (or rectangle), its axis-aligned box and with the cloud its points
+    // without other surfaces' at their ends: the tightest holds.
     Eigen::Vector3f outline_lo = Eigen::Vector3f::Constant(INFINITY), outline_hi = -outline_lo;
     for (const auto& corner : faceCorners(planes[i])) {
       outline_lo = outline_lo.cwiseMin(c.axes * corner);
@@ -134,8 +226,14 @@ buildCuboid(const std::vector<Plane>& planes, const std::vector<int>& group, con
       box_lo = box_lo.cwiseMin(c.axes * p);
       box_hi = box_hi.cwiseMax(c.axes * p);
     }
-    lo = lo.cwiseMin(outline_lo.cwiseMax(box_lo));
-    hi = hi.cwiseMax(outline_hi.cwiseMin(box_hi));
+    Eigen::Vector3f face_lo = outline_lo.cwiseMax(box_lo), face_hi = outline_hi.cwiseMin(box_hi);
+    Eigen::Vector3f points_lo, points_hi;
+    if (cloud != nullptr && inlierExtent(*cloud, planes[i], planes, c.axes, params, points_lo, points_hi)) {
+      face_lo = face_lo.cwiseMax(points_lo);
+      face_hi = face_hi.cwiseMin(points_hi);
+    }
+    lo = lo.cwiseMin(face_lo);
+    hi = hi.cwiseMax(face_hi);
   }
   // Which ends are faces the sensor saw: a face's normal points out of the box, towards the sensor.
   bool lo_seen[3] = {false, false, false}, hi_seen[3] = {false, false, false};

@@ -214,3 +214,75 @@ TEST(CuboidComposer, BoxesStandUprightOnTheFloorAlongTheWalls)
   ASSERT_EQ(front.size(), 1u);
   EXPECT_NEAR(front[0].center.z() - 0.5f * front[0].size.z(), 0.0f, 1e-4f) << "nothing stands below the floor";
 }
+
+namespace {
+
+/** A desk top's plane as the extractor gives it when it took in the line of the wall's points at the desk's height:
+  * the top x in [1.6, 2.8], y in [-0.4, 0.4] at z = 0.75 in points 2 cm apart (lines `line_spacing` apart along x
+  * when set), and the wall x = 3's points at that height; its outline reaches the wall. */
+Plane
+deskTopWithTheWallsLine(pcl::PointCloud<pcl::PointXYZ>& cloud, float line_spacing, float last_line_x)
+{
+  cloud.clear();
+  Plane top =
+    face(2, {2.3f, 0, 0.75f}, Eigen::Vector3f::UnitZ(), Eigen::Vector3f::UnitX(), 0.7f, 0.4f, PlaneClass::table);
+  const auto add = [&](float x, float y) {
+    top.inliers.push_back(static_cast<int>(cloud.size()));
+    cloud.push_back(pcl::PointXYZ(x, y, 0.75f));
+  };
+  const float step_x = line_spacing > 0.0f ? line_spacing : 0.02f;
+  for (float x = 1.6f; x <= 2.8f + 1e-4f; x += step_x)
+    for (float y = -0.4f; y <= 0.4f + 1e-4f; y += 0.02f)
+      add(x, y);
+  for (float y = -0.4f; y <= 0.4f + 1e-4f; y += 0.02f)
+    add(last_line_x, y);
+  return top;
+}
+
+std::vector<Cuboid>
+composeWithCloud(const std::vector<Plane>& planes, const pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
+  CuboidComposer composer;
+  composer.setInputCloud(cloud.makeShared());
+  std::vector<Cuboid> out;
+  composer.compose(planes, out);
+  return out;
+}
+
+} // namespace
+
+TEST(CuboidComposer, TheWallsPointsInADeskTopsPlaneAreNotTheDesk)
+{
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  auto planes = room();
+  planes.push_back(deskTopWithTheWallsLine(cloud, 0.0f, 3.0f));
+  const roomscan::shapes_eval::OrientedBox truth{{2.2, 0, 0.375}, {1.2, 0.8, 0.75}, Eigen::Matrix3d::Identity()};
+  const auto with_points = composeWithCloud(planes, cloud);
+  ASSERT_EQ(with_points.size(), 1u);
+  EXPECT_GT(roomscan::shapes_eval::boxIoU(boxOf(with_points[0]), truth), 0.97) << with_points[0].size.transpose();
+  // Without the points only the outline is known, which reaches the wall.
+  const auto outline_only = compose(planes);
+  ASSERT_EQ(outline_only.size(), 1u);
+  EXPECT_LT(roomscan::shapes_eval::boxIoU(boxOf(outline_only[0]), truth), 0.9) << outline_only[0].size.transpose();
+}
+
+TEST(CuboidComposer, AFarTopsScanLinesAndItsEndNearTheWallStayTheTops)
+{
+  // The top seen from afar, in lines 0.1 m apart, the last (7 % of the points) 2 cm from the wall and 0.18 m beyond
+  // the one before: a gap like the others, so the line is the top's.
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  auto planes = room();
+  planes.push_back(deskTopWithTheWallsLine(cloud, 0.1f, 2.98f));
+  const auto lines = composeWithCloud(planes, cloud);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_NEAR(lines[0].center.x() + 0.5f * lines[0].size.x(), 2.98f, 1e-3f);
+  // The top's last 8 cm (x > 2.7, 8 % of the points) moved 0.2 m on, to 2-8 cm from the wall: parted by a gap, thin,
+  // few, but not all on the wall, so still the top's.
+  planes.back() = deskTopWithTheWallsLine(cloud, 0.0f, 2.6f);
+  for (auto& p : cloud)
+    if (p.x > 2.71f)
+      p.x += 0.2f;
+  const auto parted = composeWithCloud(planes, cloud);
+  ASSERT_EQ(parted.size(), 1u);
+  EXPECT_NEAR(parted[0].center.x() + 0.5f * parted[0].size.x(), 3.0f, 1e-3f);
+}

@@ -28,8 +28,9 @@ struct Supports
   std::vector<const Plane*> walls; ///< planes labelled wall
 };
 
-/** \brief The cuboid of one group of planes (indices into planes), with extents and class. */
+/** \brief The cuboid of one group of planes (indices into planes), with extents and class; cloud (may be null)
+  * holds the points the planes' inliers index. */
 Cuboid buildCuboid(const std::vector<Plane>& planes, const std::vector<int>& group, const Supports& supports,
-                   const CuboidParams& params);
+                   const pcl::PointCloud<pcl::PointXYZ>* cloud, const CuboidParams& params);
 
 } // namespace roomscan::cuboids

@@ -4,6 +4,9 @@
 
 #include <roomscan/plane.h>
 
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
 #include <Eigen/Core>
 
 #include <vector>
@@ -22,6 +25,11 @@ struct CuboidParams
   float table_min_height = 0.4f;     ///< a horizontal top this high above the floor makes a table... [m]
   float table_max_height = 1.1f;     ///< ...up to this height [m]
   float cupboard_min_height = 1.2f;  ///< a box at least this tall is a cupboard [m]
+  /** With setInputCloud(): a face's points at one end of an in-plane axis that lie on another plane across it
+    * (within this of it) beyond a gap wider than this (and than three times every other gap, and than themselves),
+    * holding under detached_share of them, are that plane's, not the face's [m] ... */
+  float detached_gap = 0.05f;
+  float detached_share = 0.1f; ///< ... (the wall's points at a desk's height that its top took in), (0, 0.5)
   Eigen::Vector3f up = Eigen::Vector3f::UnitZ(); ///< up (any length, not zero)
 
   /** \throws std::invalid_argument naming the field, its value and the valid range */
@@ -63,11 +71,16 @@ public:
   }
   const CuboidParams& getParams() const { return params_; }
 
+  /** \brief The cloud the planes' inliers index (optional): with it a face's extent is that of its points along the
+    * box's axes, without another plane's points a gap sets apart at one end (CuboidParams::detached_gap). */
+  void setInputCloud(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud) { cloud_ = cloud; }
+
   /** \brief The cuboids of planes (each plane in at most one), ordered by their first plane's id. */
   void compose(const std::vector<Plane>& planes, std::vector<Cuboid>& cuboids) const;
 
 private:
   CuboidParams params_;
+  pcl::PointCloud<pcl::PointXYZ>::ConstPtr cloud_;
 };
 
 } // namespace roomscan
