@@ -99,6 +99,8 @@ TEST(CuboidComposer, InvalidParamsThrowNamingTheField)
     {"lone_front_max_depth", [](CuboidParams& p) { p.lone_front_max_depth = -0.1f; }},
     {"table_max_height", [](CuboidParams& p) { p.table_max_height = 0.1f; }},
     {"cupboard_min_height", [](CuboidParams& p) { p.cupboard_min_height = 0.0f; }},
+    {"detached_gap", [](CuboidParams& p) { p.detached_gap = 0.0f; }},
+    {"detached_share", [](CuboidParams& p) { p.detached_share = 0.5f; }},
     {"up", [](CuboidParams& p) { p.up = Eigen::Vector3f::Zero(); }}};
   for (const auto& [field, spoil] : bad) {
     CuboidParams p;
