@@ -120,6 +120,7 @@ findShapes(const ExtractOptions& o, const std::string& in, const pcl::PointCloud
     CuboidComposer composer;
     composer.setParams(bp);
     composer.setInputCloud(cloud);
+    composer.setCylinders(r.cylinders);
     composer.compose(faces, r.cuboids);
   }
   r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -35,6 +35,7 @@ struct MapOptions
   std::string out, odometry, recording, up = "0,0,1";
   TiltScannerGrabber::Params grabber; ///< --recording: the assembler's options
   bool classify = false, quiet = false, force = false;
+  bool shapes = false; ///< --shapes: cylinder landmarks, and with --classify cuboids of the map planes
   int threads = 1;
   double map_voxel = 0.01;
 };
@@ -219,7 +220,11 @@ public:
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
     writeFileAtomic(o_.out + "/map.json",
                     mapDocument(map_, o_, inputs_, results_, per_sweep_, total_ms).dump(1) + "\n");
-    if (!o_.quiet)
+    if (!o_.quiet && o_.shapes)
+      std::printf("%zu of %zu sweeps mapped, %zu planes, %zu cylinders, %zu cuboids, %d optimizations, %.1f ms\n",
+                  poses.size(), inputs_.size(), map_.getPlanes().size(), map_.getCylinders().size(),
+                  map_.getCuboids().size(), map_.getStats().optimizations, total_ms);
+    else if (!o_.quiet)
       std::printf("%zu of %zu sweeps mapped, %zu planes, %d optimizations, %.1f ms\n", poses.size(), inputs_.size(),
                   map_.getPlanes().size(), map_.getStats().optimizations, total_ms);
     return poses.empty() ? 1 : 0;
@@ -319,6 +324,8 @@ runMap(MapOptions& o)
   const UpOption up = parseUpOption(o.up);
   PlaneMapParams params;
   params.extraction.threads = o.threads;
+  params.shapes = o.shapes;
+  params.cylinders.up = up.automatic ? Eigen::Vector3f::Zero() : up.up; // (unknown: any axis is searched)
   params.validate();
   o.grabber.validate();
   // Everything that can fail on the input fails before the first sweep is read or DIR is touched.
@@ -368,6 +375,9 @@ addMap(CLI::App& sub)
                    shortest(defaults.max_step_translation) + " m / " + shortest(defaults.max_step_rotation_deg) +
                    " deg of the last pose)");
   sub.add_flag("--classify", o->classify, "Classify the map planes (floor, ceiling, wall, door, table, ...)");
+  sub.add_flag("--shapes", o->shapes,
+               "Cylinder landmarks too (each sweep's cylinders fused across sweeps), and with --classify the cuboids "
+               "of the map planes: map.json's cylinders and cuboids");
   sub.add_option("--up", o->up, "Up in the map frame for --classify: x,y,z or auto")->capture_default_str();
   sub.add_option("--threads", o->threads, "Plane extraction threads (0 = all cores); the output does not depend on it")
     ->capture_default_str();

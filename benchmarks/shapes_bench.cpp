@@ -206,6 +206,7 @@ runRoomscan(const shapes_eval::ShapeSweep& sweep, const pcl::PointCloud<pcl::Poi
     classifier.classify(planes);
     CuboidComposer composer;
     composer.setInputCloud(cloud);
+    composer.setCylinders(found);
     composer.compose(planes, cuboids);
     c_ms.push_back(msSince(t0));
   }

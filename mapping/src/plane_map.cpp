@@ -4,6 +4,7 @@
 #include <roomscan/mapping/plane_map.h>
 
 #include "plane_map/association.h"
+#include "plane_map/cylinders.h"
 #include "plane_map/fusion.h"
 #include "plane_map/map_json.h"
 #include "plane_map/optimization.h"
@@ -12,11 +13,14 @@
 #include <roomscan/exceptions.h>
 #include <roomscan/output_file.h>
 #include <roomscan/segmentation/grid_plane_segmentation.h>
+#include <roomscan/segmentation/planes_document.h>
 #include <roomscan/segmentation/plane_classifier.h>
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <iterator>
+#include <limits>
 #include <chrono>
 #include <cmath>
 #include <set>
@@ -122,6 +126,11 @@ PlaneMapParams::validate() const
           "in (0, 180] deg");
   require(optimize_iterations >= 1, "optimize_iterations", optimize_iterations, ">= 1");
   require(pose_prior_sigma > 0, "pose_prior_sigma", pose_prior_sigma, "> 0");
+  require(cylinder_join_angle_deg > 0 && cylinder_join_angle_deg < 90, "cylinder_join_angle_deg",
+          cylinder_join_angle_deg, "in (0, 90) deg");
+  require(cylinder_join_distance > 0, "cylinder_join_distance", cylinder_join_distance, "> 0 m");
+  cylinders.validate();
+  cuboids.validate();
 }
 
 void
@@ -136,14 +145,16 @@ PlaneMap::addSweep(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::optio
 {
   const auto start = std::chrono::steady_clock::now();
   std::vector<Plane> planes;
+  float noise_sigma = std::numeric_limits<float>::quiet_NaN();
   if (!cloud.empty()) {
     GridPlaneSegmentation<pcl::PointXYZ> seg;
     seg.setParams(params_.extraction);
     seg.setInputCloud(std::make_shared<pcl::PointCloud<pcl::PointXYZ>>(cloud));
     seg.extract(planes);
+    noise_sigma = seg.getStats().noise_sigma;
   }
   const double extract_ms = msSince(start);
-  PlaneMapSweepResult r = add(planes, cloud.size(), guess, &cloud);
+  PlaneMapSweepResult r = add(planes, cloud.size(), guess, &cloud, noise_sigma);
   r.extract_ms = extract_ms;
   return r;
 }
@@ -151,7 +162,7 @@ PlaneMap::addSweep(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::optio
 PlaneMapSweepResult
 PlaneMap::addPlanes(const std::vector<Plane>& planes, std::size_t points, const std::optional<Eigen::Isometry3d>& guess)
 {
-  return add(planes, points, guess, nullptr);
+  return add(planes, points, guess, nullptr, std::numeric_limits<float>::quiet_NaN());
 }
 
 std::vector<int>
@@ -227,7 +238,7 @@ PlaneMap::fuseObservation(const MapObservation& observation, const std::vector<i
 
 PlaneMapSweepResult
 PlaneMap::add(const std::vector<Plane>& planes, std::size_t points, const std::optional<Eigen::Isometry3d>& guess,
-              const pcl::PointCloud<pcl::PointXYZ>* cloud)
+              const pcl::PointCloud<pcl::PointXYZ>* cloud, float noise_sigma)
 {
   PlaneMapSweepResult r;
   r.sweep = stats_.sweeps++;
@@ -289,6 +300,8 @@ PlaneMap::add(const std::vector<Plane>& planes, std::size_t points, const std::o
       r.optimized = true;
     }
   }
+  if (params_.shapes && cloud != nullptr)
+    addCylinders(*cloud, planes, poses_.back().pose, noise_sigma, r);
   r.update_ms = msSince(start);
   r.converged = true;
   r.pose = poses_.back().pose;
@@ -308,6 +321,33 @@ PlaneMap::refuse()
   const PoseTable poses = poseTable(poses_);
   for (MapPlane& m : planes_)
     fusePlane(m, poses, params_.registration.covariance_inflation);
+  for (MapCylinder& c : cylinders_)
+    fuseCylinder(c, poses);
+}
+
+void
+PlaneMap::addCylinders(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<Plane>& planes,
+                       const Eigen::Isometry3d& pose, float noise_sigma, PlaneMapSweepResult& r)
+{
+  const PoseTable poses = poseTable(poses_);
+  CylinderParams params = params_.cylinders; // (the inlier band widened to the sweep's noise, as extract --shapes)
+  if (std::isfinite(noise_sigma))
+    params.inlier_distance = std::max(params.inlier_distance, 2.5f * noise_sigma);
+  for (const MapCylinderObservation& o : observeCylinders(cloud, planes, pose, params, r.sweep)) {
+    ++r.cylinders;
+    const MapCylinderObservation in_map = moved(o, pose);
+    auto match = std::find_if(cylinders_.begin(), cylinders_.end(),
+                              [&](const MapCylinder& c) { return sameCylinder(c, in_map, params_); });
+    if (match == cylinders_.end()) {
+      cylinders_.emplace_back();
+      cylinders_.back().id = next_cylinder_id_++;
+      match = std::prev(cylinders_.end());
+    } else {
+      ++r.cylinders_joined;
+    }
+    match->observations.push_back(o);
+    fuseCylinder(*match, poses);
+  }
 }
 
 std::vector<Plane>
@@ -337,6 +377,25 @@ PlaneMap::classify(const Eigen::Vector3f& up, bool automatic)
   for (std::size_t k = 0; k < planes.size(); ++k) {
     planes_[k].label = planes[k].label;
     planes_[k].label_confidence = planes[k].label_confidence;
+  }
+  cuboids_.clear();
+  const PlaneClassifier::UpEstimate& estimate = classifier.getInfo().up_estimate;
+  if (params_.shapes && (!automatic || (estimate.axis_known && estimate.sign_known))) {
+    CuboidParams cuboid_params = params_.cuboids;
+    cuboid_params.up = classifier.getInfo().up; // (boxes stand upright: without a sure up there are none)
+    std::vector<Cylinder> cylinders;            // (their facets are no box faces)
+    for (const MapCylinder& c : cylinders_) {
+      Cylinder as_found;
+      as_found.axis_point = c.axis_point.cast<float>();
+      as_found.axis = c.axis.cast<float>();
+      as_found.radius = static_cast<float>(c.radius);
+      as_found.extent = c.extent.cast<float>();
+      cylinders.push_back(as_found);
+    }
+    CuboidComposer composer;
+    composer.setParams(cuboid_params);
+    composer.setCylinders(cylinders);
+    composer.compose(planes, cuboids_);
   }
 }
 
@@ -411,6 +470,9 @@ PlaneMap::toJson() const
     merged.push_back({from, into});
   for (const auto& [sweep, reason] : stats_.skipped)
     skipped_sweeps.push_back({{"sweep", sweep}, {"reason", reason}});
+  nlohmann::json cylinders = nlohmann::json::array();
+  for (const MapCylinder& c : cylinders_)
+    cylinders.push_back(cylinderToJson(c));
   return {{"format", "roomscan plane map"},
           {"version", 1},
           {"frame", "sensor frame of the first registered sweep"},
@@ -419,6 +481,9 @@ PlaneMap::toJson() const
           {"poses", poses},
           {"merged", merged},
           {"skipped", skipped_sweeps},
+          {"next_cylinder_id", next_cylinder_id_},
+          {"cylinders", cylinders},
+          {"cuboids", cuboidsToJson(cuboids_)},
           {"stats",
            {{"planes", planes_.size()},
             {"sweeps", stats_.sweeps},
@@ -443,6 +508,10 @@ PlaneMap::fromJson(const nlohmann::json& j, const PlaneMapParams& params)
       map.merged_[m.at(0).get<int>()] = m.at(1).get<int>();
     for (const auto& s : j.at("skipped"))
       map.stats_.skipped.emplace_back(s.at("sweep").get<int>(), s.at("reason").get<std::string>());
+    // (maps written before cylinders have none; cuboids are composed again by classify())
+    map.next_cylinder_id_ = j.value("next_cylinder_id", 0);
+    for (const auto& c : j.value("cylinders", nlohmann::json::array()))
+      map.cylinders_.push_back(cylinderFromJson(c, where));
     const auto& stats = j.at("stats");
     map.stats_.sweeps = stats.at("sweeps").get<int>();
     map.stats_.registered = stats.at("registered").get<int>();
@@ -458,6 +527,14 @@ PlaneMap::fromJson(const nlohmann::json& j, const PlaneMapParams& params)
       if (!sweeps.count(o.sweep) || m.id >= map.next_id_)
         throw DataError(where + ": plane " + std::to_string(m.id) + " has an observation of sweep " +
                         std::to_string(o.sweep) + ", which has no pose, or an id >= next_id");
+  for (const MapCylinder& c : map.cylinders_)
+    for (const MapCylinderObservation& o : c.observations)
+      if (!sweeps.count(o.sweep) || c.id >= map.next_cylinder_id_)
+        throw DataError(where + ": cylinder " + std::to_string(c.id) + " has an observation of sweep " +
+                        std::to_string(o.sweep) + ", which has no pose, or an id >= next_cylinder_id");
+  const PoseTable poses = poseTable(map.poses_);
+  for (MapCylinder& c : map.cylinders_)
+    fuseCylinder(c, poses);
   return map;
 }
 

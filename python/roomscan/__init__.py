@@ -475,11 +475,15 @@ class PlaneMap:
         print(len(m.planes), [p["pose"] for p in m.poses])
     """
 
-    def __init__(self, _core_map=None, **params):
-        """Keywords: the plane extraction of every sweep, those of extract_planes (``roomscan.PARAMETERS``) with
-        ``outline="hull"`` by default (hull outlines keep coplanar desks apart), e.g. ``threads=0`` for all cores as
-        `roomscan map --threads 0`; the map's output does not depend on the threads."""
-        self._core = _core_map if _core_map is not None else _core._PlaneMap(_map_params(params))
+    def __init__(self, _core_map=None, *, shapes=False, up=None, **params):
+        """``shapes=True`` keeps cylinder landmarks too (each sweep's cylinders fused across sweeps; ``up``, three
+        numbers in the map frame, searches upright axes first, None any axis), and classify() then composes the
+        cuboids of the map planes, as `roomscan map --shapes`. Other keywords: the plane extraction of every sweep,
+        those of extract_planes (``roomscan.PARAMETERS``) with ``outline="hull"`` by default (hull outlines keep
+        coplanar desks apart), e.g. ``threads=0`` for all cores as `roomscan map --threads 0`; the map's output does
+        not depend on the threads."""
+        self._core = (_core_map if _core_map is not None
+                      else _core._PlaneMap(_map_params(params), bool(shapes), up))
 
     def add_sweep(self, points, guess=None, viewpoint=None):
         """Registers, associates and fuses one sweep.
@@ -529,11 +533,23 @@ class PlaneMap:
         """Writes the map's JSON (no partial file on failure). \raises OSError"""
         self._core.save(str(path))
 
+    @property
+    def cylinders(self):
+        """The cylinder landmarks (``shapes=True``) as dicts: id, axis_point [m], axis, radius [m], extent (along
+        the axis from axis_point [m]), points, sweeps, observations."""
+        return self._core.document()["cylinders"]
+
+    @property
+    def cuboids(self):
+        """The cuboids the last classify() composed of the map planes (``shapes=True``): id, center, size, axes,
+        planes, class."""
+        return self._core.document()["cuboids"]
+
     @classmethod
-    def load(cls, path, **params):
+    def load(cls, path, *, shapes=False, up=None, **params):
         """A map saved by save() or by `roomscan map` (map.json), to go on with; keywords as PlaneMap()'s for the
         sweeps added from now on. \raises OSError, ValueError"""
-        return cls(_core._PlaneMap.load(str(path), _map_params(params)))
+        return cls(_core._PlaneMap.load(str(path), _map_params(params), bool(shapes), up))
 
 
 def _map_params(params):

@@ -81,10 +81,13 @@ posesList(const PlaneMap& map)
 /** The map's parameters with the extraction keywords of extract_planes over its defaults (hull outlines); the
   * rest as `roomscan map` runs it. \throws std::invalid_argument naming a bad field */
 PlaneMapParams
-mapParams(const py::dict& extraction)
+mapParams(const py::dict& extraction, bool shapes, const py::handle& up)
 {
   PlaneMapParams params;
   params.extraction = gridPlaneParamsFromJson(toJsonValue(extraction), PlaneMapParams::defaultExtraction());
+  params.shapes = shapes;
+  if (!up.is_none())
+    params.cylinders.up = toVector3(up, "up");
   params.validate();
   return params;
 }
@@ -95,8 +98,10 @@ void
 bindMapping(py::module_& m)
 {
   py::class_<PlaneMap, std::shared_ptr<PlaneMap>>(m, "_PlaneMap")
-    .def(py::init([](const py::dict& extraction) { return std::make_shared<PlaneMap>(mapParams(extraction)); }),
-         py::arg("extraction"))
+    .def(py::init([](const py::dict& extraction, bool shapes, const py::handle& up) {
+           return std::make_shared<PlaneMap>(mapParams(extraction, shapes, up));
+         }),
+         py::arg("extraction"), py::arg("shapes"), py::arg("up"))
     .def("add_sweep", &addSweep, py::arg("points"), py::arg("viewpoint"), py::arg("guess"))
     .def(
       "classify",
@@ -116,10 +121,10 @@ bindMapping(py::module_& m)
     .def("save", &PlaneMap::save, py::arg("path"))
     .def_static(
       "load",
-      [](const std::string& path, const py::dict& extraction) {
-        return std::make_shared<PlaneMap>(PlaneMap::load(path, mapParams(extraction)));
+      [](const std::string& path, const py::dict& extraction, bool shapes, const py::handle& up) {
+        return std::make_shared<PlaneMap>(PlaneMap::load(path, mapParams(extraction, shapes, up)));
       },
-      py::arg("path"), py::arg("extraction"));
+      py::arg("path"), py::arg("extraction"), py::arg("shapes"), py::arg("up"));
 }
 
 } // namespace roomscan::python

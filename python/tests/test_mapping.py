@@ -81,3 +81,25 @@ def test_plane_map_takes_the_extraction_keywords(path_of_three):
         roomscan.PlaneMap(cell_sise=0.1)
     with pytest.raises(ValueError, match="cell_size"):
         roomscan.PlaneMap.load(path_of_three[0] / "missing.json", cell_size=0.0)
+
+
+def test_plane_map_keeps_cylinder_landmarks_with_shapes(tool, tmp_path):
+    d = tmp_path / "objects"
+    run_tool(tool, "simulate", "--scene", "objects", "--path", "4", "--seed", "3", "-o", d, "-q")
+    sweeps = sorted(d.glob("sweep_*.pcd"))
+    m = roomscan.PlaneMap(shapes=True, up=(0, 0, 1))
+    odometry = tum_poses(d / "odometry.tum")
+    for k, path in enumerate(sweeps):
+        guess = None if k == 0 else m.poses[-1]["pose"] @ np.linalg.inv(odometry[k - 1]) @ odometry[k]
+        assert m.add_sweep(roomscan.read_pcd(path), guess=guess)["converged"]
+    m.classify()
+    out = tmp_path / "map"
+    run_tool(tool, "map", *sweeps, "-o", out, "--odometry", d / "odometry.tum", "--classify", "--shapes", "-q")
+    expected = json.loads((out / "map.json").read_text())
+    assert len(m.cylinders) == 5 and len(expected["cylinders"]) == 5
+    for ours, theirs in zip(m.cylinders, expected["cylinders"]):  # (the guesses multiply in numpy here)
+        assert (ours["id"], ours["sweeps"]) == (theirs["id"], theirs["sweeps"])
+        np.testing.assert_allclose(ours["axis_point"] + [ours["radius"]], theirs["axis_point"] + [theirs["radius"]],
+                                   atol=1e-6)
+    assert m.cuboids and [c["planes"] for c in m.cuboids] == [c["planes"] for c in expected["cuboids"]]
+    assert roomscan.PlaneMap().cylinders == []

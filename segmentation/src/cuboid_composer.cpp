@@ -4,6 +4,7 @@
 
 #include <roomscan/segmentation/cuboid_composer.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -54,6 +55,22 @@ CuboidParams::validate() const
     fail("up", up.norm(), "finite and not zero");
 }
 
+namespace {
+
+/** Whether plane is a facet of one of the cylinders (see CuboidComposer::setCylinders). */
+bool
+onACylinder(const Plane& plane, const std::vector<Cylinder>& cylinders, float margin)
+{
+  return std::any_of(cylinders.begin(), cylinders.end(), [&](const Cylinder& c) {
+    const Eigen::Vector3f axis = c.axis.normalized(), to = plane.centroid - c.axis_point;
+    const float along = to.dot(axis);
+    return std::abs(plane.normal.dot(axis)) < 0.3f && (to - along * axis).norm() < c.radius + margin &&
+           along > c.extent.x() - margin && along < c.extent.y() + margin;
+  });
+}
+
+} // namespace
+
 void
 CuboidComposer::compose(const std::vector<Plane>& planes, std::vector<Cuboid>& cuboids) const
 {
@@ -77,7 +94,8 @@ CuboidComposer::compose(const std::vector<Plane>& planes, std::vector<Cuboid>& c
     // A box's faces are level or upright; a face tilted between (a sofa's back, a chair's) is none.
     const float tilt_cos = std::abs(p.normal.normalized().dot(up));
     const bool level_or_upright = tilt_cos >= cos_tol || tilt_cos <= std::sin(tolerance);
-    candidate[i] = !isStructure(p.label) && level_or_upright && p.area() <= params_.max_face_area && p.area() > 0.0f;
+    candidate[i] = !isStructure(p.label) && level_or_upright && p.area() <= params_.max_face_area && p.area() > 0.0f &&
+                   !onACylinder(p, cylinders_, params_.edge_distance);
   }
   for (const auto& group : cuboids::groupFaces(planes, candidate, params_)) {
     Cuboid c = cuboids::buildCuboid(planes, group, supports, cloud_.get(), params_);

@@ -111,3 +111,26 @@ set_tests_properties(cli_map_replayed_files PROPERTIES FIXTURES_REQUIRED map_rep
 set_tests_properties(cli_map_recording PROPERTIES FIXTURES_SETUP map_from_recording)
 set_tests_properties(cli_map_recording_equals_files_poses cli_map_recording_equals_files_labels
   PROPERTIES FIXTURES_REQUIRED "map_from_files;map_from_recording")
+
+# map --shapes (issue 21, item 4): four stops among the objects room's five bins and pillars (radii 0.1-0.5 m, walk
+# 3): five cylinder landmarks, the first pillar (pillar_a, radius 0.4 m) at its place in the first sweep's frame;
+# with --classify the cuboids of the map planes; without --shapes map.json's cylinder list is empty.
+set(MAP_OBJECTS ${MAP_DIR}/objects_path)
+roomscan_success(cli_map_make_objects_path WRITES ${MAP_OBJECTS}/sweep_0003.pcd
+  RUN ${RS} simulate --scene objects --path 4 --seed 3 -o ${MAP_OBJECTS} -q)
+roomscan_success(cli_map_shapes
+  MATCHES STDOUT "^4 of 4 sweeps mapped, [0-9]+ planes, 5 cylinders, [1-9][0-9]* cuboids"
+  JSON_LENGTH ${MAP_DIR}/objects/map.json cylinders 5 5
+  JSON_NUMBER ${MAP_DIR}/objects/map.json cylinders.0.radius 0.39 0.41
+  JSON_NUMBER ${MAP_DIR}/objects/map.json cylinders.0.axis.2 0.9998 1
+  JSON_LENGTH ${MAP_DIR}/objects/map.json cylinders.0.sweeps 2 4
+  JSON_LENGTH ${MAP_DIR}/objects/map.json cuboids 1 20
+  RUN ${RS} map ${MAP_OBJECTS}/sweep_0000.pcd ${MAP_OBJECTS}/sweep_0001.pcd ${MAP_OBJECTS}/sweep_0002.pcd
+  ${MAP_OBJECTS}/sweep_0003.pcd --odometry ${MAP_OBJECTS}/odometry.tum --classify --shapes -o ${MAP_DIR}/objects --force)
+roomscan_success(cli_map_without_shapes
+  JSON_LENGTH ${MAP_DIR}/objects_planes/map.json cylinders 0 0
+  JSON_LENGTH ${MAP_DIR}/objects_planes/map.json cuboids 0 0
+  RUN ${RS} map ${MAP_OBJECTS}/sweep_0000.pcd ${MAP_OBJECTS}/sweep_0001.pcd --classify -o ${MAP_DIR}/objects_planes
+  --force -q)
+set_tests_properties(cli_map_make_objects_path PROPERTIES FIXTURES_SETUP map_objects)
+set_tests_properties(cli_map_shapes cli_map_without_shapes PROPERTIES FIXTURES_REQUIRED map_objects)

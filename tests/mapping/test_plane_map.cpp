@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <random>
 #include <set>
@@ -45,7 +46,8 @@ struct Walk
   std::vector<Cloud> clouds;
   std::vector<std::vector<int>> faces;
   roomscan::Trajectory truth, odometry;
-  std::map<int, std::string> names; ///< scene face names by id
+  std::map<int, std::string> names;                               ///< scene face names by id
+  Eigen::Isometry3d first_sensor = Eigen::Isometry3d::Identity(); ///< sweep 0's sensor in the scene frame
 };
 
 Walk
@@ -75,6 +77,7 @@ simulateWalk(const std::string& scene_name, int stops, double noise, std::uint64
     out.faces.push_back(labels);
     poses[k].pose = p.standingPose();
   }
+  out.first_sensor = poses[0].pose;
   out.truth = roomscan::relativeToFirst(poses);
   out.odometry = roomscan::simulateOdometry(poses, roomscan::OdometryNoise(), 5);
   return out;
@@ -473,6 +476,67 @@ TEST(PlaneMapOptimization, PullsAPerturbedPoseBackOntoThePlanes)
   EXPECT_LE(rotationErrorDeg(fixed, walk.truth[3].pose), 0.02);
 }
 
+TEST(PlaneMap, CylindersAreLandmarksAndCuboidsComeFromTheMapPlanes)
+{
+  // Four stops among the bins and pillars of the objects room (walk 3), with odometry: each of its five cylinders
+  // becomes one landmark, where the scene has it, seen from several stops; cuboids come from the classified map
+  // planes, none of them on a pillar's facets.
+  const Walk walk = simulateWalk("objects", 4, 0.01, 3);
+  roomscan::PlaneMapParams params;
+  params.shapes = true;
+  params.cylinders.up = Eigen::Vector3f::UnitZ(); // (the first sensor stands upright: the map frame's z is up)
+  roomscan::PlaneMap map(params);
+  std::vector<roomscan::PlaneMapSweepResult> results;
+  mapWalk(map, walk, true, &results);
+  for (const auto& r : results)
+    ASSERT_TRUE(r.converged) << r.reason;
+  EXPECT_GT(results.back().cylinders_joined, 0);
+  const roomscan::Scene scene = roomscan::Scene::load("objects");
+  const Eigen::Isometry3d scene_to_map = walk.first_sensor.inverse();
+  const auto& cylinders = map.getCylinders();
+  ASSERT_EQ(cylinders.size(), scene.solids().cylinders.size());
+  std::set<int> matched;
+  for (const auto& truth : scene.solids().cylinders) {
+    const Eigen::Vector3d base = scene_to_map * truth.base, axis = scene_to_map.rotation() * truth.axis;
+    int found = -1;
+    for (const auto& c : cylinders) {
+      const Eigen::Vector3d to = c.axis_point - base;
+      if ((to - to.dot(axis) * axis).norm() < 0.03 && std::abs(c.radius - truth.radius) < 0.01) {
+        EXPECT_EQ(found, -1) << truth.id << " has two landmarks";
+        found = c.id;
+        EXPECT_GT(std::abs(c.axis.dot(axis)), std::cos(1.0 * kDeg)) << truth.id;
+      }
+    }
+    EXPECT_NE(found, -1) << truth.id << " (radius " << truth.radius << ") has no landmark";
+    matched.insert(found);
+  }
+  EXPECT_EQ(matched.size(), cylinders.size());
+  EXPECT_TRUE(std::any_of(cylinders.begin(), cylinders.end(), [](const auto& c) { return c.sweeps.size() >= 3; }));
+
+  map.classify(Eigen::Vector3f::UnitZ());
+  ASSERT_FALSE(map.getCuboids().empty());
+  for (const auto& box : map.getCuboids())
+    for (const auto& c : cylinders) {
+      const Eigen::Vector3d to = box.center.cast<double>() - c.axis_point;
+      EXPECT_GT((to - to.dot(c.axis) * c.axis).norm(), c.radius) << "a cuboid inside cylinder " << c.id;
+    }
+  // Saved and loaded, the landmarks are the same.
+  const std::string path = std::string(ROOMSCAN_TEST_OUTPUT_DIR) + "/shapes_map.json";
+  map.save(path);
+  const roomscan::PlaneMap loaded = roomscan::PlaneMap::load(path, params);
+  ASSERT_EQ(loaded.getCylinders().size(), cylinders.size());
+  for (std::size_t k = 0; k < cylinders.size(); ++k) {
+    EXPECT_EQ(loaded.getCylinders()[k].id, cylinders[k].id);
+    EXPECT_EQ(loaded.getCylinders()[k].radius, cylinders[k].radius);
+    EXPECT_EQ(loaded.getCylinders()[k].sweeps, cylinders[k].sweeps);
+  }
+  // Without shapes the same walk maps the same planes and no cylinder.
+  roomscan::PlaneMap planes_only;
+  mapWalk(planes_only, walk, true, nullptr);
+  EXPECT_TRUE(planes_only.getCylinders().empty());
+  EXPECT_EQ(planes_only.getPlanes().size(), map.getPlanes().size());
+}
+
 TEST(PlaneMapParams, ValidateNamesTheField)
 {
   roomscan::PlaneMapParams p;
@@ -486,6 +550,21 @@ TEST(PlaneMapParams, ValidateNamesTheField)
               std::string::npos);
   }
   EXPECT_THROW(roomscan::PlaneMap{p}, std::invalid_argument);
+  for (const auto& [field, spoil] : std::vector<std::pair<std::string, std::function<void(roomscan::PlaneMapParams&)>>>{
+         {"cylinder_join_angle_deg", [](roomscan::PlaneMapParams& q) { q.cylinder_join_angle_deg = 90.0; }},
+         {"cylinder_join_distance", [](roomscan::PlaneMapParams& q) { q.cylinder_join_distance = 0.0; }},
+         {"CylinderParams::validate: min_radius", [](roomscan::PlaneMapParams& q) { q.cylinders.min_radius = -1.0f; }},
+         {"CuboidParams::validate: edge_distance",
+          [](roomscan::PlaneMapParams& q) { q.cuboids.edge_distance = 0.0f; }}}) {
+    roomscan::PlaneMapParams q;
+    spoil(q);
+    try {
+      q.validate();
+      ADD_FAILURE() << field << ": no throw";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
 }
 
 } // namespace

@@ -207,6 +207,58 @@ planeFromJson(const nlohmann::json& j, const std::string& where)
 }
 
 nlohmann::json
+cylinderToJson(const MapCylinder& c)
+{
+  nlohmann::json observations = nlohmann::json::array();
+  for (const auto& o : c.observations)
+    observations.push_back({{"sweep", o.sweep},
+                            {"axis_point", vec(o.axis_point)},
+                            {"axis", vec(o.axis)},
+                            {"radius", o.radius},
+                            {"extent", {o.extent.x(), o.extent.y()}},
+                            {"points", o.points},
+                            {"rms", o.rms}});
+  return {{"id", c.id},
+          {"axis_point", vec(c.axis_point)},
+          {"axis", vec(c.axis)},
+          {"radius", c.radius},
+          {"extent", {c.extent.x(), c.extent.y()}},
+          {"points", c.points},
+          {"sweeps", c.sweeps},
+          {"observations", observations}};
+}
+
+MapCylinder
+cylinderFromJson(const nlohmann::json& j, const std::string& where)
+{
+  MapCylinder c;
+  c.id = static_cast<int>(number(j, "id", where));
+  const std::string at = where + " (cylinder " + std::to_string(c.id) + ")";
+  const nlohmann::json& observations = field(j, "observations", at);
+  if (!observations.is_array() || observations.empty())
+    throw DataError(at + ": 'observations' must be a non-empty list");
+  for (std::size_t k = 0; k < observations.size(); ++k) {
+    const nlohmann::json& o = observations[k];
+    const std::string in = at + " observation " + std::to_string(k);
+    MapCylinderObservation m;
+    m.sweep = static_cast<int>(number(o, "sweep", in));
+    m.axis_point = vector3(o, "axis_point", in);
+    m.axis = vector3(o, "axis", in);
+    m.radius = number(o, "radius", in);
+    const nlohmann::json& extent = field(o, "extent", in);
+    if (!extent.is_array() || extent.size() != 2 || !extent[0].is_number() || !extent[1].is_number())
+      throw DataError(in + ": 'extent' must be 2 numbers");
+    m.extent = {extent[0].get<double>(), extent[1].get<double>()};
+    m.points = static_cast<int>(number(o, "points", in));
+    m.rms = number(o, "rms", in);
+    if (!(m.radius > 0) || !(m.axis.norm() > 0.5))
+      throw DataError(in + ": 'radius' must be > 0 and 'axis' a unit vector");
+    c.observations.push_back(m);
+  }
+  return c;
+}
+
+nlohmann::json
 poseToJson(const MapPose& pose)
 {
   const Eigen::Quaterniond q(pose.pose.linear());

@@ -16,6 +16,12 @@ nlohmann::json planeToJson(const MapPlane& plane);
 /** \throws DataError naming `where` and the missing or malformed field */
 MapPlane planeFromJson(const nlohmann::json& j, const std::string& where);
 
+/** \brief A cylinder landmark with the keys of the planes document's cylinders (id, axis_point, axis, radius,
+  * extent, points: `roomscan render --planes` draws it) plus sweeps and its observations, which are read back. */
+nlohmann::json cylinderToJson(const MapCylinder& cylinder);
+/** \throws DataError naming `where` */
+MapCylinder cylinderFromJson(const nlohmann::json& j, const std::string& where);
+
 /** \brief Pose as its 3x4 matrix (rows) plus the TUM form for people; the matrix is what is read back. */
 nlohmann::json poseToJson(const MapPose& pose);
 /** \throws DataError naming `where` */

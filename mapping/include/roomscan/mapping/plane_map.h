@@ -5,6 +5,8 @@
 
 #include <roomscan/plane.h>
 #include <roomscan/registration/plane_registration.h>
+#include <roomscan/segmentation/cuboid_composer.h>
+#include <roomscan/segmentation/cylinder_core.h>
 #include <roomscan/segmentation/grid_plane_core.h>
 
 #include <pcl/point_cloud.h>
@@ -60,6 +62,17 @@ struct PlaneMapParams
   /** \brief sigma of the weak prior that keeps each pose near its registration in directions no plane fixes
     * [m] and [rad], > 0 */
   double pose_prior_sigma = 1.0;
+  /** \brief Cylinders and cuboids too (the seed paper's next primitives): cylinders of each sweep
+    * (CylinderSegmentation, `cylinders.up` in the map frame, zero = unknown) fused into cylinder landmarks, and
+    * classify() composes cuboids of the map planes (CuboidComposer with `cuboids`, up as classify()'s). */
+  bool shapes = false;
+  CylinderParams cylinders;
+  CuboidParams cuboids;
+  /** \brief A sweep's cylinder joins a map cylinder when their axes are within this angle [deg] ... */
+  double cylinder_join_angle_deg = 10.0;
+  /** \brief ... their axis lines pass within this of each other at the sweep cylinder's middle, their radii
+    * differ by less than this, and their extents along the axis overlap or touch [m]. */
+  double cylinder_join_distance = 0.1;
 
   /** \brief The extraction defaults with OutlineType::hull. */
   static GridPlaneParams defaultExtraction();
@@ -107,6 +120,32 @@ struct MapPlane
   std::vector<MapObservation> observations;              ///< in the order they were added
 };
 
+/** \brief One sweep's cylinder as the map keeps it (sensor frame), so that the map cylinder can be fused again when
+  * the sweep's pose changes. */
+struct MapCylinderObservation
+{
+  int sweep = -1;                                       ///< index of the sweep
+  Eigen::Vector3d axis_point = Eigen::Vector3d::Zero(); ///< Cylinder::axis_point [m]
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();      ///< unit
+  double radius = 0.0;                                  ///< [m]
+  Eigen::Vector2d extent = Eigen::Vector2d::Zero();     ///< along axis from axis_point [m]
+  int points = 0;                                       ///< inliers
+  double rms = 0.0;                                     ///< [m]
+};
+
+/** \brief A cylinder landmark of the map (map frame): the inlier-weighted fusion of its observations. */
+struct MapCylinder
+{
+  int id = -1;                                          ///< stable id (counted apart from the planes')
+  Eigen::Vector3d axis_point = Eigen::Vector3d::Zero(); ///< on the axis, at extent 0 [m]
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();      ///< unit, oriented as the first observation's
+  double radius = 0.0;                                  ///< [m]
+  Eigen::Vector2d extent = Eigen::Vector2d::Zero();     ///< the union of the observations' along axis [m]
+  int points = 0;                                       ///< inliers of all observations
+  std::vector<int> sweeps;                              ///< sweeps that saw it, ascending
+  std::vector<MapCylinderObservation> observations;     ///< in the order they were added
+};
+
 /** \brief The pose of a registered sweep. */
 struct MapPose
 {
@@ -130,6 +169,8 @@ struct PlaneMapSweepResult
   int joined = 0;           ///< of them, joined to map planes
   int created = 0;          ///< of them, new map planes
   int merged = 0;           ///< map planes merged into others because a sweep plane bridged them
+  int cylinders = 0;        ///< cylinders found in the sweep (PlaneMapParams::shapes)
+  int cylinders_joined = 0; ///< of them, joined to map cylinders
   bool optimized = false;   ///< poses and planes were optimized after this sweep
   double extract_ms = 0.0;  ///< plane extraction [ms]
   double register_ms = 0.0; ///< registration against the map [ms]
@@ -194,6 +235,10 @@ public:
   void classify(const Eigen::Vector3f& up = Eigen::Vector3f::UnitZ(), bool automatic = false);
 
   const std::vector<MapPlane>& getPlanes() const { return planes_; }
+  /** \brief The cylinder landmarks (PlaneMapParams::shapes), ascending id. */
+  const std::vector<MapCylinder>& getCylinders() const { return cylinders_; }
+  /** \brief The cuboids of the map planes as the last classify() composed them (PlaneMapParams::shapes). */
+  const std::vector<Cuboid>& getCuboids() const { return cuboids_; }
   const std::vector<MapPose>& getPoses() const { return poses_; }
   const PlaneMapStats& getStats() const { return stats_; }
   /** \brief The pose of sweep `sweep`, none when it was skipped or never added. */
@@ -218,7 +263,8 @@ private:
   std::vector<Plane> localMap() const;
   /** \brief addSweep() and addPlanes(); with the cloud a sweep plane spanning map planes seen apart is split. */
   PlaneMapSweepResult add(const std::vector<Plane>& planes, std::size_t points,
-                          const std::optional<Eigen::Isometry3d>& guess, const pcl::PointCloud<pcl::PointXYZ>* cloud);
+                          const std::optional<Eigen::Isometry3d>& guess, const pcl::PointCloud<pcl::PointXYZ>* cloud,
+                          float noise_sigma);
   /** \brief Joins the observation to its matches (merging those no sweep saw apart, splitting it among those seen
     * apart) or starts a new plane. \return per inlier of source its map id */
   std::vector<int> fuseObservation(const MapObservation& observation, const std::vector<int>& matches,
@@ -226,14 +272,21 @@ private:
                                    const Eigen::Isometry3d& pose, PlaneMapSweepResult& r);
   /** \brief Registration of a sweep against the local map without odometry (see max_step_translation). */
   PlaneRegistrationResult registerWithoutGuess(const std::vector<Plane>& planes) const;
-  /** \brief Refits every map plane from its observations and the current poses. */
+  /** \brief Refits every map plane and cylinder from its observations and the current poses. */
   void refuse();
+  /** \brief The sweep's cylinders joined to the map's or started as new ones (PlaneMapParams::shapes); the inlier
+    * distance is widened to 2.5 noise_sigma (the extraction's measured noise, NaN: unknown) as `extract --shapes`. */
+  void addCylinders(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<Plane>& planes,
+                    const Eigen::Isometry3d& pose, float noise_sigma, PlaneMapSweepResult& r);
 
   PlaneMapParams params_;
   std::vector<MapPlane> planes_; ///< ascending id
   std::vector<MapPose> poses_;   ///< ascending sweep
   std::map<int, int> merged_;    ///< merged id -> the id it went into
   int next_id_ = 0;
+  std::vector<MapCylinder> cylinders_; ///< ascending id
+  std::vector<Cuboid> cuboids_;        ///< of the last classify()
+  int next_cylinder_id_ = 0;
   PlaneMapStats stats_;
 };
 

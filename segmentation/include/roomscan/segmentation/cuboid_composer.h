@@ -3,6 +3,7 @@
 #pragma once
 
 #include <roomscan/plane.h>
+#include <roomscan/segmentation/cylinder_core.h>
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -75,12 +76,18 @@ public:
     * box's axes, without another plane's points a gap sets apart at one end (CuboidParams::detached_gap). */
   void setInputCloud(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud) { cloud_ = cloud; }
 
+  /** \brief Cylinders of the same scene (optional): a plane on one's side (a facet the plane extractor cut a pillar
+    * into: upright to its axis, its centroid within radius + edge_distance of the axis and along its extent) is no
+    * face. */
+  void setCylinders(const std::vector<Cylinder>& cylinders) { cylinders_ = cylinders; }
+
   /** \brief The cuboids of planes (each plane in at most one), ordered by their first plane's id. */
   void compose(const std::vector<Plane>& planes, std::vector<Cuboid>& cuboids) const;
 
 private:
   CuboidParams params_;
   pcl::PointCloud<pcl::PointXYZ>::ConstPtr cloud_;
+  std::vector<Cylinder> cylinders_;
 };
 
 } // namespace roomscan
