@@ -35,10 +35,11 @@ constexpr std::uint64_t kOdometrySeed = 5;
 
 struct Path
 {
-  std::vector<XyzCloud::Ptr> sweeps;   ///< organized, NaN kept (labels index them)
-  std::vector<XyzCloud::Ptr> finite;   ///< NaN-free copies for GICP
-  std::vector<std::vector<int>> faces; ///< per point: significant scene face, -1 none
-  Trajectory truth, odometry;          ///< in the frame of sweep 0
+  std::vector<XyzCloud::Ptr> sweeps;                              ///< organized, NaN kept (labels index them)
+  std::vector<XyzCloud::Ptr> finite;                              ///< NaN-free copies for GICP
+  std::vector<std::vector<int>> faces;                            ///< per point: significant scene face, -1 none
+  Trajectory truth, odometry;                                     ///< in the frame of sweep 0
+  Eigen::Isometry3d first_sensor = Eigen::Isometry3d::Identity(); ///< sweep 0's sensor in the scene frame
 };
 
 /** The sweeps of a scanner standing upright at each stop (x, y from stops, the heading in whole degrees and back
@@ -70,6 +71,7 @@ simulateStops(const Scene& scene, const Trajectory& stops, double noise, std::ui
     path.faces.push_back(labels);
     poses[k].pose = p.standingPose();
   }
+  path.first_sensor = poses[0].pose;
   path.truth = relativeToFirst(poses);
   path.odometry = simulateOdometry(poses, drift, odometry_seed);
   return path;
@@ -204,6 +206,82 @@ runGicpChain(const Path& path, Row& row)
   row.gicp_ms = median(ms);
 }
 
+/** Cylinder landmarks of a walk mapped with odometry and PlaneMapParams::shapes, against the scene's cylinders. */
+struct ShapesRow
+{
+  int truths = 0, landmarks = 0, matched = 0, duplicates = 0, cuboids = 0;
+  double radius_mean_mm = 0.0, radius_max_mm = 0.0, axis_mean_mm = 0.0, axis_max_mm = 0.0, ms = 0.0;
+};
+
+ShapesRow
+runMapShapes(const Scene& scene, const Path& path)
+{
+  PlaneMapParams params;
+  params.extraction.threads = 1;
+  params.shapes = true;
+  params.cylinders.up = Eigen::Vector3f::UnitZ(); // (the first sensor stands upright)
+  PlaneMap map(params);
+  std::vector<double> ms;
+  std::optional<std::size_t> last;
+  for (std::size_t k = 0; k < path.sweeps.size(); ++k) {
+    std::optional<Eigen::Isometry3d> guess;
+    if (last)
+      guess = *map.getPose(int(*last)) * path.odometry[*last].pose.inverse() * path.odometry[k].pose;
+    const auto start = Clock::now();
+    if (map.addSweep(*path.sweeps[k], guess).converged)
+      last = k;
+    ms.push_back(msSince(start));
+  }
+  map.classify(Eigen::Vector3f::UnitZ());
+  ShapesRow row;
+  row.ms = median(ms);
+  row.landmarks = static_cast<int>(map.getCylinders().size());
+  row.cuboids = static_cast<int>(map.getCuboids().size());
+  const Eigen::Isometry3d scene_to_map = path.first_sensor.inverse();
+  for (const SceneCylinder& truth : scene.solids().cylinders) {
+    ++row.truths;
+    const Eigen::Vector3d base = scene_to_map * truth.base, axis = scene_to_map.rotation() * truth.axis;
+    int found = 0;
+    for (const MapCylinder& c : map.getCylinders()) {
+      const Eigen::Vector3d to = c.axis_point - base;
+      const double off_axis = (to - to.dot(axis) * axis).norm(), radius_error = std::abs(c.radius - truth.radius);
+      if (off_axis > 0.1 || radius_error > 0.05)
+        continue;
+      if (++found == 1) {
+        ++row.matched;
+        row.radius_mean_mm += 1000.0 * radius_error;
+        row.radius_max_mm = std::max(row.radius_max_mm, 1000.0 * radius_error);
+        row.axis_mean_mm += 1000.0 * off_axis;
+        row.axis_max_mm = std::max(row.axis_max_mm, 1000.0 * off_axis);
+      }
+    }
+    row.duplicates += std::max(0, found - 1);
+  }
+  if (row.matched > 0) {
+    row.radius_mean_mm /= row.matched;
+    row.axis_mean_mm /= row.matched;
+  }
+  return row;
+}
+
+/** The shapes in the map: the objects room's walk at each noise level. */
+void
+printMapShapes(int stops, std::uint64_t seed)
+{
+  std::printf("\n| shapes in the map: objects, %d stops, odometry | noise | true cylinders | landmarks | matched (axis "
+              "within 10 cm, radius 5 cm) | duplicates | radius error mean / max [mm] | axis position error mean / "
+              "max [mm] | cuboids | ms/sweep |\n|---|---|---|---|---|---|---|---|---|---|\n",
+              stops);
+  const Scene scene = Scene::load("objects");
+  for (double noise : {0.01, 0.03}) {
+    const ShapesRow row = runMapShapes(scene, simulatePath("objects", stops, noise, seed));
+    std::printf("| --shapes | %.0f cm | %d | %d | %d | %d | %.1f / %.1f | %.1f / %.1f | %d | %.1f |\n", 100 * noise,
+                row.truths, row.landmarks, row.matched, row.duplicates, row.radius_mean_mm, row.radius_max_mm,
+                row.axis_mean_mm, row.axis_max_mm, row.cuboids, row.ms);
+    std::fflush(stdout);
+  }
+}
+
 } // namespace
 
 int
@@ -265,6 +343,7 @@ mapMain(int argc, char** argv)
                 100 * noise, row.mapped, row.ate_mm, row.final_mm, row.final_deg, odometry_mm, row.gicp_final_mm,
                 row.f1, row.ms);
   }
+  printMapShapes(stops, seed);
   return 0;
 }
 
