@@ -130,6 +130,17 @@ writeLabels(const std::string& path, const std::vector<int>& labels, const Plane
   writeFileAtomic(path, text);
 }
 
+/** Per point of one sweep, the map cylinder it lies on (-1 none). */
+void
+writeCylinderLabels(const std::string& path, const PlaneMapSweepResult& r)
+{
+  std::string text;
+  text.reserve(r.labels.size() * 3);
+  for (std::size_t i = 0; i < r.labels.size(); ++i)
+    text += std::to_string(i < r.cylinder_labels.size() ? r.cylinder_labels[i] : -1) + "\n";
+  writeFileAtomic(path, text);
+}
+
 /** The map document: PlaneMap::toJson(), the inputs in order, the sweeps skipped with their reasons, timing. */
 nlohmann::json
 mapDocument(const PlaneMap& map, const MapOptions& o, const std::vector<std::string>& inputs,
@@ -215,6 +226,9 @@ public:
     writeTum(o_.out + "/poses.tum", poses);
     for (std::size_t k = 0; k < inputs_.size(); ++k)
       writeLabels(o_.out + "/labels/" + stems_[k] + ".txt", results_[k].labels, map_);
+    if (o_.shapes) // (cylinder ids never merge; a skipped sweep has none)
+      for (std::size_t k = 0; k < inputs_.size(); ++k)
+        writeCylinderLabels(o_.out + "/labels/" + stems_[k] + ".cylinders.txt", results_[k]);
     cloud_.save(o_.out + "/map.pcd", map_);
     const double total_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
@@ -345,6 +359,9 @@ runMap(MapOptions& o)
   std::vector<std::string> labels;
   for (const auto& s : o.sweeps)
     labels.push_back(o.out + "/labels/" + stemOf(s) + ".txt");
+  if (o.shapes)
+    for (const auto& s : o.sweeps)
+      labels.push_back(o.out + "/labels/" + stemOf(s) + ".cylinders.txt");
   OutputDirectory dir(o, labels, o.sweeps);
   MapRun run(o, params, odometry, o.sweeps.size());
   for (const auto& input : o.sweeps)
@@ -377,7 +394,8 @@ addMap(CLI::App& sub)
   sub.add_flag("--classify", o->classify, "Classify the map planes (floor, ceiling, wall, door, table, ...)");
   sub.add_flag("--shapes", o->shapes,
                "Cylinder landmarks too (each sweep's cylinders fused across sweeps), and with --classify the cuboids "
-               "of the map planes: map.json's cylinders and cuboids");
+               "of the map planes: map.json's cylinders and cuboids, labels/<stem>.cylinders.txt (per point the map "
+               "cylinder id, -1 none)");
   sub.add_option("--up", o->up, "Up in the map frame for --classify: x,y,z or auto")->capture_default_str();
   sub.add_option("--threads", o->threads, "Plane extraction threads (0 = all cores); the output does not depend on it")
     ->capture_default_str();

@@ -333,7 +333,9 @@ PlaneMap::addCylinders(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::v
   CylinderParams params = params_.cylinders; // (the inlier band widened to the sweep's noise, as extract --shapes)
   if (std::isfinite(noise_sigma))
     params.inlier_distance = std::max(params.inlier_distance, 2.5f * noise_sigma);
-  for (const MapCylinderObservation& o : observeCylinders(cloud, planes, pose, params, r.sweep)) {
+  r.cylinder_labels.assign(cloud.size(), -1);
+  for (const SweepCylinder& found : observeCylinders(cloud, planes, pose, params, r.sweep)) {
+    const MapCylinderObservation& o = found.observation;
     ++r.cylinders;
     const MapCylinderObservation in_map = moved(o, pose);
     auto match = std::find_if(cylinders_.begin(), cylinders_.end(),
@@ -347,6 +349,8 @@ PlaneMap::addCylinders(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::v
     }
     match->observations.push_back(o);
     fuseCylinder(*match, poses);
+    for (const int i : found.inliers)
+      r.cylinder_labels[static_cast<std::size_t>(i)] = match->id;
   }
 }
 

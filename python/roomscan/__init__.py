@@ -502,8 +502,9 @@ class PlaneMap:
         -------
         dict
             ``converged`` (False: skipped, the map is unchanged, ``reason`` says why), ``pose`` (4 x 4, in the map
-            frame), ``labels`` (map plane id per point, -1 none), ``planes``, ``joined``, ``created``, ``merged``,
-            ``optimized``, ``timing_ms``.
+            frame), ``labels`` (map plane id per point, -1 none), with ``shapes=True`` ``cylinder_labels`` (map
+            cylinder id per point, -1 none), ``planes``, ``joined``, ``created``, ``merged``, ``optimized``,
+            ``timing_ms``.
         """
         return self._core.add_sweep(points, viewpoint, guess)
 

@@ -33,6 +33,8 @@ sweepResultDict(PlaneMapSweepResult&& r)
   d["reason"] = r.reason;
   d["pose"] = poseArray(r.pose);
   d["labels"] = toArray(std::move(r.labels));
+  if (!r.cylinder_labels.empty()) // (shapes=True)
+    d["cylinder_labels"] = toArray(std::move(r.cylinder_labels));
   d["planes"] = r.planes;
   d["joined"] = r.joined;
   d["created"] = r.created;

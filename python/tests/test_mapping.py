@@ -89,12 +89,19 @@ def test_plane_map_keeps_cylinder_landmarks_with_shapes(tool, tmp_path):
     sweeps = sorted(d.glob("sweep_*.pcd"))
     m = roomscan.PlaneMap(shapes=True, up=(0, 0, 1))
     odometry = tum_poses(d / "odometry.tum")
+    cylinder_labels = []
     for k, path in enumerate(sweeps):
         guess = None if k == 0 else m.poses[-1]["pose"] @ np.linalg.inv(odometry[k - 1]) @ odometry[k]
-        assert m.add_sweep(roomscan.read_pcd(path), guess=guess)["converged"]
+        result = m.add_sweep(roomscan.read_pcd(path), guess=guess)
+        assert result["converged"]
+        cylinder_labels.append(result["cylinder_labels"])
     m.classify()
     out = tmp_path / "map"
     run_tool(tool, "map", *sweeps, "-o", out, "--odometry", d / "odometry.tum", "--classify", "--shapes", "-q")
+    for path, ours in zip(sweeps, cylinder_labels):
+        theirs = np.loadtxt(out / "labels" / f"{path.stem}.cylinders.txt", dtype=np.int32)
+        np.testing.assert_array_equal(ours, theirs)
+    assert set(np.concatenate(cylinder_labels)) == {-1, 0, 1, 2, 3, 4}
     expected = json.loads((out / "map.json").read_text())
     assert len(m.cylinders) == 5 and len(expected["cylinders"]) == 5
     for ours, theirs in zip(m.cylinders, expected["cylinders"]):  # (the guesses multiply in numpy here)

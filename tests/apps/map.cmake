@@ -125,9 +125,12 @@ roomscan_success(cli_map_shapes
   JSON_NUMBER ${MAP_DIR}/objects/map.json cylinders.0.axis.2 0.9998 1
   JSON_LENGTH ${MAP_DIR}/objects/map.json cylinders.0.sweeps 2 4
   JSON_LENGTH ${MAP_DIR}/objects/map.json cuboids 1 20
+  LINES ${MAP_DIR}/objects/labels/sweep_0000.cylinders.txt 106856
+  COUNT ${MAP_DIR}/objects/labels/sweep_0000.cylinders.txt "(^|\n)0\n" 300 100000
   RUN ${RS} map ${MAP_OBJECTS}/sweep_0000.pcd ${MAP_OBJECTS}/sweep_0001.pcd ${MAP_OBJECTS}/sweep_0002.pcd
   ${MAP_OBJECTS}/sweep_0003.pcd --odometry ${MAP_OBJECTS}/odometry.tum --classify --shapes -o ${MAP_DIR}/objects --force)
 roomscan_success(cli_map_without_shapes
+  ABSENT ${MAP_DIR}/objects_planes/labels/sweep_0000.cylinders.txt
   JSON_LENGTH ${MAP_DIR}/objects_planes/map.json cylinders 0 0
   JSON_LENGTH ${MAP_DIR}/objects_planes/map.json cuboids 0 0
   RUN ${RS} map ${MAP_OBJECTS}/sweep_0000.pcd ${MAP_OBJECTS}/sweep_0001.pcd --classify -o ${MAP_DIR}/objects_planes

@@ -491,6 +491,23 @@ TEST(PlaneMap, CylindersAreLandmarksAndCuboidsComeFromTheMapPlanes)
   for (const auto& r : results)
     ASSERT_TRUE(r.converged) << r.reason;
   EXPECT_GT(results.back().cylinders_joined, 0);
+  // Per point the landmark it lies on: within 4 cm of its surface in the map frame (the 3 cm inlier band of the
+  // sweep, and the fusion of all sweeps).
+  std::map<int, int> labelled; // landmark id -> points
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    ASSERT_EQ(results[k].cylinder_labels.size(), walk.clouds[k].size());
+    for (std::size_t i = 0; i < walk.clouds[k].size(); ++i) {
+      const int id = results[k].cylinder_labels[i];
+      if (id < 0)
+        continue;
+      ++labelled[id];
+      const auto& c = map.getCylinders().at(static_cast<std::size_t>(id));
+      const Eigen::Vector3d in_map = *map.getPose(int(k)) * walk.clouds[k][i].getVector3fMap().cast<double>();
+      const Eigen::Vector3d to = in_map - c.axis_point;
+      ASSERT_LT(std::abs((to - to.dot(c.axis) * c.axis).norm() - c.radius), 0.04) << "cylinder " << id;
+    }
+  }
+  EXPECT_EQ(labelled.size(), map.getCylinders().size());
   const roomscan::Scene scene = roomscan::Scene::load("objects");
   const Eigen::Isometry3d scene_to_map = walk.first_sensor.inverse();
   const auto& cylinders = map.getCylinders();

@@ -21,7 +21,7 @@ middle(const MapCylinderObservation& o)
 
 } // namespace
 
-std::vector<MapCylinderObservation>
+std::vector<SweepCylinder>
 observeCylinders(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<Plane>& planes,
                  const Eigen::Isometry3d& pose, const CylinderParams& params, int sweep)
 {
@@ -34,10 +34,11 @@ observeCylinders(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<
   segmentation.setPlanes(planes);
   std::vector<Cylinder> found;
   segmentation.segment(found);
-  std::vector<MapCylinderObservation> out;
+  std::vector<SweepCylinder> out;
   for (const Cylinder& c : found)
-    out.push_back({sweep, c.axis_point.cast<double>(), c.axis.cast<double>().normalized(), c.radius,
-                   c.extent.cast<double>(), static_cast<int>(c.inliers.size()), c.rms});
+    out.push_back({{sweep, c.axis_point.cast<double>(), c.axis.cast<double>().normalized(), c.radius,
+                    c.extent.cast<double>(), static_cast<int>(c.inliers.size()), c.rms},
+                   std::vector<int>(c.inliers.begin(), c.inliers.end())});
   return out;
 }
 

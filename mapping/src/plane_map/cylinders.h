@@ -11,11 +11,18 @@
 namespace roomscan {
 namespace plane_map {
 
-/** \brief The cylinders of one sweep (sensor frame) among the points its planes leave. up_in_map (CylinderParams::up,
-  * zero = unknown) is turned into the sweep's frame by pose, its pose in the map frame. */
-std::vector<MapCylinderObservation> observeCylinders(const pcl::PointCloud<pcl::PointXYZ>& cloud,
-                                                     const std::vector<Plane>& planes, const Eigen::Isometry3d& pose,
-                                                     const CylinderParams& params, int sweep);
+/** \brief A cylinder of one sweep and its inliers (indices into the sweep's cloud). */
+struct SweepCylinder
+{
+  MapCylinderObservation observation;
+  std::vector<int> inliers;
+};
+
+/** \brief The cylinders of one sweep (sensor frame) among the points its planes leave. CylinderParams::up (zero =
+  * unknown) is in the map frame and turned into the sweep's frame by pose, its pose in the map frame. */
+std::vector<SweepCylinder> observeCylinders(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                            const std::vector<Plane>& planes, const Eigen::Isometry3d& pose,
+                                            const CylinderParams& params, int sweep);
 
 /** \brief The observation moved by pose (sensor frame into the map frame). */
 MapCylinderObservation moved(const MapCylinderObservation& observation, const Eigen::Isometry3d& pose);

@@ -164,7 +164,10 @@ struct PlaneMapSweepResult
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity(); ///< in the map frame (after optimization); the guess
                                                           ///< (identity without one) when skipped
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero(); ///< of the registration
-  std::vector<int> labels;  ///< per point of the cloud: map plane id at the time of the call, -1 none
+  std::vector<int> labels; ///< per point of the cloud: map plane id at the time of the call, -1 none
+  /** \brief With PlaneMapParams::shapes, per point of the cloud: the id of the map cylinder it lies on, -1 none
+    * (empty without shapes; cylinder ids are stable) */
+  std::vector<int> cylinder_labels;
   int planes = 0;           ///< planes extracted from the sweep
   int joined = 0;           ///< of them, joined to map planes
   int created = 0;          ///< of them, new map planes
