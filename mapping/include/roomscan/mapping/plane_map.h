@@ -204,6 +204,9 @@ struct PlaneMapStats
   *
   * The first sweep defines the map frame. A sweep that cannot be registered is skipped and reported; the map is
   * unchanged. Deterministic: extraction's result does not depend on its threads, Ceres runs on one thread.
+  * With PlaneMapParams::shapes each registered sweep's cylinders become cylinder landmarks (getCylinders(), fused
+  * like the planes from observations kept in the sweeps' frames), and classify() composes cuboids of the map planes
+  * (getCuboids()).
   * Limits of this first version: outlines are convex (a wall's hull covers its door), classification runs on demand
   * (classify()) on the fused planes.
   *
