@@ -65,14 +65,6 @@ classifyWithUp(const ExtractOptions& o, const std::string& in, const Eigen::Quat
   return choice.source;
 }
 
-/** Whether the planes left up unsure (then the classes that depend on it are unknown). */
-bool
-upUnsure(const std::string& source, const PlaneClassifier& classifier)
-{
-  const auto& est = classifier.getInfo().up_estimate;
-  return source == "planes" && !(est.axis_known && est.sign_known);
-}
-
 /** What --shapes adds to the planes: cylinders, cuboids, and the time they took. */
 struct ShapeResult
 {
@@ -103,7 +95,7 @@ findShapes(const ExtractOptions& o, const std::string& in, const pcl::PointCloud
     classified = &own;
   }
   const std::vector<Plane>& faces = labelled.empty() ? planes : labelled;
-  r.up_known = !upUnsure(source, *classified);
+  r.up_known = !autoUpUnsure(source, classified->getInfo());
   const Eigen::Vector3f up = classified->getInfo().up;
   CylinderParams cp = o.shape_options.cylinders;
   if (std::isfinite(noise_sigma))

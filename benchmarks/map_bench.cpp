@@ -143,14 +143,11 @@ poseErrors(const std::vector<std::optional<Eigen::Isometry3d>>& poses, const Tra
   }
 }
 
-Row
-runMap(const Path& path, bool odometry)
+/** Adds the sweeps of path to map in order (the odometry's step from the last registered sweep as the guess when
+  * asked). \return the time of each addSweep() [ms]; labels (if given) gets each sweep's */
+std::vector<double>
+mapPath(PlaneMap& map, const Path& path, bool odometry, std::vector<std::vector<int>>* labels)
 {
-  Row row;
-  PlaneMapParams params;
-  params.extraction.threads = 1;
-  PlaneMap map(params);
-  std::vector<std::vector<int>> labels;
   std::vector<double> ms;
   std::optional<std::size_t> last;
   for (std::size_t k = 0; k < path.sweeps.size(); ++k) {
@@ -162,8 +159,21 @@ runMap(const Path& path, bool odometry)
     ms.push_back(msSince(start));
     if (r.converged)
       last = k;
-    labels.push_back(r.labels);
+    if (labels)
+      labels->push_back(r.labels);
   }
+  return ms;
+}
+
+Row
+runMap(const Path& path, bool odometry)
+{
+  Row row;
+  PlaneMapParams params;
+  params.extraction.threads = 1;
+  PlaneMap map(params);
+  std::vector<std::vector<int>> labels;
+  const std::vector<double> ms = mapPath(map, path, odometry, &labels);
   std::vector<std::optional<Eigen::Isometry3d>> poses;
   std::vector<int> predicted, truth;
   for (std::size_t k = 0; k < path.sweeps.size(); ++k) {
@@ -221,17 +231,7 @@ runMapShapes(const Scene& scene, const Path& path)
   params.shapes = true;
   params.cylinders.up = Eigen::Vector3f::UnitZ(); // (the first sensor stands upright)
   PlaneMap map(params);
-  std::vector<double> ms;
-  std::optional<std::size_t> last;
-  for (std::size_t k = 0; k < path.sweeps.size(); ++k) {
-    std::optional<Eigen::Isometry3d> guess;
-    if (last)
-      guess = *map.getPose(int(*last)) * path.odometry[*last].pose.inverse() * path.odometry[k].pose;
-    const auto start = Clock::now();
-    if (map.addSweep(*path.sweeps[k], guess).converged)
-      last = k;
-    ms.push_back(msSince(start));
-  }
+  const std::vector<double> ms = mapPath(map, path, true, nullptr);
   map.classify(Eigen::Vector3f::UnitZ());
   ShapesRow row;
   row.ms = median(ms);

@@ -249,13 +249,15 @@ runPeers(const shapes_eval::ShapeSweep& sweep, const pcl::PointCloud<pcl::PointX
   * box whose top and at least one side the sweep sees"). */
 constexpr int kMinFacePoints = 100;
 
+/** \param[in] points_on the sweep's points per scene face id */
 bool
-topAndSideSeen(const Scene& scene, const shapes_eval::ShapeSweep& sweep, const shapes_eval::Furniture& f)
+topAndSideSeen(const Scene& scene, const shapes_eval::ShapeSweep& sweep, const shapes_eval::Furniture& f,
+               const std::map<int, int>& points_on)
 {
-  std::map<int, int> points_on; // scene face id -> points
-  for (const int face : sweep.faces)
-    if (face >= 0)
-      ++points_on[face];
+  const auto on = [&](int face) {
+    const auto it = points_on.find(face);
+    return it == points_on.end() ? 0 : it->second;
+  };
   const double top = (f.box.axes * f.box.center).z() + 0.5 * f.box.size.z();
   bool top_seen = false, side_seen = false;
   for (std::size_t k = 0; k < sweep.truth.boxes.size(); ++k) {
@@ -264,9 +266,9 @@ topAndSideSeen(const Scene& scene, const shapes_eval::ShapeSweep& sweep, const s
       continue;
     const int first = scene.solids().boxes[k].first_face; // +x -x +y -y +z -z
     for (int side = 0; side < 4; ++side)
-      side_seen = side_seen || points_on[first + side] >= kMinFacePoints;
+      side_seen = side_seen || on(first + side) >= kMinFacePoints;
     const bool highest = std::abs((f.box.axes * b.center).z() + 0.5 * b.size.z() - top) < 0.02;
-    top_seen = top_seen || (highest && points_on[first + 4] >= kMinFacePoints);
+    top_seen = top_seen || (highest && on(first + 4) >= kMinFacePoints);
   }
   return top_seen && side_seen;
 }
@@ -285,6 +287,10 @@ void
 scoreCuboids(const Scene& scene, const shapes_eval::ShapeSweep& sweep, const std::vector<Cuboid>& cuboids,
              const std::string& sweep_name, NoiseLevel& level)
 {
+  std::map<int, int> points_on; // scene face id -> the sweep's points on it
+  for (const int face : sweep.faces)
+    if (face >= 0)
+      ++points_on[face];
   for (const auto& f : shapes_eval::furnitureOf(scene, sweep)) {
     if (f.points < 300)
       continue;
@@ -298,7 +304,7 @@ scoreCuboids(const Scene& scene, const shapes_eval::ShapeSweep& sweep, const std
         match = &c;
       }
     }
-    const bool seen = topAndSideSeen(scene, sweep, f);
+    const bool seen = topAndSideSeen(scene, sweep, f, points_on);
     ++level.boxes;
     level.boxes_ok += best >= 0.8 ? 1 : 0;
     level.seen_boxes += seen ? 1 : 0;

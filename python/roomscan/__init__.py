@@ -229,10 +229,7 @@ class ExtractionResult:
 
 def extract_planes(points, viewpoint=None, *, classify=True, up=(0.0, 0.0, 1.0), **params):
     # (The docstring and the signature are made from the parameter table below.)
-    unknown = [name for name in params if name not in PARAMETERS]
-    if unknown:
-        raise ValueError(f"extract_planes: unknown parameter(s) {', '.join(unknown)} "
-                         f"(known: {', '.join(PARAMETERS)})")
+    _check_parameters("extract_planes", params)
     result = ExtractionResult(_core._extract_planes(points, viewpoint, params, bool(classify), up))
     for text in result.warnings:  # (those `roomscan extract` prints; the same texts stay in result.warnings)
         _warnings.warn(f"'{result._core.input}': {text}" if result._core.input else text, RuntimeWarning, stacklevel=2)
@@ -483,7 +480,7 @@ class PlaneMap:
         coplanar desks apart), e.g. ``threads=0`` for all cores as `roomscan map --threads 0`; the map's output does
         not depend on the threads."""
         self._core = (_core_map if _core_map is not None
-                      else _core._PlaneMap(_map_params(params), bool(shapes), up))
+                      else _core._PlaneMap(_check_parameters("PlaneMap", params), bool(shapes), up))
 
     def add_sweep(self, points, guess=None, viewpoint=None):
         """Registers, associates and fuses one sweep.
@@ -550,11 +547,12 @@ class PlaneMap:
     def load(cls, path, *, shapes=False, up=None, **params):
         """A map saved by save() or by `roomscan map` (map.json), to go on with; keywords as PlaneMap()'s for the
         sweeps added from now on. \raises OSError, ValueError"""
-        return cls(_core._PlaneMap.load(str(path), _map_params(params), bool(shapes), up))
+        return cls(_core._PlaneMap.load(str(path), _check_parameters("PlaneMap", params), bool(shapes), up))
 
 
-def _map_params(params):
+def _check_parameters(caller, params):
+    """params, the extraction keywords of caller. \raises ValueError naming those that are no parameter"""
     unknown = [name for name in params if name not in PARAMETERS]
     if unknown:
-        raise ValueError(f"PlaneMap: unknown parameter(s) {', '.join(unknown)} (known: {', '.join(PARAMETERS)})")
+        raise ValueError(f"{caller}: unknown parameter(s) {', '.join(unknown)} (known: {', '.join(PARAMETERS)})")
     return params

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 namespace roomscan::cuboids {
 
@@ -186,15 +187,18 @@ inlierExtent(const pcl::PointCloud<pcl::PointXYZ>& cloud, const Plane& face, con
       points.push_back({0.0f, cloud[i].getVector3fMap()});
   if (points.empty())
     return false;
+  const auto by_t = [](const Projected& a, const Projected& b) { return a.t < b.t; };
   for (int k = 0; k < 3; ++k) {
     for (auto& p : points)
       p.t = axes.row(k).dot(p.point);
-    std::sort(points.begin(), points.end(), [](const Projected& a, const Projected& b) { return a.t < b.t; });
-    const bool in_plane = std::abs(face.normal.dot(axes.row(k))) < 0.5f;
-    const auto range =
-      in_plane ? withoutOtherSurfaces(points, across, params) : std::make_pair(points.front().t, points.back().t);
-    lo[k] = range.first;
-    hi[k] = range.second;
+    if (std::abs(face.normal.dot(axes.row(k))) < 0.5f) { // an in-plane axis: the ends are looked at in order
+      std::sort(points.begin(), points.end(), by_t);
+      std::tie(lo[k], hi[k]) = withoutOtherSurfaces(points, across, params);
+    } else {
+      const auto [first, last] = std::minmax_element(points.begin(), points.end(), by_t);
+      lo[k] = first->t;
+      hi[k] = last->t;
+    }
   }
   return true;
 }

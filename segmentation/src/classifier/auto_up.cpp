@@ -31,6 +31,13 @@ chooseAutoUp(PlaneClassifier& classifier, const std::vector<Plane>& planes, cons
   return choice;
 }
 
+bool
+autoUpUnsure(const std::string& source, const PlaneClassifier::Info& classified)
+{
+  const PlaneClassifier::UpEstimate& est = classified.up_estimate;
+  return source == "planes" && !(est.axis_known && est.sign_known);
+}
+
 std::vector<std::string>
 autoUpWarnings(const AutoUpChoice& choice, const PlaneClassifier::Info& classified, const std::string& give_up)
 {
@@ -46,7 +53,7 @@ autoUpWarnings(const AutoUpChoice& choice, const PlaneClassifier::Info& classifi
     warnings.emplace_back(text);
   }
   const PlaneClassifier::UpEstimate& est = classified.up_estimate;
-  if (choice.source == "planes" && !(est.axis_known && est.sign_known))
+  if (autoUpUnsure(choice.source, classified))
     warnings.push_back(std::string("up is ") + (est.axis_known ? "known only up to its sign" : "unknown") + " (" +
                        est.reason + "); the planes it decides are labelled unknown (give " + give_up + ")");
   return warnings;

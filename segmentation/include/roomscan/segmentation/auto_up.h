@@ -31,6 +31,11 @@ struct AutoUpChoice
 AutoUpChoice chooseAutoUp(PlaneClassifier& classifier, const std::vector<Plane>& planes,
                           const Eigen::Quaternionf& orientation);
 
+/** \brief Whether up stayed unsure after classify() with up from `source` ("planes", "viewpoint", "given", ...):
+  * the planes' own reading was taken and it knows the vertical axis or its sign not (the classes it decides are
+  * unknown then). */
+bool autoUpUnsure(const std::string& source, const PlaneClassifier::Info& classified);
+
 /** \brief The warnings a caller of chooseAutoUp() gives after classify(): that the planes overruled the VIEWPOINT
   * orientation, and that up stayed unsure so the classes it decides are unknown; none when neither happened.
   * \param[in] give_up how the caller's user gives up instead ("--up x,y,z"), for the hint the warnings end with */
