@@ -74,16 +74,18 @@ struct VoxelHash
   }
 };
 
-/** All registered sweeps in the map frame, the first point of each voxel kept (with its label, which an average
-  * would blur; deterministic, in input order), or every point for voxel 0. */
+/** All registered sweeps in the map frame, the first point of each voxel kept (with its labels, which an average
+  * would blur; deterministic, in input order), or every point for voxel 0. With shapes each point also keeps the
+  * map cylinder it lies on, saved as an int32 field `cylinder` (-1 none) beside the plane `label`. */
 class MapCloud
 {
 public:
-  explicit MapCloud(double voxel) : voxel_(voxel)
+  MapCloud(double voxel, bool shapes) : voxel_(voxel), shapes_(shapes)
   {
     seen_.reserve(std::size_t(1) << 20); // rehashing a growing map was most of the time per sweep
   }
-  void add(const pcl::PointCloud<pcl::PointXYZ>& sweep, const Eigen::Isometry3d& pose, const std::vector<int>& labels)
+  void add(const pcl::PointCloud<pcl::PointXYZ>& sweep, const Eigen::Isometry3d& pose, const std::vector<int>& labels,
+           const std::vector<int>& cylinder_labels)
   {
     const Eigen::Isometry3f t = pose.cast<float>();
     for (std::size_t i = 0; i < sweep.size(); ++i) {
@@ -98,9 +100,11 @@ public:
       }
       points_.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
       labels_.push_back(labels[i]);
+      if (shapes_)
+        cylinders_.push_back(i < cylinder_labels.size() ? cylinder_labels[i] : -1);
     }
   }
-  /** Labels are the ids of their time: resolve them through the final map. */
+  /** Plane labels are the ids of their time: resolve them through the final map (cylinder ids never merge). */
   void save(const std::string& path, const PlaneMap& map)
   {
     for (int& l : labels_)
@@ -110,11 +114,18 @@ public:
     pcl::PCLPointCloud2 blob, labelled;
     pcl::toPCLPointCloud2(points_, blob);
     withLabelFields(blob, labels_, labelled);
+    if (shapes_) {
+      pcl::PCLPointCloud2 with_cylinders;
+      withIntField(labelled, "cylinder", cylinders_, with_cylinders);
+      labelled = std::move(with_cylinders);
+    }
     savePCD(path, labelled);
   }
 
 private:
   double voxel_;
+  bool shapes_;
+  std::vector<int> cylinders_;
   pcl::PointCloud<pcl::PointXYZ> points_;
   std::vector<int> labels_;
   std::unordered_map<VoxelKey, std::size_t, VoxelHash> seen_;
@@ -179,7 +190,7 @@ public:
     : o_(o),
       odometry_(std::move(odometry)),
       map_(params),
-      cloud_(o.map_voxel),
+      cloud_(o.map_voxel, o.shapes),
       bar_("map", o.quiet ? 0 : expected_sweeps),
       start_(std::chrono::steady_clock::now())
   {}
@@ -200,7 +211,7 @@ public:
     PlaneMapSweepResult r = map_.addSweep(sweep, guess);
     if (r.converged) {
       last_ = k;
-      cloud_.add(sweep, r.pose, r.labels);
+      cloud_.add(sweep, r.pose, r.labels, r.cylinder_labels);
     } else if (!o_.quiet) {
       bar_.finish();
       std::fprintf(stderr, "roomscan: skipping '%s': %s\n", printable(input).c_str(), r.reason.c_str());

@@ -3,6 +3,7 @@
 #include "map_bench.h"
 #include "bench_timing.h"
 #include "registration_peers.h"
+#include "shapes_bench.h"
 
 #include <roomscan/mapping/plane_map.h>
 #include <roomscan/segmentation/segcomp.h>
@@ -220,8 +221,43 @@ runGicpChain(const Path& path, Row& row)
 struct ShapesRow
 {
   int truths = 0, landmarks = 0, matched = 0, duplicates = 0, cuboids = 0;
+  int pieces = 0, pieces_ok = 0, seen = 0, seen_ok = 0; ///< furniture scored, of them IoU >= 0.8; the same for
+                                                        ///< those whose top and a side the sweeps saw
+  double iou_mean = 0.0;
   double radius_mean_mm = 0.0, radius_max_mm = 0.0, axis_mean_mm = 0.0, axis_max_mm = 0.0, ms = 0.0;
 };
+
+/** The best IoU of the map's cuboids with each piece of furniture that has >= 300 points over all sweeps, in the map
+  * frame, as the shapes bench scores one sweep's. */
+void
+scoreMapCuboids(const Scene& scene, const Path& path, const std::vector<Cuboid>& cuboids, ShapesRow& row)
+{
+  const std::vector<SceneBox> boxes = scene.solidsInFrame(path.first_sensor).boxes;
+  std::vector<int> faces;
+  std::map<int, int> points_on;
+  for (const auto& sweep_faces : path.faces)
+    for (const int face : sweep_faces) {
+      faces.push_back(face);
+      if (face >= 0)
+        ++points_on[face];
+    }
+  double iou_sum = 0.0;
+  for (const auto& f : shapes_eval::furnitureOf(scene, boxes, faces)) {
+    if (f.points < 300)
+      continue;
+    double best = 0.0;
+    for (const auto& c : cuboids)
+      best = std::max(
+        best, shapes_eval::boxIoU({c.center.cast<double>(), c.size.cast<double>(), c.axes.cast<double>()}, f.box, 30));
+    const bool seen = shapes_eval::topAndSideSeen(scene, boxes, f, points_on);
+    ++row.pieces;
+    row.pieces_ok += best >= 0.8 ? 1 : 0;
+    row.seen += seen ? 1 : 0;
+    row.seen_ok += seen && best >= 0.8 ? 1 : 0;
+    iou_sum += best;
+  }
+  row.iou_mean = row.pieces ? iou_sum / row.pieces : 0.0;
+}
 
 ShapesRow
 runMapShapes(const Scene& scene, const Path& path)
@@ -261,6 +297,7 @@ runMapShapes(const Scene& scene, const Path& path)
     row.radius_mean_mm /= row.matched;
     row.axis_mean_mm /= row.matched;
   }
+  scoreMapCuboids(scene, path, map.getCuboids(), row);
   return row;
 }
 
@@ -268,16 +305,21 @@ runMapShapes(const Scene& scene, const Path& path)
 void
 printMapShapes(int stops, std::uint64_t seed)
 {
-  std::printf("\n| shapes in the map: objects, %d stops, odometry | noise | true cylinders | landmarks | matched (axis "
-              "within 10 cm, radius 5 cm) | duplicates | radius error mean / max [mm] | axis position error mean / "
-              "max [mm] | cuboids | ms/sweep |\n|---|---|---|---|---|---|---|---|---|---|\n",
-              stops);
+  std::printf(
+    "\n| shapes in the map: objects, %d stops, odometry | noise | true cylinders | landmarks | matched (axis "
+    "within 10 cm, radius 5 cm) | duplicates | radius error mean / max [mm] | axis position error mean / "
+    "max [mm] | cuboids | furniture with >= 300 points: IoU >= 0.8, mean IoU | of them, top and a side seen: IoU >= "
+    "0.8 | ms/sweep |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    stops);
   const Scene scene = Scene::load("objects");
   for (double noise : {0.01, 0.03}) {
     const ShapesRow row = runMapShapes(scene, simulatePath("objects", stops, noise, seed));
-    std::printf("| --shapes | %.0f cm | %d | %d | %d | %d | %.1f / %.1f | %.1f / %.1f | %d | %.1f |\n", 100 * noise,
-                row.truths, row.landmarks, row.matched, row.duplicates, row.radius_mean_mm, row.radius_max_mm,
-                row.axis_mean_mm, row.axis_max_mm, row.cuboids, row.ms);
+    std::printf(
+      "| --shapes | %.0f cm | %d | %d | %d | %d | %.1f / %.1f | %.1f / %.1f | %d | %d of %d, %.2f | %d of %d | "
+      "%.1f |\n",
+      100 * noise, row.truths, row.landmarks, row.matched, row.duplicates, row.radius_mean_mm, row.radius_max_mm,
+      row.axis_mean_mm, row.axis_max_mm, row.cuboids, row.pieces_ok, row.pieces, row.iou_mean, row.seen_ok, row.seen,
+      row.ms);
     std::fflush(stdout);
   }
 }

@@ -244,35 +244,6 @@ runPeers(const shapes_eval::ShapeSweep& sweep, const pcl::PointCloud<pcl::PointX
 #endif
 }
 
-/** Whether the sweep sees the top of a piece of furniture and at least one of its sides: kMinFacePoints or more
-  * points on the +z face of its highest box, and on a +-x or +-y face of any of its boxes (the issue's target: "every
-  * box whose top and at least one side the sweep sees"). */
-constexpr int kMinFacePoints = 100;
-
-/** \param[in] points_on the sweep's points per scene face id */
-bool
-topAndSideSeen(const Scene& scene, const shapes_eval::ShapeSweep& sweep, const shapes_eval::Furniture& f,
-               const std::map<int, int>& points_on)
-{
-  const auto on = [&](int face) {
-    const auto it = points_on.find(face);
-    return it == points_on.end() ? 0 : it->second;
-  };
-  const double top = (f.box.axes * f.box.center).z() + 0.5 * f.box.size.z();
-  bool top_seen = false, side_seen = false;
-  for (std::size_t k = 0; k < sweep.truth.boxes.size(); ++k) {
-    const SceneBox& b = sweep.truth.boxes[k];
-    if (b.id.substr(0, b.id.find('_')) != f.name)
-      continue;
-    const int first = scene.solids().boxes[k].first_face; // +x -x +y -y +z -z
-    for (int side = 0; side < 4; ++side)
-      side_seen = side_seen || on(first + side) >= kMinFacePoints;
-    const bool highest = std::abs((f.box.axes * b.center).z() + 0.5 * b.size.z() - top) < 0.02;
-    top_seen = top_seen || (highest && on(first + 4) >= kMinFacePoints);
-  }
-  return top_seen && side_seen;
-}
-
 /** "a x b x c" [m] */
 std::string
 sizeText(const Eigen::Vector3f& size)
@@ -304,7 +275,7 @@ scoreCuboids(const Scene& scene, const shapes_eval::ShapeSweep& sweep, const std
         match = &c;
       }
     }
-    const bool seen = topAndSideSeen(scene, sweep, f, points_on);
+    const bool seen = shapes_eval::topAndSideSeen(scene, sweep.truth.boxes, f, points_on);
     ++level.boxes;
     level.boxes_ok += best >= 0.8 ? 1 : 0;
     level.seen_boxes += seen ? 1 : 0;
@@ -417,7 +388,7 @@ runShapesBench(int argc, char** argv)
     "most of its inliers lie on no cylinder.\n\n| noise | furniture with >= 300 points | cuboid IoU >= 0.8 | "
     "mean best IoU | of them, top and a side seen (>= %d points each) | these with IoU >= 0.8 |\n"
     "|---|---|---|---|---|---|\n",
-    kMinFacePoints);
+    shapes_eval::kMinFacePoints);
   for (const auto& r : cuboid_rows)
     std::printf("%s\n", r.c_str());
   if (options.list_boxes) {

@@ -184,13 +184,15 @@ struct Furniture
   std::size_t points = 0; ///< of the sweep on any of its boxes
 };
 
+/** \brief furnitureOf() of boxes (the scene's solids().boxes in some frame, in their order) and the scene face ids
+  * of points (-1 none), for the points of several sweeps together. */
 inline std::vector<Furniture>
-furnitureOf(const Scene& scene, const ShapeSweep& sweep)
+furnitureOf(const Scene& scene, const std::vector<SceneBox>& boxes, const std::vector<int>& faces)
 {
   std::vector<Furniture> out;
   std::map<std::string, std::size_t> index;
   std::vector<Eigen::Vector3d> lo, hi;
-  for (const SceneBox& b : sweep.truth.boxes) {
+  for (const SceneBox& b : boxes) {
     const std::string group = b.id.substr(0, b.id.find('_'));
     if (!index.count(group)) {
       index[group] = out.size();
@@ -213,12 +215,48 @@ furnitureOf(const Scene& scene, const ShapeSweep& sweep)
     out[g].box.center = out[g].box.axes.transpose() * (0.5 * (lo[g] + hi[g]));
     out[g].box.size = hi[g] - lo[g];
   }
-  for (const int f : sweep.faces) {
+  for (const int f : faces) {
     const int b = f >= 0 ? scene.boxOfFace(f) : -1;
     if (b >= 0)
       ++out[index[scene.solids().boxes[b].id.substr(0, scene.solids().boxes[b].id.find('_'))]].points;
   }
   return out;
+}
+
+inline std::vector<Furniture>
+furnitureOf(const Scene& scene, const ShapeSweep& sweep)
+{
+  return furnitureOf(scene, sweep.truth.boxes, sweep.faces);
+}
+
+/** \brief Least points on a face for it to count as seen (topAndSideSeen). */
+constexpr int kMinFacePoints = 100;
+
+/** \brief Whether the points see the top of a piece of furniture and at least one of its sides: kMinFacePoints or
+  * more points on the +z face of its highest box, and on a +-x or +-y face of any of its boxes (issue 21's target:
+  * "every box whose top and at least one side the sweep sees"). \param[in] boxes as furnitureOf()'s
+  * \param[in] points_on the points per scene face id */
+inline bool
+topAndSideSeen(const Scene& scene, const std::vector<SceneBox>& boxes, const Furniture& f,
+               const std::map<int, int>& points_on)
+{
+  const auto on = [&](int face) {
+    const auto it = points_on.find(face);
+    return it == points_on.end() ? 0 : it->second;
+  };
+  const double top = (f.box.axes * f.box.center).z() + 0.5 * f.box.size.z();
+  bool top_seen = false, side_seen = false;
+  for (std::size_t k = 0; k < boxes.size(); ++k) {
+    const SceneBox& b = boxes[k];
+    if (b.id.substr(0, b.id.find('_')) != f.name)
+      continue;
+    const int first = scene.solids().boxes[k].first_face; // +x -x +y -y +z -z
+    for (int side = 0; side < 4; ++side)
+      side_seen = side_seen || on(first + side) >= kMinFacePoints;
+    const bool highest = std::abs((f.box.axes * b.center).z() + 0.5 * b.size.z() - top) < 0.02;
+    top_seen = top_seen || (highest && on(first + 4) >= kMinFacePoints);
+  }
+  return top_seen && side_seen;
 }
 
 } // namespace roomscan::shapes_eval

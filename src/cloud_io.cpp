@@ -512,14 +512,16 @@ classColor(PlaneClass c)
   return 0x808080;
 }
 
-void
-withLabelFields(const pcl::PCLPointCloud2& blob, const std::vector<int>& labels, pcl::PCLPointCloud2& out,
-                const std::vector<std::uint32_t>* label_colors)
+namespace {
+
+/** out = blob's points with the fields named in `dropped` (and PCL's padding, "_") left out and the fields `added`
+  * appended (their offsets are set here; their bytes are zero for the caller to fill). \return the offset of the
+  * first added field in a point */
+std::uint32_t
+copyWithFields(const pcl::PCLPointCloud2& blob, const std::vector<std::string>& dropped,
+               std::vector<pcl::PCLPointField> added, pcl::PCLPointCloud2& out)
 {
   const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
-  if (labels.size() != n)
-    throw std::invalid_argument("roomscan::withLabelFields: " + std::to_string(labels.size()) + " labels for " +
-                                std::to_string(n) + " points");
   out = pcl::PCLPointCloud2{};
   out.header = blob.header;
   out.width = blob.width;
@@ -529,7 +531,7 @@ withLabelFields(const pcl::PCLPointCloud2& blob, const std::vector<int>& labels,
   std::vector<const pcl::PCLPointField*> kept;
   std::uint32_t offset = 0;
   for (const auto& f : blob.fields) {
-    if (f.name == "label" || f.name == "rgb" || f.name == "rgba" || f.name == "_") // ("_": PCL's padding)
+    if (f.name == "_" || std::find(dropped.begin(), dropped.end(), f.name) != dropped.end())
       continue;
     pcl::PCLPointField g = f;
     g.offset = offset;
@@ -537,32 +539,74 @@ withLabelFields(const pcl::PCLPointCloud2& blob, const std::vector<int>& labels,
     out.fields.push_back(g);
     kept.push_back(&f);
   }
-  pcl::PCLPointField label;
-  label.name = "label";
-  label.offset = offset;
-  label.datatype = pcl::PCLPointField::UINT32; // as PCL's PointXYZL and PointXYZRGBL hold it
-  label.count = 1;
-  pcl::PCLPointField rgb = label;
-  rgb.name = "rgb";
-  rgb.offset = offset + 4;
-  rgb.datatype = pcl::PCLPointField::FLOAT32;
-  out.fields.push_back(label);
-  out.fields.push_back(rgb);
-  out.point_step = offset + 8;
+  const std::uint32_t first_added = offset;
+  for (auto& f : added) {
+    f.offset = offset;
+    offset += pcl::getFieldSize(f.datatype) * std::max<std::uint32_t>(1, f.count);
+    out.fields.push_back(f);
+  }
+  out.point_step = offset;
   out.row_step = out.point_step * out.width;
-  out.data.resize(static_cast<std::size_t>(out.point_step) * n);
+  out.data.assign(static_cast<std::size_t>(out.point_step) * n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint8_t* src = blob.data.data() + i * blob.point_step;
     std::uint8_t* dst = out.data.data() + i * out.point_step;
     for (std::size_t k = 0; k < kept.size(); ++k)
       std::memcpy(dst + out.fields[k].offset, src + kept[k]->offset,
                   pcl::getFieldSize(kept[k]->datatype) * std::max<std::uint32_t>(1, kept[k]->count));
+  }
+  return first_added;
+}
+
+pcl::PCLPointField
+scalarField(const std::string& name, std::uint8_t datatype)
+{
+  pcl::PCLPointField f;
+  f.name = name;
+  f.datatype = datatype;
+  f.count = 1;
+  return f;
+}
+
+} // namespace
+
+void
+withLabelFields(const pcl::PCLPointCloud2& blob, const std::vector<int>& labels, pcl::PCLPointCloud2& out,
+                const std::vector<std::uint32_t>* label_colors)
+{
+  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+  if (labels.size() != n)
+    throw std::invalid_argument("roomscan::withLabelFields: " + std::to_string(labels.size()) + " labels for " +
+                                std::to_string(n) + " points");
+  // label as PCL's PointXYZL and PointXYZRGBL hold it; rgb as a packed float
+  const std::uint32_t offset = copyWithFields(
+    blob, {"label", "rgb", "rgba"},
+    {scalarField("label", pcl::PCLPointField::UINT32), scalarField("rgb", pcl::PCLPointField::FLOAT32)}, out);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint8_t* dst = out.data.data() + i * out.point_step;
     const int l = labels[i];
     const std::uint32_t c =
       (label_colors && l >= 0 && l < static_cast<int>(label_colors->size())) ? (*label_colors)[l] : labelColor(l);
     const std::uint32_t stored = l >= 0 ? static_cast<std::uint32_t>(l) : kNoPlaneLabel;
     std::memcpy(dst + offset, &stored, 4);
     std::memcpy(dst + offset + 4, &c, 4);
+  }
+}
+
+void
+withIntField(const pcl::PCLPointCloud2& blob, const std::string& name, const std::vector<int>& values,
+             pcl::PCLPointCloud2& out)
+{
+  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+  if (values.size() != n)
+    throw std::invalid_argument("roomscan::withIntField: " + std::to_string(values.size()) + " values of '" + name +
+                                "' for " + std::to_string(n) + " points");
+  if (name.empty())
+    throw std::invalid_argument("roomscan::withIntField: the field needs a name");
+  const std::uint32_t offset = copyWithFields(blob, {name}, {scalarField(name, pcl::PCLPointField::INT32)}, out);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t v = values[i];
+    std::memcpy(out.data.data() + i * out.point_step + offset, &v, 4);
   }
 }
 

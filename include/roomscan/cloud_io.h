@@ -123,6 +123,14 @@ constexpr std::uint32_t kNoPlaneLabel = 0xFFFFFFFFu;
 void withLabelFields(const pcl::PCLPointCloud2& blob, const std::vector<int>& labels, pcl::PCLPointCloud2& out,
                      const std::vector<std::uint32_t>* label_colors = nullptr);
 
+/** \brief A copy of blob with one int32 field (TYPE I SIZE 4) named name appended, values[i] for point i; a field of
+  * blob with that name is replaced and PCL's padding fields ("_") dropped. For labels beside `label`, such as the
+  * cylinder a point lies on (-1 none).
+  * \throws std::invalid_argument when values.size() differs from the point count, or name is empty
+  */
+void withIntField(const pcl::PCLPointCloud2& blob, const std::string& name, const std::vector<int>& values,
+                  pcl::PCLPointCloud2& out);
+
 /** \brief Fixed colour (0xRRGGBB) of a room-primitive class (floor brown, ceiling light blue, walls beige, ...). */
 std::uint32_t classColor(PlaneClass c);
 

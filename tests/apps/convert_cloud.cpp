@@ -2,11 +2,13 @@
 // Test helper: writes a cloud (any format roomscan reads) as PLY through pcl::PLYWriter, or as x y z text, so that
 // the CLI tests can feed the same points in every input format; or as a binary PCD whose VIEWPOINT says nothing (the
 // origin, no turn), as some datasets store scans taken elsewhere; or whose VIEWPOINT orientation is turned by 90
-// degrees about x, as a camera's convention would store it (up along -y).
-//   convert_cloud IN OUT ply-binary|ply-ascii|xyz|pcd-no-viewpoint|pcd-camera-orientation
+// degrees about x, as a camera's convention would store it (up along -y); or as an ASCII PCD with all its fields,
+// whose lines the CLI tests can count.
+//   convert_cloud IN OUT ply-binary|ply-ascii|xyz|pcd-no-viewpoint|pcd-camera-orientation|pcd-ascii
 #include <roomscan/cloud_io.h>
 #include <roomscan/exceptions.h>
 
+#include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
 #include <cmath>
@@ -18,7 +20,8 @@ int
 main(int argc, char** argv)
 {
   if (argc != 4) {
-    std::cerr << "usage: convert_cloud IN OUT ply-binary|ply-ascii|xyz|pcd-no-viewpoint|pcd-camera-orientation\n";
+    std::cerr << "usage: convert_cloud IN OUT ply-binary|ply-ascii|xyz|pcd-no-viewpoint|pcd-camera-orientation|"
+                 "pcd-ascii\n";
     return 2;
   }
   const std::string mode = argv[3];
@@ -46,6 +49,8 @@ main(int argc, char** argv)
       roomscan::savePCD(argv[2], blob, origin, orientation * camera);
       return 0;
     }
+    if (mode == "pcd-ascii")
+      return pcl::PCDWriter().writeASCII(argv[2], blob, origin, orientation) == 0 ? 0 : 1;
     if (mode != "ply-binary" && mode != "ply-ascii") {
       std::cerr << "convert_cloud: unknown mode '" << mode << "'\n";
       return 2;

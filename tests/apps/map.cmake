@@ -127,6 +127,7 @@ roomscan_success(cli_map_shapes
   JSON_LENGTH ${MAP_DIR}/objects/map.json cuboids 1 20
   LINES ${MAP_DIR}/objects/labels/sweep_0000.cylinders.txt 106856
   COUNT ${MAP_DIR}/objects/labels/sweep_0000.cylinders.txt "(^|\n)0\n" 300 100000
+  MATCHES ${MAP_DIR}/objects/map.pcd "FIELDS x y z label rgb cylinder\nSIZE 4 4 4 4 4 4\nTYPE F F F U F I\n"
   RUN ${RS} map ${MAP_OBJECTS}/sweep_0000.pcd ${MAP_OBJECTS}/sweep_0001.pcd ${MAP_OBJECTS}/sweep_0002.pcd
   ${MAP_OBJECTS}/sweep_0003.pcd --odometry ${MAP_OBJECTS}/odometry.tum --classify --shapes -o ${MAP_DIR}/objects --force)
 roomscan_success(cli_map_without_shapes
@@ -135,5 +136,13 @@ roomscan_success(cli_map_without_shapes
   JSON_LENGTH ${MAP_DIR}/objects_planes/map.json cuboids 0 0
   RUN ${RS} map ${MAP_OBJECTS}/sweep_0000.pcd ${MAP_OBJECTS}/sweep_0001.pcd --classify -o ${MAP_DIR}/objects_planes
   --force -q)
+# map.pcd with --shapes: the cylinder of each kept point, as an int32 field beside the plane label; in ASCII the
+# points on cylinder 0 (the 0.4 m pillar, thinned to 1 cm voxels) are its last column's zeros.
+roomscan_success(cli_map_shapes_pcd_cylinders
+  COUNT ${MAP_DIR}/objects/map_ascii.pcd "[^\n ]+ 0\n" 1000 1000000
+  COUNT ${MAP_DIR}/objects/map_ascii.pcd "[^\n ]+ -1\n" 10000 10000000
+  RUN $<TARGET_FILE:convert_cloud> ${MAP_DIR}/objects/map.pcd ${MAP_DIR}/objects/map_ascii.pcd pcd-ascii)
+set_tests_properties(cli_map_shapes PROPERTIES FIXTURES_SETUP map_objects_shapes)
+set_tests_properties(cli_map_shapes_pcd_cylinders PROPERTIES FIXTURES_REQUIRED map_objects_shapes)
 set_tests_properties(cli_map_make_objects_path PROPERTIES FIXTURES_SETUP map_objects)
 set_tests_properties(cli_map_shapes cli_map_without_shapes PROPERTIES FIXTURES_REQUIRED map_objects)

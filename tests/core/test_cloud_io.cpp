@@ -323,6 +323,46 @@ TEST(CloudIo, LabelledPcdsReadIntoPclLabelTypesWithEveryLabel)
   EXPECT_EQ(roomscan::kNoPlaneLabel, 4294967295u);
 }
 
+TEST(CloudIo, AnIntFieldBesideTheLabelsReadsBackInPclAndReplacesOneOfItsName)
+{
+  // map --shapes keeps the cylinder of each point beside its plane label: an int32 field, -1 for none, that PCL's
+  // reader finds by name; the other fields keep their values and a field of the same name is replaced.
+  pcl::PointCloud<pcl::PointXYZ> xyz;
+  for (int i = 0; i < 4; ++i)
+    xyz.push_back(pcl::PointXYZ(0.5f * static_cast<float>(i), 1.0f, -2.0f));
+  pcl::PCLPointCloud2 blob, labelled, once, twice;
+  pcl::toPCLPointCloud2(xyz, blob);
+  roomscan::withLabelFields(blob, {3, -1, 0, 3}, labelled);
+  roomscan::withIntField(labelled, "cylinder", {0, 0, 1, 0}, once);
+  const std::vector<int> cylinders = {-1, 7, 1000, -1};
+  roomscan::withIntField(once, "cylinder", cylinders, twice);
+  EXPECT_THROW(roomscan::withIntField(labelled, "cylinder", {1, 2}, once), std::invalid_argument);
+  EXPECT_THROW(roomscan::withIntField(labelled, "", cylinders, once), std::invalid_argument);
+  const std::string path = out("cylinder_field.pcd");
+  roomscan::savePCD(path, twice);
+  std::string header;
+  headerSize(path, &header);
+  EXPECT_NE(header.find("FIELDS x y z label rgb cylinder\n"), std::string::npos) << header;
+  EXPECT_NE(header.find("TYPE F F F U F I\n"), std::string::npos) << header;
+  pcl::PCLPointCloud2 back;
+  ASSERT_EQ(pcl::io::loadPCDFile(path, back), 0);
+  const auto field = std::find_if(back.fields.begin(), back.fields.end(),
+                                  [](const pcl::PCLPointField& f) { return f.name == "cylinder"; });
+  ASSERT_NE(field, back.fields.end());
+  EXPECT_EQ(field->datatype, pcl::PCLPointField::INT32);
+  pcl::PointCloud<pcl::PointXYZL> xyzl;
+  pcl::fromPCLPointCloud2(back, xyzl);
+  ASSERT_EQ(xyzl.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    std::int32_t c = 0;
+    std::memcpy(&c, back.data.data() + i * back.point_step + field->offset, 4);
+    EXPECT_EQ(c, cylinders[i]) << "point " << i;
+    EXPECT_EQ(xyzl[i].getVector3fMap(), xyz[i].getVector3fMap()) << "point " << i;
+  }
+  EXPECT_EQ(xyzl[0].label, 3u);
+  EXPECT_EQ(xyzl[1].label, roomscan::kNoPlaneLabel);
+}
+
 TEST(CloudIo, SavedPcdsHoldExactlyTheirPointsWithoutPadding)
 {
   // A PointScan cloud through the typed savePCD (the path of simulate, smooth and replay): no "_" field, the
