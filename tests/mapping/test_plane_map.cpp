@@ -554,6 +554,73 @@ TEST(PlaneMap, CylindersAreLandmarksAndCuboidsComeFromTheMapPlanes)
   EXPECT_EQ(planes_only.getPlanes().size(), map.getPlanes().size());
 }
 
+TEST(PlaneMap, CuboidsTakeTheirExtentsFromTheFacesPointsOfAllSweeps)
+{
+  // The objects room's cupboard (1.2 x 0.6 x 2.0 m against the wall) and desk (1.4 x 0.7 m, 0.75 m high) from eight
+  // stops (the map bench's walk): each map cuboid within 5 cm of the true box in centre and size. From the map
+  // planes' outlines (the hulls of every sweep's) the cupboard came out 1.58 m wide, and from all the face points
+  // without the density rule still too wide: stray inliers beyond its edges, a few from each sweep.
+  const Walk walk = simulateWalk("objects", 8, 0.01, 6);
+  roomscan::PlaneMapParams params;
+  params.shapes = true;
+  params.cylinders.up = Eigen::Vector3f::UnitZ();
+  roomscan::PlaneMap map(params);
+  mapWalk(map, walk, true, nullptr);
+  map.classify(Eigen::Vector3f::UnitZ());
+  const roomscan::Scene scene = roomscan::Scene::load("objects");
+  const roomscan::SceneSolids truth = scene.solidsInFrame(walk.first_sensor);
+  const auto near = [&](const roomscan::SceneBox& box, const std::vector<roomscan::Cuboid>& cuboids) {
+    for (const auto& c : cuboids) {
+      std::vector<double> found = {c.size.x(), c.size.y(), c.size.z()},
+                          wanted = {box.size.x(), box.size.y(), box.size.z()};
+      std::sort(found.begin(), found.end());
+      std::sort(wanted.begin(), wanted.end());
+      if ((c.center.cast<double>() - box.center).norm() < 0.05 && std::abs(found[0] - wanted[0]) < 0.05 &&
+          std::abs(found[1] - wanted[1]) < 0.05 && std::abs(found[2] - wanted[2]) < 0.05)
+        return true;
+    }
+    return false;
+  };
+  roomscan::SceneBox desk; // the top and its legs: the box from the floor to the top
+  for (const auto& b : truth.boxes) {
+    if (b.id == "cupboard") {
+      EXPECT_TRUE(near(b, map.getCuboids())) << "the cupboard";
+    }
+    if (b.id == "desk") {
+      desk = b;
+      desk.size.z() = 0.75;
+      desk.center -= b.axes.col(2) * (0.375 - 0.015);
+    }
+  }
+  EXPECT_TRUE(near(desk, map.getCuboids())) << "the desk";
+  // The face points are saved with the map: a loaded map composes the same cuboids; a broken list of them is an error
+  // naming it.
+  const nlohmann::json saved = map.toJson();
+  roomscan::PlaneMap loaded = roomscan::PlaneMap::fromJson(saved, params);
+  loaded.classify(Eigen::Vector3f::UnitZ());
+  ASSERT_EQ(loaded.getCuboids().size(), map.getCuboids().size());
+  for (std::size_t k = 0; k < map.getCuboids().size(); ++k) {
+    EXPECT_LT((loaded.getCuboids()[k].center - map.getCuboids()[k].center).norm(), 1e-4f);
+    EXPECT_LT((loaded.getCuboids()[k].size - map.getCuboids()[k].size).norm(), 1e-4f);
+  }
+  nlohmann::json* with_points = nullptr;
+  nlohmann::json broken = saved;
+  for (auto& plane : broken["planes"])
+    for (auto& o : plane["observations"])
+      if (o.contains("face_points_mm") && !with_points)
+        with_points = &o;
+  ASSERT_NE(with_points, nullptr);
+  for (const nlohmann::json& bad : {nlohmann::json("1 2 3 4"), nlohmann::json("1 2 x"), nlohmann::json({1, 2, 3})}) {
+    (*with_points)["face_points_mm"] = bad;
+    try {
+      roomscan::PlaneMap::fromJson(broken, params);
+      ADD_FAILURE() << "accepted face_points_mm " << bad.dump();
+    } catch (const roomscan::DataError& e) {
+      EXPECT_NE(std::string(e.what()).find("face_points_mm"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(PlaneMapParams, ValidateNamesTheField)
 {
   roomscan::PlaneMapParams p;

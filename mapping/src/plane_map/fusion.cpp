@@ -6,6 +6,9 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
+#include <set>
 #include <cmath>
 #include <limits>
 
@@ -41,6 +44,30 @@ inPlane(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& origi
   out.reserve(points.size());
   for (const auto& p : points)
     out.emplace_back((p - origin).dot(u), (p - origin).dot(v));
+  return out;
+}
+
+std::vector<Eigen::Vector3d>
+firstPerVoxel(const std::vector<Eigen::Vector3d>& points, double voxel)
+{
+  std::set<std::array<std::int64_t, 3>> seen;
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& p : points) {
+    const std::array<std::int64_t, 3> key{static_cast<std::int64_t>(std::floor(p.x() / voxel)),
+                                          static_cast<std::int64_t>(std::floor(p.y() / voxel)),
+                                          static_cast<std::int64_t>(std::floor(p.z() / voxel))};
+    if (seen.insert(key).second)
+      out.push_back(p);
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector3d>
+facePointsOf(const std::vector<Eigen::Vector3d>& inliers)
+{
+  std::vector<Eigen::Vector3d> out = firstPerVoxel(inliers, kFacePointVoxel);
+  for (auto& p : out)
+    p = (p * 1000.0).array().round().matrix() / 1000.0;
   return out;
 }
 
@@ -167,6 +194,8 @@ splitObservation(const MapObservation& o, const std::vector<Eigen::Vector3d>& po
   const Eigen::Vector3d w = (u - o.normal * o.normal.dot(u)).normalized();
   const Eigen::Vector3d v = o.normal.cross(w);
   std::vector<MapObservation> out(planes.size(), o);
+  for (auto& p : out)
+    p.face_points.clear();
   for (std::size_t k = 0; k < planes.size(); ++k) {
     MapObservation& p = out[k];
     const double n = static_cast<double>(members[k].size());
@@ -181,6 +210,8 @@ splitObservation(const MapObservation& o, const std::vector<Eigen::Vector3d>& po
     for (const auto& h : hull)
       p.outline.push_back(p.centroid + h.x() * w + h.y() * v);
     p.area = hull.size() >= 3 ? shoelace(hull) : 0.0;
+    if (!o.face_points.empty())
+      p.face_points = facePointsOf(members[k]);
   }
   return out;
 }

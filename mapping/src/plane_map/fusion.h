@@ -30,10 +30,18 @@ void fusePlane(MapPlane& plane, const PoseTable& poses, double inflation);
 /** \brief Splits an observation that spans map planes a sweep saw apart (two desks a viewpoint saw as one, the
   * floor between them hidden): each inlier goes to the plane whose outline (convex hull, on that plane, map frame)
   * is nearest. \param[in] points the observation's inliers (sensor frame) \param[out] part per point: index into
-  * planes \return one observation per plane (points = 0 when none went to it), moments and hull of its part. */
+  * planes \return one observation per plane (points = 0 when none went to it), moments and hull of its part, and
+  * its part of the face points when the observation keeps them. */
 std::vector<MapObservation> splitObservation(const MapObservation& observation,
                                              const std::vector<Eigen::Vector3d>& points, const Eigen::Isometry3d& pose,
                                              const std::vector<const MapPlane*>& planes, std::vector<int>& part);
+
+/** \brief The first of points in each voxel of edge `voxel`, in their order (deterministic thinning). */
+std::vector<Eigen::Vector3d> firstPerVoxel(const std::vector<Eigen::Vector3d>& points, double voxel);
+
+/** \brief MapObservation::face_points of a plane's inliers: one per kFacePointVoxel voxel, rounded to whole
+  * millimetres (as map.json stores them, so that a loaded map composes the same cuboids). */
+std::vector<Eigen::Vector3d> facePointsOf(const std::vector<Eigen::Vector3d>& inliers);
 
 /** \brief In-plane coordinates (along u, v from origin) of points. */
 std::vector<Eigen::Vector2d> inPlane(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& origin,

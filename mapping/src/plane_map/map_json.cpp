@@ -5,6 +5,10 @@
 
 #include <roomscan/exceptions.h>
 
+#include <cmath>
+#include <sstream>
+#include <string>
+
 namespace roomscan {
 namespace plane_map {
 
@@ -101,19 +105,57 @@ pointsToJson(const std::vector<Eigen::Vector3d>& pts)
   return out;
 }
 
+/** Points in whole millimetres as one string "x y z x y z ...": the face points of a map are tens of thousands,
+  * and a JSON array puts every number on a line of its own. */
+nlohmann::json
+millimetresToJson(const std::vector<Eigen::Vector3d>& pts)
+{
+  std::string text;
+  text.reserve(pts.size() * 18);
+  for (const auto& p : pts)
+    for (int k = 0; k < 3; ++k) {
+      if (!text.empty())
+        text += ' ';
+      text += std::to_string(static_cast<long long>(std::llround(p[k] * 1000.0)));
+    }
+  return text;
+}
+
+std::vector<Eigen::Vector3d>
+millimetresFromJson(const nlohmann::json& j, const std::string& where)
+{
+  if (!j.is_string())
+    throw DataError(where + ": must be a string of whole millimetres, x y z per point");
+  std::istringstream in(j.get<std::string>());
+  std::vector<Eigen::Vector3d> out;
+  long long x = 0, y = 0, z = 0;
+  while (in >> x) {
+    if (!(in >> y >> z))
+      throw DataError(where + ": " + std::to_string(3 * out.size() + 1) +
+                      " or more numbers, not a whole number of x y z triples");
+    out.emplace_back(x / 1000.0, y / 1000.0, z / 1000.0);
+  }
+  if (!in.eof())
+    throw DataError(where + ": not a whole number of millimetres after point " + std::to_string(out.size()));
+  return out;
+}
+
 nlohmann::json
 observationToJson(const MapObservation& o)
 {
-  return {{"sweep", o.sweep},
-          {"plane", o.plane},
-          {"points", o.points},
-          {"sigma", o.sigma},
-          {"normal", vec(o.normal)},
-          {"d", o.d},
-          {"area", o.area},
-          {"centroid", vec(o.centroid)},
-          {"scatter", matrixToJson(o.scatter)},
-          {"outline", pointsToJson(o.outline)}};
+  nlohmann::json j = {{"sweep", o.sweep},
+                      {"plane", o.plane},
+                      {"points", o.points},
+                      {"sigma", o.sigma},
+                      {"normal", vec(o.normal)},
+                      {"d", o.d},
+                      {"area", o.area},
+                      {"centroid", vec(o.centroid)},
+                      {"scatter", matrixToJson(o.scatter)},
+                      {"outline", pointsToJson(o.outline)}};
+  if (!o.face_points.empty())
+    j["face_points_mm"] = millimetresToJson(o.face_points);
+  return j;
 }
 
 MapObservation
@@ -132,6 +174,8 @@ observationFromJson(const nlohmann::json& j, const std::string& where)
   o.centroid = vector3(j, "centroid", where);
   o.scatter = matrix<3, 3>(j, "scatter", where);
   o.outline = points(j, "outline", where);
+  if (j.contains("face_points_mm")) // (maps without shapes, and those written before, have none)
+    o.face_points = millimetresFromJson(j.at("face_points_mm"), where + " face_points_mm");
   return o;
 }
 

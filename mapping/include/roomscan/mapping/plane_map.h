@@ -83,6 +83,10 @@ struct PlaneMapParams
   void validate() const;
 };
 
+/** \brief Edge of the voxels MapObservation::face_points keep one inlier of [m]: fine against the 5 cm gaps the
+  * cuboid composer looks for (CuboidParams::detached_gap). */
+constexpr double kFacePointVoxel = 0.02;
+
 /** \brief One sweep plane as the map keeps it: its inliers' moments and outline in the sweep's sensor frame, so that
   * the map plane can be fused again whenever the sweep's pose changes. */
 struct MapObservation
@@ -97,6 +101,10 @@ struct MapObservation
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();  ///< covariance of the inliers (sensor frame) [m^2]
   std::vector<Eigen::Vector3d> outline;               ///< convex hull of the outline (sensor frame) [m]
   double area = 0.0;                                  ///< Plane::area() [m^2]
+  /** \brief With PlaneMapParams::shapes, for planes of at most cuboids.max_face_area (the possible box faces): the
+    * inliers, the first of each kFacePointVoxel voxel, rounded to whole millimetres (sensor frame), from which
+    * classify() takes a cuboid's extents as a single sweep's composer does; empty otherwise. [m] */
+  std::vector<Eigen::Vector3d> face_points;
 };
 
 /** \brief A plane landmark of the map (map frame = the first sweep's sensor frame). */
