@@ -19,13 +19,10 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <array>
 #include <chrono>
-#include <cstdint>
 #include <cmath>
 #include <iterator>
 #include <limits>
-#include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -92,44 +89,6 @@ poseTable(const std::vector<MapPose>& poses)
   return table;
 }
 
-/** The points among `points` with at least `share` of the median number of others within `radius` (and at least
-  * one): a face's stray inliers (noise, mixed returns at its edges) would each widen its extent, and from several
-  * sweeps they add up; density varies with range and noise, hence a share of the median. */
-std::vector<Eigen::Vector3d>
-denseEnough(const std::vector<Eigen::Vector3d>& points, double radius, double share)
-{
-  const auto cell = [&](const Eigen::Vector3d& p) {
-    return std::array<std::int64_t, 3>{static_cast<std::int64_t>(std::floor(p.x() / radius)),
-                                       static_cast<std::int64_t>(std::floor(p.y() / radius)),
-                                       static_cast<std::int64_t>(std::floor(p.z() / radius))};
-  };
-  std::map<std::array<std::int64_t, 3>, std::vector<int>> grid;
-  for (std::size_t i = 0; i < points.size(); ++i)
-    grid[cell(points[i])].push_back(static_cast<int>(i));
-  std::vector<int> near(points.size(), -1); // (each point finds itself)
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const auto c = cell(points[i]);
-    for (std::int64_t dx = -1; dx <= 1; ++dx)
-      for (std::int64_t dy = -1; dy <= 1; ++dy)
-        for (std::int64_t dz = -1; dz <= 1; ++dz) {
-          const auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
-          if (it != grid.end())
-            for (const int j : it->second)
-              near[i] += (points[j] - points[i]).squaredNorm() <= radius * radius ? 1 : 0;
-        }
-  }
-  if (points.empty())
-    return {};
-  std::vector<int> sorted = near;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double least = std::max(1.0, share * sorted[sorted.size() / 2]);
-  std::vector<Eigen::Vector3d> kept;
-  for (std::size_t i = 0; i < points.size(); ++i)
-    if (near[i] >= least)
-      kept.push_back(points[i]);
-  return kept;
-}
-
 /** A possible box face's inliers as MapObservation::face_points keeps them (facePointsOf). */
 std::vector<Eigen::Vector3d>
 facePoints(const pcl::PointCloud<pcl::PointXYZ>& cloud, const Plane& plane)
@@ -142,16 +101,11 @@ facePoints(const pcl::PointCloud<pcl::PointXYZ>& cloud, const Plane& plane)
   return facePointsOf(inliers);
 }
 
-/** The face points of every map plane in the map frame, as one cloud, and per plane (faces parallel to planes) its
-  * points' indices in it as the plane's inliers: what CuboidComposer::setInputCloud takes. Of each plane's points of
-  * all sweeps, thinned again to one per voxel (so that what counts is where the face was seen, not how often), those
-  * with fewer than 30 % of the median number of neighbours within 5 cm are left out (on the objects walk that took
-  * the mean IoU of the map's cuboids from 0.66 to 0.95 at 1 cm; 20 % gave 0.93, 10 % 0.93). */
+/** The face points of every map plane in the map frame (withoutStrays), as one cloud, and per plane (faces parallel
+  * to planes) its points' indices in it as the plane's inliers: what CuboidComposer::setInputCloud takes. */
 pcl::PointCloud<pcl::PointXYZ>::Ptr
 facePointCloud(const std::vector<MapPlane>& planes, const PoseTable& poses, std::vector<Plane>& faces)
 {
-  constexpr double kFaceNeighbourRadius = 0.05; // [m]
-  constexpr double kFaceDensityShare = 0.3;
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   for (std::size_t k = 0; k < planes.size(); ++k) {
     faces[k].inliers.clear(); // (a plane without face points keeps the extent of its outline)
@@ -162,7 +116,7 @@ facePointCloud(const std::vector<MapPlane>& planes, const PoseTable& poses, std:
         for (const auto& x : o.face_points)
           in_map.push_back(pose->second * x);
     }
-    for (const auto& x : denseEnough(firstPerVoxel(in_map, kFacePointVoxel), kFaceNeighbourRadius, kFaceDensityShare)) {
+    for (const auto& x : withoutStrays(in_map)) {
       faces[k].inliers.push_back(static_cast<int>(cloud->size()));
       cloud->push_back(pcl::PointXYZ(static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z())));
     }

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <map>
 #include <set>
 #include <cmath>
 #include <limits>
@@ -16,6 +17,58 @@ namespace roomscan {
 namespace plane_map {
 
 namespace {
+
+using VoxelKey = std::array<std::int64_t, 3>;
+
+VoxelKey
+voxelOf(const Eigen::Vector3d& p, double edge)
+{
+  return {static_cast<std::int64_t>(std::floor(p.x() / edge)), static_cast<std::int64_t>(std::floor(p.y() / edge)),
+          static_cast<std::int64_t>(std::floor(p.z() / edge))};
+}
+
+/** The first of points in each voxel of edge `voxel`, in their order (deterministic thinning). */
+std::vector<Eigen::Vector3d>
+firstPerVoxel(const std::vector<Eigen::Vector3d>& points, double voxel)
+{
+  std::set<VoxelKey> seen;
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& p : points)
+    if (seen.insert(voxelOf(p, voxel)).second)
+      out.push_back(p);
+  return out;
+}
+
+/** The points with at least `share` of the median number of others within `radius` (and at least one). */
+std::vector<Eigen::Vector3d>
+denseEnough(const std::vector<Eigen::Vector3d>& points, double radius, double share)
+{
+  if (points.empty())
+    return {};
+  std::map<VoxelKey, std::vector<int>> grid;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    grid[voxelOf(points[i], radius)].push_back(static_cast<int>(i));
+  std::vector<int> near(points.size(), -1); // (each point finds itself)
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const VoxelKey c = voxelOf(points[i], radius);
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy)
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          const auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (it != grid.end())
+            for (const int j : it->second)
+              near[i] += (points[j] - points[i]).squaredNorm() <= radius * radius ? 1 : 0;
+        }
+  }
+  std::vector<int> sorted = near;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double least = std::max(1.0, share * sorted[sorted.size() / 2]);
+  std::vector<Eigen::Vector3d> kept;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (near[i] >= least)
+      kept.push_back(points[i]);
+  return kept;
+}
 
 // The extractor's rms can be near zero on noise-free clouds; the floor keeps the weights finite (as registration).
 constexpr double kSigmaFloor = 0.002;
@@ -48,18 +101,11 @@ inPlane(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& origi
 }
 
 std::vector<Eigen::Vector3d>
-firstPerVoxel(const std::vector<Eigen::Vector3d>& points, double voxel)
+withoutStrays(const std::vector<Eigen::Vector3d>& face_points)
 {
-  std::set<std::array<std::int64_t, 3>> seen;
-  std::vector<Eigen::Vector3d> out;
-  for (const auto& p : points) {
-    const std::array<std::int64_t, 3> key{static_cast<std::int64_t>(std::floor(p.x() / voxel)),
-                                          static_cast<std::int64_t>(std::floor(p.y() / voxel)),
-                                          static_cast<std::int64_t>(std::floor(p.z() / voxel))};
-    if (seen.insert(key).second)
-      out.push_back(p);
-  }
-  return out;
+  constexpr double kNeighbourRadius = 0.05; // [m]
+  constexpr double kDensityShare = 0.3;
+  return denseEnough(firstPerVoxel(face_points, kFacePointVoxel), kNeighbourRadius, kDensityShare);
 }
 
 std::vector<Eigen::Vector3d>

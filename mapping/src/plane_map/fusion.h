@@ -36,12 +36,16 @@ std::vector<MapObservation> splitObservation(const MapObservation& observation,
                                              const std::vector<Eigen::Vector3d>& points, const Eigen::Isometry3d& pose,
                                              const std::vector<const MapPlane*>& planes, std::vector<int>& part);
 
-/** \brief The first of points in each voxel of edge `voxel`, in their order (deterministic thinning). */
-std::vector<Eigen::Vector3d> firstPerVoxel(const std::vector<Eigen::Vector3d>& points, double voxel);
-
 /** \brief MapObservation::face_points of a plane's inliers: one per kFacePointVoxel voxel, rounded to whole
   * millimetres (as map.json stores them, so that a loaded map composes the same cuboids). */
 std::vector<Eigen::Vector3d> facePointsOf(const std::vector<Eigen::Vector3d>& inliers);
+
+/** \brief The face points of one map plane from all its sweeps (map frame), thinned again to one per
+  * kFacePointVoxel voxel (what counts is where the face was seen, not how often), without those that have fewer
+  * than 30 % of the median number of others within 5 cm: a face's stray inliers (noise, mixed returns at its
+  * edges), a few from each sweep, would each widen its cuboid (on the objects walk that took the mean IoU of the
+  * map's cuboids from 0.66 to 0.95 at 1 cm; 20 % gave 0.93, 10 % 0.93). */
+std::vector<Eigen::Vector3d> withoutStrays(const std::vector<Eigen::Vector3d>& face_points);
 
 /** \brief In-plane coordinates (along u, v from origin) of points. */
 std::vector<Eigen::Vector2d> inPlane(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& origin,

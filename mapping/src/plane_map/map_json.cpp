@@ -42,6 +42,15 @@ field(const nlohmann::json& j, const char* name, const std::string& where)
   return j.at(name);
 }
 
+const nlohmann::json&
+nonEmptyList(const nlohmann::json& j, const char* name, const std::string& where)
+{
+  const nlohmann::json& x = field(j, name, where);
+  if (!x.is_array() || x.empty())
+    throw DataError(where + ": '" + name + "' must be a non-empty list");
+  return x;
+}
+
 double
 number(const nlohmann::json& j, const char* name, const std::string& where)
 {
@@ -242,9 +251,7 @@ planeFromJson(const nlohmann::json& j, const std::string& where)
     throw DataError(at + ": 'class': " + e.what());
   }
   p.label_confidence = static_cast<float>(number(j, "class_confidence", at));
-  const nlohmann::json& observations = field(j, "observations", at);
-  if (!observations.is_array() || observations.empty())
-    throw DataError(at + ": 'observations' must be a non-empty list");
+  const nlohmann::json& observations = nonEmptyList(j, "observations", at);
   for (std::size_t k = 0; k < observations.size(); ++k)
     p.observations.push_back(observationFromJson(observations[k], at + " observation " + std::to_string(k)));
   return p;
@@ -278,9 +285,7 @@ cylinderFromJson(const nlohmann::json& j, const std::string& where)
   MapCylinder c;
   c.id = static_cast<int>(number(j, "id", where));
   const std::string at = where + " (cylinder " + std::to_string(c.id) + ")";
-  const nlohmann::json& observations = field(j, "observations", at);
-  if (!observations.is_array() || observations.empty())
-    throw DataError(at + ": 'observations' must be a non-empty list");
+  const nlohmann::json& observations = nonEmptyList(j, "observations", at);
   for (std::size_t k = 0; k < observations.size(); ++k) {
     const nlohmann::json& o = observations[k];
     const std::string in = at + " observation " + std::to_string(k);
