@@ -235,6 +235,35 @@ TEST(PlaneMap, CornerViewsNeedOdometry)
   }
 }
 
+TEST(PlaneMap, ADirectionNoPlaneFixesKeepsTheGuessThroughTheOptimization)
+{
+  // Walk 2 of the office: stops 5 and 6 face walls and see too little floor for the registration to fix their
+  // height, which the odometry guess fills. A prior as weak as 1 m let the joint optimization (whose planes leave
+  // that direction free) move stop 6 by a quarter of a metre; the default keeps every pose on the truth.
+  const Walk walk = simulateWalk("office", 8, 0.01, 2);
+  const auto largestErrorMm = [&](double prior_sigma) {
+    roomscan::PlaneMapParams params;
+    params.pose_prior_sigma = prior_sigma;
+    roomscan::PlaneMap map(params);
+    std::vector<roomscan::PlaneMapSweepResult> results;
+    mapWalk(map, walk, true, &results);
+    double worst_mm = 0.0;
+    for (std::size_t k = 0; k < walk.clouds.size(); ++k) {
+      EXPECT_TRUE(results[k].converged) << "sweep " << k << ": " << results[k].reason;
+      if (!results[k].converged)
+        continue;
+      const Eigen::Isometry3d pose = *map.getPose(int(k));
+      worst_mm = std::max(worst_mm, 1000.0 * (pose.translation() - walk.truth[k].pose.translation()).norm());
+      if (prior_sigma == roomscan::PlaneMapParams().pose_prior_sigma) {
+        EXPECT_LE(rotationErrorDeg(pose, walk.truth[k].pose), 0.1) << "sweep " << k;
+      }
+    }
+    return worst_mm;
+  };
+  EXPECT_GT(largestErrorMm(1.0), 50.0); // the walk does leave a direction to the optimization's prior
+  EXPECT_LE(largestErrorMm(roomscan::PlaneMapParams().pose_prior_sigma), 5.0);
+}
+
 /** Points on the rectangle origin + a e1 + b e2, a in [0, la], b in [0, lb], spacing [m], Gaussian noise along n. */
 void
 addRectangle(Cloud& cloud, const Eigen::Vector3d& origin, const Eigen::Vector3d& e1, double la,

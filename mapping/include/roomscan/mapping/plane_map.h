@@ -59,9 +59,10 @@ struct PlaneMapParams
   double max_step_rotation_deg = 60.0; ///< ... and within this rotation [deg], in (0, 180]
   bool optimize = true;                ///< optimize poses and planes together when a sweep re-observes older planes
   int optimize_iterations = 30;        ///< Levenberg-Marquardt iterations of one optimization, >= 1
-  /** \brief sigma of the weak prior that keeps each pose near its registration in directions no plane fixes
-    * [m] and [rad], > 0 */
-  double pose_prior_sigma = 1.0;
+  /** \brief sigma of the prior that keeps each pose near its start in every optimization, for the directions no
+    * plane fixes [m] and [rad], > 0. A plane's inliers outweigh it by orders of magnitude in the directions they
+    * fix; at 1 m it let the planes' rounding move a free direction by 0.25 m in one optimization. */
+  double pose_prior_sigma = 0.01;
   /** \brief Cylinders and cuboids too (the seed paper's next primitives): cylinders of each sweep
     * (CylinderSegmentation, `cylinders.up` in the map frame, zero = unknown) fused into cylinder landmarks, and
     * classify() composes cuboids of the map planes (CuboidComposer with `cuboids`, up as classify()'s). */
