@@ -400,8 +400,8 @@ addMap(CLI::App& sub)
   sub.add_option("--odometry", o->odometry,
                  "TUM file, one pose per sweep in input order: the guess of each step (without it, each sweep is "
                  "searched within " +
-                   shortest(defaults.max_step_translation) + " m / " + shortest(defaults.max_step_rotation_deg) +
-                   " deg of the last pose)");
+                   shortest(defaults.max_step_translation) + " m, " + shortest(defaults.max_step_rotation_deg) +
+                   " deg and " + shortest(defaults.max_step_height) + " m up or down of the last pose)");
   sub.add_flag("--classify", o->classify, "Classify the map planes (floor, ceiling, wall, door, table, ...)");
   sub.add_flag("--shapes", o->shapes,
                "Cylinder landmarks too (each sweep's cylinders fused across sweeps), and with --classify the cuboids "

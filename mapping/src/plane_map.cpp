@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <iterator>
 #include <limits>
 #include <set>
@@ -159,6 +160,7 @@ PlaneMapParams::validate() const
   require(max_step_translation > 0, "max_step_translation", max_step_translation, "> 0 m");
   require(max_step_rotation_deg > 0 && max_step_rotation_deg <= 180, "max_step_rotation_deg", max_step_rotation_deg,
           "in (0, 180] deg");
+  require(max_step_height > 0, "max_step_height", max_step_height, "> 0 m");
   require(optimize_iterations >= 1, "optimize_iterations", optimize_iterations, ">= 1");
   require(pose_prior_sigma > 0, "pose_prior_sigma", pose_prior_sigma, "> 0");
   require(cylinder_join_angle_deg > 0 && cylinder_join_angle_deg < 90, "cylinder_join_angle_deg",
@@ -299,7 +301,7 @@ PlaneMap::add(const std::vector<Plane>& planes, std::size_t points, const std::o
   MapPose pose{r.sweep, Eigen::Isometry3d::Identity(), Eigen::Matrix<double, 6, 6>::Zero()};
   if (!poses_.empty()) {
     const PlaneRegistrationResult reg =
-      guess ? registerPlanes(planes, toPlanes(), params_.registration, guess) : registerWithoutGuess(planes);
+      guess ? registerPlanes(planes, toPlanes(), params_.registration, guess) : registerWithoutGuess(planes, r.sweep);
     r.register_ms = msSince(start);
     if (!reg.converged)
       return skipped(r, reg.reason, guess, stats_);
@@ -444,34 +446,88 @@ PlaneMap::classify(const Eigen::Vector3f& up, bool automatic)
   }
 }
 
+namespace {
+
+// Two poses closer than this are one place, the same fit less or better aligned.
+constexpr double kSamePlace = 0.5;                // [m]
+constexpr double kSameTurn = 10.0 * M_PI / 180.0; // [rad]
+
+/** Marks chosen as not converged, with the reason, when a pose or runner-up of one of the searches is another place
+  * within reach whose score is close to chosen's. */
+void
+refuseARival(PlaneRegistrationResult& chosen, const std::vector<const PlaneRegistrationResult*>& searches,
+             const std::function<bool(const Eigen::Isometry3d&)>& reachable)
+{
+  // Another pose the robot could have reached that the planes fit about as well (a corridor's doors repeat every
+  // few metres) makes the choice a coin toss: refused rather than guessed.
+  constexpr double kRivalShare = 0.95;
+  for (const PlaneRegistrationResult* r : searches) {
+    // (A pose along a direction the planes leave open is the last pose's, not a fit: no rival.)
+    const bool fixed = r->converged && r->unconstrained_translation.empty() && r->unconstrained_rotation.empty();
+    const std::pair<Eigen::Isometry3d, double> poses[] = {{r->pose, fixed ? r->score : 0.0},
+                                                          {r->rival_pose, r->rival_score}};
+    for (const auto& [pose, score] : poses) {
+      const double apart = (pose.translation() - chosen.pose.translation()).norm();
+      const bool distinct =
+        apart > kSamePlace || Eigen::AngleAxisd(chosen.pose.linear().transpose() * pose.linear()).angle() > kSameTurn;
+      if (!distinct || score < kRivalShare * chosen.score || !reachable(pose))
+        continue;
+      std::ostringstream s;
+      s.precision(2);
+      s << "the planes fit two poses " << apart << " m apart within the robot's reach about equally well ("
+        << score / chosen.score << " of the matched area; planes that repeat, as a corridor's doors) and there is no "
+        << "odometry to choose";
+      chosen.converged = false;
+      chosen.reason = s.str();
+      return;
+    }
+  }
+}
+
+} // namespace
+
 PlaneRegistrationResult
-PlaneMap::registerWithoutGuess(const std::vector<Plane>& planes) const
+PlaneMap::registerWithoutGuess(const std::vector<Plane>& planes, int sweep) const
 {
   // Two searches: a free one, and one from the last pose with a window of the largest step a robot makes (a
-  // rectangular room seen in a corner fits every corner, and the free search may take the wrong one). The larger
-  // matched area wins among those within a step of the last pose. What the planes leave open the last pose cannot
-  // fill (it is a whole step off): such results are refused.
+  // rectangular room seen in a corner fits every corner, and a corridor's doors repeat along it, so the free search
+  // may take the wrong one). The larger matched area wins among those within a step of the last pose. What the
+  // planes leave open the last pose cannot fill (it is a whole step off): such results are refused. After skipped
+  // sweeps the robot may be several steps away: the windowed search spans them all, so that a rival anywhere within
+  // reach refuses the pose, but a pose is taken within one step only (a reach of two let the office's turned copy of
+  // itself in).
   const std::vector<Plane> target = localMap();
   const Eigen::Isometry3d last = poses_.back().pose;
+  const double steps = static_cast<double>(sweep - poses_.back().sweep);
+  const double max_translation = params_.max_step_translation;
+  const double max_rotation_deg = params_.max_step_rotation_deg;
+  const double max_height = params_.max_step_height;
   PlaneRegistrationParams windowed = params_.registration;
-  windowed.window_translation = std::max(windowed.window_translation, params_.max_step_translation);
-  windowed.window_rotation_deg = std::max(windowed.window_rotation_deg, params_.max_step_rotation_deg);
+  windowed.window_translation = std::max(windowed.window_translation, steps * max_translation);
+  windowed.window_rotation_deg = std::max(windowed.window_rotation_deg, max_rotation_deg);
+  windowed.window_height = max_height;
   PlaneRegistrationResult near = registerPlanes(planes, target, windowed, last);
   const PlaneRegistrationResult free = registerPlanes(planes, target, params_.registration);
-  auto usable = [&](const PlaneRegistrationResult& r) {
-    const Eigen::Isometry3d step = last.inverse() * r.pose;
-    return r.converged && r.unconstrained_translation.empty() && r.unconstrained_rotation.empty() &&
-           step.translation().norm() <= params_.max_step_translation &&
-           Eigen::AngleAxisd(step.linear()).angle() <= params_.max_step_rotation_deg * M_PI / 180.0;
+  auto within = [&](const Eigen::Isometry3d& pose, double translation) {
+    const Eigen::Vector3d moved = pose.translation() - last.translation();
+    const Eigen::Matrix3d turned = last.linear().transpose() * pose.linear();
+    return moved.norm() <= translation && std::abs(moved.dot(params_.registration.up)) <= max_height &&
+           Eigen::AngleAxisd(turned).angle() <= max_rotation_deg * M_PI / 180.0;
   };
-  if (usable(free) && (!usable(near) || free.score > near.score))
-    return free;
-  if (near.converged && !usable(near)) {
-    near.converged = false;
-    near.reason = "the planes leave a direction of the pose open (or it moved more than a step) and there is no "
-                  "odometry to fill it";
+  auto usable = [&](const PlaneRegistrationResult& r) {
+    return r.converged && r.unconstrained_translation.empty() && r.unconstrained_rotation.empty() &&
+           within(r.pose, max_translation);
+  };
+  auto reachable = [&](const Eigen::Isometry3d& pose) { return within(pose, steps * max_translation); };
+  PlaneRegistrationResult chosen = usable(free) && (!usable(near) || free.score > near.score) ? free : near;
+  if (chosen.converged && !usable(chosen)) {
+    chosen.converged = false;
+    chosen.reason = "the planes leave a direction of the pose open (or it moved more than a step) and there is no "
+                    "odometry to fill it";
   }
-  return near;
+  if (chosen.converged)
+    refuseARival(chosen, {&near, &free}, reachable);
+  return chosen;
 }
 
 std::optional<Eigen::Isometry3d>

@@ -141,6 +141,7 @@ PlaneRegistrationParams::validate() const
   require(max_tilt_deg > 0 && max_tilt_deg <= 180, "max_tilt_deg", max_tilt_deg, "in (0, 180] deg");
   require(up.allFinite() && std::abs(up.norm() - 1.0) < 1e-6, "|up|", up.norm(), "1 (a finite unit vector)");
   require(window_translation > 0, "window_translation", window_translation, "> 0 m");
+  require(window_height > 0, "window_height", window_height, "> 0 m (infinite: no limit)");
   require(unconstrained_sigma > 0, "unconstrained_sigma", unconstrained_sigma, "> 0");
   require(covariance_inflation >= 1, "covariance_inflation", covariance_inflation, ">= 1");
 }
@@ -165,6 +166,8 @@ registerPlanes(const std::vector<Plane>& source_planes, const std::vector<Plane>
   const PoseSearch search = searchPoses(source, target, rotations, params, guess, source_area, target_area);
   result.hypotheses = search.hypotheses;
   result.rotations = search.rotations;
+  result.rival_score = search.rival_score;
+  result.rival_pose = search.rival_pose;
   if (!search.found)
     return failure(result,
                    "no motion maps two non-parallel pairs of planes onto each other" +

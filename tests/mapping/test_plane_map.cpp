@@ -264,6 +264,57 @@ TEST(PlaneMap, ADirectionNoPlaneFixesKeepsTheGuessThroughTheOptimization)
   EXPECT_LE(largestErrorMm(roomscan::PlaneMapParams().pose_prior_sigma), 5.0);
 }
 
+/** Maps walk without odometry: per sweep the position error [mm], or -1 when it was skipped (with a reason). */
+std::vector<double>
+errorsWithoutOdometry(const Walk& walk, const roomscan::PlaneMapParams& params)
+{
+  roomscan::PlaneMap map(params);
+  std::vector<roomscan::PlaneMapSweepResult> results;
+  mapWalk(map, walk, false, &results);
+  std::vector<double> mm;
+  for (std::size_t k = 0; k < walk.clouds.size(); ++k) {
+    if (!results[k].converged) {
+      EXPECT_FALSE(results[k].reason.empty()) << "sweep " << k;
+      mm.push_back(-1.0);
+      continue;
+    }
+    mm.push_back(1000.0 * (map.getPose(int(k))->translation() - walk.truth[k].pose.translation()).norm());
+  }
+  return mm;
+}
+
+TEST(PlaneMap, WithoutOdometryAFloorMatchedToAStageIsNoStep)
+{
+  // Walk 8 of the hall: the last stop sees the 0.6 m stage large and the floor little, and the stage's top fits the
+  // map's floor (60 m^2) better by area than the map's stage top. A robot keeps its height: with max_step_height the
+  // sweep is skipped; without it, it was placed 0.6 m low.
+  const Walk walk = simulateWalk("hall", 8, 0.01, 8);
+  roomscan::PlaneMapParams unlimited;
+  unlimited.max_step_height = 1e9;
+  const std::vector<double> before = errorsWithoutOdometry(walk, unlimited);
+  EXPECT_GT(before.back(), 300.0);
+  const std::vector<double> now = errorsWithoutOdometry(walk, roomscan::PlaneMapParams());
+  EXPECT_EQ(now.back(), -1.0);
+  for (std::size_t k = 0; k + 1 < now.size(); ++k)
+    EXPECT_TRUE(now[k] >= 0.0 && now[k] <= 5.0) << "sweep " << k << ": " << now[k] << " mm";
+}
+
+TEST(PlaneMap, WithoutOdometryACorridorsRepeatingDoorsAreRefusedNotGuessed)
+{
+  // Walk 7 of the corridor: stops 6 and 7 fit a pose 2.2 m along the corridor (its doors' spacing) about as well as
+  // the true one, both within the robot's reach; they were placed at the wrong one. Now they are skipped, and every
+  // sweep that is mapped is within 5 mm.
+  const Walk walk = simulateWalk("corridor", 8, 0.01, 7);
+  const std::vector<double> mm = errorsWithoutOdometry(walk, roomscan::PlaneMapParams());
+  int skipped = 0;
+  for (std::size_t k = 0; k < mm.size(); ++k) {
+    skipped += mm[k] < 0.0;
+    EXPECT_LE(mm[k], 5.0) << "sweep " << k;
+  }
+  EXPECT_EQ(mm[7], -1.0);
+  EXPECT_LE(skipped, 2);
+}
+
 /** Points on the rectangle origin + a e1 + b e2, a in [0, la], b in [0, lb], spacing [m], Gaussian noise along n. */
 void
 addRectangle(Cloud& cloud, const Eigen::Vector3d& origin, const Eigen::Vector3d& e1, double la,
@@ -666,6 +717,7 @@ TEST(PlaneMapParams, ValidateNamesTheField)
   for (const auto& [field, spoil] : std::vector<std::pair<std::string, std::function<void(roomscan::PlaneMapParams&)>>>{
          {"cylinder_join_angle_deg", [](roomscan::PlaneMapParams& q) { q.cylinder_join_angle_deg = 90.0; }},
          {"cylinder_join_distance", [](roomscan::PlaneMapParams& q) { q.cylinder_join_distance = 0.0; }},
+         {"max_step_height", [](roomscan::PlaneMapParams& q) { q.max_step_height = 0.0; }},
          {"CylinderParams::validate: min_radius", [](roomscan::PlaneMapParams& q) { q.cylinders.min_radius = -1.0f; }},
          {"CuboidParams::validate: edge_distance",
           [](roomscan::PlaneMapParams& q) { q.cuboids.edge_distance = 0.0f; }}}) {

@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 
@@ -574,6 +575,16 @@ TEST(PlaneRegistration, ValidateNamesTheField)
   p = {};
   p.up = Eigen::Vector3d(0, 0, 2);
   EXPECT_THROW(p.validate(), std::invalid_argument);
+  for (const double height : {0.0, std::numeric_limits<double>::quiet_NaN()}) {
+    p = {};
+    p.window_height = height;
+    try {
+      p.validate();
+      ADD_FAILURE() << "window_height " << height << ": no throw";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("window_height"), std::string::npos) << e.what();
+    }
+  }
 }
 TEST(PlaneRegistrationPcl, AlignGivesThePlaneLevelPoseAndMapsSourcePointsOntoTargetPlanes)
 {

@@ -20,6 +20,9 @@ constexpr double kPriorWeight = 1e-6;
 constexpr double kSameTranslation = 0.005;
 // Hypotheses whose score is checked with the outlines too.
 constexpr int kFinalists = 8;
+// A finalist this far from the winner is another place, not the same one less well aligned.
+constexpr double kDistinctTranslation = 0.5; // [m]
+constexpr double kDistinctRotation = 10.0 * M_PI / 180.0;
 
 /** The agreeing pairs that generate translations: the `count` largest (ties: candidate order), and when their normals
   * span only two directions (floor and walls of a corridor), also the `count` largest across them: small transverse
@@ -133,7 +136,8 @@ searchPoses(const std::vector<PlaneObservation>& source, const std::vector<Plane
       Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
       pose.linear() = h.rotation;
       pose.translation() = translationOfSet(source, target, set, prior);
-      if (guess && (pose.translation() - guess->translation()).norm() > params.window_translation)
+      if (guess && ((pose.translation() - guess->translation()).norm() > params.window_translation ||
+                    std::abs((pose.translation() - guess->translation()).dot(params.up)) > params.window_height))
         return;
       // Many sets give the same translation (the right one most often): score each translation once.
       for (const auto& t : scored)
@@ -153,12 +157,23 @@ searchPoses(const std::vector<PlaneObservation>& source, const std::vector<Plane
   }
   // Pass 2 in enumeration order, so that ties go to the earlier hypothesis.
   std::sort(finalists.begin(), finalists.end(), [](const Scored& a, const Scored& b) { return a.order < b.order; });
+  std::vector<double> scores;
   for (const Scored& e : finalists) {
     Matching m = matchPlanes(source, target, e.rotation->agreeing, e.pose, params, source_area, target_area);
+    scores.push_back(m.score);
     if (!out.found || m.score > out.matching.score) {
       out.found = true;
       out.pose = e.pose;
       out.matching = std::move(m);
+    }
+  }
+  for (std::size_t k = 0; k < finalists.size(); ++k) {
+    const Eigen::Isometry3d& pose = finalists[k].pose;
+    const bool distinct = (pose.translation() - out.pose.translation()).norm() > kDistinctTranslation ||
+                          Eigen::AngleAxisd(out.pose.linear().transpose() * pose.linear()).angle() > kDistinctRotation;
+    if (distinct && scores[k] > out.rival_score) {
+      out.rival_score = scores[k];
+      out.rival_pose = pose;
     }
   }
   return out;

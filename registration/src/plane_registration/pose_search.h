@@ -20,6 +20,10 @@ struct PoseSearch
   Matching matching;  ///< of pose, over the candidates agreeing with its rotation
   int hypotheses = 0; ///< translation hypotheses scored
   int rotations = 0;  ///< rotation hypotheses searched
+  /** \brief The best score of a finalist at least kDistinctTranslation or kDistinctRotation from pose (0: none), and
+    * its pose: a score near the winner's says the planes fit two places. */
+  double rival_score = 0.0;
+  Eigen::Isometry3d rival_pose = Eigen::Isometry3d::Identity();
 };
 
 /** \brief For each rotation, translations from three agreeing pairs of independent normals (n_t . t = d_t - d_s),

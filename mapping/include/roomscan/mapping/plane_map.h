@@ -54,11 +54,16 @@ struct PlaneMapParams
   double max_outline_gap = 0.2;
   /** \brief Without a guess, a free search and one within this of the last registered pose [m] run, and the result
     * matching more area within this step of the last pose wins (a rectangular room seen in a corner fits every
-    * corner), > 0 ... */
+    * corner), > 0. It is refused when another pose within reach (this step per sweep since the last registered one)
+    * fits 0.95 of its area or more (a corridor's doors repeat along it) ... */
   double max_step_translation = 1.0;
-  double max_step_rotation_deg = 60.0; ///< ... and within this rotation [deg], in (0, 180]
-  bool optimize = true;                ///< optimize poses and planes together when a sweep re-observes older planes
-  int optimize_iterations = 30;        ///< Levenberg-Marquardt iterations of one optimization, >= 1
+  double max_step_rotation_deg = 60.0; ///< ... and within this rotation [deg], in (0, 180] ...
+  /** \brief ... and within this height along `registration.up` [m], > 0: a robot on a floor keeps its height,
+    * while a floor matched to a desk top or a stage moves a pose straight up by a fraction of a metre. Raise it
+    * for a ramp, stairs or a hand-held scanner. */
+  double max_step_height = 0.1;
+  bool optimize = true;         ///< optimize poses and planes together when a sweep re-observes older planes
+  int optimize_iterations = 30; ///< Levenberg-Marquardt iterations of one optimization, >= 1
   /** \brief sigma of the prior that keeps each pose near its start in every optimization, for the directions no
     * plane fixes [m] and [rad], > 0. A plane's inliers outweigh it by orders of magnitude in the directions they
     * fix; at 1 m it let the planes' rounding move a free direction by 0.25 m in one optimization. */
@@ -286,7 +291,7 @@ private:
                                    const Plane& source, const pcl::PointCloud<pcl::PointXYZ>* cloud,
                                    const Eigen::Isometry3d& pose, PlaneMapSweepResult& r);
   /** \brief Registration of a sweep against the local map without odometry (see max_step_translation). */
-  PlaneRegistrationResult registerWithoutGuess(const std::vector<Plane>& planes) const;
+  PlaneRegistrationResult registerWithoutGuess(const std::vector<Plane>& planes, int sweep) const;
   /** \brief Refits every map plane and cylinder from its observations and the current poses. */
   void refuse();
   /** \brief The sweep's cylinders joined to the map's or started as new ones (PlaneMapParams::shapes); the inlier

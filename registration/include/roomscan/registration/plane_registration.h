@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -50,8 +51,11 @@ struct PlaneRegistrationParams
     * equally far from the sensor explains as much area upside down as the right way up. 180 searches them all. */
   double max_tilt_deg = 30.0;
   Eigen::Vector3d up =
-    Eigen::Vector3d::UnitZ();       ///< both sensors' up in their own frames (unit length), see max_tilt_deg
-  double window_translation = 0.3;  ///< with a guess: search translations within this of it [m]
+    Eigen::Vector3d::UnitZ();      ///< both sensors' up in their own frames (unit length), see max_tilt_deg
+  double window_translation = 0.3; ///< with a guess: search translations within this of it [m]
+  /** \brief ... and within this of it along up (the target frame's `up`) [m]; infinite = no limit of its own. A
+    * robot on a floor keeps its height, and a desk or a stage matched to the floor moves a pose straight up. */
+  double window_height = std::numeric_limits<double>::infinity();
   double unconstrained_sigma = 1.0; ///< covariance given to an unconstrained direction (its sigma) [m] or [rad]
   /** \brief The tilt variance of every plane normal, sigma^2 / (points * spread) for independent point noise, times
     * this (>= 1) wherever the refinement weighs a normal: against the other normal and as the lever of an offset.
@@ -85,6 +89,11 @@ struct PlaneRegistrationResult
   double score = 0.0;     ///< area of the matched planes of both sweeps, each plane once [m^2]
   double explained = 0.0; ///< the smaller of the two sweeps' shares of plane area explained, in [0, 1]
   double rms = 0.0;       ///< rms point-to-plane residual of the matched planes' inliers after refinement [m]
+  /** \brief The best score of another hypothesis at least 0.5 m or 10 deg from the pose (before refinement; 0: none)
+    * and its pose: a score near `score` says the planes fit two places about equally (a corridor whose doors repeat
+    * along it), which only a guess can tell apart. */
+  double rival_score = 0.0;
+  Eigen::Isometry3d rival_pose = Eigen::Isometry3d::Identity();
 };
 
 /** \brief Registers two sweeps given as planes (Pathak et al., "Fast registration based on noisy planes with unknown
