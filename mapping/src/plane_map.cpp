@@ -161,6 +161,7 @@ PlaneMapParams::validate() const
   require(max_step_rotation_deg > 0 && max_step_rotation_deg <= 180, "max_step_rotation_deg", max_step_rotation_deg,
           "in (0, 180] deg");
   require(max_step_height > 0, "max_step_height", max_step_height, "> 0 m");
+  require(rival_share > 0 && rival_share <= 1, "rival_share", rival_share, "in (0, 1]");
   require(optimize_iterations >= 1, "optimize_iterations", optimize_iterations, ">= 1");
   require(pose_prior_sigma > 0, "pose_prior_sigma", pose_prior_sigma, "> 0");
   require(cylinder_join_angle_deg > 0 && cylinder_join_angle_deg < 90, "cylinder_join_angle_deg",
@@ -448,19 +449,14 @@ PlaneMap::classify(const Eigen::Vector3f& up, bool automatic)
 
 namespace {
 
-// Two poses closer than this are one place, the same fit less or better aligned.
-constexpr double kSamePlace = 0.5;                // [m]
-constexpr double kSameTurn = 10.0 * M_PI / 180.0; // [rad]
-
 /** Marks chosen as not converged, with the reason, when a pose or runner-up of one of the searches is another place
   * within reach whose score is close to chosen's. */
 void
 refuseARival(PlaneRegistrationResult& chosen, const std::vector<const PlaneRegistrationResult*>& searches,
-             const std::function<bool(const Eigen::Isometry3d&)>& reachable)
+             const std::function<bool(const Eigen::Isometry3d&)>& reachable, const PlaneMapParams& params)
 {
   // Another pose the robot could have reached that the planes fit about as well (a corridor's doors repeat every
   // few metres) makes the choice a coin toss: refused rather than guessed.
-  constexpr double kRivalShare = 0.95;
   for (const PlaneRegistrationResult* r : searches) {
     // (A pose along a direction the planes leave open is the last pose's, not a fit: no rival.)
     const bool fixed = r->converged && r->unconstrained_translation.empty() && r->unconstrained_rotation.empty();
@@ -468,9 +464,8 @@ refuseARival(PlaneRegistrationResult& chosen, const std::vector<const PlaneRegis
                                                           {r->rival_pose, r->rival_score}};
     for (const auto& [pose, score] : poses) {
       const double apart = (pose.translation() - chosen.pose.translation()).norm();
-      const bool distinct =
-        apart > kSamePlace || Eigen::AngleAxisd(chosen.pose.linear().transpose() * pose.linear()).angle() > kSameTurn;
-      if (!distinct || score < kRivalShare * chosen.score || !reachable(pose))
+      if (!anotherPlace(pose, chosen.pose, params.registration) || score < params.rival_share * chosen.score ||
+          !reachable(pose))
         continue;
       std::ostringstream s;
       s.precision(2);
@@ -526,7 +521,7 @@ PlaneMap::registerWithoutGuess(const std::vector<Plane>& planes, int sweep) cons
                     "odometry to fill it";
   }
   if (chosen.converged)
-    refuseARival(chosen, {&near, &free}, reachable);
+    refuseARival(chosen, {&near, &free}, reachable, params_);
   return chosen;
 }
 

@@ -143,7 +143,17 @@ PlaneRegistrationParams::validate() const
   require(window_translation > 0, "window_translation", window_translation, "> 0 m");
   require(window_height > 0, "window_height", window_height, "> 0 m (infinite: no limit)");
   require(unconstrained_sigma > 0, "unconstrained_sigma", unconstrained_sigma, "> 0");
+  require(rival_translation > 0, "rival_translation", rival_translation, "> 0 m");
+  require(rival_rotation_deg > 0 && rival_rotation_deg <= 180, "rival_rotation_deg", rival_rotation_deg,
+          "in (0, 180] deg");
   require(covariance_inflation >= 1, "covariance_inflation", covariance_inflation, ">= 1");
+}
+
+bool
+anotherPlace(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, const PlaneRegistrationParams& params)
+{
+  return (a.translation() - b.translation()).norm() > params.rival_translation ||
+         Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() > params.rival_rotation_deg * M_PI / 180.0;
 }
 
 PlaneRegistrationResult

@@ -718,6 +718,7 @@ TEST(PlaneMapParams, ValidateNamesTheField)
          {"cylinder_join_angle_deg", [](roomscan::PlaneMapParams& q) { q.cylinder_join_angle_deg = 90.0; }},
          {"cylinder_join_distance", [](roomscan::PlaneMapParams& q) { q.cylinder_join_distance = 0.0; }},
          {"max_step_height", [](roomscan::PlaneMapParams& q) { q.max_step_height = 0.0; }},
+         {"rival_share", [](roomscan::PlaneMapParams& q) { q.rival_share = 1.5; }},
          {"CylinderParams::validate: min_radius", [](roomscan::PlaneMapParams& q) { q.cylinders.min_radius = -1.0f; }},
          {"CuboidParams::validate: edge_distance",
           [](roomscan::PlaneMapParams& q) { q.cuboids.edge_distance = 0.0f; }}}) {

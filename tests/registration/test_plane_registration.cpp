@@ -575,6 +575,9 @@ TEST(PlaneRegistration, ValidateNamesTheField)
   p = {};
   p.up = Eigen::Vector3d(0, 0, 2);
   EXPECT_THROW(p.validate(), std::invalid_argument);
+  p = {};
+  p.rival_rotation_deg = 0.0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
   for (const double height : {0.0, std::numeric_limits<double>::quiet_NaN()}) {
     p = {};
     p.window_height = height;

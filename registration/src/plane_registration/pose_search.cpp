@@ -20,9 +20,6 @@ constexpr double kPriorWeight = 1e-6;
 constexpr double kSameTranslation = 0.005;
 // Hypotheses whose score is checked with the outlines too.
 constexpr int kFinalists = 8;
-// A finalist this far from the winner is another place, not the same one less well aligned.
-constexpr double kDistinctTranslation = 0.5; // [m]
-constexpr double kDistinctRotation = 10.0 * M_PI / 180.0;
 
 /** The agreeing pairs that generate translations: the `count` largest (ties: candidate order), and when their normals
   * span only two directions (floor and walls of a corridor), also the `count` largest across them: small transverse
@@ -169,8 +166,7 @@ searchPoses(const std::vector<PlaneObservation>& source, const std::vector<Plane
   }
   for (std::size_t k = 0; k < finalists.size(); ++k) {
     const Eigen::Isometry3d& pose = finalists[k].pose;
-    const bool distinct = (pose.translation() - out.pose.translation()).norm() > kDistinctTranslation ||
-                          Eigen::AngleAxisd(out.pose.linear().transpose() * pose.linear()).angle() > kDistinctRotation;
+    const bool distinct = anotherPlace(pose, out.pose, params);
     if (distinct && scores[k] > out.rival_score) {
       out.rival_score = scores[k];
       out.rival_pose = pose;

@@ -20,8 +20,8 @@ struct PoseSearch
   Matching matching;  ///< of pose, over the candidates agreeing with its rotation
   int hypotheses = 0; ///< translation hypotheses scored
   int rotations = 0;  ///< rotation hypotheses searched
-  /** \brief The best score of a finalist at least kDistinctTranslation or kDistinctRotation from pose (0: none), and
-    * its pose: a score near the winner's says the planes fit two places. */
+  /** \brief The best score of a finalist that is anotherPlace() than pose (0: none), and its pose: a score near the
+    * winner's says the planes fit two places. */
   double rival_score = 0.0;
   Eigen::Isometry3d rival_pose = Eigen::Isometry3d::Identity();
 };

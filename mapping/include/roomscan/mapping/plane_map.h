@@ -55,13 +55,16 @@ struct PlaneMapParams
   /** \brief Without a guess, a free search and one within this of the last registered pose [m] run, and the result
     * matching more area within this step of the last pose wins (a rectangular room seen in a corner fits every
     * corner), > 0. It is refused when another pose within reach (this step per sweep since the last registered one)
-    * fits 0.95 of its area or more (a corridor's doors repeat along it) ... */
+    * fits rival_share of its area or more (a corridor's doors repeat along it) ... */
   double max_step_translation = 1.0;
   double max_step_rotation_deg = 60.0; ///< ... and within this rotation [deg], in (0, 180] ...
   /** \brief ... and within this height along `registration.up` [m], > 0: a robot on a floor keeps its height,
     * while a floor matched to a desk top or a stage moves a pose straight up by a fraction of a metre. Raise it
     * for a ramp, stairs or a hand-held scanner. */
   double max_step_height = 0.1;
+  /** \brief ... see max_step_translation, in (0, 1]. At 0.9 a correct sweep of an office walk was refused; the
+    * corridor's repeating doors score 0.96-0.97. */
+  double rival_share = 0.95;
   bool optimize = true;         ///< optimize poses and planes together when a sweep re-observes older planes
   int optimize_iterations = 30; ///< Levenberg-Marquardt iterations of one optimization, >= 1
   /** \brief sigma of the prior that keeps each pose near its start in every optimization, for the directions no

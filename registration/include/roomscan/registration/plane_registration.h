@@ -57,6 +57,10 @@ struct PlaneRegistrationParams
     * robot on a floor keeps its height, and a desk or a stage matched to the floor moves a pose straight up. */
   double window_height = std::numeric_limits<double>::infinity();
   double unconstrained_sigma = 1.0; ///< covariance given to an unconstrained direction (its sigma) [m] or [rad]
+  /** \brief A hypothesis at least this far from the pose [m], or turned by rival_rotation_deg, is another place (a
+    * rival, see PlaneRegistrationResult::rival_score), not the same fit less well aligned, > 0 ... */
+  double rival_translation = 0.5;
+  double rival_rotation_deg = 10.0; ///< ... [deg], in (0, 180]
   /** \brief The tilt variance of every plane normal, sigma^2 / (points * spread) for independent point noise, times
     * this (>= 1) wherever the refinement weighs a normal: against the other normal and as the lever of an offset.
     * Plane errors are not independent per point (range noise along the rays, points at the borders); on the
@@ -89,12 +93,16 @@ struct PlaneRegistrationResult
   double score = 0.0;     ///< area of the matched planes of both sweeps, each plane once [m^2]
   double explained = 0.0; ///< the smaller of the two sweeps' shares of plane area explained, in [0, 1]
   double rms = 0.0;       ///< rms point-to-plane residual of the matched planes' inliers after refinement [m]
-  /** \brief The best score of another hypothesis at least 0.5 m or 10 deg from the pose (before refinement; 0: none)
+  /** \brief The best score of a hypothesis that is another place (rival_translation, rival_rotation_deg; before
+    * refinement; 0: none)
     * and its pose: a score near `score` says the planes fit two places about equally (a corridor whose doors repeat
     * along it), which only a guess can tell apart. */
   double rival_score = 0.0;
   Eigen::Isometry3d rival_pose = Eigen::Isometry3d::Identity();
 };
+
+/** \brief Whether two poses are different places under params' rival_translation and rival_rotation_deg. */
+bool anotherPlace(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, const PlaneRegistrationParams& params);
 
 /** \brief Registers two sweeps given as planes (Pathak et al., "Fast registration based on noisy planes with unknown
   * correspondences", IEEE T-RO 2010, with a point-to-plane refinement on the planes' moments).
