@@ -449,6 +449,13 @@ PlaneMap::classify(const Eigen::Vector3f& up, bool automatic)
 
 namespace {
 
+/** Whether r is a pose the planes fix in every direction (what they leave open is the guess's, not a fit). */
+bool
+fixedByThePlanes(const PlaneRegistrationResult& r)
+{
+  return r.converged && r.unconstrained_translation.empty() && r.unconstrained_rotation.empty();
+}
+
 /** Marks chosen as not converged, with the reason, when a pose or runner-up of one of the searches is another place
   * within reach whose score is close to chosen's. */
 void
@@ -458,19 +465,17 @@ refuseARival(PlaneRegistrationResult& chosen, const std::vector<const PlaneRegis
   // Another pose the robot could have reached that the planes fit about as well (a corridor's doors repeat every
   // few metres) makes the choice a coin toss: refused rather than guessed.
   for (const PlaneRegistrationResult* r : searches) {
-    // (A pose along a direction the planes leave open is the last pose's, not a fit: no rival.)
-    const bool fixed = r->converged && r->unconstrained_translation.empty() && r->unconstrained_rotation.empty();
-    const std::pair<Eigen::Isometry3d, double> poses[] = {{r->pose, fixed ? r->score : 0.0},
+    const std::pair<Eigen::Isometry3d, double> poses[] = {{r->pose, fixedByThePlanes(*r) ? r->score : 0.0},
                                                           {r->rival_pose, r->rival_score}};
     for (const auto& [pose, score] : poses) {
-      const double apart = (pose.translation() - chosen.pose.translation()).norm();
       if (!anotherPlace(pose, chosen.pose, params.registration) || score < params.rival_share * chosen.score ||
           !reachable(pose))
         continue;
       std::ostringstream s;
       s.precision(2);
-      s << "the planes fit two poses " << apart << " m apart within the robot's reach about equally well ("
-        << score / chosen.score << " of the matched area; planes that repeat, as a corridor's doors) and there is no "
+      s << "the planes fit two poses " << (pose.translation() - chosen.pose.translation()).norm()
+        << " m apart within the robot's reach about equally well (" << score / chosen.score
+        << " of the matched area; planes that repeat, as a corridor's doors) and there is no "
         << "odometry to choose";
       chosen.converged = false;
       chosen.reason = s.str();
@@ -494,26 +499,22 @@ PlaneMap::registerWithoutGuess(const std::vector<Plane>& planes, int sweep) cons
   const std::vector<Plane> target = localMap();
   const Eigen::Isometry3d last = poses_.back().pose;
   const double steps = static_cast<double>(sweep - poses_.back().sweep);
-  const double max_translation = params_.max_step_translation;
-  const double max_rotation_deg = params_.max_step_rotation_deg;
-  const double max_height = params_.max_step_height;
   PlaneRegistrationParams windowed = params_.registration;
-  windowed.window_translation = std::max(windowed.window_translation, steps * max_translation);
-  windowed.window_rotation_deg = std::max(windowed.window_rotation_deg, max_rotation_deg);
-  windowed.window_height = max_height;
+  windowed.window_translation = std::max(windowed.window_translation, steps * params_.max_step_translation);
+  windowed.window_rotation_deg = std::max(windowed.window_rotation_deg, params_.max_step_rotation_deg);
+  windowed.window_height = params_.max_step_height;
   PlaneRegistrationResult near = registerPlanes(planes, target, windowed, last);
   const PlaneRegistrationResult free = registerPlanes(planes, target, params_.registration);
   auto within = [&](const Eigen::Isometry3d& pose, double translation) {
     const Eigen::Vector3d moved = pose.translation() - last.translation();
     const Eigen::Matrix3d turned = last.linear().transpose() * pose.linear();
-    return moved.norm() <= translation && std::abs(moved.dot(params_.registration.up)) <= max_height &&
-           Eigen::AngleAxisd(turned).angle() <= max_rotation_deg * M_PI / 180.0;
+    return moved.norm() <= translation && std::abs(moved.dot(params_.registration.up)) <= params_.max_step_height &&
+           Eigen::AngleAxisd(turned).angle() <= params_.max_step_rotation_deg * M_PI / 180.0;
   };
   auto usable = [&](const PlaneRegistrationResult& r) {
-    return r.converged && r.unconstrained_translation.empty() && r.unconstrained_rotation.empty() &&
-           within(r.pose, max_translation);
+    return fixedByThePlanes(r) && within(r.pose, params_.max_step_translation);
   };
-  auto reachable = [&](const Eigen::Isometry3d& pose) { return within(pose, steps * max_translation); };
+  auto reachable = [&](const Eigen::Isometry3d& pose) { return within(pose, steps * params_.max_step_translation); };
   PlaneRegistrationResult chosen = usable(free) && (!usable(near) || free.score > near.score) ? free : near;
   if (chosen.converged && !usable(chosen)) {
     chosen.converged = false;

@@ -93,10 +93,9 @@ struct PlaneRegistrationResult
   double score = 0.0;     ///< area of the matched planes of both sweeps, each plane once [m^2]
   double explained = 0.0; ///< the smaller of the two sweeps' shares of plane area explained, in [0, 1]
   double rms = 0.0;       ///< rms point-to-plane residual of the matched planes' inliers after refinement [m]
-  /** \brief The best score of a hypothesis that is another place (rival_translation, rival_rotation_deg; before
-    * refinement; 0: none)
-    * and its pose: a score near `score` says the planes fit two places about equally (a corridor whose doors repeat
-    * along it), which only a guess can tell apart. */
+  /** \brief The best score of a hypothesis that is anotherPlace() (before refinement; 0: none) and its pose: a score
+    * near `score` says the planes fit two places about equally (a corridor whose doors repeat along it), which only
+    * a guess can tell apart. */
   double rival_score = 0.0;
   Eigen::Isometry3d rival_pose = Eigen::Isometry3d::Identity();
 };
