@@ -3,7 +3,7 @@
 //
 // Usage: roomscan_bench [--quick] [--runs N] [--no-scale]
 //        roomscan_bench --registration [--registration-pairs N] [--registration-out DIR] (registration_bench.h)
-//        roomscan_bench --shapes [--runs N] [--no-pcl] [--no-cgal] [--boxes] (shapes_bench.h)
+//        roomscan_bench --shapes [--runs N] [--seeds N] [--no-pcl] [--no-cgal] [--boxes] (shapes_bench.h)
 // Everything runs in one process on the same sweeps: VirtualTiltScanner sweeps of the office, corridor and
 // hall scenes, each moved into random orientations (transformSweep), at 1 cm and 3 cm range noise. Every
 // method is timed on its own work only (cloud preparation such as NaN removal is done beforehand) and scored

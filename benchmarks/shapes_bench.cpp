@@ -166,6 +166,7 @@ printRow(const char* noise, const char* method, const Tally& t)
 struct ShapesOptions
 {
   int runs = 5;            ///< timed runs of roomscan per sweep (the peers run once)
+  int seeds = 2;           ///< sweeps per scene and noise level: simulator seeds 1..seeds
   bool with_pcl = true;    ///< --no-pcl drops PCL's row
   bool with_cgal = true;   ///< --no-cgal drops CGAL's two rows (cylinders alone; cylinders and planes)
   bool list_boxes = false; ///< --boxes: a row per piece of furniture and sweep
@@ -296,10 +297,10 @@ runNoiseLevel(double noise, const ShapesOptions& options)
   NoiseLevel level;
   for (const char* name : {"office", "corridor", "hall", "objects"}) {
     const Scene scene = Scene::load(name);
-    for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+    for (int seed = 1; seed <= options.seeds; ++seed) {
       VirtualTiltScanner::Params sp;
       sp.noise_sigma = noise;
-      sp.seed = seed;
+      sp.seed = static_cast<std::uint64_t>(seed);
       const shapes_eval::ShapeSweep sweep = shapes_eval::simulateShapeSweep(scene, sp);
       auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
       pcl::copyPointCloud(*sweep.cloud, *cloud);
@@ -321,15 +322,24 @@ int
 runShapesBench(int argc, char** argv)
 {
   ShapesOptions options;
+  // A whole number from 1 to most, or a message and false.
+  const auto count = [](const char* flag, const char* text, long most, int& out) {
+    char* end = nullptr;
+    const long value = std::strtol(text, &end, 10);
+    if (end == text || *end != '\0' || value < 1 || value > most) {
+      std::fprintf(stderr, "roomscan_bench --shapes: %s %s: expected a whole number from 1 to %ld\n", flag, text, most);
+      return false;
+    }
+    out = static_cast<int>(value);
+    return true;
+  };
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--runs") == 0 && i + 1 < argc) {
-      char* end = nullptr;
-      const long runs = std::strtol(argv[++i], &end, 10);
-      if (end == argv[i] || *end != '\0' || runs < 1 || runs > 1000) {
-        std::fprintf(stderr, "roomscan_bench --shapes: --runs %s: expected a whole number from 1 to 1000\n", argv[i]);
+      if (!count("--runs", argv[++i], 1000, options.runs))
         return 2;
-      }
-      options.runs = static_cast<int>(runs);
+    } else if (std::strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) {
+      if (!count("--seeds", argv[++i], 100, options.seeds))
+        return 2;
     } else if (std::strcmp(argv[i], "--no-pcl") == 0)
       options.with_pcl = false;
     else if (std::strcmp(argv[i], "--no-cgal") == 0)
@@ -337,17 +347,18 @@ runShapesBench(int argc, char** argv)
     else if (std::strcmp(argv[i], "--boxes") == 0)
       options.list_boxes = true;
     else if (std::strcmp(argv[i], "--shapes") != 0) {
-      std::fprintf(stderr,
-                   "roomscan_bench --shapes: unknown option '%s' (valid: --runs N, --no-pcl, --no-cgal, --boxes)\n",
-                   argv[i]);
+      std::fprintf(
+        stderr,
+        "roomscan_bench --shapes: unknown option '%s' (valid: --runs N, --seeds N, --no-pcl, --no-cgal, --boxes)\n",
+        argv[i]);
       return 2;
     }
   }
   pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
   std::printf(
-    "roomscan_bench --shapes: 4 scenes (office, corridor, hall, objects) x seeds 1-2, default poses, 1 thread; "
+    "roomscan_bench --shapes: 4 scenes (office, corridor, hall, objects) x seeds 1-%d, default poses, 1 thread; "
     "times are medians over %d runs (PCL, CGAL: 1 run)\n",
-    options.runs);
+    options.seeds, options.runs);
 #ifndef ROOMSCAN_HAVE_CGAL
   if (options.with_cgal)
     std::printf("CGAL Efficient_RANSAC rows skipped: this roomscan_bench was built without CGAL (CMake did not find "

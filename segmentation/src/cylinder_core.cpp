@@ -104,7 +104,7 @@ cylindersOfCluster(const std::vector<Eigen::Vector3f>& points, const std::vector
     for (std::size_t m = 0; m < modes.size() && !taken; ++m) {
       const auto fit = cylinders::fitCylinder(points, normals, remaining, grid, modes[m], params, viewpoint,
                                               mixSeed(params.seed, cluster, attempt * modes.size() + m));
-      const auto check = cylinders::verifyCylinder(points, remaining, fit, params);
+      const auto check = cylinders::verifyCylinder(points, normals, remaining, fit, params);
       if (!check.accepted && !check.no_cylinder_surface)
         continue;
       if (check.accepted)
@@ -119,6 +119,26 @@ cylindersOfCluster(const std::vector<Eigen::Vector3f>& points, const std::vector
       break;
   }
   return found;
+}
+
+/** \throws std::invalid_argument unless layout gives each of the points a pixel of its own. */
+void
+checkLayout(const ImageLayout& layout, std::size_t points)
+{
+  const auto fail = [](const std::string& what) {
+    throw std::invalid_argument("roomscan::detectCylinders: the image layout " + what);
+  };
+  if (layout.width < 1 || layout.height < 1)
+    fail("has " + std::to_string(layout.width) + " x " + std::to_string(layout.height) + " pixels");
+  if (layout.pixel.size() != points)
+    fail("places " + std::to_string(layout.pixel.size()) + " points, not " + std::to_string(points));
+  std::vector<char> taken(static_cast<std::size_t>(layout.width) * layout.height, 0);
+  for (const int p : layout.pixel) {
+    if (p < 0 || static_cast<std::size_t>(p) >= taken.size())
+      fail("has pixel " + std::to_string(p) + " outside its " + std::to_string(taken.size()));
+    if (taken[p]++)
+      fail("places two points at pixel " + std::to_string(p));
+  }
 }
 
 } // namespace
@@ -154,6 +174,8 @@ CylinderParams::validate() const
     fail("min_arc_fill", min_arc_fill, "(0, 1]");
   if (!(max_line_rms_ratio > 0.0f) || !std::isfinite(max_line_rms_ratio))
     fail("max_line_rms_ratio", max_line_rms_ratio, "> 0");
+  if (!(min_normal_turn >= 0.0f && min_normal_turn <= 1.0f))
+    fail("min_normal_turn", min_normal_turn, "[0, 1] (0 = not checked)");
   if (!(max_inside_ratio >= 0.0f) || !std::isfinite(max_inside_ratio))
     fail("max_inside_ratio", max_inside_ratio, ">= 0");
   if (!(max_axis_tilt_deg >= 0.0f && max_axis_tilt_deg <= 90.0f))
@@ -168,15 +190,20 @@ CylinderParams::validate() const
 
 std::vector<Cylinder>
 detectCylinders(const std::vector<Eigen::Vector3f>& points, const CylinderParams& params,
-                const Eigen::Vector3f& viewpoint)
+                const Eigen::Vector3f& viewpoint, const ImageLayout* image)
 {
   params.validate();
+  if (image)
+    checkLayout(*image, points.size());
   std::vector<int> all_points(points.size());
   for (std::size_t i = 0; i < points.size(); ++i)
     all_points[i] = static_cast<int>(i);
   const cylinders::VoxelGrid grid(points, all_points, params.cluster_distance);
   const std::vector<std::vector<int>> clusters = cylinders::clusterVoxels(grid, params.min_points);
-  const std::vector<Eigen::Vector3f> normals = cylinders::estimateNormals(points, clusters, params.normal_radius);
+  const bool from_image = image && params.image_normals && viewpoint.allFinite();
+  const std::vector<Eigen::Vector3f> normals =
+    from_image ? cylinders::estimateImageNormals(points, *image, clusters, viewpoint, params.normal_radius)
+               : cylinders::estimateNormals(points, clusters, params.normal_radius);
   std::vector<std::vector<Cylinder>> per_cluster(clusters.size());
 #ifdef _OPENMP
   const int threads = params.threads == 0 ? omp_get_max_threads() : params.threads;

@@ -17,19 +17,36 @@ constexpr std::size_t kScoreSample = 1500; ///< most points a hypothesis is scor
 constexpr int kMinIterations = 30;         ///< fewest hypotheses even when the first looks good
 
 /** The inlier test on a point's radial offset from the axis (3D, or 2D in the axis' cross-section, where the
-  * radial direction lies): near the surface, on the side that faces the sensor, its normal along the radius. */
+  * radial direction lies): near the surface, on the side that faces the sensor, its normal along the radius.
+  * \return the point's distance to the surface when it is an inlier, else -1 */
 template<typename Vector>
-bool
-acceptsRadial(const Vector& radial, const Vector& to_viewpoint, bool facing, const Vector& n, float radius,
-              const InlierTest& test)
+float
+inlierOffset(const Vector& radial, const Vector& to_viewpoint, bool facing, const Vector& n, float radius,
+             const InlierTest& test)
 {
   const float dist = radial.norm();
-  if (!(std::abs(dist - radius) <= test.distance) || dist < 1e-6f)
-    return false;
+  const float offset = std::abs(dist - radius);
+  if (!(offset <= test.distance) || dist < 1e-6f)
+    return -1.0f;
   if (facing && radial.dot(to_viewpoint) < 0.0f)
-    return false; // the far side of the cylinder, which the sensor cannot see
-  return !n.allFinite() || std::abs(n.dot(radial)) >= test.min_cos * dist;
+    return -1.0f; // the far side of the cylinder, which the sensor cannot see
+  return !n.allFinite() || std::abs(n.dot(radial)) >= test.min_cos * dist ? offset : -1.0f;
 }
+
+/** How well a hypothesis explains the scored points: its inliers, and the MSAC cost (Torr & Zisserman 2000: each
+  * inlier its squared distance to the surface, every other point the inlier distance squared), which of two circles
+  * holding as many points prefers the one they hug. */
+struct Score
+{
+  std::size_t inliers = 0;
+  double cost = INFINITY;
+
+  void add(float offset, float distance)
+  {
+    inliers += offset >= 0.0f ? 1 : 0;
+    cost += offset >= 0.0f ? double(offset) * offset : double(distance) * distance;
+  }
+};
 
 /** Circle through three 2D points, false when they are (nearly) collinear. */
 bool
@@ -47,10 +64,13 @@ circleThrough(const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Eigen::V
   return true;
 }
 
-/** A hypothesis for an axis along fixed_axis: the circle through three random candidates' cross-sections. */
+/** A hypothesis for an axis along fixed_axis: the circle through three random candidates' cross-sections. Only
+  * when the three are inliers of it (normals along the radius, facing the sensor) is it scored: a random circle
+  * through clutter or a plane's remnant rarely is, and the test costs three points instead of the sample's. */
 bool
-hypothesisOnAxis(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& candidates,
-                 const Eigen::Vector3f& axis, std::mt19937_64& rng, CylinderModel& model)
+hypothesisOnAxis(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
+                 const std::vector<int>& candidates, const Eigen::Vector3f& axis, const InlierTest& test,
+                 std::mt19937_64& rng, CylinderModel& model)
 {
   const std::size_t n = candidates.size();
   const int i = candidates[rng() % n], j = candidates[rng() % n], k = candidates[rng() % n];
@@ -66,7 +86,8 @@ hypothesisOnAxis(const std::vector<Eigen::Vector3f>& points, const std::vector<i
   model.axis = axis;
   model.point = e1 * c.x() + e2 * c.y();
   model.radius = r;
-  return true;
+  return isInlier(model, points[i], normals[i], test) && isInlier(model, points[j], normals[j], test) &&
+         isInlier(model, points[k], normals[k], test);
 }
 
 /** A hypothesis for a free axis from two oriented points: the axis is across both normals, the centre where the
@@ -103,14 +124,18 @@ hypothesisFree(const std::vector<Eigen::Vector3f>& points, const std::vector<Eig
   return true;
 }
 
-std::size_t
-countInliers(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
-             const std::vector<int>& candidates, const CylinderModel& model, const InlierTest& test)
+Score
+scoreFree(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
+          const std::vector<int>& sample, const CylinderModel& model, const InlierTest& test)
 {
-  std::size_t count = 0;
-  for (const int i : candidates)
-    count += isInlier(model, points[i], normals[i], test) ? 1 : 0;
-  return count;
+  Score score{0, 0.0};
+  for (const int i : sample) {
+    const Eigen::Vector3f v = points[i] - model.point;
+    score.add(inlierOffset<Eigen::Vector3f>(v - v.dot(model.axis) * model.axis, test.viewpoint - points[i],
+                                            test.viewpoint.allFinite(), normals[i], model.radius, test),
+              test.distance);
+  }
+  return score;
 }
 
 /** The scored points seen along a fixed axis: their cross-sections, normals and the viewpoint's, in the basis
@@ -142,19 +167,18 @@ crossSections(const std::vector<Eigen::Vector3f>& points, const std::vector<Eige
   return flat;
 }
 
-/** isInlier in the cross-section, for every point of it. */
-std::size_t
-countInliersOnAxis(const CrossSections& flat, const CylinderModel& model, const InlierTest& test)
+/** scoreFree in the cross-section, for every point of it. */
+Score
+scoreOnAxis(const CrossSections& flat, const CylinderModel& model, const InlierTest& test)
 {
   const Eigen::Vector2f centre(model.point.dot(flat.e1), model.point.dot(flat.e2));
   const bool facing = flat.viewpoint.allFinite();
-  std::size_t count = 0;
+  Score score{0, 0.0};
   for (std::size_t k = 0; k < flat.points.size(); ++k)
-    count += acceptsRadial<Eigen::Vector2f>(flat.points[k] - centre, flat.viewpoint - flat.points[k], facing,
-                                            flat.normals[k], model.radius, test)
-               ? 1
-               : 0;
-  return count;
+    score.add(inlierOffset<Eigen::Vector2f>(flat.points[k] - centre, flat.viewpoint - flat.points[k], facing,
+                                            flat.normals[k], model.radius, test),
+              test.distance);
+  return score;
 }
 
 /** The least-squares model of the inliers: a circle in the cross-section of the axis (for a free axis, first the
@@ -199,8 +223,8 @@ bool
 isInlier(const CylinderModel& model, const Eigen::Vector3f& p, const Eigen::Vector3f& n, const InlierTest& test)
 {
   const Eigen::Vector3f v = p - model.point;
-  return acceptsRadial<Eigen::Vector3f>(v - v.dot(model.axis) * model.axis, test.viewpoint - p,
-                                        test.viewpoint.allFinite(), n, model.radius, test);
+  return inlierOffset<Eigen::Vector3f>(v - v.dot(model.axis) * model.axis, test.viewpoint - p,
+                                       test.viewpoint.allFinite(), n, model.radius, test) >= 0.0f;
 }
 
 CylinderFit
@@ -221,24 +245,23 @@ fitCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen:
     sample.push_back(candidates[k]);
   const CrossSections flat =
     free_axis ? CrossSections{} : crossSections(points, normals, sample, fixed_axis, viewpoint);
-  std::size_t best = 0;
+  Score best;
   int needed = params.iterations;
   const int sample_size = free_axis ? 2 : 3;
   for (int it = 0; it < std::min(needed, params.iterations); ++it) {
     CylinderModel h;
     const bool made = free_axis ? hypothesisFree(points, normals, candidates, params.inlier_distance, rng, h)
-                                : hypothesisOnAxis(points, candidates, fixed_axis, rng, h);
+                                : hypothesisOnAxis(points, normals, candidates, fixed_axis, test, rng, h);
     if (!made || h.radius < params.min_radius || h.radius > params.max_radius)
       continue;
-    const std::size_t count =
-      free_axis ? countInliers(points, normals, sample, h, test) : countInliersOnAxis(flat, h, test);
-    if (count > best) {
-      best = count;
+    const Score score = free_axis ? scoreFree(points, normals, sample, h, test) : scoreOnAxis(flat, h, test);
+    if (score.inliers > 0 && score.cost < best.cost) {
+      best = score;
       fit.model = h;
       fit.found = true;
       // Stop once another sample this good would have been drawn with 99.9 % probability (the usual RANSAC
       // bound, with the share of inliers seen so far).
-      const double share = static_cast<double>(best) / static_cast<double>(sample.size());
+      const double share = static_cast<double>(best.inliers) / static_cast<double>(sample.size());
       const double miss = 1.0 - std::pow(share, sample_size);
       if (miss <= 0.0)
         needed = it + 1;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 namespace roomscan::cylinders {
 
@@ -97,11 +98,42 @@ slopesAcrossTheArc(const std::array<double, kArcBins>& bottom, const std::array<
   return std::abs(slope) * (last - first + 1) > band / n;
 }
 
+/** How the inliers' normals turn with their angle around the axis: the least-squares slope of the normal's angle
+  * (in the cross-section, turned outwards) against the point's, both about the arc's middle. A cylinder's normals
+  * turn with the arc (1); a plane's stay fixed (0), so a flat strip whose ends bend away, which a circle fits better
+  * than two lines, is told apart. NaN when fewer than 10 inliers have a normal. */
+double
+normalTurn(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
+           const CylinderFit& fit, const Eigen::Vector3f& e1, const Eigen::Vector3f& e2, double middle)
+{
+  const Eigen::Vector2d centre(fit.model.point.dot(e1), fit.model.point.dot(e2));
+  const auto about = [middle](double angle) { return std::remainder(angle - middle, 2.0 * M_PI); };
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (const int i : fit.inliers) {
+    if (!normals[i].allFinite())
+      continue;
+    const Eigen::Vector2d radial = Eigen::Vector2d(points[i].dot(e1), points[i].dot(e2)) - centre;
+    Eigen::Vector2d normal(normals[i].dot(e1), normals[i].dot(e2));
+    if (normal.dot(radial) < 0.0)
+      normal = -normal;
+    const double x = about(std::atan2(radial.y(), radial.x())), y = about(std::atan2(normal.y(), normal.x()));
+    n += 1;
+    sx += x;
+    sy += y;
+    sxx += x * x;
+    sxy += x * y;
+  }
+  const double spread = n * sxx - sx * sx;
+  if (n < 10 || !(spread > 0.0))
+    return std::numeric_limits<double>::quiet_NaN();
+  return (n * sxy - sx * sy) / spread;
+}
+
 } // namespace
 
 Verification
-verifyCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& searched, const CylinderFit& fit,
-               const CylinderParams& params)
+verifyCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
+               const std::vector<int>& searched, const CylinderFit& fit, const CylinderParams& params)
 {
   Verification v;
   if (!fit.found || static_cast<int>(fit.inliers.size()) < params.min_points) {
@@ -164,6 +196,7 @@ verifyCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<int
   }
   v.fill = static_cast<float>(std::count_if(count.begin(), count.end(), [](int c) { return c > 0; })) / kArcBins;
   v.line_rms = static_cast<float>(bestLineRms(sorted));
+  v.normal_turn = static_cast<float>(normalTurn(points, normals, fit, e1, e2, start + 0.5 * arc));
   // The inliers' height range: every inlier is in a bin (the heights are floats widened, so this is exact).
   const float lo = static_cast<float>(*std::min_element(bottom.begin(), bottom.end()));
   const float hi = static_cast<float>(*std::max_element(top.begin(), top.end()));
@@ -175,6 +208,8 @@ verifyCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<int
     v.reason = "gaps in the arc";
   else if (!(fit.rms < params.max_line_rms_ratio * v.line_rms))
     v.reason = "two lines fit as well";
+  else if (params.min_normal_turn > 0.0f && v.normal_turn < params.min_normal_turn) // (NaN: too few to tell)
+    v.reason = "normals do not turn with the arc";
   else if (slopesAcrossTheArc(bottom, top, count)) {
     v.reason = "height drifts along the arc";
     v.no_cylinder_surface = true;

@@ -21,3 +21,5 @@ target_include_directories(test_room_primitives PRIVATE ${PROJECT_SOURCE_DIR}/be
 target_include_directories(test_cylinder_segmentation PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
 target_include_directories(test_cylinder_golden PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
 target_include_directories(test_cuboid_composer PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
+# The stages' numerics are tested on their private header.
+target_include_directories(test_cylinder_stages PRIVATE ${PROJECT_SOURCE_DIR}/segmentation/src)

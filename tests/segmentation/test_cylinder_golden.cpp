@@ -56,11 +56,13 @@ struct Golden
   std::uint64_t cylinders;
 };
 
-// Recorded from main at b6f93dc (the first version of the stages).
+// Recorded after the organized sweep's normals came from image windows, the RANSAC's hypotheses along up were
+// pre-checked on their own three points and scored by MSAC, and the verification asked the normals to turn with the
+// arc (the change that made the shapes step 1.7 times faster); before, from main at b6f93dc.
 const Golden kGolden[] = {
-  {"objects_1cm", 0x43987B7049AB07D1ULL}, {"objects_3cm", 0xBFFBB94EB2825CAEULL},
-  {"office_1cm", 0x5E2CA6F95087948FULL},  {"corridor_1cm", 0x4C59E44958E2DD34ULL},
-  {"hall_1cm", 0x4313494F0B65EF3BULL},    {"objects_1cm_up_unknown", 0x584CF30960215162ULL},
+  {"objects_1cm", 0xDF153E6C50F07B46ULL}, {"objects_3cm", 0xE6FACAE64B2ADCCFULL},
+  {"office_1cm", 0x27E21D3F4E2E433DULL},  {"corridor_1cm", 0xB3D3696FFB896FC7ULL},
+  {"hall_1cm", 0xFF0D2B961E94182BULL},    {"objects_1cm_up_unknown", 0x41ACCADA95A10B86ULL},
 };
 
 std::uint64_t

@@ -127,6 +127,7 @@ TEST(CylinderSegmentation, InvalidParamsThrowNamingTheField)
     {"min_arc_deg", [](CylinderParams& p) { p.min_arc_deg = 400.0f; }},
     {"min_arc_fill", [](CylinderParams& p) { p.min_arc_fill = 0.0f; }},
     {"max_line_rms_ratio", [](CylinderParams& p) { p.max_line_rms_ratio = 0.0f; }},
+    {"min_normal_turn", [](CylinderParams& p) { p.min_normal_turn = 1.5f; }},
     {"max_inside_ratio", [](CylinderParams& p) { p.max_inside_ratio = -0.1f; }},
     {"max_axis_tilt_deg", [](CylinderParams& p) { p.max_axis_tilt_deg = 95.0f; }},
     {"up", [](CylinderParams& p) { p.up = Eigen::Vector3f(0, 0, std::numeric_limits<float>::infinity()); }},
@@ -266,4 +267,86 @@ TEST(CylinderSegmentation, NoCylinderOnTheCornersEdgesAndFurnitureOfRooms)
     const auto found = cylindersOf(sweep, planesOf(sweep), p);
     EXPECT_EQ(roomscan::shapes_eval::scoreCylinders(sweep, found, 150).false_positives, 0) << name << " at 3 cm";
   }
+}
+
+TEST(CylinderSegmentation, AnOrganizedSweepAndItsUnorganizedCopyFindTheSameCylinders)
+{
+  // The organized sweep's normals come from image windows, the copy's from a voxel search of the same radius: two
+  // samplings of one neighbourhood, so the cylinders must agree to a fraction of the noise.
+  const auto scene = roomscan::Scene::load("objects");
+  const ShapeSweep sweep = sweepOf(scene, 0.01);
+  const auto planes = planesOf(sweep);
+  ShapeSweep copy = sweep;
+  copy.cloud = std::make_shared<pcl::PointCloud<PointScan>>(*sweep.cloud);
+  copy.cloud->width = static_cast<std::uint32_t>(copy.cloud->size());
+  copy.cloud->height = 1;
+  ASSERT_TRUE(sweep.cloud->isOrganized());
+  ASSERT_FALSE(copy.cloud->isOrganized());
+  const auto image = cylindersOf(sweep, planes, upright());
+  const auto voxel = cylindersOf(copy, planes, upright());
+  printCylinders("image normals", image);
+  printCylinders("voxel normals", voxel);
+  ASSERT_GE(image.size(), 3u);
+  ASSERT_EQ(image.size(), voxel.size());
+  for (const auto& c : image) {
+    const Cylinder* twin = nullptr;
+    for (const auto& v : voxel)
+      if (!twin || (v.axis_point - c.axis_point).head<2>().norm() < (twin->axis_point - c.axis_point).head<2>().norm())
+        twin = &v;
+    EXPECT_LT((twin->axis_point - c.axis_point).head<2>().norm(), 0.003f) << "cylinder " << c.id;
+    EXPECT_NEAR(twin->radius, c.radius, 0.002f) << "cylinder " << c.id;
+    EXPECT_NEAR(static_cast<double>(twin->inliers.size()), static_cast<double>(c.inliers.size()),
+                0.05 * c.inliers.size())
+      << "cylinder " << c.id;
+  }
+  // Without image normals the organized sweep is searched exactly as its copy.
+  CylinderParams p = upright();
+  p.image_normals = false;
+  const auto off = cylindersOf(sweep, planes, p);
+  ASSERT_EQ(off.size(), voxel.size());
+  for (std::size_t k = 0; k < off.size(); ++k) {
+    EXPECT_EQ(off[k].inliers, voxel[k].inliers);
+    EXPECT_EQ(off[k].radius, voxel[k].radius);
+  }
+}
+
+TEST(CylinderSegmentation, AnImageLayoutThatDoesNotFitThePointsIsRefusedNamingWhy)
+{
+  const std::vector<Eigen::Vector3f> points(4, Eigen::Vector3f(1.0f, 0.0f, 0.0f));
+  const auto refusal = [&](const roomscan::ImageLayout& layout) {
+    try {
+      roomscan::detectCylinders(points, upright(), Eigen::Vector3f::Zero(), &layout);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(refusal({2, 2, {0, 1, 2, 3}}), "accepted");
+  EXPECT_NE(refusal({2, 2, {0, 1, 2}}).find("places 3 points, not 4"), std::string::npos);
+  EXPECT_NE(refusal({2, 2, {0, 1, 2, 4}}).find("pixel 4 outside"), std::string::npos);
+  EXPECT_NE(refusal({2, 2, {0, 1, 1, 2}}).find("two points at pixel 1"), std::string::npos);
+  EXPECT_NE(refusal({0, 2, {0, 1, 2, 3}}).find("0 x 2 pixels"), std::string::npos);
+}
+
+TEST(CylinderSegmentation, NoCylinderOnAStepWhoseEndsBendAwayAsAnArc)
+{
+  // The hall's stage step at 3 cm noise (seed 3): its 2 m front, 0.3 m tall, is a plane too narrow to take its
+  // points, and with the stage's edges bending back at both ends a circle of 0.8 m fits them better than two lines.
+  // Only the normals tell: they stay fixed along the front instead of turning with the arc.
+  const auto scene = roomscan::Scene::load("hall");
+  const ShapeSweep sweep = sweepOf(scene, 0.03, 3);
+  roomscan::GridPlaneSegmentation<PointScan> seg;
+  seg.setInputCloud(sweep.cloud);
+  std::vector<roomscan::Plane> planes;
+  seg.extract(planes);
+  CylinderParams p = upright();
+  p.inlier_distance = std::max(p.inlier_distance, 2.5f * seg.getStats().noise_sigma); // as the tool takes it
+  const auto falseOnes = [&](const CylinderParams& params) {
+    const auto found = cylindersOf(sweep, planes, params);
+    printCylinders("hall at 3 cm", found);
+    return roomscan::shapes_eval::scoreCylinders(sweep, found).false_positives;
+  };
+  EXPECT_EQ(falseOnes(p), 0);
+  p.min_normal_turn = 0.0f;
+  EXPECT_GE(falseOnes(p), 1) << "without the normals' turn the step is taken as a cylinder";
 }

@@ -18,6 +18,17 @@ namespace roomscan::cylinders {
 std::vector<Eigen::Vector3f> estimateNormals(const std::vector<Eigen::Vector3f>& points,
                                              const std::vector<std::vector<int>>& clusters, float radius);
 
+/** \brief The normals of estimateNormals from the image neighbours of each point of the clusters: those within
+  * radius among samples of a window (about 9 x 9, strided) that spans radius at the point's range, the pixels'
+  * angular steps taken from the rays to viewpoint of the nearest searched neighbours. */
+std::vector<Eigen::Vector3f> estimateImageNormals(const std::vector<Eigen::Vector3f>& points, const ImageLayout& layout,
+                                                  const std::vector<std::vector<int>>& clusters,
+                                                  const Eigen::Vector3f& viewpoint, float radius);
+
+/** \brief Unit eigenvector of the smallest eigenvalue of a covariance (a surface normal), by inverse iteration
+  * with its adjugate (at most 12 products, until it moves less than 1e-6 rad). */
+Eigen::Vector3f smallestEigenvector(const Eigen::Matrix3d& cov);
+
 /** \brief A cylinder model: a point on the axis, the unit axis and the radius. */
 struct CylinderModel
 {
@@ -65,6 +76,7 @@ struct Verification
   float arc_deg = 0.0f;             ///< arc the inliers cover around the axis [deg]
   float fill = 0.0f;                ///< share of the arc's 12 bins holding an inlier
   float line_rms = 0.0f;            ///< rms of the best fit by one or two lines of the inliers' cross-section [m]
+  float normal_turn = 0.0f;         ///< slope of the normals' angle around the axis against the points' (1 = round)
   const char* reason = "";          ///< why it was rejected
   bool no_cylinder_surface = false; ///< rejected as a surface that is surely no cylinder: its points are none
 };
@@ -73,8 +85,8 @@ struct Verification
   * min_arc_fill and max_line_rms_ratio, that the inliers' height does not drift along the arc (a sloping strip is
   * no cylinder about that axis), and that at most max_inside_ratio points per inlier of `searched` (the points the fit was taken from)
   * lie inside its surface: the sensor cannot see through a solid, but it sees into foliage. */
-Verification verifyCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& searched,
-                            const CylinderFit& fit, const CylinderParams& params);
+Verification verifyCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
+                            const std::vector<int>& searched, const CylinderFit& fit, const CylinderParams& params);
 
 /** \brief Two unit vectors completing axis to a right-handed orthonormal basis. */
 void orthonormalBasis(const Eigen::Vector3f& axis, Eigen::Vector3f& e1, Eigen::Vector3f& e2);

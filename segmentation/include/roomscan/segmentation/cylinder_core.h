@@ -24,11 +24,13 @@ struct CylinderParams
   float min_arc_deg = 60.0f;          ///< least arc around the axis the inliers must cover [deg]
   float min_arc_fill = 0.75f;         ///< least share of the 12 bins of that arc holding an inlier, (0, 1]
   float max_line_rms_ratio = 0.9f;    ///< circle rms must be below this times the rms of the best two lines
+  float min_normal_turn = 0.6f;       ///< least slope of the normals' angle around the axis against the points'
   float max_inside_ratio = 0.2f;      ///< most points inside the surface (between it and the axis) per inlier
   float max_axis_tilt_deg = 15.0f;    ///< with up known: largest angle of an axis from up [deg]; 90 = any axis
   Eigen::Vector3f up = Eigen::Vector3f::Zero(); ///< up (any length); zero = unknown: only free axes are tried
   bool one_viewpoint = true; ///< the cloud is one sweep seen from its sensor_origin_ (see detectCylinders)
   bool free_axes = true;     ///< also try axes of any direction (after vertical ones when up is known)
+  bool image_normals = true; ///< an organized sweep's normals from its image neighbours (see ImageLayout)
   int max_per_cluster = 8;   ///< most cylinders taken from one cluster
   std::uint64_t seed = 1;    ///< seed of the RANSAC streams (one per cluster)
   int threads = 1;           ///< OpenMP threads over clusters, 0 = all cores; output is the same
@@ -50,6 +52,14 @@ struct Cylinder
   float arc_deg = 0.0f;                                 ///< arc around the axis the inliers cover [deg]
 };
 
+/** \brief Where the points lie in the image of an organized cloud (rows of `width` pixels), so that a point's
+  * neighbours are found in its image window instead of a voxel search. */
+struct ImageLayout
+{
+  int width = 0, height = 0;
+  std::vector<int> pixel; ///< per point: row * width + column, each pixel at most once
+};
+
 /** \brief Finds cylinders among points (NaN points are skipped): normals from each point's neighbours within
   * normal_radius, clusters of points joined within cluster_distance, then per cluster RANSAC (three points on a
   * circle for axes along up, two oriented points for free axes), a least-squares refit on the inliers, and a
@@ -58,10 +68,14 @@ struct Cylinder
   * \param[in] params validated here
   * \param[in] viewpoint where the sensor saw all points from [m]: an inlier's surface must face it (one viewpoint
   * sees at most half a cylinder, so points behind the axis belong to something else); NaN = unknown (a merged cloud)
+  * \param[in] image where the points lie in an organized sweep, or null. With it, a finite viewpoint and
+  * CylinderParams::image_normals, each normal comes from image neighbours sampled over a window that spans
+  * normal_radius at the point's range (at most 9 x 9): the same neighbourhood as the voxel search, for a few dozen
+  * lookups instead of up to 216 distance tests
   * \return the cylinders, inliers as indices into points, largest first
-  * \throws std::invalid_argument for invalid params
+  * \throws std::invalid_argument for invalid params or an image that does not fit the points
   */
 std::vector<Cylinder> detectCylinders(const std::vector<Eigen::Vector3f>& points, const CylinderParams& params,
-                                      const Eigen::Vector3f& viewpoint);
+                                      const Eigen::Vector3f& viewpoint, const ImageLayout* image = nullptr);
 
 } // namespace roomscan

@@ -32,27 +32,36 @@ CylinderSegmentation<PointT>::segment(std::vector<Cylinder>& cylinders)
     return;
   }
   // The searched points: finite, in the indices, on no plane but a narrow one.
-  std::vector<bool> explained(input_->size(), false);
+  std::vector<char> taken(input_->size(), 0); // 1 = on a plane, 2 = already a searched point
   for (const auto& [width, inliers] : planes_)
     if (!(width < params_.facet_max_width))
       for (const auto i : inliers)
-        if (i >= 0 && static_cast<std::size_t>(i) < explained.size())
-          explained[i] = true;
+        if (i >= 0 && static_cast<std::size_t>(i) < taken.size())
+          taken[i] = 1;
   std::vector<Eigen::Vector3f> points;
   std::vector<int> cloud_index;
   points.reserve(indices_->size());
   cloud_index.reserve(indices_->size());
   for (const auto i : *indices_) {
     const PointT& p = (*input_)[i];
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || explained[i])
-      continue;
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || taken[i])
+      continue; // (an index given twice is one point: one pixel holds one point)
     points.emplace_back(p.x, p.y, p.z);
     cloud_index.push_back(static_cast<int>(i));
+    taken[i] = 2;
   }
   const Eigen::Vector3f viewpoint = params_.one_viewpoint
                                       ? Eigen::Vector3f(input_->sensor_origin_.template head<3>())
                                       : Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
-  cylinders = detectCylinders(points, params_, viewpoint);
+  // An organized cloud's index is its pixel: normals come from image neighbours (ImageLayout).
+  ImageLayout image;
+  const bool organized = input_->isOrganized();
+  if (organized) {
+    image.width = static_cast<int>(input_->width);
+    image.height = static_cast<int>(input_->height);
+    image.pixel = cloud_index;
+  }
+  cylinders = detectCylinders(points, params_, viewpoint, organized ? &image : nullptr);
   for (auto& c : cylinders) {
     for (auto& i : c.inliers)
       i = cloud_index[i];
