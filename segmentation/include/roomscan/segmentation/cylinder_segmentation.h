@@ -18,11 +18,12 @@ namespace roomscan {
   * among the points no plane explains (setPlanes()) of setIndices(): the next primitive after planes that the seed
   * paper names (Wettach & Berns: "dustbins would be better represented by a cylinder").
   *
-  * The method (detectCylinders()): normals from each point's neighbourhood, clusters of touching points, per
+  * The method (detectCylinders()): normals from each point's neighbourhood (its image window when the cloud is
+  * organized), clusters of touching points, per
   * cluster RANSAC (with up known, vertical axes first from three points on a circle; then free axes from two
   * oriented points), a least-squares refit, and a verification that rejects planes, edges and corners: the
-  * inliers must cover an arc of at least min_arc_deg without gaps, and fit a circle clearly better than one or two
-  * lines. Works on organized or unorganized clouds with NaN points.
+  * inliers must cover an arc of at least min_arc_deg without gaps, fit a circle clearly better than one or two
+  * lines, and have normals that turn with the arc. Works on organized or unorganized clouds with NaN points.
   *
   * Threading: segment() runs on the calling thread plus CylinderParams::threads OpenMP workers over clusters; each
   * cluster draws from its own seeded stream, so the result is the same for every thread count. One object must not
