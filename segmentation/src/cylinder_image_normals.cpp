@@ -28,17 +28,18 @@ struct Image
   }
 };
 
-/** The angle between the rays (from viewpoint) of neighbouring pixels along one image axis at pixel (row, col) of
-  * point p, from the nearest searched neighbour within kStepSearch on either side; 0 when there is none. */
+/** The angle between the rays (from viewpoint) of neighbouring pixels along one image axis at pixel (row, col),
+  * whose point's unit ray is `ray`, from the nearest searched neighbour within kStepSearch on either side; 0 when
+  * there is none. */
 float
-angularStep(const Image& image, const Eigen::Vector3f& p, const Eigen::Vector3f& viewpoint, int row, int col, int drow,
-            int dcol)
+angularStep(const Image& image, const Eigen::Vector3f& ray, const Eigen::Vector3f& viewpoint, int row, int col,
+            int drow, int dcol)
 {
   for (int k = 1; k <= kStepSearch; ++k)
     for (const int side : {1, -1}) {
       const Eigen::Vector3f* q = image.at(row + side * k * drow, col + side * k * dcol);
       if (q && q->allFinite())
-        return ((*q - viewpoint).normalized() - (p - viewpoint).normalized()).norm() / static_cast<float>(k);
+        return ((*q - viewpoint).normalized() - ray).norm() / static_cast<float>(k);
     }
   return 0.0f;
 }
@@ -134,9 +135,10 @@ estimateImageNormals(const std::vector<Eigen::Vector3f>& points, const ImageLayo
       const float range = (points[i] - viewpoint).norm();
       if (!(range > 0.0f))
         continue;
+      const Eigen::Vector3f ray = (points[i] - viewpoint) / range; // (as normalized() divides)
       // A point with no searched neighbour along one axis takes the other axis' step (a laser's steps are alike).
-      float row_step = angularStep(image, points[i], viewpoint, row, col, 1, 0);
-      float col_step = angularStep(image, points[i], viewpoint, row, col, 0, 1);
+      float row_step = angularStep(image, ray, viewpoint, row, col, 1, 0);
+      float col_step = angularStep(image, ray, viewpoint, row, col, 0, 1);
       row_step = row_step > 0.0f ? row_step : col_step;
       col_step = col_step > 0.0f ? col_step : row_step;
       int reach_r = 1, stride_r = 1, reach_c = 1, stride_c = 1;

@@ -48,6 +48,15 @@ struct Score
   }
 };
 
+/** inlierOffset of point p (normal n) about model, in 3D. */
+float
+offsetFrom(const CylinderModel& model, const Eigen::Vector3f& p, const Eigen::Vector3f& n, const InlierTest& test)
+{
+  const Eigen::Vector3f v = p - model.point;
+  return inlierOffset<Eigen::Vector3f>(v - v.dot(model.axis) * model.axis, test.viewpoint - p,
+                                       test.viewpoint.allFinite(), n, model.radius, test);
+}
+
 /** Circle through three 2D points, false when they are (nearly) collinear. */
 bool
 circleThrough(const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Eigen::Vector2f& c, Eigen::Vector2f& centre,
@@ -129,12 +138,8 @@ scoreFree(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::V
           const std::vector<int>& sample, const CylinderModel& model, const InlierTest& test)
 {
   Score score{0, 0.0};
-  for (const int i : sample) {
-    const Eigen::Vector3f v = points[i] - model.point;
-    score.add(inlierOffset<Eigen::Vector3f>(v - v.dot(model.axis) * model.axis, test.viewpoint - points[i],
-                                            test.viewpoint.allFinite(), normals[i], model.radius, test),
-              test.distance);
-  }
+  for (const int i : sample)
+    score.add(offsetFrom(model, points[i], normals[i], test), test.distance);
   return score;
 }
 
@@ -222,9 +227,7 @@ refit(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vecto
 bool
 isInlier(const CylinderModel& model, const Eigen::Vector3f& p, const Eigen::Vector3f& n, const InlierTest& test)
 {
-  const Eigen::Vector3f v = p - model.point;
-  return inlierOffset<Eigen::Vector3f>(v - v.dot(model.axis) * model.axis, test.viewpoint - p,
-                                       test.viewpoint.allFinite(), n, model.radius, test) >= 0.0f;
+  return offsetFrom(model, p, n, test) >= 0.0f;
 }
 
 CylinderFit

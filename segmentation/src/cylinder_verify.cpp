@@ -69,6 +69,27 @@ insideRatio(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& 
   return static_cast<double>(inside) / static_cast<double>(fit.inliers.size());
 }
 
+/** The least-squares slope of y against x over weighted samples. */
+struct SlopeFit
+{
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+
+  void add(double x, double y, double w = 1.0)
+  {
+    n += w;
+    sx += w * x;
+    sy += w * y;
+    sxx += w * x * x;
+    sxy += w * x * y;
+  }
+  /** NaN when the x do not spread. */
+  double slope() const
+  {
+    const double spread = n * sxx - sx * sx;
+    return spread > 0.0 ? (n * sxy - sx * sy) / spread : std::numeric_limits<double>::quiet_NaN();
+  }
+};
+
 /** Whether the inliers' height drifts along the arc by more than the height they cover: the mid-height of each of
   * the arc's bins (those holding at least 3 inliers) against the bin, a least-squares line weighted by the count,
   * its rise over the arc against the mean height of the bins. An upright surface keeps its height all around even
@@ -77,25 +98,20 @@ bool
 slopesAcrossTheArc(const std::array<double, kArcBins>& bottom, const std::array<double, kArcBins>& top,
                    const std::array<int, kArcBins>& count)
 {
-  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, band = 0;
+  SlopeFit fit;
+  double band = 0;
   int first = kArcBins, last = -1;
   for (int b = 0; b < kArcBins; ++b)
     if (count[b] >= 3) {
-      const double w = count[b], mid = 0.5 * (bottom[b] + top[b]);
-      n += w;
-      sx += w * b;
-      sy += w * mid;
-      sxx += w * b * b;
-      sxy += w * b * mid;
-      band += w * (top[b] - bottom[b]);
+      fit.add(b, 0.5 * (bottom[b] + top[b]), count[b]);
+      band += count[b] * (top[b] - bottom[b]);
       first = std::min(first, b);
       last = std::max(last, b);
     }
-  const double spread = n * sxx - sx * sx;
-  if (last <= first || spread <= 0.0)
+  const double slope = fit.slope(); // [m per bin]
+  if (last <= first || std::isnan(slope))
     return false;
-  const double slope = (n * sxy - sx * sy) / spread; // [m per bin]
-  return std::abs(slope) * (last - first + 1) > band / n;
+  return std::abs(slope) * (last - first + 1) > band / fit.n;
 }
 
 /** How the inliers' normals turn with their angle around the axis: the least-squares slope of the normal's angle
@@ -108,7 +124,7 @@ normalTurn(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::
 {
   const Eigen::Vector2d centre(fit.model.point.dot(e1), fit.model.point.dot(e2));
   const auto about = [middle](double angle) { return std::remainder(angle - middle, 2.0 * M_PI); };
-  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  SlopeFit turn;
   for (const int i : fit.inliers) {
     if (!normals[i].allFinite())
       continue;
@@ -116,17 +132,9 @@ normalTurn(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::
     Eigen::Vector2d normal(normals[i].dot(e1), normals[i].dot(e2));
     if (normal.dot(radial) < 0.0)
       normal = -normal;
-    const double x = about(std::atan2(radial.y(), radial.x())), y = about(std::atan2(normal.y(), normal.x()));
-    n += 1;
-    sx += x;
-    sy += y;
-    sxx += x * x;
-    sxy += x * y;
+    turn.add(about(std::atan2(radial.y(), radial.x())), about(std::atan2(normal.y(), normal.x())));
   }
-  const double spread = n * sxx - sx * sx;
-  if (n < 10 || !(spread > 0.0))
-    return std::numeric_limits<double>::quiet_NaN();
-  return (n * sxy - sx * sy) / spread;
+  return turn.n < 10 ? std::numeric_limits<double>::quiet_NaN() : turn.slope();
 }
 
 } // namespace
