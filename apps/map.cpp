@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <sstream>
 #include <unordered_map>
 
@@ -76,7 +77,8 @@ struct VoxelHash
 
 /** All registered sweeps in the map frame, the first point of each voxel kept (with its labels, which an average
   * would blur; deterministic, in input order), or every point for voxel 0. With shapes each point also keeps the
-  * map cylinder it lies on, saved as an int32 field `cylinder` (-1 none) beside the plane `label`. */
+  * map cylinder it lies on, saved as an int32 field `cylinder` (-1 none) beside the plane `label`. A kept point
+  * without a plane remembers its sweep and index there, to take the label the final map gives it. */
 class MapCloud
 {
 public:
@@ -84,8 +86,8 @@ public:
   {
     seen_.reserve(std::size_t(1) << 20); // rehashing a growing map was most of the time per sweep
   }
-  void add(const pcl::PointCloud<pcl::PointXYZ>& sweep, const Eigen::Isometry3d& pose, const std::vector<int>& labels,
-           const std::vector<int>& cylinder_labels)
+  void add(std::size_t k, const pcl::PointCloud<pcl::PointXYZ>& sweep, const Eigen::Isometry3d& pose,
+           const std::vector<int>& labels, const std::vector<int>& cylinder_labels)
   {
     const Eigen::Isometry3f t = pose.cast<float>();
     for (std::size_t i = 0; i < sweep.size(); ++i) {
@@ -98,15 +100,20 @@ public:
         if (!seen_.emplace(key, points_.size()).second)
           continue;
       }
+      if (labels[i] < 0)
+        unlabelled_.push_back({labels_.size(), k, i});
       points_.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
       labels_.push_back(labels[i]);
       if (shapes_)
         cylinders_.push_back(i < cylinder_labels.size() ? cylinder_labels[i] : -1);
     }
   }
-  /** Plane labels are the ids of their time: resolve them through the final map (cylinder ids never merge). */
-  void save(const std::string& path, const PlaneMap& map)
+  /** Plane labels are the ids of their time: resolve them through the final map (cylinder ids never merge), and
+    * take those of the points without one from the sweeps' final labels. */
+  void save(const std::string& path, const PlaneMap& map, const std::vector<PlaneMapSweepResult>& results)
   {
+    for (const Unlabelled& u : unlabelled_)
+      labels_[u.kept] = results[u.sweep].labels[u.index];
     for (int& l : labels_)
       l = map.resolve(l);
     points_.width = static_cast<std::uint32_t>(points_.size());
@@ -123,8 +130,13 @@ public:
   }
 
 private:
+  struct Unlabelled
+  {
+    std::size_t kept, sweep, index; ///< in points_, and where it came from
+  };
   double voxel_;
   bool shapes_;
+  std::vector<Unlabelled> unlabelled_;
   std::vector<int> cylinders_;
   pcl::PointCloud<pcl::PointXYZ> points_;
   std::vector<int> labels_;
@@ -211,7 +223,8 @@ public:
     PlaneMapSweepResult r = map_.addSweep(sweep, guess);
     if (r.converged) {
       last_ = k;
-      cloud_.add(sweep, r.pose, r.labels, r.cylinder_labels);
+      cloud_.add(k, sweep, r.pose, r.labels, r.cylinder_labels);
+      keepUnexplained(k, sweep, r);
     } else if (!o_.quiet) {
       bar_.finish();
       std::fprintf(stderr, "roomscan: skipping '%s': %s\n", printable(input).c_str(), r.reason.c_str());
@@ -235,12 +248,13 @@ public:
       if (const auto pose = map_.getPose(int(k)))
         poses.push_back({double(k), *pose, 0});
     writeTum(o_.out + "/poses.tum", poses);
+    labelUnexplained();
     for (std::size_t k = 0; k < inputs_.size(); ++k)
       writeLabels(o_.out + "/labels/" + stems_[k] + ".txt", results_[k].labels, map_);
     if (o_.shapes) // (cylinder ids never merge; a skipped sweep has none)
       for (std::size_t k = 0; k < inputs_.size(); ++k)
         writeCylinderLabels(o_.out + "/labels/" + stems_[k] + ".cylinders.txt", results_[k]);
-    cloud_.save(o_.out + "/map.pcd", map_);
+    cloud_.save(o_.out + "/map.pcd", map_, results_);
     const double total_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
     writeFileAtomic(o_.out + "/map.json",
@@ -258,6 +272,29 @@ public:
   std::size_t sweeps() const { return inputs_.size(); }
 
 private:
+  /** The points of a registered sweep that it left without a plane (sensor frame), for labelUnexplained(). */
+  void keepUnexplained(std::size_t k, const pcl::PointCloud<pcl::PointXYZ>& sweep, const PlaneMapSweepResult& r)
+  {
+    Unexplained& u = unexplained_[k];
+    for (std::size_t i = 0; i < sweep.size(); ++i)
+      if (r.labels[i] < 0 && sweep[i].getVector3fMap().allFinite()) {
+        u.indices.push_back(i);
+        u.points.push_back(sweep[i].getVector3fMap());
+      }
+  }
+
+  /** Those points get the map planes the final map gives them (PlaneMap::labelUnexplained): a jamb first mapped
+    * from a later sweep labels the jamb's points of the earlier ones too. */
+  void labelUnexplained()
+  {
+    for (auto& [k, u] : unexplained_) {
+      const std::vector<int> ids = map_.labelUnexplained(u.points, static_cast<int>(k));
+      for (std::size_t j = 0; j < ids.size(); ++j)
+        results_[k].labels[u.indices[j]] = ids[j];
+    }
+    unexplained_.clear();
+  }
+
   const MapOptions& o_;
   Trajectory odometry_;
   PlaneMap map_;
@@ -268,6 +305,12 @@ private:
   std::vector<PlaneMapSweepResult> results_;
   std::vector<double> per_sweep_;
   std::optional<std::size_t> last_; // the last registered sweep
+  struct Unexplained
+  {
+    std::vector<std::size_t> indices;    ///< in the sweep
+    std::vector<Eigen::Vector3f> points; ///< sensor frame
+  };
+  std::map<std::size_t, Unexplained> unexplained_; ///< by sweep
 };
 
 /** The sweeps of a recording as the grabber assembles them, each handed to the map as it comes; its labels file is

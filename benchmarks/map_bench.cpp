@@ -24,6 +24,7 @@
 #include <cstring>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -36,9 +37,12 @@ constexpr std::uint64_t kOdometrySeed = 5;
 
 struct Path
 {
-  std::vector<XyzCloud::Ptr> sweeps;                              ///< organized, NaN kept (labels index them)
-  std::vector<XyzCloud::Ptr> finite;                              ///< NaN-free copies for GICP
-  std::vector<std::vector<int>> faces;                            ///< per point: significant scene face, -1 none
+  std::vector<XyzCloud::Ptr> sweeps;   ///< organized, NaN kept (labels index them)
+  std::vector<XyzCloud::Ptr> finite;   ///< NaN-free copies for GICP
+  std::vector<std::vector<int>> faces; ///< per point: significant scene face, -1 none
+  /** Per point: its scene face when that face is significant in any sweep of the path, -1 otherwise. The map's truth:
+    * a landmark should label its face's points in every sweep, also where that sweep saw too little of it to count. */
+  std::vector<std::vector<int>> world_faces;
   Trajectory truth, odometry;                                     ///< in the frame of sweep 0
   Eigen::Isometry3d first_sensor = Eigen::Isometry3d::Identity(); ///< sweep 0's sensor in the scene frame
 };
@@ -70,8 +74,15 @@ simulateStops(const Scene& scene, const Trajectory& stops, double noise, std::ui
     path.sweeps.push_back(xyz);
     path.finite.push_back(finite);
     path.faces.push_back(labels);
+    path.world_faces.push_back(sweep.faces);
     poses[k].pose = p.standingPose();
   }
+  std::set<int> significant;
+  for (const auto& labels : path.faces)
+    significant.insert(labels.begin(), labels.end());
+  for (auto& faces : path.world_faces)
+    for (int& face : faces)
+      face = significant.count(face) ? face : -1;
   path.first_sensor = poses[0].pose;
   path.truth = relativeToFirst(poses);
   path.odometry = simulateOdometry(poses, drift, odometry_seed);
@@ -116,6 +127,7 @@ struct Row
 {
   int mapped = 0;
   double ate_mm = 0.0, max_deg = 0.0, f1 = 0.0, ms = 0.0;
+  double f1_of_their_time = 0.0; ///< with each sweep's labels as addSweep() gave them (resolved)
   double gicp_ate_mm = -1.0, gicp_ms = 0.0;
   double final_mm = -1.0, final_deg = -1.0; ///< the last sweep's pose error (-1: not mapped)
   double gicp_final_mm = -1.0;
@@ -166,6 +178,26 @@ mapPath(PlaneMap& map, const Path& path, bool odometry, std::vector<std::vector<
   return ms;
 }
 
+/** A sweep's labels against the final map, as `roomscan map` writes them: addSweep()'s, resolved, and for the points
+  * it left without a plane those of the landmarks later sweeps found (PlaneMap::labelUnexplained). */
+std::vector<int>
+finalLabels(const PlaneMap& map, const XyzCloud& sweep, int k, const std::vector<int>& labels)
+{
+  std::vector<int> out(labels.size()), unexplained;
+  std::vector<Eigen::Vector3f> points;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    out[i] = map.resolve(labels[i]);
+    if (out[i] < 0 && sweep[i].getVector3fMap().allFinite()) {
+      unexplained.push_back(static_cast<int>(i));
+      points.push_back(sweep[i].getVector3fMap());
+    }
+  }
+  const std::vector<int> ids = map.labelUnexplained(points, k);
+  for (std::size_t j = 0; j < ids.size(); ++j)
+    out[static_cast<std::size_t>(unexplained[j])] = ids[j];
+  return out;
+}
+
 Row
 runMap(const Path& path, bool odometry)
 {
@@ -176,17 +208,20 @@ runMap(const Path& path, bool odometry)
   std::vector<std::vector<int>> labels;
   const std::vector<double> ms = mapPath(map, path, odometry, &labels);
   std::vector<std::optional<Eigen::Isometry3d>> poses;
-  std::vector<int> predicted, truth;
+  std::vector<int> predicted, of_their_time, truth;
   for (std::size_t k = 0; k < path.sweeps.size(); ++k) {
     poses.push_back(map.getPose(int(k)));
     row.mapped += poses.back().has_value();
+    for (int id : finalLabels(map, *path.sweeps[k], int(k), labels[k]))
+      predicted.push_back(id);
     for (int id : labels[k])
-      predicted.push_back(map.resolve(id));
-    truth.insert(truth.end(), path.faces[k].begin(), path.faces[k].end());
+      of_their_time.push_back(map.resolve(id));
+    truth.insert(truth.end(), path.world_faces[k].begin(), path.world_faces[k].end());
   }
   poseErrors(poses, path.truth, row);
   const SegComp::Result score = SegComp().compare(predicted, truth);
   row.f1 = score.f1;
+  row.f1_of_their_time = SegComp().compare(of_their_time, truth).f1;
   row.regions = score.ground_truth_regions;
   row.correct = score.correct.size();
   row.over = score.over.size();
@@ -350,8 +385,8 @@ mapMain(int argc, char** argv)
               "(seed %llu), one thread\n\n",
               stops, static_cast<unsigned long long>(seed), static_cast<unsigned long long>(kOdometrySeed));
   std::printf("| scene | noise | guess | mapped | ATE [mm] | max rot [deg] | map F1 | faces: correct / over / under / "
-              "missed / noise | ms/sweep | GICP chain ATE [mm] | GICP ms/sweep "
-              "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "missed / noise | map F1, labels of their time | ms/sweep | GICP chain ATE [mm] | GICP ms/sweep "
+              "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const char* scene : {"office", "hall", "corridor"})
     for (double noise : {0.01, 0.03}) {
       const Path path = simulatePath(scene, stops, noise, seed);
@@ -364,10 +399,11 @@ mapMain(int argc, char** argv)
           std::snprintf(gicp, sizeof gicp, "%.1f", row.gicp_ate_mm);
           std::snprintf(gicp_ms, sizeof gicp_ms, "%.0f", row.gicp_ms);
         }
-        std::printf(
-          "| %s | %.0f cm | %s | %d/%d | %.2f | %.3f | %.3f | %zu: %zu / %zu / %zu / %zu / %zu | %.1f | %s | %s |\n",
-          scene, 100 * noise, odometry ? "odometry" : "none", row.mapped, stops, row.ate_mm, row.max_deg, row.f1,
-          row.regions, row.correct, row.over, row.under, row.missed, row.noise, row.ms, gicp, gicp_ms);
+        std::printf("| %s | %.0f cm | %s | %d/%d | %.2f | %.3f | %.3f | %zu: %zu / %zu / %zu / %zu / %zu | %.3f | %.1f "
+                    "| %s | %s |\n",
+                    scene, 100 * noise, odometry ? "odometry" : "none", row.mapped, stops, row.ate_mm, row.max_deg,
+                    row.f1, row.regions, row.correct, row.over, row.under, row.missed, row.noise, row.f1_of_their_time,
+                    row.ms, gicp, gicp_ms);
         std::fflush(stdout);
       }
     }

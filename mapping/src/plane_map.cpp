@@ -6,6 +6,7 @@
 #include "plane_map/association.h"
 #include "plane_map/cylinders.h"
 #include "plane_map/fusion.h"
+#include "plane_map/labelling.h"
 #include "plane_map/map_json.h"
 #include "plane_map/optimization.h"
 
@@ -33,6 +34,11 @@ namespace roomscan {
 namespace {
 
 using namespace plane_map;
+
+/** labelUnexplained()'s band about a plane [standard deviations of its points] and margin about its outline [m]. On
+  * the map bench's walks 2 and 3 sigmas, and margins of 0 and 5 cm, label the same faces; 0.5 sigma finds fewer. */
+constexpr double kUnexplainedBandSigmas = 3.0;
+constexpr double kUnexplainedOutlineMargin = 0.05;
 
 /** validate()'s check of one field (requireValid with this struct's name). */
 void
@@ -543,6 +549,17 @@ PlaneMap::resolve(int id) const
   for (auto it = merged_.find(id); it != merged_.end(); it = merged_.find(id))
     id = it->second;
   return id;
+}
+
+std::vector<int>
+PlaneMap::labelUnexplained(const std::vector<Eigen::Vector3f>& points, int sweep) const
+{
+  const std::optional<Eigen::Isometry3d> pose = getPose(sweep);
+  if (!pose)
+    return std::vector<int>(points.size(), -1);
+  const int min_points = params_.extraction.min_cells * params_.extraction.min_points_per_cell;
+  return plane_map::nearestUnobservedPlane(points, sweep, *pose, planes_, kUnexplainedBandSigmas,
+                                           kUnexplainedOutlineMargin, min_points);
 }
 
 std::vector<Plane>

@@ -406,6 +406,44 @@ TEST(PlaneMap, WallSeenInPiecesIsFusedAndDesksStayApart)
   EXPECT_EQ(idsOn(cb, lb, b, {-0.05, -1.55, -0.7}, {1.05, -0.65, -0.6}), desk_b);
 }
 
+TEST(PlaneMap, PointsASweepLeftWithoutAPlaneTakeTheLandmarkALaterSweepFound)
+{
+  // Stop A sees the wall y = -2 as a strip 4 cm wide at x = 0 (two columns of points, too few for a map plane: a
+  // door jamb seen edge-on); stop B sees the whole wall. The strip's points are then the wall's.
+  const Eigen::Isometry3d a = Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d b = Eigen::Isometry3d(Eigen::Translation3d(0.5, 0.0, 0.0));
+  const Cloud ca = syntheticRoom(a, 0.0, 0.04, 1), cb = syntheticRoom(b, -3.0, 3.0, 2);
+  roomscan::PlaneMap map;
+  const auto ra = map.addSweep(ca);
+  const auto rb = map.addSweep(cb, Eigen::Isometry3d(Eigen::Translation3d(0.48, 0.02, 0.0)));
+  ASSERT_TRUE(ra.converged) << ra.reason;
+  ASSERT_TRUE(rb.converged) << rb.reason;
+  int wall = -1;
+  for (const auto& p : map.getPlanes())
+    if (p.normal.y() > 0.99 && std::abs(p.d + 2.0) < 0.02)
+      wall = p.id;
+  ASSERT_GE(wall, 0);
+  std::vector<Eigen::Vector3f> column;
+  for (std::size_t i = 0; i < ca.size(); ++i)
+    if (std::abs(ca[i].x - 0.02f) < 0.04f && std::abs(ca[i].y + 2.0f) < 0.02f && std::abs(ca[i].z - 0.1f) < 1.4f) {
+      ASSERT_EQ(ra.labels[i], -1); // sweep A alone mapped no plane there
+      column.push_back(ca[i].getVector3fMap());
+    }
+  ASSERT_GT(column.size(), 120u);
+  for (const int id : map.labelUnexplained(column, 0))
+    EXPECT_EQ(id, wall);
+  // Fewer points than a plane of one sweep needs (the extraction's min_cells x min_points_per_cell, 100): none.
+  const std::vector<Eigen::Vector3f> patch(column.begin(), column.begin() + 99);
+  EXPECT_EQ(map.labelUnexplained(patch, 0), std::vector<int>(patch.size(), -1));
+  // Off the wall by 5 cm (the band is 3 sigma of its points, 9 mm here), beyond its outline, or in the sweep that saw
+  // the wall (its points there are labelled already): none.
+  const std::vector<Eigen::Vector3f> off{{0.0f, -1.95f, 0.0f}, {3.5f, -2.0f, 0.0f}};
+  EXPECT_EQ(map.labelUnexplained(off, 0), (std::vector<int>{-1, -1}));
+  EXPECT_EQ(map.labelUnexplained({{-0.5f, -2.0f, 0.0f}}, 1), (std::vector<int>{-1}));
+  // An unregistered sweep: all -1.
+  EXPECT_EQ(map.labelUnexplained(column, 7), std::vector<int>(column.size(), -1));
+}
+
 TEST(PlaneMap, SweepOfAnotherPlaceIsSkippedAndTheMapKept)
 {
   const Walk& walk = officeWalk();
