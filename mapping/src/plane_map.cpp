@@ -35,9 +35,10 @@ namespace {
 
 using namespace plane_map;
 
-/** labelUnexplained()'s band about a plane [standard deviations of its points] and margin about its outline [m]. On
-  * the map bench's walks 2 and 3 sigmas, and margins of 0 and 5 cm, label the same faces; 0.5 sigma finds fewer. */
-constexpr double kUnexplainedBandSigmas = 3.0;
+/** The band about a map plane in which points lie on it [standard deviations of its points] (labelUnexplained(),
+  * single_view_contradiction), and labelUnexplained()'s margin about its outline [m]. On the map bench's walks 2 and 3
+  * sigmas, and margins of 0 and 5 cm, label the same faces; 0.5 sigma finds fewer. */
+constexpr double kBandSigmas = 3.0;
 constexpr double kUnexplainedOutlineMargin = 0.05;
 
 /** validate()'s check of one field (requireValid with this struct's name). */
@@ -173,6 +174,8 @@ PlaneMapParams::validate() const
   require(cylinder_join_angle_deg > 0 && cylinder_join_angle_deg < 90, "cylinder_join_angle_deg",
           cylinder_join_angle_deg, "in (0, 90) deg");
   require(cylinder_join_distance > 0, "cylinder_join_distance", cylinder_join_distance, "> 0 m");
+  require(single_view_contradiction >= 0 && std::isfinite(single_view_contradiction), "single_view_contradiction",
+          single_view_contradiction, "finite, >= 0 (0 = never)");
   cylinders.validate();
   cuboids.validate();
 }
@@ -358,7 +361,20 @@ PlaneMap::add(const std::vector<Plane>& planes, std::size_t points, const std::o
       if (index >= 0 && static_cast<std::size_t>(index) < points)
         r.labels[static_cast<std::size_t>(index)] = resolve(point_ids[k][i]);
     }
+  if (cloud != nullptr && params_.single_view_contradiction > 0)
+    removeContradicted(*cloud, r);
   return r;
+}
+
+void
+PlaneMap::removeContradicted(const pcl::PointCloud<pcl::PointXYZ>& cloud, PlaneMapSweepResult& r)
+{
+  for (const int id :
+       contradictedPlanes(cloud, r.labels, r.sweep, r.pose, planes_, kBandSigmas, params_.single_view_contradiction)) {
+    planes_.erase(std::find_if(planes_.begin(), planes_.end(), [id](const MapPlane& m) { return m.id == id; }));
+    merged_[id] = -1;
+    ++r.removed;
+  }
 }
 
 void
@@ -558,8 +574,8 @@ PlaneMap::labelUnexplained(const std::vector<Eigen::Vector3f>& points, int sweep
   if (!pose)
     return std::vector<int>(points.size(), -1);
   const int min_points = params_.extraction.min_cells * params_.extraction.min_points_per_cell;
-  return plane_map::nearestUnobservedPlane(points, sweep, *pose, planes_, kUnexplainedBandSigmas,
-                                           kUnexplainedOutlineMargin, min_points);
+  return plane_map::nearestUnobservedPlane(points, sweep, *pose, planes_, kBandSigmas, kUnexplainedOutlineMargin,
+                                           min_points);
 }
 
 std::vector<Plane>

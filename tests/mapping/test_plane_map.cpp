@@ -444,6 +444,74 @@ TEST(PlaneMap, PointsASweepLeftWithoutAPlaneTakeTheLandmarkALaterSweepFound)
   EXPECT_EQ(map.labelUnexplained(column, 7), std::vector<int>(column.size(), -1));
 }
 
+/** What a map plane's labelled points are made of. */
+struct Composition
+{
+  int points = 0;         ///< labelled with it
+  int main_face = -1;     ///< the scene face most of them lie on (-1: most lie on none)
+  int on_main = 0;        ///< of them, on main_face
+  int face_elsewhere = 0; ///< points of main_face labelled with another map plane
+};
+
+Composition
+compositionOf(int id, const Walk& walk, const std::vector<std::vector<int>>& labels)
+{
+  std::map<int, int> faces;
+  for (std::size_t k = 0; k < labels.size(); ++k)
+    for (std::size_t i = 0; i < labels[k].size(); ++i)
+      if (labels[k][i] == id)
+        ++faces[walk.faces[k][i]];
+  Composition c;
+  for (const auto& [face, n] : faces) {
+    c.points += n;
+    if (n > c.on_main) {
+      c.main_face = face;
+      c.on_main = n;
+    }
+  }
+  for (std::size_t k = 0; k < labels.size() && c.main_face >= 0; ++k)
+    for (std::size_t i = 0; i < labels[k].size(); ++i)
+      c.face_elsewhere += walk.faces[k][i] == c.main_face && labels[k][i] >= 0 && labels[k][i] != id;
+  return c;
+}
+
+TEST(PlaneMap, ALandmarkOneStopSawIsRemovedWhenALaterStopSeesOtherSurfacesThere)
+{
+  // The corridor walk at 3 cm. Single stops see planes on the pillar, planes across the edges of cabinets, and
+  // cabinet sides a few degrees off the landmark a closer stop makes of them; a later stop sees other planes there.
+  const Walk walk = simulateWalk("corridor", 8, 0.03, kWalkSeed);
+  roomscan::PlaneMapParams off;
+  off.single_view_contradiction = 0.0;
+  roomscan::PlaneMap kept(off), pruned;
+  std::vector<roomscan::PlaneMapSweepResult> results;
+  const auto kept_labels = mapWalk(kept, walk, true, nullptr);
+  mapWalk(pruned, walk, true, &results);
+  int removed = 0;
+  for (const auto& r : results)
+    removed += r.removed;
+  std::set<int> gone; // ids that the pruned map handed out and then removed
+  for (const auto& r : results)
+    for (const int id : r.labels)
+      if (id >= 0 && pruned.resolve(id) < 0)
+        gone.insert(id);
+  ASSERT_GE(removed, 3);
+  EXPECT_EQ(gone.size(), static_cast<std::size_t>(removed));
+  // In the map that kept them, each was no surface of its own: most of its points on no face (the pillar), or no
+  // face holding 80 % of them (a mixture), or its face carried by another landmark (a duplicate).
+  for (const int id : gone) {
+    const Composition c = compositionOf(id, walk, kept_labels);
+    const bool no_face = c.main_face < 0;
+    const bool mixture = c.on_main < 0.8 * c.points;
+    const bool duplicate = c.face_elsewhere > 2 * c.on_main;
+    EXPECT_TRUE(no_face || mixture || duplicate)
+      << "plane " << id << " on face " << c.main_face << ": " << c.on_main << " of " << c.points << " points, "
+      << c.face_elsewhere << " of the face's with other landmarks";
+  }
+  // The poses are as good as without the removal.
+  for (std::size_t k = 0; k < walk.clouds.size(); ++k)
+    EXPECT_LE((pruned.getPose(int(k))->translation() - walk.truth[k].pose.translation()).norm(), 0.005) << k;
+}
+
 TEST(PlaneMap, SweepOfAnotherPlaceIsSkippedAndTheMapKept)
 {
   const Walk& walk = officeWalk();
@@ -757,6 +825,7 @@ TEST(PlaneMapParams, ValidateNamesTheField)
          {"cylinder_join_distance", [](roomscan::PlaneMapParams& q) { q.cylinder_join_distance = 0.0; }},
          {"max_step_height", [](roomscan::PlaneMapParams& q) { q.max_step_height = 0.0; }},
          {"rival_share", [](roomscan::PlaneMapParams& q) { q.rival_share = 1.5; }},
+         {"single_view_contradiction", [](roomscan::PlaneMapParams& q) { q.single_view_contradiction = -0.1; }},
          {"CylinderParams::validate: min_radius", [](roomscan::PlaneMapParams& q) { q.cylinders.min_radius = -1.0f; }},
          {"CuboidParams::validate: edge_distance",
           [](roomscan::PlaneMapParams& q) { q.cuboids.edge_distance = 0.0f; }}}) {

@@ -13,36 +13,58 @@
 namespace roomscan {
 namespace plane_map {
 
+namespace {
+
+/** Where a map plane lies: its band (band_sigmas of its points' spread along the normal) and its outline. */
+struct Footprint
+{
+  const MapPlane* plane;
+  double band;                          ///< [m]
+  std::vector<Eigen::Vector2d> outline; ///< convex, in (u, v) from the centroid
+
+  Footprint(const MapPlane& m, double band_sigmas)
+    : plane(&m),
+      band(band_sigmas * std::sqrt(std::max(0.0, m.eigenvalues[0]))),
+      outline(convexHull2d(inPlane(m.outline, m.centroid, m.u, m.v)))
+  {}
+  /** Distance of x (map frame) from the plane. */
+  double offset(const Eigen::Vector3d& x) const { return std::abs(plane->normal.dot(x) - plane->d); }
+  /** Whether x projects within margin of the outline. */
+  bool over(const Eigen::Vector3d& x, double margin) const
+  {
+    const Eigen::Vector3d r = x - plane->centroid;
+    return convexPolygonDistance(Eigen::Vector2d(r.dot(plane->u), r.dot(plane->v)), outline) <= margin;
+  }
+};
+
+bool
+observedBy(const MapPlane& m, int sweep)
+{
+  return std::binary_search(m.sweeps.begin(), m.sweeps.end(), sweep);
+}
+
+} // namespace
+
 std::vector<int>
 nearestUnobservedPlane(const std::vector<Eigen::Vector3f>& points, int sweep, const Eigen::Isometry3d& pose,
                        const std::vector<MapPlane>& planes, double band_sigmas, double margin, int min_points)
 {
-  struct Candidate
-  {
-    const MapPlane* plane;
-    double band;                          ///< [m]
-    std::vector<Eigen::Vector2d> outline; ///< convex, in (u, v) from the centroid
-  };
-  std::vector<Candidate> unobserved;
+  std::vector<Footprint> unobserved;
   for (const MapPlane& m : planes)
-    if (!std::binary_search(m.sweeps.begin(), m.sweeps.end(), sweep) && m.outline.size() >= 3)
-      unobserved.push_back({&m, band_sigmas * std::sqrt(std::max(0.0, m.eigenvalues[0])),
-                            convexHull2d(inPlane(m.outline, m.centroid, m.u, m.v))});
+    if (!observedBy(m, sweep) && m.outline.size() >= 3)
+      unobserved.emplace_back(m, band_sigmas);
   std::vector<int> out(points.size(), -1);
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!points[i].allFinite())
       continue;
     const Eigen::Vector3d x = pose * points[i].cast<double>();
     double best = std::numeric_limits<double>::infinity();
-    for (const Candidate& c : unobserved) {
-      const double e = std::abs(c.plane->normal.dot(x) - c.plane->d);
-      if (e > c.band || e >= best)
-        continue;
-      const Eigen::Vector3d r = x - c.plane->centroid;
-      if (convexPolygonDistance(Eigen::Vector2d(r.dot(c.plane->u), r.dot(c.plane->v)), c.outline) > margin)
-        continue;
-      best = e;
-      out[i] = c.plane->id;
+    for (const Footprint& f : unobserved) {
+      const double e = f.offset(x);
+      if (e <= f.band && e < best && f.over(x, margin)) {
+        best = e;
+        out[i] = f.plane->id;
+      }
     }
   }
   std::map<int, int> taken;
@@ -51,6 +73,30 @@ nearestUnobservedPlane(const std::vector<Eigen::Vector3f>& points, int sweep, co
   for (int& id : out)
     if (id >= 0 && taken[id] < min_points)
       id = -1;
+  return out;
+}
+
+std::vector<int>
+contradictedPlanes(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<int>& labels, int sweep,
+                   const Eigen::Isometry3d& pose, const std::vector<MapPlane>& planes, double band_sigmas, double share)
+{
+  std::vector<Footprint> single_view;
+  for (const MapPlane& m : planes)
+    if (m.sweeps.size() == 1 && m.sweeps[0] < sweep && m.outline.size() >= 3)
+      single_view.emplace_back(m, band_sigmas);
+  std::vector<double> others(single_view.size(), 0.0);
+  for (std::size_t i = 0; i < cloud.size() && !single_view.empty(); ++i) {
+    if (labels[i] < 0 || !cloud[i].getVector3fMap().allFinite())
+      continue;
+    const Eigen::Vector3d x = pose * cloud[i].getVector3fMap().cast<double>();
+    for (std::size_t k = 0; k < single_view.size(); ++k)
+      if (single_view[k].offset(x) <= single_view[k].band && single_view[k].over(x, 0.0))
+        others[k] += 1.0;
+  }
+  std::vector<int> out;
+  for (std::size_t k = 0; k < single_view.size(); ++k)
+    if (others[k] >= share * single_view[k].plane->points)
+      out.push_back(single_view[k].plane->id);
   return out;
 }
 

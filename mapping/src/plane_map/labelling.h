@@ -1,8 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Labelling: the points a sweep left without a plane, against the landmarks that other sweeps found.
+// Labelling: the points a sweep left without a plane, against the landmarks that other sweeps found; and the
+// landmarks of one view that a later view sees other surfaces through.
 #pragma once
 
 #include <roomscan/mapping/plane_map.h>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -19,6 +23,14 @@ namespace plane_map {
 std::vector<int> nearestUnobservedPlane(const std::vector<Eigen::Vector3f>& points, int sweep,
                                         const Eigen::Isometry3d& pose, const std::vector<MapPlane>& planes,
                                         double band_sigmas, double margin, int min_points);
+
+/** \brief The map planes that one earlier sweep alone observed and on whose place this sweep (at `pose`, its points'
+  * map ids in `labels`) put points of other planes: at least share times the plane's own point count within
+  * band_sigmas standard deviations of it and over its outline. A plane across the edge of a door or a window mixes
+  * two surfaces from one viewpoint; the next view sees the two surfaces there. */
+std::vector<int> contradictedPlanes(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<int>& labels,
+                                    int sweep, const Eigen::Isometry3d& pose, const std::vector<MapPlane>& planes,
+                                    double band_sigmas, double share);
 
 } // namespace plane_map
 } // namespace roomscan

@@ -44,6 +44,11 @@ struct PlaneMapParams
   /** \brief Sweep planes with fewer inliers are not mapped (their points get -1): the slivers the extractor finds
     * at door and window edges mix faces, and one sweep's sliver is no landmark. >= 0 [points] */
   int min_plane_points = 200;
+  /** \brief A map plane that only one sweep observed is removed when a later sweep puts this share of its point count
+    * or more on other planes within 3 standard deviations of it and over its outline: a plane across the edge of a
+    * door or a window mixes two surfaces from one viewpoint, and the next view sees the two surfaces there. >= 0
+    * (0 = never). On the map bench's seed-6 walks it took out 1-2 such slivers per map and no true face. */
+  double single_view_contradiction = 0.25;
   /** \brief A sweep plane joins a map plane when their normals (same orientation) are within this angle [deg] ... */
   double association_angle_deg = 3.0;
   /** \brief ... the sweep plane's centroid lies within this distance of the map plane, plus association_sigmas
@@ -185,11 +190,12 @@ struct PlaneMapSweepResult
   /** \brief With PlaneMapParams::shapes, per point of the cloud: the id of the map cylinder it lies on, -1 none
     * (empty without shapes; cylinder ids are stable) */
   std::vector<int> cylinder_labels;
-  int planes = 0;           ///< planes extracted from the sweep
-  int joined = 0;           ///< of them, joined to map planes
-  int created = 0;          ///< of them, new map planes
-  int merged = 0;           ///< map planes merged into others because a sweep plane bridged them
-  int cylinders = 0;        ///< cylinders found in the sweep (PlaneMapParams::shapes)
+  int planes = 0;    ///< planes extracted from the sweep
+  int joined = 0;    ///< of them, joined to map planes
+  int created = 0;   ///< of them, new map planes
+  int merged = 0;    ///< map planes merged into others because a sweep plane bridged them
+  int removed = 0;   ///< single-view map planes this sweep saw other surfaces through (single_view_contradiction)
+  int cylinders = 0; ///< cylinders found in the sweep (PlaneMapParams::shapes)
   int cylinders_joined = 0; ///< of them, joined to map cylinders
   bool optimized = false;   ///< poses and planes were optimized after this sweep
   double extract_ms = 0.0;  ///< plane extraction [ms]
@@ -266,7 +272,8 @@ public:
   const PlaneMapStats& getStats() const { return stats_; }
   /** \brief The pose of sweep `sweep`, none when it was skipped or never added. */
   std::optional<Eigen::Isometry3d> getPose(int sweep) const;
-  /** \brief The id a plane id given out earlier has now (planes merge); -1 for -1 and unknown ids. */
+  /** \brief The id a plane id given out earlier has now (planes merge); -1 for -1, unknown and removed ids (see
+    * PlaneMapParams::single_view_contradiction). */
   int resolve(int id) const;
   /** \brief Map planes, as the map is now, for points that addSweep() left without one (label -1): a door jamb or a
     * cupboard's side that only later sweeps saw well enough to map. A point goes to the nearest map plane that sweep
@@ -302,6 +309,8 @@ private:
                                    const Eigen::Isometry3d& pose, PlaneMapSweepResult& r);
   /** \brief Registration of a sweep against the local map without odometry (see max_step_translation). */
   PlaneRegistrationResult registerWithoutGuess(const std::vector<Plane>& planes, int sweep) const;
+  /** \brief Removes the map planes that the sweep of r contradicts (PlaneMapParams::single_view_contradiction). */
+  void removeContradicted(const pcl::PointCloud<pcl::PointXYZ>& cloud, PlaneMapSweepResult& r);
   /** \brief Refits every map plane and cylinder from its observations and the current poses. */
   void refuse();
   /** \brief The sweep's cylinders joined to the map's or started as new ones (PlaneMapParams::shapes); the inlier
@@ -312,7 +321,7 @@ private:
   PlaneMapParams params_;
   std::vector<MapPlane> planes_; ///< ascending id
   std::vector<MapPose> poses_;   ///< ascending sweep
-  std::map<int, int> merged_;    ///< merged id -> the id it went into
+  std::map<int, int> merged_;    ///< merged id -> the id it went into; -1 for a removed plane
   int next_id_ = 0;
   std::vector<MapCylinder> cylinders_; ///< ascending id
   std::vector<Cuboid> cuboids_;        ///< of the last classify()
