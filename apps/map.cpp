@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <sstream>
 #include <unordered_map>
 
@@ -78,7 +79,8 @@ struct VoxelHash
 /** All registered sweeps in the map frame, the first point of each voxel kept (with its labels, which an average
   * would blur; deterministic, in input order), or every point for voxel 0. With shapes each point also keeps the
   * map cylinder it lies on, saved as an int32 field `cylinder` (-1 none) beside the plane `label`. A kept point
-  * without a plane remembers its sweep and index there, to take the label the final map gives it. */
+  * whose plane is provisional (none, or one only its sweep saw yet) remembers its sweep and index there, to take the
+  * label the final map gives it. */
 class MapCloud
 {
 public:
@@ -87,7 +89,8 @@ public:
     seen_.reserve(std::size_t(1) << 20); // rehashing a growing map was most of the time per sweep
   }
   void add(std::size_t k, const pcl::PointCloud<pcl::PointXYZ>& sweep, const Eigen::Isometry3d& pose,
-           const std::vector<int>& labels, const std::vector<int>& cylinder_labels)
+           const std::vector<int>& labels, const std::vector<int>& cylinder_labels,
+           const std::vector<char>& provisional)
   {
     const Eigen::Isometry3f t = pose.cast<float>();
     for (std::size_t i = 0; i < sweep.size(); ++i) {
@@ -100,7 +103,7 @@ public:
         if (!seen_.emplace(key, points_.size()).second)
           continue;
       }
-      if (labels[i] < 0)
+      if (provisional[i])
         unlabelled_.push_back({labels_.size(), k, i});
       points_.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
       labels_.push_back(labels[i]);
@@ -109,7 +112,7 @@ public:
     }
   }
   /** Plane labels are the ids of their time: resolve them through the final map (cylinder ids never merge), and
-    * take those of the points without one from the sweeps' final labels. */
+    * take those of the provisional points from the sweeps' final labels. */
   void save(const std::string& path, const PlaneMap& map, const std::vector<PlaneMapSweepResult>& results)
   {
     for (const Unlabelled& u : unlabelled_)
@@ -223,8 +226,9 @@ public:
     PlaneMapSweepResult r = map_.addSweep(sweep, guess);
     if (r.converged) {
       last_ = k;
-      cloud_.add(k, sweep, r.pose, r.labels, r.cylinder_labels);
-      keepUnexplained(k, sweep, r);
+      const std::vector<char> provisional = provisionalPoints(k, r);
+      cloud_.add(k, sweep, r.pose, r.labels, r.cylinder_labels, provisional);
+      keepUnexplained(k, sweep, provisional);
     } else if (!o_.quiet) {
       bar_.finish();
       std::fprintf(stderr, "roomscan: skipping '%s': %s\n", printable(input).c_str(), r.reason.c_str());
@@ -272,25 +276,47 @@ public:
   std::size_t sweeps() const { return inputs_.size(); }
 
 private:
-  /** The points of a registered sweep that it left without a plane (sensor frame), for labelUnexplained(). */
-  void keepUnexplained(std::size_t k, const pcl::PointCloud<pcl::PointXYZ>& sweep, const PlaneMapSweepResult& r)
+  /** Per point of registered sweep k: whether it may end without a plane, for the final map to label: it has none,
+    * or one that only this sweep observed so far (a later sweep may remove it,
+    * PlaneMapParams::single_view_contradiction). */
+  std::vector<char> provisionalPoints(std::size_t k, const PlaneMapSweepResult& r) const
+  {
+    std::set<int> single_view;
+    for (const MapPlane& m : map_.getPlanes())
+      if (m.sweeps == std::vector<int>{static_cast<int>(k)})
+        single_view.insert(m.id);
+    std::vector<char> out(r.labels.size());
+    for (std::size_t i = 0; i < r.labels.size(); ++i)
+      out[i] = r.labels[i] < 0 || single_view.count(r.labels[i]) ? 1 : 0;
+    return out;
+  }
+
+  /** The provisional points of a registered sweep (sensor frame), for labelUnexplained(). */
+  void keepUnexplained(std::size_t k, const pcl::PointCloud<pcl::PointXYZ>& sweep, const std::vector<char>& provisional)
   {
     Unexplained& u = unexplained_[k];
     for (std::size_t i = 0; i < sweep.size(); ++i)
-      if (r.labels[i] < 0 && sweep[i].getVector3fMap().allFinite()) {
+      if (provisional[i] && sweep[i].getVector3fMap().allFinite()) {
         u.indices.push_back(i);
         u.points.push_back(sweep[i].getVector3fMap());
       }
   }
 
-  /** Those points get the map planes the final map gives them (PlaneMap::labelUnexplained): a jamb first mapped
-    * from a later sweep labels the jamb's points of the earlier ones too. */
+  /** Those that end without a plane get the map planes the final map gives them (PlaneMap::labelUnexplained): a jamb
+    * first mapped from a later sweep labels the jamb's points of the earlier ones too. */
   void labelUnexplained()
   {
     for (auto& [k, u] : unexplained_) {
-      const std::vector<int> ids = map_.labelUnexplained(u.points, static_cast<int>(k));
+      std::vector<std::size_t> indices;
+      std::vector<Eigen::Vector3f> points;
+      for (std::size_t j = 0; j < u.indices.size(); ++j)
+        if (map_.resolve(results_[k].labels[u.indices[j]]) < 0) {
+          indices.push_back(u.indices[j]);
+          points.push_back(u.points[j]);
+        }
+      const std::vector<int> ids = map_.labelUnexplained(points, static_cast<int>(k));
       for (std::size_t j = 0; j < ids.size(); ++j)
-        results_[k].labels[u.indices[j]] = ids[j];
+        results_[k].labels[indices[j]] = ids[j];
     }
     unexplained_.clear();
   }

@@ -179,7 +179,8 @@ mapPath(PlaneMap& map, const Path& path, bool odometry, std::vector<std::vector<
 }
 
 /** A sweep's labels against the final map, as `roomscan map` writes them: addSweep()'s, resolved, and for the points
-  * it left without a plane those of the landmarks later sweeps found (PlaneMap::labelUnexplained). */
+  * that are then without a plane (none at the time, or a landmark since removed) those of the landmarks later sweeps
+  * found (PlaneMap::labelUnexplained). */
 std::vector<int>
 finalLabels(const PlaneMap& map, const XyzCloud& sweep, int k, const std::vector<int>& labels)
 {

@@ -46,7 +46,16 @@ roomscan_success(cli_map_without_odometry
   JSON_LENGTH ${MAP_DIR}/free/map.json skipped 0 0
   WRITES ${MAP_DIR}/free/labels/sweep_0003.txt
   RUN ${RS} map ${MAP_SWEEPS} -o ${MAP_DIR}/free --map-voxel 0.05 --threads 2 --force -q)
-set_tests_properties(cli_map_with_odometry cli_map_without_odometry PROPERTIES FIXTURES_REQUIRED map_path)
+# Labels against the final map: sweep 0 mapped alone leaves 3247 points without a plane; in the map of all four
+# sweeps the landmarks the later stops found take 256 of them (PlaneMap::labelUnexplained).
+roomscan_success(cli_map_first_sweep_alone
+  COUNT ${MAP_DIR}/alone/labels/sweep_0000.txt "-1\n" 3247 3247
+  RUN ${RS} map ${MAP_PATH}/sweep_0000.pcd -o ${MAP_DIR}/alone --force -q)
+roomscan_success(cli_map_first_sweep_in_the_map
+  COUNT ${MAP_DIR}/four/labels/sweep_0000.txt "-1\n" 2991 2991
+  RUN ${RS} map ${MAP_SWEEPS} -o ${MAP_DIR}/four --odometry ${MAP_PATH}/odometry.tum --force -q)
+set_tests_properties(cli_map_with_odometry cli_map_without_odometry cli_map_first_sweep_alone
+                     cli_map_first_sweep_in_the_map PROPERTIES FIXTURES_REQUIRED map_path)
 
 # Bad input: nothing is written (roomscan_expect_failure checks that -o DIR does not appear).
 roomscan_expect_failure(cli_map_odometry_columns 1 "columns.tum' line 1: 7 values, a TUM pose has 8"
