@@ -573,7 +573,7 @@ PlaneMap::labelUnexplained(const std::vector<Eigen::Vector3f>& points, int sweep
   const std::optional<Eigen::Isometry3d> pose = getPose(sweep);
   if (!pose)
     return std::vector<int>(points.size(), -1);
-  const int min_points = params_.extraction.min_cells * params_.extraction.min_points_per_cell;
+  const int min_points = 2 * params_.extraction.min_points_per_cell;
   return plane_map::nearestUnobservedPlane(points, sweep, *pose, planes_, kBandSigmas, kUnexplainedOutlineMargin,
                                            min_points);
 }

@@ -432,9 +432,11 @@ TEST(PlaneMap, PointsASweepLeftWithoutAPlaneTakeTheLandmarkALaterSweepFound)
   ASSERT_GT(column.size(), 120u);
   for (const int id : map.labelUnexplained(column, 0))
     EXPECT_EQ(id, wall);
-  // Fewer points than a plane of one sweep needs (the extraction's min_cells x min_points_per_cell, 100): none.
-  const std::vector<Eigen::Vector3f> patch(column.begin(), column.begin() + 99);
+  // Fewer than two grid cells' worth (2 x the extraction's min_points_per_cell, 20): none; 20: all.
+  const std::vector<Eigen::Vector3f> patch(column.begin(), column.begin() + 19);
   EXPECT_EQ(map.labelUnexplained(patch, 0), std::vector<int>(patch.size(), -1));
+  const std::vector<Eigen::Vector3f> two_cells(column.begin(), column.begin() + 20);
+  EXPECT_EQ(map.labelUnexplained(two_cells, 0), std::vector<int>(two_cells.size(), wall));
   // Off the wall by 5 cm (the band is 3 sigma of its points, 9 mm here), beyond its outline, or in the sweep that saw
   // the wall (its points there are labelled already): none.
   const std::vector<Eigen::Vector3f> off{{0.0f, -1.95f, 0.0f}, {3.5f, -2.0f, 0.0f}};

@@ -18,8 +18,8 @@ namespace plane_map {
 
 /** \brief Per point (sensor frame of sweep `sweep`, at `pose`): the nearest map plane that the sweep did not observe,
   * within band_sigmas standard deviations of that plane's points, whose outline its projection lies within margin
-  * of; -1 when none. A plane that would take fewer than min_points of them takes none: a sweep plane of fewer points
-  * would be no plane in one sweep, and in the sweep's labels it would show as a stray patch. */
+  * of; -1 when none. A plane that would take fewer than min_points of them takes none: in the sweep's labels they
+  * would show as a stray patch. */
 std::vector<int> nearestUnobservedPlane(const std::vector<Eigen::Vector3f>& points, int sweep,
                                         const Eigen::Isometry3d& pose, const std::vector<MapPlane>& planes,
                                         double band_sigmas, double margin, int min_points);
