@@ -186,7 +186,9 @@ struct PlaneMapSweepResult
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity(); ///< in the map frame (after optimization); the guess
                                                           ///< (identity without one) when skipped
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero(); ///< of the registration
-  std::vector<int> labels; ///< per point of the cloud: map plane id at the time of the call, -1 none
+  /** \brief per point of the cloud: map plane id at the time of the call, -1 none (resolve() gives the id it has
+    * later; labelUnexplained() labels the points that are then without one, as `roomscan map` does) */
+  std::vector<int> labels;
   /** \brief With PlaneMapParams::shapes, per point of the cloud: the id of the map cylinder it lies on, -1 none
     * (empty without shapes; cylinder ids are stable) */
   std::vector<int> cylinder_labels;
@@ -223,7 +225,9 @@ struct PlaneMapStats
   * fit to the moments of all its observations (1 / sigma^2 per point), its outline the convex hull of theirs.
   * When a sweep re-observes a plane an older sweep saw, poses and planes are optimized together (Ceres; planes as
   * infinite-plane landmarks after Kaess, ICRA 2015, normals on the sphere; the cost of an observation is the exact
-  * point-to-plane sum of its inliers, from their moments); the first pose stays fixed.
+  * point-to-plane sum of its inliers, from their moments); the first pose stays fixed. Last, a map plane that one
+  * earlier sweep alone observed is removed when this sweep puts enough points of other planes where it lies
+  * (PlaneMapParams::single_view_contradiction): a sliver across an edge, seen from one viewpoint, is no landmark.
   *
   * The first sweep defines the map frame. A sweep that cannot be registered is skipped and reported; the map is
   * unchanged. Deterministic: extraction's result does not depend on its threads, Ceres runs on one thread.
