@@ -80,10 +80,24 @@ std::vector<int>
 contradictedPlanes(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<int>& labels, int sweep,
                    const Eigen::Isometry3d& pose, const std::vector<MapPlane>& planes, double band_sigmas, double share)
 {
+  // Only the planes whose outline comes within reach of the sweep's points are tested: in a long run most lie far
+  // behind the robot.
+  Eigen::AlignedBox3d reach;
+  for (const auto& p : cloud)
+    if (p.getVector3fMap().allFinite())
+      reach.extend(pose * p.getVector3fMap().cast<double>());
   std::vector<Footprint> single_view;
-  for (const MapPlane& m : planes)
-    if (m.sweeps.size() == 1 && m.sweeps[0] < sweep && m.outline.size() >= 3)
-      single_view.emplace_back(m, band_sigmas);
+  for (const MapPlane& m : planes) {
+    if (m.sweeps.size() != 1 || m.sweeps[0] >= sweep || m.outline.size() < 3)
+      continue;
+    Footprint f(m, band_sigmas);
+    Eigen::AlignedBox3d box;
+    for (const Eigen::Vector3d& x : m.outline)
+      box.extend(x);
+    box.extend(box.min() - Eigen::Vector3d::Constant(f.band)).extend(box.max() + Eigen::Vector3d::Constant(f.band));
+    if (box.intersects(reach))
+      single_view.push_back(std::move(f));
+  }
   std::vector<double> others(single_view.size(), 0.0);
   for (std::size_t i = 0; i < cloud.size() && !single_view.empty(); ++i) {
     if (labels[i] < 0 || !cloud[i].getVector3fMap().allFinite())
