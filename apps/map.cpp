@@ -302,21 +302,17 @@ private:
       }
   }
 
-  /** Those that end without a plane get the map planes the final map gives them (PlaneMap::labelUnexplained): a jamb
-    * first mapped from a later sweep labels the jamb's points of the earlier ones too. */
+  /** Their labels against the final map (PlaneMap::finalLabels): those that end without a plane get the one the final
+    * map gives them, so a jamb first mapped from a later sweep labels the jamb's points of the earlier ones too. */
   void labelUnexplained()
   {
     for (auto& [k, u] : unexplained_) {
-      std::vector<std::size_t> indices;
-      std::vector<Eigen::Vector3f> points;
-      for (std::size_t j = 0; j < u.indices.size(); ++j)
-        if (map_.resolve(results_[k].labels[u.indices[j]]) < 0) {
-          indices.push_back(u.indices[j]);
-          points.push_back(u.points[j]);
-        }
-      const std::vector<int> ids = map_.labelUnexplained(points, static_cast<int>(k));
+      std::vector<int> labels;
+      for (const std::size_t i : u.indices)
+        labels.push_back(results_[k].labels[i]);
+      const std::vector<int> ids = map_.finalLabels(u.points, labels, static_cast<int>(k));
       for (std::size_t j = 0; j < ids.size(); ++j)
-        results_[k].labels[indices[j]] = ids[j];
+        results_[k].labels[u.indices[j]] = ids[j];
     }
     unexplained_.clear();
   }

@@ -178,25 +178,15 @@ mapPath(PlaneMap& map, const Path& path, bool odometry, std::vector<std::vector<
   return ms;
 }
 
-/** A sweep's labels against the final map, as `roomscan map` writes them: addSweep()'s, resolved, and for the points
-  * that are then without a plane (none at the time, or a landmark since removed) those of the landmarks later sweeps
-  * found (PlaneMap::labelUnexplained). */
+/** A sweep's labels against the final map, as `roomscan map` writes them (PlaneMap::finalLabels). */
 std::vector<int>
 finalLabels(const PlaneMap& map, const XyzCloud& sweep, int k, const std::vector<int>& labels)
 {
-  std::vector<int> out(labels.size()), unexplained;
   std::vector<Eigen::Vector3f> points;
-  for (std::size_t i = 0; i < labels.size(); ++i) {
-    out[i] = map.resolve(labels[i]);
-    if (out[i] < 0 && sweep[i].getVector3fMap().allFinite()) {
-      unexplained.push_back(static_cast<int>(i));
-      points.push_back(sweep[i].getVector3fMap());
-    }
-  }
-  const std::vector<int> ids = map.labelUnexplained(points, k);
-  for (std::size_t j = 0; j < ids.size(); ++j)
-    out[static_cast<std::size_t>(unexplained[j])] = ids[j];
-  return out;
+  points.reserve(sweep.size());
+  for (const auto& p : sweep)
+    points.push_back(p.getVector3fMap());
+  return map.finalLabels(points, labels, k);
 }
 
 Row

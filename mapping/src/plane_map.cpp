@@ -578,6 +578,24 @@ PlaneMap::labelUnexplained(const std::vector<Eigen::Vector3f>& points, int sweep
                                            min_points);
 }
 
+std::vector<int>
+PlaneMap::finalLabels(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& labels, int sweep) const
+{
+  std::vector<int> out(labels.size()), without;
+  std::vector<Eigen::Vector3f> unexplained;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    out[i] = resolve(labels[i]);
+    if (out[i] < 0) {
+      without.push_back(static_cast<int>(i));
+      unexplained.push_back(points[i]);
+    }
+  }
+  const std::vector<int> ids = labelUnexplained(unexplained, sweep);
+  for (std::size_t j = 0; j < ids.size(); ++j)
+    out[static_cast<std::size_t>(without[j])] = ids[j];
+  return out;
+}
+
 std::vector<Plane>
 PlaneMap::toPlanes() const
 {

@@ -80,12 +80,15 @@ std::vector<int>
 contradictedPlanes(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<int>& labels, int sweep,
                    const Eigen::Isometry3d& pose, const std::vector<MapPlane>& planes, double band_sigmas, double share)
 {
-  // Only the planes whose outline comes within reach of the sweep's points are tested: in a long run most lie far
-  // behind the robot.
+  // The sweep's points that its planes took, in the map frame; only the planes whose outline comes within their
+  // reach are tested (in a long run most lie far behind the robot).
+  std::vector<Eigen::Vector3d> taken;
   Eigen::AlignedBox3d reach;
-  for (const auto& p : cloud)
-    if (p.getVector3fMap().allFinite())
-      reach.extend(pose * p.getVector3fMap().cast<double>());
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (labels[i] >= 0 && cloud[i].getVector3fMap().allFinite()) {
+      taken.push_back(pose * cloud[i].getVector3fMap().cast<double>());
+      reach.extend(taken.back());
+    }
   std::vector<Footprint> single_view;
   for (const MapPlane& m : planes) {
     if (m.sweeps.size() != 1 || m.sweeps[0] >= sweep || m.outline.size() < 3)
@@ -99,14 +102,10 @@ contradictedPlanes(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vecto
       single_view.push_back(std::move(f));
   }
   std::vector<double> others(single_view.size(), 0.0);
-  for (std::size_t i = 0; i < cloud.size() && !single_view.empty(); ++i) {
-    if (labels[i] < 0 || !cloud[i].getVector3fMap().allFinite())
-      continue;
-    const Eigen::Vector3d x = pose * cloud[i].getVector3fMap().cast<double>();
+  for (const Eigen::Vector3d& x : taken)
     for (std::size_t k = 0; k < single_view.size(); ++k)
       if (single_view[k].offset(x) <= single_view[k].band && single_view[k].over(x, 0.0))
         others[k] += 1.0;
-  }
   std::vector<int> out;
   for (std::size_t k = 0; k < single_view.size(); ++k)
     if (others[k] >= share * single_view[k].plane->points)

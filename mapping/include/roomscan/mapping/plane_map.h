@@ -186,8 +186,8 @@ struct PlaneMapSweepResult
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity(); ///< in the map frame (after optimization); the guess
                                                           ///< (identity without one) when skipped
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero(); ///< of the registration
-  /** \brief per point of the cloud: map plane id at the time of the call, -1 none (resolve() gives the id it has
-    * later; labelUnexplained() labels the points that are then without one, as `roomscan map` does) */
+  /** \brief per point of the cloud: map plane id at the time of the call, -1 none (finalLabels() gives them as the
+    * map has them later, as `roomscan map` writes them) */
   std::vector<int> labels;
   /** \brief With PlaneMapParams::shapes, per point of the cloud: the id of the map cylinder it lies on, -1 none
     * (empty without shapes; cylinder ids are stable) */
@@ -286,6 +286,12 @@ public:
     * \param[in] points in the sensor frame of registered sweep `sweep` \return one id per point; all -1 when the
     * sweep is not registered */
   std::vector<int> labelUnexplained(const std::vector<Eigen::Vector3f>& points, int sweep) const;
+  /** \brief The labels addSweep() gave points of registered sweep `sweep` as the map has them now: resolved, and
+    * those then without a plane (none at the time, or a landmark since removed) from labelUnexplained(). This is what
+    * `roomscan map` writes. \param[in] points in the sweep's sensor frame \param[in] labels addSweep()'s, one per
+    * point \return one id per point */
+  std::vector<int> finalLabels(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& labels,
+                               int sweep) const;
   /** \brief The map planes as roomscan::Plane in the map frame (id = map id, inliers sized to the point count). */
   std::vector<Plane> toPlanes() const;
 
