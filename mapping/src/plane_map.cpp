@@ -574,8 +574,7 @@ PlaneMap::labelUnexplained(const std::vector<Eigen::Vector3f>& points, int sweep
   if (!pose)
     return std::vector<int>(points.size(), -1);
   const int min_points = 2 * params_.extraction.min_points_per_cell;
-  return plane_map::nearestUnobservedPlane(points, sweep, *pose, planes_, kBandSigmas, kUnexplainedOutlineMargin,
-                                           min_points);
+  return plane_map::nearestMapPlane(points, *pose, planes_, kBandSigmas, kUnexplainedOutlineMargin, min_points);
 }
 
 std::vector<int>

@@ -46,13 +46,14 @@ roomscan_success(cli_map_without_odometry
   JSON_LENGTH ${MAP_DIR}/free/map.json skipped 0 0
   WRITES ${MAP_DIR}/free/labels/sweep_0003.txt
   RUN ${RS} map ${MAP_SWEEPS} -o ${MAP_DIR}/free --map-voxel 0.05 --threads 2 --force -q)
-# Labels against the final map: sweep 0 mapped alone leaves 3247 points without a plane; in the map of all four
-# sweeps the landmarks the later stops found take 350 of them (PlaneMap::labelUnexplained).
+# Labels against the final map: sweep 0 mapped alone leaves 2856 points without a plane (its own planes take 391 of
+# the 3247 its extraction left); in the map of all four sweeps the landmarks the later stops found take 453 more
+# (PlaneMap::labelUnexplained).
 roomscan_success(cli_map_first_sweep_alone
-  COUNT ${MAP_DIR}/alone/labels/sweep_0000.txt "-1\n" 3247 3247
+  COUNT ${MAP_DIR}/alone/labels/sweep_0000.txt "-1\n" 2856 2856
   RUN ${RS} map ${MAP_PATH}/sweep_0000.pcd -o ${MAP_DIR}/alone --force -q)
 roomscan_success(cli_map_first_sweep_in_the_map
-  COUNT ${MAP_DIR}/four/labels/sweep_0000.txt "-1\n" 2897 2897
+  COUNT ${MAP_DIR}/four/labels/sweep_0000.txt "-1\n" 2403 2403
   RUN ${RS} map ${MAP_SWEEPS} -o ${MAP_DIR}/four --odometry ${MAP_PATH}/odometry.tum --force -q)
 set_tests_properties(cli_map_with_odometry cli_map_without_odometry cli_map_first_sweep_alone
                      cli_map_first_sweep_in_the_map PROPERTIES FIXTURES_REQUIRED map_path)

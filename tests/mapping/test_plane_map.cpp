@@ -440,11 +440,12 @@ TEST(PlaneMap, PointsASweepLeftWithoutAPlaneTakeTheLandmarkALaterSweepFound)
   EXPECT_EQ(map.labelUnexplained(patch, 0), std::vector<int>(patch.size(), -1));
   const std::vector<Eigen::Vector3f> two_cells(column.begin(), column.begin() + 20);
   EXPECT_EQ(map.labelUnexplained(two_cells, 0), std::vector<int>(two_cells.size(), wall));
-  // Off the wall by 5 cm (the band is 3 sigma of its points, 9 mm here), beyond its outline, or in the sweep that saw
-  // the wall (its points there are labelled already): none.
+  // Off the wall by 5 cm (the band is 3 sigma of its points, 9 mm here), or beyond its outline: none.
   const std::vector<Eigen::Vector3f> off{{0.0f, -1.95f, 0.0f}, {3.5f, -2.0f, 0.0f}};
   EXPECT_EQ(map.labelUnexplained(off, 0), (std::vector<int>{-1, -1}));
-  EXPECT_EQ(map.labelUnexplained({{-0.5f, -2.0f, 0.0f}}, 1), (std::vector<int>{-1}));
+  // The sweep that saw the wall: points its extraction left out there (a cell at the wall's edge) take the wall too.
+  const std::vector<Eigen::Vector3f> edge(20, Eigen::Vector3f(-0.5f, -2.0f, 0.0f));
+  EXPECT_EQ(map.labelUnexplained(edge, 1), std::vector<int>(edge.size(), wall));
   // An unregistered sweep: all -1.
   EXPECT_EQ(map.labelUnexplained(column, 7), std::vector<int>(column.size(), -1));
 }

@@ -37,29 +37,23 @@ struct Footprint
   }
 };
 
-bool
-observedBy(const MapPlane& m, int sweep)
-{
-  return std::binary_search(m.sweeps.begin(), m.sweeps.end(), sweep);
-}
-
 } // namespace
 
 std::vector<int>
-nearestUnobservedPlane(const std::vector<Eigen::Vector3f>& points, int sweep, const Eigen::Isometry3d& pose,
-                       const std::vector<MapPlane>& planes, double band_sigmas, double margin, int min_points)
+nearestMapPlane(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& pose,
+                const std::vector<MapPlane>& planes, double band_sigmas, double margin, int min_points)
 {
-  std::vector<Footprint> unobserved;
+  std::vector<Footprint> footprints;
   for (const MapPlane& m : planes)
-    if (!observedBy(m, sweep) && m.outline.size() >= 3)
-      unobserved.emplace_back(m, band_sigmas);
+    if (m.outline.size() >= 3)
+      footprints.emplace_back(m, band_sigmas);
   std::vector<int> out(points.size(), -1);
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!points[i].allFinite())
       continue;
     const Eigen::Vector3d x = pose * points[i].cast<double>();
     double best = std::numeric_limits<double>::infinity();
-    for (const Footprint& f : unobserved) {
+    for (const Footprint& f : footprints) {
       const double e = f.offset(x);
       if (e <= f.band && e < best && f.over(x, margin)) {
         best = e;

@@ -280,9 +280,10 @@ public:
     * PlaneMapParams::single_view_contradiction). */
   int resolve(int id) const;
   /** \brief Map planes, as the map is now, for points that addSweep() left without one (label -1): a door jamb or a
-    * cupboard's side that only later sweeps saw well enough to map. A point goes to the nearest map plane that sweep
-    * did not observe, within 3 standard deviations of that plane's points and 5 cm of its outline; -1 when none, or
-    * when that plane would take fewer than two grid cells' worth of them (2 x min_points_per_cell of the extraction).
+    * cupboard's side that only later sweeps saw well enough to map, or the edge of a surface whose cells the sweep's
+    * extraction left out. A point goes to the nearest map plane within 3 standard deviations of that plane's points
+    * and 5 cm of its outline; -1 when none, or when that plane would take fewer than two grid cells' worth of them
+    * (2 x min_points_per_cell of the extraction).
     * \param[in] points in the sensor frame of registered sweep `sweep` \return one id per point; all -1 when the
     * sweep is not registered */
   std::vector<int> labelUnexplained(const std::vector<Eigen::Vector3f>& points, int sweep) const;
