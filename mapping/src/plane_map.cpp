@@ -41,6 +41,11 @@ using namespace plane_map;
 constexpr double kBandSigmas = 3.0;
 constexpr double kUnexplainedOutlineMargin = 0.05;
 
+/** Two map planes a sweep saw apart are one surface all the same when their outlines share at least this much of the
+  * smaller one's area. Over the map bench's survey the shares were 0 (hulls that touch, as two desks side by side:
+  * the office loop's desks share under 0.1 %) or 9-14 % and more (a corridor's wall left in overlapping pieces). */
+constexpr double kSameSurfaceOverlap = 0.05;
+
 /** validate()'s check of one field (requireValid with this struct's name). */
 void
 require(bool ok, const char* field, double value, const char* valid)
@@ -231,8 +236,10 @@ PlaneMap::fuseObservation(const MapObservation& observation, const std::vector<i
   auto seen_together = [](const std::vector<int>& a, const std::vector<int>& b) {
     return std::any_of(b.begin(), b.end(), [&](int s) { return std::find(a.begin(), a.end(), s) != a.end(); });
   };
-  // The closest map plane is joined; the others merge with it unless a sweep saw them apart (two desks with floor
-  // between them): those take their share of the inliers instead, as a viewpoint that hid the floor saw one plane.
+  // The closest map plane is joined; the others merge with it unless a sweep saw them apart, side by side (two desks
+  // with floor between them): those take their share of the inliers instead, as a viewpoint that hid the floor saw
+  // one plane. Two landmarks over one place of a plane are one surface, whatever a sweep's extraction made of it (a
+  // wall it left in two overlapping pieces).
   std::vector<int> group{resolve(matches[0])}, apart;
   std::vector<int> sweeps = find(group[0])->sweeps;
   for (std::size_t i = 1; i < matches.size(); ++i) {
@@ -241,7 +248,7 @@ PlaneMap::fuseObservation(const MapObservation& observation, const std::vector<i
         std::find(apart.begin(), apart.end(), id) != apart.end())
       continue;
     const std::vector<int>& theirs = find(id)->sweeps;
-    if (seen_together(sweeps, theirs)) {
+    if (seen_together(sweeps, theirs) && outlineOverlap(*find(group[0]), *find(id)) < kSameSurfaceOverlap) {
       apart.push_back(id);
       continue;
     }

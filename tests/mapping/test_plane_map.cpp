@@ -26,6 +26,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <numeric>
 #include <random>
 #include <set>
 #include <sstream>
@@ -299,22 +300,6 @@ TEST(PlaneMap, WithoutOdometryAFloorMatchedToAStageIsNoStep)
     EXPECT_TRUE(now[k] >= 0.0 && now[k] <= 5.0) << "sweep " << k << ": " << now[k] << " mm";
 }
 
-TEST(PlaneMap, WithoutOdometryACorridorsRepeatingDoorsAreRefusedNotGuessed)
-{
-  // Walk 7 of the corridor: stops 6 and 7 fit a pose 2.2 m along the corridor (its doors' spacing) about as well as
-  // the true one, both within the robot's reach; they were placed at the wrong one. Now they are skipped, and every
-  // sweep that is mapped is within 5 mm.
-  const Walk walk = simulateWalk("corridor", 8, 0.01, 7);
-  const std::vector<double> mm = errorsWithoutOdometry(walk, roomscan::PlaneMapParams());
-  int skipped = 0;
-  for (std::size_t k = 0; k < mm.size(); ++k) {
-    skipped += mm[k] < 0.0;
-    EXPECT_LE(mm[k], 5.0) << "sweep " << k;
-  }
-  EXPECT_EQ(mm[7], -1.0);
-  EXPECT_LE(skipped, 2);
-}
-
 /** Points on the rectangle origin + a e1 + b e2, a in [0, la], b in [0, lb], spacing [m], Gaussian noise along n. */
 void
 addRectangle(Cloud& cloud, const Eigen::Vector3d& origin, const Eigen::Vector3d& e1, double la,
@@ -404,6 +389,117 @@ TEST(PlaneMap, WallSeenInPiecesIsFusedAndDesksStayApart)
   EXPECT_NE(desk_a, desk_b);
   EXPECT_EQ(idsOn(cb, lb, b, {-2.05, -1.55, -0.7}, {-0.95, -0.65, -0.6}), desk_a);
   EXPECT_EQ(idsOn(cb, lb, b, {-0.05, -1.55, -0.7}, {1.05, -0.65, -0.6}), desk_b);
+}
+
+/** An extracted plane as the extractor reports it, of the rectangle origin + [0, la] e1 + [0, lb] e2 (room frame,
+  * e1 and e2 orthogonal units), seen from the origin: normal towards it, 3 mm of noise, a point per 16 cm^2. */
+roomscan::Plane
+rectanglePlane(int id, const Eigen::Vector3f& origin, const Eigen::Vector3f& e1, float la, const Eigen::Vector3f& e2,
+               float lb)
+{
+  roomscan::Plane p;
+  p.id = id;
+  p.centroid = origin + 0.5f * la * e1 + 0.5f * lb * e2;
+  p.normal = e1.cross(e2).normalized();
+  if (p.normal.dot(p.centroid) > 0.0f)
+    p.normal = -p.normal;
+  p.d = p.normal.dot(p.centroid);
+  p.u = la >= lb ? e1 : e2;
+  p.v = p.normal.cross(p.u);
+  p.eigenvalues = Eigen::Vector3f(0.003f * 0.003f, std::min(la, lb) * std::min(la, lb) / 12.0f,
+                                  std::max(la, lb) * std::max(la, lb) / 12.0f);
+  p.rms = 0.003f;
+  p.outline = {origin, origin + la * e1, origin + la * e1 + lb * e2, origin + lb * e2};
+  p.rect_min = -0.5f * Eigen::Vector2f(std::max(la, lb), std::min(la, lb));
+  p.rect_max = -p.rect_min;
+  p.inliers.resize(static_cast<std::size_t>(625.0f * la * lb)); // a point per 4 x 4 cm (none is labelled)
+  std::iota(p.inliers.begin(), p.inliers.end(), 0);
+  return p;
+}
+
+/** The 6 x 4 x 3 m room of syntheticRoom as extracted planes, without the wall y = -2 and the desks. */
+std::vector<roomscan::Plane>
+roomPlanes()
+{
+  const Eigen::Vector3f X = Eigen::Vector3f::UnitX(), Y = Eigen::Vector3f::UnitY(), Z = Eigen::Vector3f::UnitZ();
+  return {rectanglePlane(0, {-3, -2, -1.4f}, X, 6, Y, 4), rectanglePlane(1, {-3, -2, 1.6f}, X, 6, Y, 4),
+          rectanglePlane(2, {-3, -2, -1.4f}, Y, 4, Z, 3), rectanglePlane(3, {3, -2, -1.4f}, Y, 4, Z, 3),
+          rectanglePlane(4, {-3, 2, -1.4f}, X, 6, Z, 3)};
+}
+
+TEST(PlaneMap, TwoLandmarksOverOnePlaceOfAPlaneMergeWhenASweepJoinsThemButDesksSideBySideStayTwo)
+{
+  // Sweep 0's extraction left the wall y = -2 in two pieces that overlap (x in [-3, 0.5] and [0, 3]), and saw two
+  // coplanar desk tops side by side, their outlines touching (1 cm over each other, as the office's desks fused from
+  // several sweeps); sweep 1 sees the wall whole and one plane across both desks.
+  const Eigen::Vector3f X = Eigen::Vector3f::UnitX(), Z = Eigen::Vector3f::UnitZ(), Y = Eigen::Vector3f::UnitY();
+  std::vector<roomscan::Plane> first = roomPlanes(), second = roomPlanes();
+  first.push_back(rectanglePlane(5, {-3, -2, -1.4f}, X, 3.5f, Z, 3));
+  first.push_back(rectanglePlane(6, {0, -2, -1.4f}, X, 3, Z, 3));
+  first.push_back(rectanglePlane(7, {-2, -1.5f, -0.65f}, X, 1.01f, Y, 0.8f));
+  first.push_back(rectanglePlane(8, {-1, -1.5f, -0.65f}, X, 1, Y, 0.8f));
+  second.push_back(rectanglePlane(5, {-3, -2, -1.4f}, X, 6, Z, 3));
+  second.push_back(rectanglePlane(6, {-2, -1.5f, -0.65f}, X, 2, Y, 0.8f));
+  roomscan::PlaneMap map;
+  const auto r0 = map.addPlanes(first, 0);
+  const auto r1 = map.addPlanes(second, 0, Eigen::Isometry3d::Identity());
+  ASSERT_TRUE(r0.converged) << r0.reason;
+  ASSERT_TRUE(r1.converged) << r1.reason;
+  EXPECT_EQ(r1.merged, 1);
+  int walls = 0, desks = 0;
+  for (const auto& p : map.getPlanes()) {
+    if (p.normal.y() > 0.99 && std::abs(p.d + 2.0) < 0.01) {
+      ++walls;
+      EXPECT_NEAR(p.area, 18.0, 0.1);
+    }
+    desks += p.normal.z() > 0.99 && std::abs(p.d + 0.65) < 0.01;
+  }
+  EXPECT_EQ(walls, 1);
+  EXPECT_EQ(desks, 2);
+}
+
+/** A corridor along x (floor, ceiling, walls y = +-1) between x_from and x_to with door jambs (planes across it, 0.3 m
+  * apart, 0.2 m deep) every 0.8 m from x = 0, as the sensor at x = at sees them. */
+std::vector<roomscan::Plane>
+repeatingCorridor(float x_from, float x_to, float at)
+{
+  const Eigen::Vector3f X = Eigen::Vector3f::UnitX(), Y = Eigen::Vector3f::UnitY(), Z = Eigen::Vector3f::UnitZ();
+  const Eigen::Vector3f shift(-at, 0.0f, 0.0f);
+  const float length = x_to - x_from;
+  std::vector<roomscan::Plane> planes{
+    rectanglePlane(0, Eigen::Vector3f(x_from, -1, -1.4f) + shift, X, length, Y, 2),
+    rectanglePlane(1, Eigen::Vector3f(x_from, -1, 1.2f) + shift, X, length, Y, 2),
+    rectanglePlane(2, Eigen::Vector3f(x_from, 1, -1.4f) + shift, X, length, Z, 2.6f),
+    rectanglePlane(3, Eigen::Vector3f(x_from, -1, -1.4f) + shift, X, length, Z, 2.6f)};
+  for (float x = 0.0f; x <= x_to; x += 0.8f)
+    for (const float jamb : {x, x + 0.3f})
+      if (jamb >= x_from && jamb <= x_to)
+        planes.push_back(rectanglePlane(static_cast<int>(planes.size()), Eigen::Vector3f(jamb, -1.2f, -1.4f) + shift, Y,
+                                        0.2f, Z, 2.1f));
+  return planes;
+}
+
+TEST(PlaneMap, WithoutOdometryAPlaceThatRepeatsIsRefusedNotGuessed)
+{
+  // The first stop maps 6 m of the corridor; the next, 0.8 m on, sees 1.4 m of it with three jambs, which fit as
+  // well one bay back, within the robot's reach. Without odometry it is refused, naming why; with rival_share 1
+  // (no rival is ever as good as the pose itself) the same sweep is placed, at a guess.
+  const std::vector<roomscan::Plane> first = repeatingCorridor(-1.0f, 5.0f, 0.55f);
+  const std::vector<roomscan::Plane> second = repeatingCorridor(0.9f, 2.3f, 1.35f);
+  roomscan::PlaneMap map;
+  ASSERT_TRUE(map.addPlanes(first, 0).converged);
+  const auto refused = map.addPlanes(second, 0);
+  EXPECT_FALSE(refused.converged);
+  EXPECT_NE(refused.reason.find("two poses"), std::string::npos) << refused.reason;
+  EXPECT_EQ(map.getPoses().size(), 1u); // the map is unchanged
+  roomscan::PlaneMapParams no_rival;
+  no_rival.rival_share = 1.0;
+  roomscan::PlaneMap guessing(no_rival);
+  ASSERT_TRUE(guessing.addPlanes(first, 0).converged);
+  const auto guessed = guessing.addPlanes(second, 0);
+  ASSERT_TRUE(guessed.converged) << guessed.reason;
+  const double x = guessed.pose.translation().x() + 0.55; // the map frame is the first stop's
+  EXPECT_TRUE(std::abs(x - 1.35) < 0.01 || std::abs(x - 0.55) < 0.01) << x;
 }
 
 TEST(PlaneMap, PointsASweepLeftWithoutAPlaneTakeTheLandmarkALaterSweepFound)

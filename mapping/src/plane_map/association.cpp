@@ -5,6 +5,10 @@
 
 #include <roomscan/polygon2d.h>
 
+#include <boost/geometry.hpp>
+#include <boost/geometry/geometries/point_xy.hpp>
+#include <boost/geometry/geometries/polygon.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -55,6 +59,31 @@ convexGap(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector
   for (const auto& p : b)
     gap = std::min(gap, convexPolygonDistance(p, a));
   return gap;
+}
+
+double
+outlineOverlap(const MapPlane& a, const MapPlane& b)
+{
+  namespace bg = boost::geometry;
+  using Point = bg::model::d2::point_xy<double>;
+  using Polygon = bg::model::polygon<Point, false, false>; // counter-clockwise, open: as convexHull2d gives them
+  auto polygon = [&](const MapPlane& m) {
+    Polygon out;
+    for (const Eigen::Vector2d& x : convexHull2d(inPlane(m.outline, a.centroid, a.u, a.v)))
+      bg::append(out.outer(), Point(x.x(), x.y()));
+    bg::correct(out);
+    return out;
+  };
+  const Polygon pa = polygon(a), pb = polygon(b);
+  const double smaller = std::min(bg::area(pa), bg::area(pb));
+  if (!(smaller > 0.0))
+    return 0.0;
+  std::vector<Polygon> common;
+  bg::intersection(pa, pb, common);
+  double shared = 0.0;
+  for (const Polygon& p : common)
+    shared += bg::area(p);
+  return shared / smaller;
 }
 
 Association

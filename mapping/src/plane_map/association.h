@@ -30,5 +30,9 @@ Association associate(const std::vector<MapObservation>& observations, const Eig
 /** \brief Distance between two convex polygons (counter-clockwise), 0 when they overlap; infinite when one is empty. */
 double convexGap(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b);
 
+/** \brief The area the convex hulls of two map planes' outlines (projected on the first's plane) share, as a share of
+  * the smaller one's, in [0, 1]. */
+double outlineOverlap(const MapPlane& a, const MapPlane& b);
+
 } // namespace plane_map
 } // namespace roomscan
