@@ -5,9 +5,14 @@
 
 #include <roomscan/polygon2d.h>
 
+// GCC 12 warns of a variable "maybe used uninitialized" inside Boost.Geometry's rescale policy (Boost 1.74), a false
+// positive in its own code: silenced for its headers only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <boost/geometry.hpp>
 #include <boost/geometry/geometries/point_xy.hpp>
 #include <boost/geometry/geometries/polygon.hpp>
+#pragma GCC diagnostic pop
 
 #include <algorithm>
 #include <cmath>
