@@ -523,6 +523,28 @@ class PlaneMap:
         """The id a plane id given out earlier has now (planes merge); -1 for unknown ids."""
         return self._core.resolve(plane_id)
 
+    def final_labels(self, points, labels, sweep):
+        """The labels add_sweep() gave the points of sweep ``sweep`` (its index), as the final map has them: what
+        `roomscan map` writes to labels/. An id is resolved through later merges (-1 for a landmark since removed),
+        and a point then without a plane takes the nearest map plane within 3 sigma of its points and 5 cm of its
+        outline, if that plane takes at least two grid cells' worth of them: a door jamb that only a later stop
+        mapped.
+
+        Parameters
+        ----------
+        points : Cloud or array-like (N, 3)
+            The sweep as given to add_sweep(), in its sensor frame.
+        labels : array-like (N,) of int
+            add_sweep()'s ``labels`` for it.
+        sweep : int
+            Its index (``result["sweep"]``); all -1 for a sweep that was skipped.
+
+        Returns
+        -------
+        numpy.ndarray (N,) of int32
+        """
+        return self._core.final_labels(points, labels, int(sweep))
+
     def document(self):
         """The map as the map.json of `roomscan map` holds it: planes with observations, poses, merges, stats."""
         return self._core.document()

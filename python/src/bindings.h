@@ -52,6 +52,9 @@ void toPclCloud(const FloatArray& points, pcl::PointCloud<pcl::PointXYZ>& cloud,
   * needs no float32 copy first). \throws std::invalid_argument also for another dtype or layout */
 void toPclCloud(const py::array& points, pcl::PointCloud<pcl::PointXYZ>& cloud, const char* name = "points");
 
+/** \brief A 1-D array of integer labels as a vector. \throws std::invalid_argument naming `name` otherwise */
+std::vector<int> toLabels(const py::handle& labels, const char* name);
+
 /** \brief An (n) or (rows, cols) numpy array that owns v (moved, not copied). */
 template<typename T>
 py::array_t<T>

@@ -57,6 +57,15 @@ copyRows(const T* xyz, std::size_t n, pcl::PointCloud<pcl::PointXYZ>& cloud, con
 
 } // namespace
 
+std::vector<int>
+toLabels(const py::handle& labels, const char* name)
+{
+  const auto array = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(labels);
+  if (!array || array.ndim() != 1)
+    throw std::invalid_argument(std::string(name) + " must be a 1-D array of integer labels (-1 = none)");
+  return std::vector<int>(array.data(), array.data() + array.size());
+}
+
 pcl::PointCloud<pcl::PointXYZ>::Ptr
 toPclCloud(const FloatArray& points, const char* name)
 {

@@ -10,6 +10,8 @@
 #include <memory>
 #include <optional>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace roomscan::python {
 
@@ -71,6 +73,28 @@ addSweep(PlaneMap& map, const py::handle& points, const py::handle& viewpoint, c
   return sweepResultDict(std::move(r));
 }
 
+/** PlaneMap::finalLabels of a sweep's points (a Cloud or an array, its sensor frame) and add_sweep()'s labels. */
+py::array_t<int>
+finalLabels(const PlaneMap& map, const py::handle& points, const py::handle& labels, int sweep)
+{
+  pcl::PointCloud<pcl::PointXYZ>::ConstPtr cloud =
+    py::isinstance<CloudData>(points) ? points.cast<const CloudData&>().points : toPclCloud(FloatArray::ensure(points));
+  const std::vector<int> ids = toLabels(labels, "labels");
+  if (ids.size() != cloud->size())
+    throw std::invalid_argument("labels has " + std::to_string(ids.size()) + " entries for " +
+                                std::to_string(cloud->size()) + " points");
+  std::vector<Eigen::Vector3f> xyz;
+  xyz.reserve(cloud->size());
+  for (const auto& p : *cloud)
+    xyz.push_back(p.getVector3fMap());
+  std::vector<int> out;
+  {
+    py::gil_scoped_release unlocked;
+    out = map.finalLabels(xyz, ids, sweep);
+  }
+  return toArray(std::move(out));
+}
+
 py::list
 posesList(const PlaneMap& map)
 {
@@ -120,6 +144,7 @@ bindMapping(py::module_& m)
     .def_property_readonly("poses", &posesList)
     .def("document", [](const PlaneMap& map) { return toPython(map.toJson()); })
     .def("resolve", &PlaneMap::resolve, py::arg("id"))
+    .def("final_labels", &finalLabels, py::arg("points"), py::arg("labels"), py::arg("sweep"))
     .def("save", &PlaneMap::save, py::arg("path"))
     .def_static(
       "load",

@@ -12,15 +12,6 @@ namespace roomscan::python {
 
 namespace {
 
-std::vector<int>
-toLabels(const py::handle& labels, const char* name)
-{
-  const auto array = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(labels);
-  if (!array || array.ndim() != 1)
-    throw std::invalid_argument(std::string(name) + " must be a 1-D array of integer labels (-1 = none)");
-  return std::vector<int>(array.data(), array.data() + array.size());
-}
-
 py::dict
 resultDict(const SegComp::Result& r)
 {

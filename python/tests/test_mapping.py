@@ -27,9 +27,11 @@ def test_plane_map_gives_the_tools_map(tool, path_of_three, tmp_path):
     odometry = tum_poses(d / "odometry.tum")
     m = roomscan.PlaneMap()
     last = None
+    results = []
     for k, path in enumerate(sweeps):
         guess = None if last is None else m.poses[-1]["pose"] @ np.linalg.inv(odometry[last]) @ odometry[k]
         result = m.add_sweep(roomscan.read_pcd(path), guess=guess)
+        results.append(result)
         assert result["converged"], result["reason"]
         assert len(result["labels"]) == len(roomscan.read_pcd(path))
         last = k
@@ -40,6 +42,15 @@ def test_plane_map_gives_the_tools_map(tool, path_of_three, tmp_path):
         np.testing.assert_allclose(ours["pose"], theirs, atol=1e-6)
     expected = json.loads((out / "map.json").read_text())
     assert [(p["id"], p["class"]) for p in m.planes] == [(p["id"], p["class"]) for p in expected["planes"]]
+    # The final labels are the tool's labels files, point for point.
+    for k, path in enumerate(sweeps):
+        cloud = roomscan.read_pcd(path)
+        final = m.final_labels(cloud, results[k]["labels"], results[k]["sweep"])
+        written = np.loadtxt(out / "labels" / (path.stem + ".txt"), dtype=np.int32)
+        np.testing.assert_array_equal(final, written)
+    assert np.any(results[0]["labels"] != m.final_labels(roomscan.read_pcd(sweeps[0]), results[0]["labels"], 0))
+    with pytest.raises(ValueError, match="labels has 2 entries for"):
+        m.final_labels(roomscan.read_pcd(sweeps[0]), [1, 2], 0)
     truth = tum_poses(d / "poses_gt.tum")
     for ours, true in zip(m.poses, truth):
         np.testing.assert_allclose(ours["pose"][:3, 3], true[:3, 3], atol=0.01)
