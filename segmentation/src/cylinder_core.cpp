@@ -174,6 +174,8 @@ CylinderParams::validate() const
     fail("min_arc_fill", min_arc_fill, "(0, 1]");
   if (!(max_line_rms_ratio > 0.0f) || !std::isfinite(max_line_rms_ratio))
     fail("max_line_rms_ratio", max_line_rms_ratio, "> 0");
+  if (!(min_roundness >= 0.0f) || !std::isfinite(min_roundness))
+    fail("min_roundness", min_roundness, ">= 0 m (0 = the line rms ratio alone)");
   if (!(min_normal_turn >= 0.0f && min_normal_turn <= 1.0f))
     fail("min_normal_turn", min_normal_turn, "[0, 1] (0 = not checked)");
   if (!(max_inside_ratio >= 0.0f) || !std::isfinite(max_inside_ratio))

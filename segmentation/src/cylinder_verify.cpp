@@ -47,6 +47,15 @@ bestLineRms(const std::vector<Eigen::Vector2d>& sorted)
   return std::sqrt(best / static_cast<double>(n));
 }
 
+/** Whether the best two lines leave a deviation from the cross-section that the circle (its rms) does not, of at
+  * least min_roundness [m]: at high noise the rms ratio of a round arc nears 1, while the deviation its lines leave
+  * stays. The lines fit a plane or a corner about as well as a circle does, and leave next to none there. */
+bool
+roundAllTheSame(double rms, double line_rms, double min_roundness)
+{
+  return min_roundness > 0.0 && line_rms * line_rms - rms * rms >= min_roundness * min_roundness;
+}
+
 /** Points of `searched` inside the fit's surface (nearer the axis than radius - 2 inlier distances), between its
   * lowest and highest inlier [lo, hi] (along the axis from its point) less a margin (a lid or a floor inside an open
   * bin lies at the ends), per inlier. */
@@ -214,7 +223,8 @@ verifyCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<Eig
     v.reason = "arc too short";
   else if (v.fill < params.min_arc_fill)
     v.reason = "gaps in the arc";
-  else if (!(fit.rms < params.max_line_rms_ratio * v.line_rms))
+  else if (!(fit.rms < params.max_line_rms_ratio * v.line_rms) &&
+           !roundAllTheSame(fit.rms, v.line_rms, params.min_roundness))
     v.reason = "two lines fit as well";
   else if (params.min_normal_turn > 0.0f && v.normal_turn < params.min_normal_turn) // (NaN: too few to tell)
     v.reason = "normals do not turn with the arc";

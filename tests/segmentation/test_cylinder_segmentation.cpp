@@ -127,6 +127,7 @@ TEST(CylinderSegmentation, InvalidParamsThrowNamingTheField)
     {"min_arc_deg", [](CylinderParams& p) { p.min_arc_deg = 400.0f; }},
     {"min_arc_fill", [](CylinderParams& p) { p.min_arc_fill = 0.0f; }},
     {"max_line_rms_ratio", [](CylinderParams& p) { p.max_line_rms_ratio = 0.0f; }},
+    {"min_roundness", [](CylinderParams& p) { p.min_roundness = -0.001f; }},
     {"min_normal_turn", [](CylinderParams& p) { p.min_normal_turn = 1.5f; }},
     {"max_inside_ratio", [](CylinderParams& p) { p.max_inside_ratio = -0.1f; }},
     {"max_axis_tilt_deg", [](CylinderParams& p) { p.max_axis_tilt_deg = 95.0f; }},
@@ -165,6 +166,29 @@ TEST(CylinderSegmentation, FindsThePillarsOfTheCorridorAndTheHall)
     printCylinders(name, found);
     expectKnownCylinders(sweep, found, 0.005, 1.0, 0.01, name);
   }
+}
+
+TEST(CylinderSegmentation, AtThreeCentimetresOfNoiseTheCorridorsPillarIsFoundByTheDeviationItsLinesLeave)
+{
+  // At 3 cm of noise the 0.19 m pillar's circle rms is 0.88-0.93 of its best two lines', a coin toss against
+  // max_line_rms_ratio 0.9; the lines' deviation from its arc (9.5-10 mm over some 3000 inliers) is no chance.
+  const auto scene = roomscan::Scene::load("corridor");
+  int missed_by_the_ratio = 0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const ShapeSweep sweep = sweepOf(scene, 0.03, seed);
+    const auto planes = planesOf(sweep);
+    CylinderParams p = upright();
+    p.inlier_distance = 0.075f; // 2.5 sigma, as the tool takes it from the measured noise
+    const auto found = cylindersOf(sweep, planes, p);
+    const auto scores = roomscan::shapes_eval::scoreCylinders(sweep, found, 300);
+    ASSERT_EQ(scores.matches.size(), 1u) << "seed " << seed;
+    EXPECT_GE(scores.matches[0].found, 0) << "seed " << seed << ": the pillar is missed";
+    EXPECT_EQ(scores.false_positives, 0) << "seed " << seed;
+    p.min_roundness = 0.0f;
+    const auto by_ratio = roomscan::shapes_eval::scoreCylinders(sweep, cylindersOf(sweep, planes, p), 300);
+    missed_by_the_ratio += by_ratio.matches[0].found < 0;
+  }
+  EXPECT_GE(missed_by_the_ratio, 1);
 }
 
 TEST(CylinderSegmentation, FindsBinsAndPillarsOfRadiiFromTenToFiftyCentimetres)

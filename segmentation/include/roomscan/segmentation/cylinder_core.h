@@ -23,10 +23,14 @@ struct CylinderParams
   int iterations = 300;               ///< RANSAC hypotheses per cluster and axis mode
   float min_arc_deg = 60.0f;          ///< least arc around the axis the inliers must cover [deg]
   float min_arc_fill = 0.75f;         ///< least share of the 12 bins of that arc holding an inlier, (0, 1]
-  float max_line_rms_ratio = 0.9f;    ///< circle rms must be below this times the rms of the best two lines
-  float min_normal_turn = 0.6f;       ///< least slope of the normals' angle around the axis against the points'
-  float max_inside_ratio = 0.2f;      ///< most points inside the surface (between it and the axis) per inlier
-  float max_axis_tilt_deg = 15.0f;    ///< with up known: largest angle of an axis from up [deg]; 90 = any axis
+  float max_line_rms_ratio = 0.9f;    ///< circle rms must be below this times the rms of the best two lines ...
+  /** \brief ... unless the two lines leave a deviation the circle does not, sqrt(line_rms^2 - rms^2), of at least this
+    * [m]: at 3 cm of noise a 0.19 m pillar's ratio is 0.88-0.93, its deviation 9.5-10 mm; a corner's is none. 0 = the
+    * ratio alone. */
+  float min_roundness = 0.008f;
+  float min_normal_turn = 0.6f;    ///< least slope of the normals' angle around the axis against the points'
+  float max_inside_ratio = 0.2f;   ///< most points inside the surface (between it and the axis) per inlier
+  float max_axis_tilt_deg = 15.0f; ///< with up known: largest angle of an axis from up [deg]; 90 = any axis
   Eigen::Vector3f up = Eigen::Vector3f::Zero(); ///< up (any length); zero = unknown: only free axes are tried
   bool one_viewpoint = true; ///< the cloud is one sweep seen from its sensor_origin_ (see detectCylinders)
   bool free_axes = true;     ///< also try axes of any direction (after vertical ones when up is known)
