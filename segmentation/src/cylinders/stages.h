@@ -82,8 +82,9 @@ struct Verification
 };
 
 /** \brief Checks a fit against min_points, the radius range, max_axis_tilt_deg (up known), min_arc_deg,
-  * min_arc_fill, max_line_rms_ratio (or min_roundness) and min_normal_turn (the inliers' normals, NaN when unknown, must turn with the
-  * arc), that the inliers' height does not drift along the arc (a sloping strip is no cylinder about that axis), and
+  * min_arc_fill, max_line_rms_ratio (or min_roundness) and min_normal_turn (the inliers' normals, NaN when unknown,
+  * must turn with the arc), that the inliers' height does not drift along the arc (a sloping strip is no cylinder
+  * about that axis), and
   * that at most max_inside_ratio points per inlier of `searched` (the points the fit was taken from)
   * lie inside its surface: the sensor cannot see through a solid, but it sees into foliage. */
 Verification verifyCylinder(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
