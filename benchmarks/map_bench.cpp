@@ -178,17 +178,6 @@ mapPath(PlaneMap& map, const Path& path, bool odometry, std::vector<std::vector<
   return ms;
 }
 
-/** A sweep's labels against the final map, as `roomscan map` writes them (PlaneMap::finalLabels). */
-std::vector<int>
-finalLabels(const PlaneMap& map, const XyzCloud& sweep, int k, const std::vector<int>& labels)
-{
-  std::vector<Eigen::Vector3f> points;
-  points.reserve(sweep.size());
-  for (const auto& p : sweep)
-    points.push_back(p.getVector3fMap());
-  return map.finalLabels(points, labels, k);
-}
-
 Row
 runMap(const Path& path, bool odometry)
 {
@@ -203,7 +192,7 @@ runMap(const Path& path, bool odometry)
   for (std::size_t k = 0; k < path.sweeps.size(); ++k) {
     poses.push_back(map.getPose(int(k)));
     row.mapped += poses.back().has_value();
-    for (int id : finalLabels(map, *path.sweeps[k], int(k), labels[k]))
+    for (int id : map.finalLabels(*path.sweeps[k], labels[k], int(k))) // as `roomscan map` writes them
       predicted.push_back(id);
     for (int id : labels[k])
       of_their_time.push_back(map.resolve(id));

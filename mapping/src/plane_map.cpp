@@ -28,6 +28,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace roomscan {
 
@@ -247,13 +248,13 @@ PlaneMap::fuseObservation(const MapObservation& observation, const std::vector<i
     if (std::find(group.begin(), group.end(), id) != group.end() ||
         std::find(apart.begin(), apart.end(), id) != apart.end())
       continue;
-    const std::vector<int>& theirs = find(id)->sweeps;
-    if (seen_together(sweeps, theirs) && outlineOverlap(*find(group[0]), *find(id)) < kSameSurfaceOverlap) {
+    const MapPlane& other = *find(id);
+    if (seen_together(sweeps, other.sweeps) && outlineOverlap(*find(group[0]), other) < kSameSurfaceOverlap) {
       apart.push_back(id);
       continue;
     }
     group.push_back(id);
-    sweeps.insert(sweeps.end(), theirs.begin(), theirs.end());
+    sweeps.insert(sweeps.end(), other.sweeps.begin(), other.sweeps.end());
   }
   const int target = *std::min_element(group.begin(), group.end());
   for (int id : group) {
@@ -587,6 +588,9 @@ PlaneMap::labelUnexplained(const std::vector<Eigen::Vector3f>& points, int sweep
 std::vector<int>
 PlaneMap::finalLabels(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& labels, int sweep) const
 {
+  if (labels.size() != points.size())
+    throw std::invalid_argument("roomscan::PlaneMap::finalLabels: labels has " + std::to_string(labels.size()) +
+                                " entries for " + std::to_string(points.size()) + " points");
   std::vector<int> out(labels.size()), without;
   std::vector<Eigen::Vector3f> unexplained;
   for (std::size_t i = 0; i < labels.size(); ++i) {
@@ -600,6 +604,16 @@ PlaneMap::finalLabels(const std::vector<Eigen::Vector3f>& points, const std::vec
   for (std::size_t j = 0; j < ids.size(); ++j)
     out[static_cast<std::size_t>(without[j])] = ids[j];
   return out;
+}
+
+std::vector<int>
+PlaneMap::finalLabels(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<int>& labels, int sweep) const
+{
+  std::vector<Eigen::Vector3f> points;
+  points.reserve(cloud.size());
+  for (const auto& p : cloud)
+    points.push_back(p.getVector3fMap());
+  return finalLabels(points, labels, sweep);
 }
 
 std::vector<Plane>

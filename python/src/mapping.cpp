@@ -80,17 +80,10 @@ finalLabels(const PlaneMap& map, const py::handle& points, const py::handle& lab
   pcl::PointCloud<pcl::PointXYZ>::ConstPtr cloud =
     py::isinstance<CloudData>(points) ? points.cast<const CloudData&>().points : toPclCloud(FloatArray::ensure(points));
   const std::vector<int> ids = toLabels(labels, "labels");
-  if (ids.size() != cloud->size())
-    throw std::invalid_argument("labels has " + std::to_string(ids.size()) + " entries for " +
-                                std::to_string(cloud->size()) + " points");
-  std::vector<Eigen::Vector3f> xyz;
-  xyz.reserve(cloud->size());
-  for (const auto& p : *cloud)
-    xyz.push_back(p.getVector3fMap());
   std::vector<int> out;
   {
     py::gil_scoped_release unlocked;
-    out = map.finalLabels(xyz, ids, sweep);
+    out = map.finalLabels(*cloud, ids, sweep);
   }
   return toArray(std::move(out));
 }

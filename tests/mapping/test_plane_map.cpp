@@ -531,6 +531,7 @@ TEST(PlaneMap, PointsASweepLeftWithoutAPlaneTakeTheLandmarkALaterSweepFound)
   // finalLabels() does the same for addSweep()'s -1, and resolves the labels that have a plane.
   EXPECT_EQ(map.finalLabels(column, std::vector<int>(column.size(), -1), 0), std::vector<int>(column.size(), wall));
   EXPECT_EQ(map.finalLabels({column[0]}, {wall}, 0), std::vector<int>{wall});
+  EXPECT_THROW(map.finalLabels(column, {wall}, 0), std::invalid_argument); // one label for many points
   // Fewer than two grid cells' worth (2 x the extraction's min_points_per_cell, 20): none; 20: all.
   const std::vector<Eigen::Vector3f> patch(column.begin(), column.begin() + 19);
   EXPECT_EQ(map.labelUnexplained(patch, 0), std::vector<int>(patch.size(), -1));

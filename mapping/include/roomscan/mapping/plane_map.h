@@ -290,8 +290,11 @@ public:
   /** \brief The labels addSweep() gave points of registered sweep `sweep` as the map has them now: resolved, and
     * those then without a plane (none at the time, or a landmark since removed) from labelUnexplained(). This is what
     * `roomscan map` writes. \param[in] points in the sweep's sensor frame \param[in] labels addSweep()'s, one per
-    * point \return one id per point */
+    * point \return one id per point \throws std::invalid_argument when labels and points differ in number */
   std::vector<int> finalLabels(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& labels,
+                               int sweep) const;
+  /** \brief finalLabels() of the sweep as addSweep() took it. */
+  std::vector<int> finalLabels(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<int>& labels,
                                int sweep) const;
   /** \brief The map planes as roomscan::Plane in the map frame (id = map id, inliers sized to the point count). */
   std::vector<Plane> toPlanes() const;
